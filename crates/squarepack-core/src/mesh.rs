@@ -1,0 +1,31 @@
+//! The data model shared by the topology steps: flat arrays, as in meshio's `Mesh(points, cells)`
+//! and delaunator's `triangles`. Nothing here knows how the nodes were placed.
+
+/// A point in the plane.
+pub type Point = [f64; 2];
+
+/// Where a boundary node sits: loop `loop_id` of the domain (0 = outer, 1.. = holes, in case
+/// order) at arc length `s` from that loop's start. The loop turns this into a curve and that
+/// curve's own parameter ([`crate::geometry::Domain::curve_at`]), so output groups can be named
+/// by loop or by curve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoundaryPos {
+    pub loop_id: u32,
+    pub s: f64,
+}
+
+/// A 2D mesh of quadrilaterals and (in quad-dominant mode) triangles, counter-clockwise.
+#[derive(Clone, Debug, Default)]
+pub struct Mesh {
+    pub points: Vec<Point>,
+    pub quads: Vec<[u32; 4]>,
+    pub triangles: Vec<[u32; 3]>,
+    /// `Some` for every node on the domain boundary, `None` inside.
+    pub boundary: Vec<Option<BoundaryPos>>,
+}
+
+impl Mesh {
+    pub fn element_count(&self) -> usize {
+        self.quads.len() + self.triangles.len()
+    }
+}

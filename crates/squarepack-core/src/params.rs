@@ -1,0 +1,110 @@
+//! Every option of the pipeline, in one struct passed down it (no global option state).
+
+use serde::{Deserialize, Serialize};
+
+/// Which mesh the pipeline hands back.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum MeshKind {
+    /// Step 7: every quad split into 4, every triangle into 3. Cells are packed at 2·d.
+    #[default]
+    AllQuad,
+    /// Step 6: merged triangle pairs plus the triangles that found no partner. Cells at d.
+    QuadDominant,
+}
+
+impl MeshKind {
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "all-quad" => Some(MeshKind::AllQuad),
+            "quad-dominant" => Some(MeshKind::QuadDominant),
+            _ => None,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            MeshKind::AllQuad => "all-quad",
+            MeshKind::QuadDominant => "quad-dominant",
+        }
+    }
+    /// Packing spacing over target edge length: the all-quad split halves every edge.
+    pub fn spacing_factor(self) -> f64 {
+        match self {
+            MeshKind::AllQuad => 2.0,
+            MeshKind::QuadDominant => 1.0,
+        }
+    }
+}
+
+/// How triangle pairs are chosen in step 6.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum MergeMode {
+    /// The paper's priority queue, best Λ first.
+    Greedy,
+    /// Greedy, then augmenting paths that raise the number of quads (ties broken by Λ).
+    #[default]
+    Matching,
+}
+
+/// The integrator for eq. (4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Integrator {
+    /// x' = F (paper footnote 1): only the equilibrium matters.
+    #[default]
+    FirstOrder,
+    /// m x'' + c x' = F, semi-implicit Euler.
+    SecondOrder,
+}
+
+/// Options of the square-cell packing (steps 1–4).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PackingParams {
+    pub integrator: Integrator,
+    /// Most iterations of the face dynamics; reaching it is reported, not an error.
+    pub max_iterations: usize,
+    /// Stop when the mean cell movement of one step falls below this fraction of the spacing.
+    pub tolerance: f64,
+    /// Exponent p of the L^p distance in the cross frame (method README: p = 8).
+    pub norm_exponent: f64,
+}
+
+impl Default for PackingParams {
+    fn default() -> Self {
+        PackingParams {
+            integrator: Integrator::FirstOrder,
+            max_iterations: 600,
+            tolerance: 2e-4,
+            norm_exponent: 8.0,
+        }
+    }
+}
+
+/// Options of the whole pipeline.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Params {
+    /// Overrides the case's `"mesh"` when `Some`.
+    pub mesh: Option<MeshKind>,
+    /// Seed of every random choice (initial jitter); same seed, same mesh.
+    pub seed: u64,
+    /// Refuse a case whose estimated element count passes this, before any heavy work.
+    pub max_elements: f64,
+    pub packing: PackingParams,
+    pub merge: MergeMode,
+    /// Laplacian smoothing sweeps of interior nodes after the split (0 = the paper's raw mesh).
+    pub smoothing_iterations: usize,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            mesh: None,
+            seed: 0,
+            max_elements: 20e6,
+            packing: PackingParams::default(),
+            merge: MergeMode::default(),
+            smoothing_iterations: 0,
+        }
+    }
+}

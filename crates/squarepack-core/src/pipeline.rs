@@ -1,0 +1,1 @@
+//! The whole chain, case → fields → cells → nodes → triangles → quads → report.
