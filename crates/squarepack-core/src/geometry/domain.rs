@@ -15,6 +15,9 @@ pub struct Loop {
     /// `"outer"`, `"hole_1"`, ...: the name output groups get.
     pub name: String,
     pub curves: Vec<Curve>,
+    /// `corner[i]`: the join at the start of `curves[i]` is a corner (every polygon vertex; an
+    /// SVG or circle join only where the tangent turns). Corners get fixed vertex cells.
+    pub corner: Vec<bool>,
 }
 
 impl Loop {
@@ -32,10 +35,8 @@ impl Loop {
         let _ = s;
         todo!()
     }
-    /// Arc lengths of the corners: curve joins where the tangent turns by more than
-    /// `corner_angle` radians. Empty for a smooth loop (a circle).
-    pub fn corners(&self, corner_angle: f64) -> Vec<f64> {
-        let _ = corner_angle;
+    /// Arc lengths of the corners, ascending. Empty for a smooth loop (a circle).
+    pub fn corners(&self) -> Vec<f64> {
         todo!()
     }
     /// Which curve (index into `curves`) holds arc length `s`, and the parameter there.
