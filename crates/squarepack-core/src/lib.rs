@@ -23,6 +23,7 @@ pub mod mesh;
 pub mod packing;
 pub mod params;
 pub mod pipeline;
+pub mod progress;
 pub mod quality;
 pub mod split;
 pub mod triangulate;

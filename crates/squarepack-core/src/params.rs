@@ -60,6 +60,7 @@ pub enum Integrator {
 
 /// Options of the square-cell packing (steps 1–4).
 #[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct PackingParams {
     pub integrator: Integrator,
     /// Most iterations of the face dynamics; reaching it is reported, not an error.
@@ -83,6 +84,7 @@ impl Default for PackingParams {
 
 /// Options of the whole pipeline.
 #[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct Params {
     /// Overrides the case's `"mesh"` when `Some`.
     pub mesh: Option<MeshKind>,

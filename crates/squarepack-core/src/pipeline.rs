@@ -1,1 +1,198 @@
-//! The whole chain, case → fields → cells → nodes → triangles → quads → report.
+//! The whole chain, case → fields → cells → nodes → triangles → quads → report, with one
+//! [`Params`]. Each step's output is kept in the result, for pictures and for warm starts.
+
+use crate::case::Case;
+use crate::error::{Error, Result};
+use crate::fields::Fields;
+use crate::geometry::Domain;
+use crate::merge::{merge_triangles, QuadDominant};
+use crate::mesh::{Mesh, Point};
+use crate::packing::{pack, Packing, PackingStats};
+use crate::params::{MeshKind, Params};
+use crate::progress::Progress;
+use crate::quality::{report, QualityReport, Reference};
+use crate::split::{smooth_interior, split_all_quad};
+use crate::triangulate::{triangulate, Triangulation};
+use std::time::Instant;
+
+/// The domain and fields of a case, validated, with the element estimate checked.
+pub struct Prepared {
+    pub domain: Domain,
+    pub fields: Fields,
+    pub kind: MeshKind,
+}
+
+/// Every stage of one run.
+pub struct MeshResult {
+    pub kind: MeshKind,
+    pub domain: Domain,
+    pub fields: Fields,
+    pub packing: Packing,
+    pub packing_stats: PackingStats,
+    pub triangulation: Triangulation,
+    pub quad_dominant: QuadDominant,
+    /// The mesh asked for (quad-dominant or all-quad).
+    pub mesh: Mesh,
+    pub report: QualityReport,
+    /// Seconds per stage, in pipeline order.
+    pub timings: Vec<(&'static str, f64)>,
+}
+
+/// Build the domain and fields and refuse a case that would pass `params.max_elements`.
+pub fn prepare(case: &Case, params: &Params) -> Result<Prepared> {
+    let domain = Domain::build(&case.domain)?;
+    let fields = Fields::build(&domain, &case.size, &case.direction)?;
+    let estimate = fields.size.estimated_elements();
+    if estimate > params.max_elements {
+        return Err(Error::input(format!(
+            "size field: about {estimate:.3e} elements estimated, over the limit of {:.3e}; use a larger size or raise the limit (--max-elements)",
+            params.max_elements
+        )));
+    }
+    Ok(Prepared { domain, fields, kind: params.mesh.unwrap_or(case.mesh) })
+}
+
+/// Run the pipeline; a mesh that fails the validity check is an error, never a result.
+pub fn generate(case: &Case, params: &Params, progress: &dyn Progress) -> Result<MeshResult> {
+    let result = generate_unchecked(case, params, progress)?;
+    if !result.report.valid {
+        return Err(Error::mesh(format!(
+            "the {} mesh failed the validity check: {}",
+            result.kind.name(),
+            result.report.problems.join("; ")
+        )));
+    }
+    Ok(result)
+}
+
+/// The pipeline without the final verdict (for diagnosing a bad mesh).
+pub fn generate_unchecked(case: &Case, params: &Params, progress: &dyn Progress) -> Result<MeshResult> {
+    let mut timings = Vec::new();
+    let mut clock = Instant::now();
+    let mut lap = |name: &'static str, timings: &mut Vec<(&'static str, f64)>| {
+        timings.push((name, clock.elapsed().as_secs_f64()));
+        clock = Instant::now();
+    };
+    progress.stage("fields");
+    let Prepared { domain, fields, kind } = prepare(case, params)?;
+    lap("fields", &mut timings);
+
+    progress.stage("packing");
+    let (mut packing, packing_stats) =
+        pack(&domain, &fields, kind.spacing_factor(), &params.packing, params.seed, progress)?;
+    drop_nodes_outside_chords(&mut packing);
+    lap("packing", &mut timings);
+
+    progress.stage("triangulate");
+    let triangulation = triangulate(&packing.points, &packing.loops)?;
+    lap("triangulate", &mut timings);
+
+    progress.stage("merge");
+    let angle = |p: Point| fields.angle_at(p);
+    let quad_dominant = merge_triangles(&packing.points, &triangulation, &angle, params.merge);
+    lap("merge", &mut timings);
+
+    let mut mesh = match kind {
+        MeshKind::QuadDominant => Mesh {
+            points: packing.points.clone(),
+            quads: quad_dominant.quads.clone(),
+            triangles: quad_dominant.triangles.clone(),
+            boundary: packing.boundary.clone(),
+        },
+        MeshKind::AllQuad => {
+            progress.stage("split");
+            let midpoint = |a, b| {
+                let m = domain.midpoint(a, b);
+                (domain.point_at(m), m)
+            };
+            split_all_quad(&packing.points, &packing.boundary, &quad_dominant, &midpoint)
+        }
+    };
+    if params.smoothing_iterations > 0 {
+        smooth_interior(&mut mesh, params.smoothing_iterations);
+    }
+    lap("split", &mut timings);
+
+    progress.stage("quality");
+    let report = quality_of(&mesh, &domain, &fields);
+    lap("quality", &mut timings);
+    Ok(MeshResult {
+        kind,
+        domain,
+        fields,
+        packing,
+        packing_stats,
+        triangulation,
+        quad_dominant,
+        mesh,
+        report,
+        timings,
+    })
+}
+
+/// The quality report of any mesh against a case's domain and fields.
+pub fn quality_of(mesh: &Mesh, domain: &Domain, fields: &Fields) -> QualityReport {
+    let angle = |p: Point| fields.angle_at(p);
+    let size = |p: Point| fields.size_at(p);
+    let distance = |p: Point| domain.distance_to_boundary(p);
+    let (lo, hi) = domain.bbox();
+    let reference = Reference {
+        cross_angle: &angle,
+        size: &size,
+        boundary_distance: &distance,
+        area: domain.area(),
+        holes: domain.loops.len() - 1,
+        scale: (hi[0] - lo[0]).hypot(hi[1] - lo[1]),
+    };
+    report(&mesh.points, &mesh.quads, &mesh.triangles, &reference)
+}
+
+/// A face node can end outside the polygon of boundary chords where the boundary bulges
+/// (between a chord and its arc); the triangulation could not keep it, so it goes.
+fn drop_nodes_outside_chords(packing: &mut Packing) {
+    let polygons: Vec<Vec<Point>> =
+        packing.loops.iter().map(|ids| ids.iter().map(|&i| packing.points[i as usize]).collect()).collect();
+    let inside = |p: Point| {
+        // Even-odd over all loops: inside the outer polygon and outside every hole polygon.
+        let mut crossings = 0;
+        for poly in &polygons {
+            for k in 0..poly.len() {
+                let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
+                if (a[1] > p[1]) != (b[1] > p[1]) && p[0] < a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]) {
+                    crossings += 1;
+                }
+            }
+        }
+        crossings % 2 == 1
+    };
+    let keep: Vec<bool> = (0..packing.points.len())
+        .map(|i| packing.boundary[i].is_some() || inside(packing.points[i]))
+        .collect();
+    if keep.iter().all(|&k| k) {
+        return;
+    }
+    let mut new_index = vec![u32::MAX; keep.len()];
+    let mut next = 0u32;
+    for (i, &k) in keep.iter().enumerate() {
+        if k {
+            new_index[i] = next;
+            next += 1;
+        }
+    }
+    fn filter<T>(v: &mut Vec<T>, keep: &[bool]) {
+        let mut k = 0;
+        v.retain(|_| {
+            k += 1;
+            keep[k - 1]
+        });
+    }
+    filter(&mut packing.points, &keep);
+    filter(&mut packing.boundary, &keep);
+    filter(&mut packing.side, &keep);
+    filter(&mut packing.angle, &keep);
+    for lp in &mut packing.loops {
+        for id in lp.iter_mut() {
+            *id = new_index[*id as usize];
+        }
+    }
+}

@@ -1,7 +1,111 @@
-//! The two input fields of the method on a background grid (paper §4.1): node spacing d(x) and
-//! the direction cross v(x). Every field kind (number, expression, samples, Python callables,
-//! files) is sampled once onto the grid here, so later steps only do bilinear lookups.
+//! The two input fields of the method on background grids (paper §4.1): node spacing d(x) and
+//! the direction cross v(x). Every field kind (number, expression, samples, Python callables)
+//! is sampled once onto a grid here, so the later steps only do bilinear lookups and never call
+//! back into the caller.
 
+pub mod direction;
 pub mod grid;
+pub mod size;
 
+pub use direction::CrossField;
 pub use grid::{Grid, GridValues};
+pub use size::SizeField;
+
+use crate::case::{DirectionSpec, SizeSpec};
+use crate::error::Result;
+use crate::geometry::Domain;
+use crate::mesh::Point;
+
+/// Most nodes of one background grid: the grid resolves the smallest size, but never costs
+/// more than a few tens of MB.
+pub const MAX_GRID_NODES: usize = 4_000_000;
+/// Grid nodes per smallest target size d_min (paper §4.1: "fine enough for the smallest d").
+pub const NODES_PER_SIZE: f64 = 2.0;
+/// The direction field is smooth away from the boundary; it needs fewer nodes than the size.
+pub const MAX_DIRECTION_GRID_NODES: usize = 400_000;
+
+/// Both fields of one case.
+#[derive(Clone, Debug)]
+pub struct Fields {
+    pub size: SizeField,
+    pub direction: CrossField,
+}
+
+impl Fields {
+    /// Sample both specs onto grids over `domain`.
+    pub fn build(domain: &Domain, size: &SizeSpec, direction: &DirectionSpec) -> Result<Fields> {
+        let size = SizeField::build(domain, size)?;
+        let direction = CrossField::build(domain, direction, size.min())?;
+        Ok(Fields { size, direction })
+    }
+    /// Target edge length d at p.
+    #[inline]
+    pub fn size_at(&self, p: Point) -> f64 {
+        self.size.at(p)
+    }
+    /// Angle of the direction cross at p, in radians (one of its four arms, in (−π/4, π/4]).
+    #[inline]
+    pub fn angle_at(&self, p: Point) -> f64 {
+        self.direction.angle_at(p)
+    }
+}
+
+/// A grid of spacing close to `h` over the domain's bounding box with a margin of two nodes, so
+/// that lookups on the boundary are interior to the grid, and at most `max_nodes` nodes.
+pub fn grid_over(domain: &Domain, h: f64, max_nodes: usize) -> Grid {
+    let (lo, hi) = domain.bbox();
+    let (w, ht) = (hi[0] - lo[0], hi[1] - lo[1]);
+    // Cells across the larger side: at least 16 so tiny cases still smooth, at most the budget.
+    let h_budget = ((w + 4.0 * h) * (ht + 4.0 * h) / max_nodes as f64).sqrt();
+    let h = h.max(h_budget).min(w.max(ht) / 16.0);
+    let nx = ((w / h).ceil() as usize + 5).max(2);
+    let ny = ((ht / h).ceil() as usize + 5).max(2);
+    Grid { origin: [lo[0] - 2.0 * h, lo[1] - 2.0 * h], h, nx, ny }
+}
+
+/// Nodes of `grid` that lie inside the domain.
+pub fn inside_mask(domain: &Domain, grid: &Grid) -> Vec<bool> {
+    use rayon::prelude::*;
+    (0..grid.len())
+        .into_par_iter()
+        .map(|k| domain.contains(grid.node(k % grid.nx, k / grid.nx)))
+        .collect()
+}
+
+/// Give every node that is not `known` the mean of its known neighbours, front by front, so
+/// that bilinear lookups just inside the boundary never blend in a value from outside.
+pub fn extend_from_known(grid: &Grid, values: &mut [f64], known: &mut [bool]) {
+    let (nx, ny) = (grid.nx, grid.ny);
+    let mut front: Vec<usize> = (0..grid.len()).filter(|&k| !known[k]).collect();
+    while !front.is_empty() {
+        let mut next = Vec::new();
+        let mut filled = Vec::new();
+        for &k in &front {
+            let (i, j) = (k % nx, k / nx);
+            let (mut sum, mut n) = (0.0, 0);
+            for (di, dj) in [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)] {
+                let (a, b) = (i as i64 + di, j as i64 + dj);
+                if a >= 0 && b >= 0 && (a as usize) < nx && (b as usize) < ny {
+                    let q = b as usize * nx + a as usize;
+                    if known[q] {
+                        sum += values[q];
+                        n += 1;
+                    }
+                }
+            }
+            if n > 0 {
+                filled.push((k, sum / n as f64));
+            } else {
+                next.push(k);
+            }
+        }
+        if filled.is_empty() {
+            break; // nothing known at all: leave the values as they are
+        }
+        for (k, v) in filled {
+            values[k] = v;
+            known[k] = true;
+        }
+        front = next;
+    }
+}

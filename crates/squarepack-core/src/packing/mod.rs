@@ -16,3 +16,47 @@ pub struct Packing {
     /// Node indices around each domain loop, in loop order.
     pub loops: Vec<Vec<u32>>,
 }
+
+pub mod boundary;
+pub mod face;
+pub mod force;
+pub mod neighbours;
+
+pub use boundary::{pack_boundary_cells, BoundaryCells};
+pub use face::{initial_face_cells, relax_face_cells, Fieldview, PackingStats};
+
+use crate::error::Result;
+use crate::fields::Fields;
+use crate::geometry::Domain;
+use crate::params::PackingParams;
+use crate::progress::Progress;
+
+/// Steps 1–4: pack cells at `spacing_factor`·d (2 for all-quad output, 1 for quad-dominant) and
+/// return their centres as nodes, boundary nodes first, loop by loop.
+pub fn pack(
+    domain: &Domain,
+    fields: &Fields,
+    spacing_factor: f64,
+    params: &PackingParams,
+    seed: u64,
+    progress: &dyn Progress,
+) -> Result<(Packing, PackingStats)> {
+    let spacing = |p: Point| spacing_factor * fields.size_at(p);
+    let angle = |p: Point| fields.angle_at(p);
+    let view = Fieldview { spacing: &spacing, angle: &angle };
+    let boundary = pack_boundary_cells(domain, &spacing)?;
+    let initial = initial_face_cells(domain, &view, seed);
+    let (free, stats) = relax_face_cells(domain, &view, &boundary.points, initial, params, progress)?;
+    let mut packing = Packing { loops: boundary.loops, ..Default::default() };
+    for (p, pos) in boundary.points.iter().zip(&boundary.pos) {
+        packing.points.push(*p);
+        packing.boundary.push(Some(*pos));
+    }
+    for p in free {
+        packing.points.push(p);
+        packing.boundary.push(None);
+    }
+    packing.side = packing.points.iter().map(|&p| spacing(p)).collect();
+    packing.angle = packing.points.iter().map(|&p| angle(p)).collect();
+    Ok((packing, stats))
+}

@@ -1,0 +1,389 @@
+//! The direction field v(x) as a cross: v, −v and the 90° turns are one direction. It is stored
+//! as the complex number (cos 4θ, sin 4θ) on a grid (method README: averaging raw vectors is wrong
+//! for a cross), interpolated bilinearly and read back as θ = arg / 4.
+
+use super::{extend_from_known, grid_over, inside_mask, Grid, MAX_DIRECTION_GRID_NODES, NODES_PER_SIZE};
+use crate::case::DirectionSpec;
+use crate::error::{Error, Result};
+use crate::geometry::Domain;
+use crate::mesh::Point;
+use rayon::prelude::*;
+
+/// A vector shorter than this fraction of the field's largest is taken as vanishing.
+const VANISHING_FRACTION: f64 = 1e-9;
+/// More vanishing grid nodes than this inside the domain make a region where the direction is
+/// undefined (isolated zeros, like a vortex centre, are filled from their neighbours).
+const VANISHING_REGION_NODES: usize = 4;
+/// Grid nodes closer to the boundary than this many spacings take the boundary tangent as a
+/// fixed value of the "boundary" field.
+const BOUNDARY_BAND: f64 = 1.0;
+/// Conjugate-gradient stop: residual over right-hand side.
+const CG_TOLERANCE: f64 = 1e-9;
+/// Most samples the thin-plate spline solves densely.
+const MAX_SPLINE_SAMPLES: usize = 3000;
+
+#[derive(Clone, Debug)]
+pub struct CrossField {
+    repr: Repr,
+}
+
+#[derive(Clone, Debug)]
+enum Repr {
+    Uniform { angle: f64 },
+    Grid { grid: Grid, c: Vec<f64>, s: Vec<f64> },
+}
+
+/// The angle of a cross arm, folded to (−π/4, π/4].
+pub fn fold_angle(theta: f64) -> f64 {
+    let q = std::f64::consts::FRAC_PI_2;
+    let mut t = theta.rem_euclid(q);
+    if t > q / 2.0 {
+        t -= q;
+    }
+    t
+}
+
+impl CrossField {
+    pub fn uniform(angle: f64) -> CrossField {
+        CrossField { repr: Repr::Uniform { angle: fold_angle(angle) } }
+    }
+
+    pub fn build(domain: &Domain, spec: &DirectionSpec, d_min: f64) -> Result<CrossField> {
+        let grid = || grid_over(domain, d_min / NODES_PER_SIZE, MAX_DIRECTION_GRID_NODES);
+        match spec {
+            DirectionSpec::Angle(deg) => {
+                if !deg.is_finite() {
+                    return Err(Error::input(format!("direction field: angle must be finite, got {deg}")));
+                }
+                Ok(CrossField::uniform(deg.to_radians()))
+            }
+            DirectionSpec::Boundary => Ok(from_boundary(domain, grid())),
+            DirectionSpec::VectorExpr(ex, ey) => {
+                let g = grid();
+                let f = |p: Point| [ex.eval(p[0], p[1]), ey.eval(p[0], p[1])];
+                from_vectors(domain, g, &f, &format!("vector_expr ['{}', '{}']", ex.source(), ey.source()))
+            }
+            DirectionSpec::Samples(samples) => from_samples(domain, grid(), samples),
+            DirectionSpec::Grid(values) => {
+                // Interpolating angles directly would tear at the ±π/4 fold: resample the
+                // caller's node values as (cos 4θ, sin 4θ) instead.
+                Ok(GridPair::from_angles(values).resample(&grid()))
+            }
+            DirectionSpec::File { path, .. } => Err(Error::input(format!(
+                "direction field: file '{path}' must be read by the Python layer (squarepack.load_case)"
+            ))),
+        }
+    }
+
+    /// Angle of the cross at p, radians, in (−π/4, π/4].
+    #[inline]
+    pub fn angle_at(&self, p: Point) -> f64 {
+        match &self.repr {
+            Repr::Uniform { angle } => *angle,
+            Repr::Grid { grid, c, s } => {
+                let (i, j, u, w) = grid.locate(p);
+                let k = j * grid.nx + i;
+                let lerp = |v: &[f64]| {
+                    (1.0 - w) * ((1.0 - u) * v[k] + u * v[k + 1]) + w * ((1.0 - u) * v[k + grid.nx] + u * v[k + grid.nx + 1])
+                };
+                lerp(s).atan2(lerp(c)) / 4.0
+            }
+        }
+    }
+
+    /// The grid and its (cos 4θ, sin 4θ) node values, for pictures; `None` when uniform.
+    pub fn grid(&self) -> Option<(&Grid, &[f64], &[f64])> {
+        match &self.repr {
+            Repr::Uniform { .. } => None,
+            Repr::Grid { grid, c, s } => Some((grid, c, s)),
+        }
+    }
+}
+
+struct GridPair {
+    grid: Grid,
+    c: Vec<f64>,
+    s: Vec<f64>,
+}
+
+impl GridPair {
+    fn from_angles(values: &super::GridValues) -> GridPair {
+        let c = values.values.iter().map(|t| (4.0 * t).cos()).collect();
+        let s = values.values.iter().map(|t| (4.0 * t).sin()).collect();
+        GridPair { grid: values.grid, c, s }
+    }
+    fn resample(&self, target: &Grid) -> CrossField {
+        let (c, s): (Vec<f64>, Vec<f64>) = (0..target.len())
+            .into_par_iter()
+            .map(|k| {
+                let p = target.node(k % target.nx, k / target.nx);
+                (super::grid::bilinear(&self.grid, &self.c, p), super::grid::bilinear(&self.grid, &self.s, p))
+            })
+            .unzip();
+        finish(*target, c, s)
+    }
+}
+
+/// Normalise every node to a unit complex number (where it is not zero) and wrap up.
+fn finish(grid: Grid, mut c: Vec<f64>, mut s: Vec<f64>) -> CrossField {
+    for k in 0..c.len() {
+        let m = c[k].hypot(s[k]);
+        if m > 1e-300 {
+            c[k] /= m;
+            s[k] /= m;
+        }
+    }
+    CrossField { repr: Repr::Grid { grid, c, s } }
+}
+
+/// "From the boundary": tangents fixed on and outside the boundary, a harmonic (Laplace)
+/// extension of (cos 4θ, sin 4θ) inside — the paper's relaxation, solved exactly by CG.
+fn from_boundary(domain: &Domain, grid: Grid) -> CrossField {
+    let inside = inside_mask(domain, &grid);
+    let band = BOUNDARY_BAND * grid.h;
+    let fixed: Vec<Option<(f64, f64)>> = (0..grid.len())
+        .into_par_iter()
+        .map(|k| {
+            let p = grid.node(k % grid.nx, k / grid.nx);
+            if inside[k] && domain.distance_to_boundary(p) > band {
+                return None;
+            }
+            let t = domain.closest_boundary(p).tangent;
+            let a = 4.0 * t[1].atan2(t[0]);
+            Some((a.cos(), a.sin()))
+        })
+        .collect();
+    let c = laplace_fill(&grid, &fixed, |v| v.0);
+    let s = laplace_fill(&grid, &fixed, |v| v.1);
+    finish(grid, c, s)
+}
+
+/// Solve the 5-point Laplace equation for the nodes without a fixed value, matrix-free CG.
+fn laplace_fill(grid: &Grid, fixed: &[Option<(f64, f64)>], pick: impl Fn(&(f64, f64)) -> f64 + Sync) -> Vec<f64> {
+    let (nx, ny) = (grid.nx, grid.ny);
+    let unknown: Vec<usize> = (0..grid.len()).filter(|&k| fixed[k].is_none()).collect();
+    let mut index = vec![usize::MAX; grid.len()];
+    for (u, &k) in unknown.iter().enumerate() {
+        index[k] = u;
+    }
+    let neighbours = |k: usize| {
+        let (i, j) = (k % nx, k / nx);
+        [
+            (i > 0).then(|| k - 1),
+            (i + 1 < nx).then(|| k + 1),
+            (j > 0).then(|| k - nx),
+            (j + 1 < ny).then(|| k + nx),
+        ]
+    };
+    // b: the fixed neighbours' values; A: 4 on the diagonal (edge of the grid: its degree).
+    let b: Vec<f64> = unknown
+        .par_iter()
+        .map(|&k| neighbours(k).iter().flatten().filter_map(|&q| fixed[q].as_ref().map(&pick)).sum())
+        .collect();
+    let apply = |x: &[f64], out: &mut [f64]| {
+        out.par_iter_mut().enumerate().for_each(|(u, o)| {
+            let k = unknown[u];
+            let mut acc = 0.0;
+            let mut deg = 0.0;
+            for q in neighbours(k).into_iter().flatten() {
+                deg += 1.0;
+                if index[q] != usize::MAX {
+                    acc -= x[index[q]];
+                }
+            }
+            *o = deg * x[u] + acc;
+        })
+    };
+    let n = unknown.len();
+    let mut x = vec![0.0; n];
+    let mut r = b.clone();
+    let mut p = r.clone();
+    let mut ap = vec![0.0; n];
+    let dot = |a: &[f64], b: &[f64]| a.par_iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let bnorm = dot(&b, &b).sqrt().max(1e-300);
+    let mut rr = dot(&r, &r);
+    for _ in 0..(4 * (nx + ny) + 100) {
+        if rr.sqrt() <= CG_TOLERANCE * bnorm {
+            break;
+        }
+        apply(&p, &mut ap);
+        let alpha = rr / dot(&p, &ap);
+        x.par_iter_mut().zip(&p).for_each(|(x, p)| *x += alpha * p);
+        r.par_iter_mut().zip(&ap).for_each(|(r, a)| *r -= alpha * a);
+        let rr_new = dot(&r, &r);
+        let beta = rr_new / rr;
+        rr = rr_new;
+        p.par_iter_mut().zip(&r).for_each(|(p, r)| *p = r + beta * *p);
+    }
+    let mut out: Vec<f64> = fixed.iter().map(|f| f.as_ref().map(&pick).unwrap_or(0.0)).collect();
+    for (u, &k) in unknown.iter().enumerate() {
+        out[k] = x[u];
+    }
+    out
+}
+
+/// A vector field: only its direction counts. Isolated zeros are filled from their neighbours;
+/// a region where it vanishes is refused.
+fn from_vectors(domain: &Domain, grid: Grid, f: &(dyn Fn(Point) -> [f64; 2] + Sync), what: &str) -> Result<CrossField> {
+    let inside = inside_mask(domain, &grid);
+    let v: Vec<[f64; 2]> = (0..grid.len()).into_par_iter().map(|k| f(grid.node(k % grid.nx, k / grid.nx))).collect();
+    if let Some(k) = (0..grid.len()).find(|&k| inside[k] && !(v[k][0].is_finite() && v[k][1].is_finite())) {
+        let p = grid.node(k % grid.nx, k / grid.nx);
+        return Err(Error::input(format!(
+            "direction field: {what} is not finite at ({:.6}, {:.6}) inside the domain",
+            p[0], p[1]
+        )));
+    }
+    let vmax = v.iter().zip(&inside).filter(|(_, &i)| i).map(|(v, _)| v[0].hypot(v[1])).fold(0.0, f64::max);
+    let vanishing: Vec<usize> = (0..grid.len())
+        .filter(|&k| inside[k] && v[k][0].hypot(v[k][1]) <= VANISHING_FRACTION * vmax)
+        .collect();
+    if vmax == 0.0 || vanishing.len() > VANISHING_REGION_NODES {
+        let k = vanishing.first().copied().unwrap_or(0);
+        let p = grid.node(k % grid.nx, k / grid.nx);
+        return Err(Error::input(format!(
+            "direction field: {what} vanishes over a region around ({:.6}, {:.6}) ({} grid nodes), where no direction is defined",
+            p[0],
+            p[1],
+            vanishing.len()
+        )));
+    }
+    let mut known: Vec<bool> = v.iter().map(|v| v[0].is_finite() && v[1].is_finite() && v[0].hypot(v[1]) > VANISHING_FRACTION * vmax).collect();
+    let mut c: Vec<f64> = v.iter().map(|v| (4.0 * v[1].atan2(v[0])).cos()).collect();
+    let mut s: Vec<f64> = v.iter().map(|v| (4.0 * v[1].atan2(v[0])).sin()).collect();
+    let mut known_s = known.clone();
+    extend_from_known(&grid, &mut c, &mut known);
+    extend_from_known(&grid, &mut s, &mut known_s);
+    Ok(finish(grid, c, s))
+}
+
+/// Directions at a few points, smooth in between: a thin-plate spline (the smoothest
+/// interpolant, r² log r) of (cos 4θ, sin 4θ) through the samples.
+fn from_samples(domain: &Domain, grid: Grid, samples: &[(Point, f64)]) -> Result<CrossField> {
+    if samples.is_empty() {
+        return Err(Error::input("direction field: samples: at least one sample is needed"));
+    }
+    if samples.len() > MAX_SPLINE_SAMPLES {
+        return Err(Error::input(format!(
+            "direction field: samples: at most {MAX_SPLINE_SAMPLES} samples are supported, got {}",
+            samples.len()
+        )));
+    }
+    for (k, (p, deg)) in samples.iter().enumerate() {
+        if !(p[0].is_finite() && p[1].is_finite() && deg.is_finite()) {
+            return Err(Error::input(format!("direction field: samples[{k}] is not finite")));
+        }
+        if !domain.contains(*p) {
+            return Err(Error::input(format!(
+                "direction field: samples[{k}] at ({}, {}) is outside the domain",
+                p[0], p[1]
+            )));
+        }
+    }
+    let pts: Vec<Point> = samples.iter().map(|s| s.0).collect();
+    let vc: Vec<f64> = samples.iter().map(|s| (4.0 * s.1.to_radians()).cos()).collect();
+    let vs: Vec<f64> = samples.iter().map(|s| (4.0 * s.1.to_radians()).sin()).collect();
+    let tc = ThinPlate::fit(&pts, &vc);
+    let ts = ThinPlate::fit(&pts, &vs);
+    let (c, s): (Vec<f64>, Vec<f64>) = (0..grid.len())
+        .into_par_iter()
+        .map(|k| {
+            let p = grid.node(k % grid.nx, k / grid.nx);
+            (tc.eval(p), ts.eval(p))
+        })
+        .unzip();
+    Ok(finish(grid, c, s))
+}
+
+/// f(p) = Σ w_i φ(|p − p_i|) + a0 + a1 x + a2 y, φ(r) = r² log r.
+struct ThinPlate {
+    centres: Vec<Point>,
+    weights: Vec<f64>,
+    affine: [f64; 3],
+}
+
+impl ThinPlate {
+    fn kernel(r2: f64) -> f64 {
+        if r2 <= 0.0 {
+            0.0
+        } else {
+            0.5 * r2 * r2.ln()
+        }
+    }
+    /// Fit through the samples with a plane as the polynomial part; with fewer than three
+    /// samples, or collinear ones, the plane is not fixed and a constant is used instead.
+    fn fit(p: &[Point], v: &[f64]) -> ThinPlate {
+        let n = p.len();
+        let with_plane = if n >= 3 { Self::solve(p, v, 3) } else { None };
+        with_plane.or_else(|| Self::solve(p, v, 1)).unwrap_or_else(|| ThinPlate {
+            centres: vec![],
+            weights: vec![],
+            affine: [v.iter().sum::<f64>() / n as f64, 0.0, 0.0],
+        })
+    }
+    fn solve(p: &[Point], v: &[f64], terms: usize) -> Option<ThinPlate> {
+        let n = p.len();
+        let m = n + terms;
+        let mut a = vec![0.0; m * m];
+        let mut b = vec![0.0; m];
+        for i in 0..n {
+            for j in 0..n {
+                let d = [p[i][0] - p[j][0], p[i][1] - p[j][1]];
+                a[i * m + j] = Self::kernel(d[0] * d[0] + d[1] * d[1]);
+            }
+            let poly = [1.0, p[i][0], p[i][1]];
+            for t in 0..terms {
+                a[i * m + n + t] = poly[t];
+                a[(n + t) * m + i] = poly[t];
+            }
+            b[i] = v[i];
+        }
+        let x = solve_dense(&mut a, &mut b, m)?;
+        let mut affine = [0.0; 3];
+        affine[..terms].copy_from_slice(&x[n..]);
+        Some(ThinPlate { centres: p.to_vec(), weights: x[..n].to_vec(), affine })
+    }
+    fn eval(&self, q: Point) -> f64 {
+        let mut f = self.affine[0] + self.affine[1] * q[0] + self.affine[2] * q[1];
+        for (c, w) in self.centres.iter().zip(&self.weights) {
+            let d = [q[0] - c[0], q[1] - c[1]];
+            f += w * Self::kernel(d[0] * d[0] + d[1] * d[1]);
+        }
+        f
+    }
+}
+
+/// Gaussian elimination with partial pivoting; `None` if singular.
+fn solve_dense(a: &mut [f64], b: &mut [f64], m: usize) -> Option<Vec<f64>> {
+    let scale = a.iter().fold(0.0f64, |s, v| s.max(v.abs())).max(1e-300);
+    for col in 0..m {
+        let piv = (col..m).max_by(|&i, &j| a[i * m + col].abs().total_cmp(&a[j * m + col].abs()))?;
+        if a[piv * m + col].abs() <= 1e-12 * scale {
+            return None;
+        }
+        if piv != col {
+            for k in 0..m {
+                a.swap(piv * m + k, col * m + k);
+            }
+            b.swap(piv, col);
+        }
+        for row in col + 1..m {
+            let f = a[row * m + col] / a[col * m + col];
+            if f != 0.0 {
+                for k in col..m {
+                    a[row * m + k] -= f * a[col * m + k];
+                }
+                b[row] -= f * b[col];
+            }
+        }
+    }
+    let mut x = vec![0.0; m];
+    for row in (0..m).rev() {
+        let mut acc = b[row];
+        for k in row + 1..m {
+            acc -= a[row * m + k] * x[k];
+        }
+        x[row] = acc / a[row * m + row];
+    }
+    Some(x)
+}

@@ -1,0 +1,132 @@
+//! The node-spacing field d(x): the target edge length of the output mesh.
+
+use super::{extend_from_known, grid_over, inside_mask, GridValues, MAX_GRID_NODES, NODES_PER_SIZE};
+use crate::case::SizeSpec;
+use crate::error::{Error, Result};
+use crate::geometry::Domain;
+use crate::mesh::Point;
+use rayon::prelude::*;
+
+/// Nodes across the bounding box of the probe that finds the smallest size of an expression
+/// before the real grid is chosen.
+const PROBE_NODES: usize = 257;
+
+#[derive(Clone, Debug)]
+pub struct SizeField {
+    /// `None` for a constant size: no grid, exact everywhere.
+    values: Option<GridValues>,
+    constant: f64,
+    min: f64,
+    max: f64,
+    /// ∫ dA / d² over the domain: the element count of a mesh with edges of length d.
+    estimated_elements: f64,
+}
+
+impl SizeField {
+    pub fn build(domain: &Domain, spec: &SizeSpec) -> Result<SizeField> {
+        match spec {
+            SizeSpec::Constant(d) => {
+                if !(d.is_finite() && *d > 0.0) {
+                    return Err(Error::input(format!("size field: must be > 0, got {d}")));
+                }
+                Ok(SizeField {
+                    values: None,
+                    constant: *d,
+                    min: *d,
+                    max: *d,
+                    estimated_elements: domain.area() / (d * d),
+                })
+            }
+            SizeSpec::Expr(e) => {
+                let f = |p: Point| e.eval(p[0], p[1]);
+                Self::sample(domain, &f, &format!("size expression '{}'", e.source()))
+            }
+            SizeSpec::Grid(g) => {
+                let f = |p: Point| g.at(p);
+                Self::sample(domain, &f, "size grid")
+            }
+            SizeSpec::Samples { .. } => Err(Error::input(
+                "size field: scattered samples are not supported yet (use an expression or a callable)",
+            )),
+            SizeSpec::File { path, .. } => Err(Error::input(format!(
+                "size field: file '{path}' must be read by the Python layer (squarepack.load_case)"
+            ))),
+        }
+    }
+
+    /// Sample `f` on a grid fine enough for its smallest value inside the domain.
+    fn sample(domain: &Domain, f: &(dyn Fn(Point) -> f64 + Sync), what: &str) -> Result<SizeField> {
+        let (lo, hi) = domain.bbox();
+        let probe_h = (hi[0] - lo[0]).max(hi[1] - lo[1]) / (PROBE_NODES - 1) as f64;
+        let probe = grid_over(domain, probe_h, PROBE_NODES * PROBE_NODES * 2);
+        let probe_inside = inside_mask(domain, &probe);
+        let probe_values = sample_on(&probe, f);
+        let (probe_min, _) = checked_range(&probe, &probe_values, &probe_inside, what)?;
+        let grid = grid_over(domain, probe_min / NODES_PER_SIZE, MAX_GRID_NODES);
+        let inside = inside_mask(domain, &grid);
+        let mut values = sample_on(&grid, f);
+        let (min, max) = checked_range(&grid, &values, &inside, what)?;
+        // Outside the domain the expression may be anything (even NaN); lookups near the
+        // boundary blend outside nodes, so they take the values of their inside neighbours.
+        let mut known: Vec<bool> = (0..grid.len())
+            .map(|k| inside[k] || near_inside(&grid, &inside, k) && values[k].is_finite() && values[k] > 0.0)
+            .collect();
+        extend_from_known(&grid, &mut values, &mut known);
+        let cell = grid.h * grid.h;
+        let estimated_elements = (0..grid.len())
+            .filter(|&k| inside[k])
+            .map(|k| cell / (values[k] * values[k]))
+            .sum();
+        Ok(SizeField { values: Some(GridValues { grid, values }), constant: 0.0, min, max, estimated_elements })
+    }
+
+    #[inline]
+    pub fn at(&self, p: Point) -> f64 {
+        match &self.values {
+            None => self.constant,
+            Some(g) => g.at(p),
+        }
+    }
+    pub fn min(&self) -> f64 {
+        self.min
+    }
+    pub fn max(&self) -> f64 {
+        self.max
+    }
+    pub fn estimated_elements(&self) -> f64 {
+        self.estimated_elements
+    }
+    pub fn grid(&self) -> Option<&GridValues> {
+        self.values.as_ref()
+    }
+}
+
+fn near_inside(grid: &super::Grid, inside: &[bool], k: usize) -> bool {
+    let (i, j) = (k % grid.nx, k / grid.nx);
+    let lo_i = i.saturating_sub(1);
+    let lo_j = j.saturating_sub(1);
+    (lo_j..=(j + 1).min(grid.ny - 1)).any(|b| (lo_i..=(i + 1).min(grid.nx - 1)).any(|a| inside[b * grid.nx + a]))
+}
+
+fn sample_on(grid: &super::Grid, f: &(dyn Fn(Point) -> f64 + Sync)) -> Vec<f64> {
+    (0..grid.len()).into_par_iter().map(|k| f(grid.node(k % grid.nx, k / grid.nx))).collect()
+}
+
+/// Smallest and largest value at the grid nodes inside the domain; an error naming the first
+/// place where it is not a finite positive number.
+fn checked_range(grid: &super::Grid, values: &[f64], inside: &[bool], what: &str) -> Result<(f64, f64)> {
+    if let Some(k) = (0..grid.len()).find(|&k| inside[k] && !(values[k].is_finite() && values[k] > 0.0)) {
+        let p = grid.node(k % grid.nx, k / grid.nx);
+        return Err(Error::input(format!(
+            "size field: {what} is {} at ({:.6}, {:.6}) inside the domain; it must be finite and > 0",
+            values[k], p[0], p[1]
+        )));
+    }
+    let (min, max) = (0..grid.len())
+        .filter(|&k| inside[k])
+        .fold((f64::INFINITY, 0.0f64), |(a, b), k| (a.min(values[k]), b.max(values[k])));
+    if !min.is_finite() {
+        return Err(Error::input(format!("size field: {what}: no grid node falls inside the domain")));
+    }
+    Ok((min, max))
+}

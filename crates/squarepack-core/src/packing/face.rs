@@ -1,0 +1,375 @@
+//! Step 3: cells packed in the face. An initial population from a quadtree sized by the
+//! spacing (paper §4.3), then the dynamics of eq. (4) with the square-cell force, with
+//! population control: cells added where the lattice has a gap, removed where they overlap.
+//! The boundary cells are fixed and keep the face cells inside.
+
+use super::force::{CellState, ForceModel};
+use super::neighbours::CellGrid;
+use crate::error::{Error, Result};
+use crate::geometry::Domain;
+use crate::mesh::Point;
+use crate::params::{Integrator, PackingParams};
+use crate::progress::Progress;
+use rayon::prelude::*;
+
+/// First-order step (method README: η ≈ 0.1–0.2; η ≥ 0.3 oscillated): displacement per unit
+/// force, as a fraction of the local spacing.
+const STEP: f64 = 0.15;
+/// Largest move of one cell in one step, as a fraction of its spacing (method README: 0.2·s).
+const MAX_STEP: f64 = 0.2;
+/// Second-order variant of eq. (4), semi-implicit Euler with m = 1: the velocity kept from one
+/// step to the next, 1 − c·dt/m.
+const MOMENTUM: f64 = 0.6;
+/// Neighbours are searched within this many spacings (the L^8 ball of radius 1.5·l0 reaches
+/// 1.95·l0 along a diagonal, with room for neighbours up to 15% larger).
+const SEARCH_RADIUS: f64 = 2.3;
+/// Population control deletes a cell whose nearest neighbour is closer than this fraction of
+/// the stable distance (method README: 0.8; 0.5–0.7 left squeezed pairs).
+const DELETE_RATIO: f64 = 0.8;
+/// ... and inserts a cell at a free side-by-side position only if its nearest neighbour there
+/// would be farther than this (hysteresis against insert/delete cycles).
+const INSERT_RATIO: f64 = 0.9;
+/// A new cell must be at least this many spacings from the boundary (the boundary row sits at 1).
+const INSERT_BOUNDARY_GAP: f64 = 0.75;
+/// Face cells may not come closer to the boundary than this many spacings; closer ones are put
+/// back inside (overlap with the boundary cells is then resolved by population control).
+const MIN_BOUNDARY_GAP: f64 = 0.4;
+/// The dynamics settle for this many iterations before population control first acts.
+const WARMUP_ITERATIONS: usize = 20;
+/// Iterations between two population-control rounds.
+const POPULATION_INTERVAL: usize = 15;
+/// Population control acts only near equilibrium: mean movement below this fraction of s ...
+const POPULATION_RESIDUAL: f64 = 0.01;
+/// ... or after this many intervals without reaching it.
+const POPULATION_PATIENCE: usize = 3;
+/// Hard stop of population control (method README: without one, insert/delete cycled
+/// hundreds of times where the lattice cannot fit).
+const MAX_POPULATION_ROUNDS: usize = 12;
+/// After the dynamics, a cell this close to another (fraction of l0) is a duplicate.
+const DUPLICATE_RATIO: f64 = 0.5;
+/// How often the "near the boundary" flags are refreshed (cells move at most 0.2·s per step).
+const NEAR_REFRESH: usize = 8;
+/// Cells within this many spacings of the boundary are checked for escaping every step.
+const NEAR_BOUNDARY: f64 = 0.4 + MAX_STEP * NEAR_REFRESH as f64 + 0.5;
+/// Progress is reported every this many iterations.
+const REPORT_EVERY: usize = 5;
+
+/// What the dynamics did.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct PackingStats {
+    pub initial_cells: usize,
+    pub final_cells: usize,
+    pub boundary_cells: usize,
+    pub iterations: usize,
+    pub converged: bool,
+    pub residual: f64,
+    pub inserted: usize,
+    pub deleted: usize,
+    pub population_rounds: usize,
+    /// Mean movement / spacing after each iteration (the convergence history).
+    pub history: Vec<f64>,
+}
+
+/// The fields the dynamics read: spacing s(p) and cross angle θ(p).
+pub struct Fieldview<'a> {
+    pub spacing: &'a (dyn Fn(Point) -> f64 + Sync),
+    pub angle: &'a (dyn Fn(Point) -> f64 + Sync),
+}
+
+impl Fieldview<'_> {
+    #[inline]
+    fn state(&self, x: Point) -> CellState {
+        CellState { x, side: (self.spacing)(x), angle: (self.angle)(x) }
+    }
+}
+
+/// A tiny deterministic generator (SplitMix64): the only randomness is the initial jitter.
+pub(crate) struct SplitMix64(u64);
+impl SplitMix64 {
+    pub(crate) fn new(seed: u64) -> Self {
+        SplitMix64(seed ^ 0x9E37_79B9_7F4A_7C15)
+    }
+    pub(crate) fn next_f64(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// The initial face population (paper §4.3): a quadtree refined until each leaf is no larger
+/// than the spacing at its centre; leaves are visited in quadtree (Morton) order and the
+/// fractional count (leaf area / s²) is carried from leaf to leaf, so the total and the local
+/// density both match ∫ dA / s² over the face.
+pub fn initial_face_cells(domain: &Domain, fields: &Fieldview, seed: u64) -> Vec<Point> {
+    let (lo, hi) = domain.bbox();
+    let root = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    let mut rng = SplitMix64::new(seed);
+    let mut out = Vec::new();
+    let mut carry = 0.5;
+    let mut stack = vec![(lo[0], lo[1], root)];
+    while let Some((x0, y0, l)) = stack.pop() {
+        let c = [x0 + 0.5 * l, y0 + 0.5 * l];
+        let s = (fields.spacing)(c);
+        let dist = domain.distance_to_boundary(c);
+        let inside = domain.contains(c);
+        if !inside && dist > 0.75 * l {
+            continue; // the whole square is outside
+        }
+        if l > s {
+            // Children pushed in reverse so they pop in Morton order.
+            let h = 0.5 * l;
+            for (dx, dy) in [(1.0, 1.0), (0.0, 1.0), (1.0, 0.0), (0.0, 0.0)] {
+                stack.push((x0 + dx * h, y0 + dy * h, h));
+            }
+            continue;
+        }
+        if !inside || dist <= 0.5 * s {
+            continue; // the boundary cells cover this band
+        }
+        carry += (l / s) * (l / s);
+        while carry >= 1.0 {
+            carry -= 1.0;
+            let j = [rng.next_f64() - 0.5, rng.next_f64() - 0.5];
+            let p = [c[0] + 0.5 * l * j[0], c[1] + 0.5 * l * j[1]];
+            out.push(if domain.contains(p) { p } else { c });
+        }
+    }
+    out
+}
+
+/// Run the dynamics of the face cells among the fixed boundary cells until equilibrium.
+pub fn relax_face_cells(
+    domain: &Domain,
+    fields: &Fieldview,
+    fixed: &[Point],
+    mut free: Vec<Point>,
+    params: &PackingParams,
+    progress: &dyn Progress,
+) -> Result<(Vec<Point>, PackingStats)> {
+    let model = ForceModel::LpNorm { p: params.norm_exponent };
+    let model = if params.norm_exponent <= 0.0 { ForceModel::Corners { weight: super::force::CORNER_WEIGHT } } else { model };
+    let fixed_states: Vec<CellState> = fixed.par_iter().map(|&x| fields.state(x)).collect();
+    let mut stats = PackingStats { initial_cells: free.len(), boundary_cells: fixed.len(), ..Default::default() };
+    let mut velocity = vec![[0.0; 2]; free.len()];
+    let mut near = vec![true; free.len()];
+    let mut last_round = 0;
+    let mut settled = free.is_empty();
+    let mut residual = f64::INFINITY;
+    for it in 0..params.max_iterations {
+        if progress.cancelled() {
+            return Err(Error::Cancelled);
+        }
+        let states: Vec<CellState> = free.par_iter().map(|&x| fields.state(x)).collect();
+        let all: Vec<CellState> = fixed_states.iter().chain(states.iter()).copied().collect();
+        let positions: Vec<Point> = all.iter().map(|c| c.x).collect();
+        let bucket = mean_side(&all);
+        let grid = CellGrid::build(&positions, bucket);
+        let nfixed = fixed.len();
+
+        if !settled && it >= WARMUP_ITERATIONS && it >= last_round + POPULATION_INTERVAL {
+            let waited = it >= last_round + POPULATION_PATIENCE * POPULATION_INTERVAL;
+            if residual < POPULATION_RESIDUAL || waited {
+                let changed = control_population(domain, fields, &model, &all, nfixed, &grid, &mut free, &mut stats);
+                last_round = it;
+                stats.population_rounds += 1;
+                if changed == 0 || stats.population_rounds >= MAX_POPULATION_ROUNDS {
+                    settled = true;
+                }
+                if changed > 0 {
+                    velocity = vec![[0.0; 2]; free.len()];
+                    near = vec![true; free.len()];
+                    continue; // states and grid are stale
+                }
+            }
+        }
+
+        let force: Vec<Point> = (0..free.len())
+            .into_par_iter()
+            .map(|i| {
+                let a = &states[i];
+                let me = (nfixed + i) as u32;
+                let mut f = [0.0, 0.0];
+                grid.for_each_near(a.x, SEARCH_RADIUS * a.side, |j| {
+                    if j != me {
+                        let g = model.on(a, &all[j as usize]);
+                        f[0] += g[0];
+                        f[1] += g[1];
+                    }
+                });
+                f
+            })
+            .collect();
+        let refresh = it % NEAR_REFRESH == 0;
+        let moves: Vec<(Point, Point, bool, f64)> = (0..free.len())
+            .into_par_iter()
+            .map(|i| {
+                let s = states[i].side;
+                let mut v = [STEP * s * force[i][0], STEP * s * force[i][1]];
+                if params.integrator == Integrator::SecondOrder {
+                    v = [MOMENTUM * velocity[i][0] + v[0], MOMENTUM * velocity[i][1] + v[1]];
+                }
+                let len = v[0].hypot(v[1]);
+                if len > MAX_STEP * s {
+                    v = [v[0] * MAX_STEP * s / len, v[1] * MAX_STEP * s / len];
+                }
+                let mut q = [free[i][0] + v[0], free[i][1] + v[1]];
+                let mut is_near = near[i];
+                if is_near || refresh {
+                    let b = domain.closest_boundary(q);
+                    if !domain.contains(q) || b.distance < MIN_BOUNDARY_GAP * s {
+                        // Put it back inside, half a cell off the boundary (domain on the left).
+                        let n = [-b.tangent[1], b.tangent[0]];
+                        q = [b.point[0] + 0.5 * s * n[0], b.point[1] + 0.5 * s * n[1]];
+                        v = [0.0, 0.0];
+                    }
+                    if refresh {
+                        is_near = b.distance < NEAR_BOUNDARY * s;
+                    }
+                }
+                let moved = (q[0] - free[i][0]).hypot(q[1] - free[i][1]) / s;
+                (q, v, is_near, moved)
+            })
+            .collect();
+        let mut total = 0.0;
+        for (i, (q, v, is_near, moved)) in moves.into_iter().enumerate() {
+            free[i] = q;
+            velocity[i] = v;
+            near[i] = is_near;
+            total += moved;
+        }
+        residual = if free.is_empty() { 0.0 } else { total / free.len() as f64 };
+        stats.iterations = it + 1;
+        stats.history.push(residual);
+        if it % REPORT_EVERY == 0 {
+            progress.packing(it, params.max_iterations, fixed.len() + free.len(), residual);
+        }
+        if settled && residual < params.tolerance {
+            stats.converged = true;
+            break;
+        }
+    }
+    remove_duplicates(fields, &model, fixed, &mut free, &mut stats);
+    stats.residual = residual;
+    stats.final_cells = free.len();
+    Ok((free, stats))
+}
+
+fn mean_side(all: &[CellState]) -> f64 {
+    if all.is_empty() {
+        return 1.0;
+    }
+    all.iter().map(|c| c.side).sum::<f64>() / all.len() as f64
+}
+
+/// One round of population control; returns how many cells were added or removed.
+#[allow(clippy::too_many_arguments)]
+fn control_population(
+    domain: &Domain,
+    fields: &Fieldview,
+    model: &ForceModel,
+    all: &[CellState],
+    nfixed: usize,
+    grid: &CellGrid,
+    free: &mut Vec<Point>,
+    stats: &mut PackingStats,
+) -> usize {
+    // Overlaps: the partners closer than DELETE_RATIO, found in parallel, resolved in index
+    // order so the result is the same on any number of threads.
+    let crowded: Vec<Vec<u32>> = (nfixed..all.len())
+        .into_par_iter()
+        .map(|i| {
+            let a = &all[i];
+            let mut partners = Vec::new();
+            grid.for_each_near(a.x, SEARCH_RADIUS * a.side, |j| {
+                if j as usize != i && model.ratio(a, &all[j as usize]) < DELETE_RATIO {
+                    partners.push(j);
+                }
+            });
+            partners
+        })
+        .collect();
+    let mut alive = vec![true; all.len()];
+    let mut deleted = 0;
+    for (k, partners) in crowded.iter().enumerate() {
+        let i = nfixed + k;
+        if partners.iter().any(|&j| alive[j as usize]) {
+            alive[i] = false;
+            deleted += 1;
+        }
+    }
+    // Gaps: a side-by-side position of a cell (x ± s·arm) with no cell near it.
+    let candidates: Vec<CellState> = (0..all.len())
+        .into_par_iter()
+        .flat_map_iter(|i| {
+            let a = all[i];
+            let (sn, cs) = a.angle.sin_cos();
+            [[cs, sn], [-sn, cs], [-cs, -sn], [sn, -cs]]
+                .into_iter()
+                .map(move |arm| [a.x[0] + a.side * arm[0], a.x[1] + a.side * arm[1]])
+        })
+        .filter_map(|q| {
+            let c = fields.state(q);
+            if !domain.contains(q) || domain.distance_to_boundary(q) < INSERT_BOUNDARY_GAP * c.side {
+                return None;
+            }
+            let mut free_here = true;
+            grid.for_each_near(q, SEARCH_RADIUS * c.side, |j| {
+                if free_here && alive[j as usize] && model.ratio(&c, &all[j as usize]) < INSERT_RATIO {
+                    free_here = false;
+                }
+            });
+            free_here.then_some(c)
+        })
+        .collect();
+    // Candidates may crowd each other: accept them one by one, in a fixed order, checking each
+    // against those already accepted through a hash of buckets.
+    let bucket = mean_side(all);
+    let key = |p: Point| ((p[0] / bucket).floor() as i64, (p[1] / bucket).floor() as i64);
+    let mut taken: std::collections::HashMap<(i64, i64), Vec<usize>> = Default::default();
+    let mut accepted: Vec<CellState> = Vec::new();
+    for c in candidates {
+        let (ki, kj) = key(c.x);
+        let reach = (SEARCH_RADIUS * c.side / bucket).ceil() as i64;
+        let clear = (ki - reach..=ki + reach).all(|a| {
+            (kj - reach..=kj + reach).all(|b| {
+                taken.get(&(a, b)).is_none_or(|ids| ids.iter().all(|&k| model.ratio(&c, &accepted[k]) >= INSERT_RATIO))
+            })
+        });
+        if clear {
+            taken.entry((ki, kj)).or_default().push(accepted.len());
+            accepted.push(c);
+        }
+    }
+    let inserted = accepted.len();
+    let mut next: Vec<Point> = (0..free.len()).filter(|&k| alive[nfixed + k]).map(|k| free[k]).collect();
+    next.extend(accepted.iter().map(|c| c.x));
+    *free = next;
+    stats.inserted += inserted;
+    stats.deleted += deleted;
+    inserted + deleted
+}
+
+/// Drop face cells that ended on top of another cell.
+fn remove_duplicates(fields: &Fieldview, model: &ForceModel, fixed: &[Point], free: &mut Vec<Point>, stats: &mut PackingStats) {
+    let all: Vec<CellState> = fixed.iter().chain(free.iter()).map(|&x| fields.state(x)).collect();
+    let positions: Vec<Point> = all.iter().map(|c| c.x).collect();
+    let grid = CellGrid::build(&positions, mean_side(&all));
+    let mut alive = vec![true; all.len()];
+    for i in fixed.len()..all.len() {
+        let a = &all[i];
+        let mut dup = false;
+        grid.for_each_near(a.x, a.side, |j| {
+            if j as usize != i && alive[j as usize] && model.ratio(a, &all[j as usize]) < DUPLICATE_RATIO {
+                dup = true;
+            }
+        });
+        if dup {
+            alive[i] = false;
+            stats.deleted += 1;
+        }
+    }
+    let n = fixed.len();
+    *free = (0..free.len()).filter(|&k| alive[n + k]).map(|k| free[k]).collect();
+}

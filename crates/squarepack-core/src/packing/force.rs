@@ -1,0 +1,206 @@
+//! The proximity force between two square cells (paper §4.2).
+//!
+//! Two readings of eq. (3) are kept (method README, "which reading of eq. (3) packs squares"):
+//! the L^p distance in the pair's cross frame, whose unit ball is a rounded square, so the only
+//! stable neighbour positions are side by side; and the paper's central potential plus four
+//! corner sub-potentials.
+
+use crate::mesh::Point;
+
+/// The bubble force of eq. (1) with k0/l0 taken as 1 (only the shape matters for the
+/// equilibrium): repelling for w < 1, attracting for 1 < w ≤ 1.5, zero beyond.
+#[inline]
+pub fn bubble_force(w: f64) -> f64 {
+    if w > BUBBLE_RANGE {
+        0.0
+    } else {
+        1.25 * w * w * w - 2.375 * w * w + 1.125
+    }
+}
+
+/// Eq. (1): the force vanishes beyond w = 1.5.
+pub const BUBBLE_RANGE: f64 = 1.5;
+
+/// Eq. (3): weight of each corner sub-potential. The paper's √2 − 1 pulls weakly to the square
+/// positions (method README measured 1.6–3.8° deviation); 1.0 did better.
+pub const CORNER_WEIGHT: f64 = 1.0;
+
+/// How a pair of cells pushes and pulls.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ForceModel {
+    /// w = ‖R(−φ)(x_j − x_i)‖_p / l0 in the frame of the pair's mean cross φ.
+    LpNorm { p: f64 },
+    /// Eq. (3): central potential plus four corner sub-potentials of each cell.
+    Corners { weight: f64 },
+}
+
+/// One cell as the force sees it: centre, side s (the packing spacing there) and cross angle.
+#[derive(Clone, Copy, Debug)]
+pub struct CellState {
+    pub x: Point,
+    pub side: f64,
+    pub angle: f64,
+}
+
+/// The mean of two crosses: arg(e^{4iθa} + e^{4iθb}) / 4.
+#[inline]
+pub fn mean_cross(a: f64, b: f64) -> f64 {
+    let (sa, ca) = (4.0 * a).sin_cos();
+    let (sb, cb) = (4.0 * b).sin_cos();
+    let (s, c) = (sa + sb, ca + cb);
+    if s * s + c * c < 1e-12 {
+        a
+    } else {
+        s.atan2(c) / 4.0
+    }
+}
+
+impl ForceModel {
+    /// The force on cell `a` from cell `b` (the force on b is its negative).
+    #[inline]
+    pub fn on(&self, a: &CellState, b: &CellState) -> Point {
+        match *self {
+            ForceModel::LpNorm { p } => lp_force(a, b, p),
+            ForceModel::Corners { weight } => corner_force(a, b, weight),
+        }
+    }
+    /// The pair distance in units of the stable distance (w of eq. 1) under this model.
+    #[inline]
+    pub fn ratio(&self, a: &CellState, b: &CellState) -> f64 {
+        let r = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
+        let l0 = 0.5 * (a.side + b.side);
+        match *self {
+            ForceModel::LpNorm { p } => {
+                let phi = mean_cross(a.angle, b.angle);
+                lp_norm_grad(r, phi, p).0 / l0
+            }
+            ForceModel::Corners { .. } => r[0].hypot(r[1]) / l0,
+        }
+    }
+}
+
+/// ‖R(−φ) r‖_p and its gradient with respect to r.
+#[inline]
+fn lp_norm_grad(r: Point, phi: f64, p: f64) -> (f64, Point) {
+    let (s, c) = phi.sin_cos();
+    let a = c * r[0] + s * r[1];
+    let b = -s * r[0] + c * r[1];
+    let m = a.abs().max(b.abs());
+    if m == 0.0 {
+        return (0.0, [0.0, 0.0]);
+    }
+    let (ua, ub) = (a.abs() / m, b.abs() / m);
+    let (sum, ga, gb) = if p == 8.0 {
+        // The default exponent, without powf: this is the innermost loop of the packing.
+        let (a2, b2) = (ua * ua, ub * ub);
+        let (a4, b4) = (a2 * a2, b2 * b2);
+        (a4 * a4 + b4 * b4, a4 * a2 * ua, b4 * b2 * ub)
+    } else {
+        (ua.powf(p) + ub.powf(p), ua.powf(p - 1.0), ub.powf(p - 1.0))
+    };
+    let k = if p == 8.0 { sum.sqrt().sqrt().sqrt() } else { sum.powf(1.0 / p) };
+    let n = m * k;
+    // ∂n/∂a = sign(a) (|a|/n)^{p−1}; scaled by m here, so divide by k^{p−1}.
+    let kp = if p == 8.0 { sum / k } else { k.powf(p - 1.0) };
+    let (da, db) = (a.signum() * ga / kp, b.signum() * gb / kp);
+    (n, [c * da - s * db, s * da + c * db])
+}
+
+#[inline]
+fn lp_force(a: &CellState, b: &CellState, p: f64) -> Point {
+    let r = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
+    let l0 = 0.5 * (a.side + b.side);
+    let phi = mean_cross(a.angle, b.angle);
+    let (n, g) = lp_norm_grad(r, phi, p);
+    let f = bubble_force(n / l0);
+    // f > 0 repels: a moves against the gradient of the distance to b.
+    [-f * g[0], -f * g[1]]
+}
+
+/// Central bubble between the centres plus the corners of each cell acting on the other's
+/// centre with stable distance r_a + (√2 − 1) r_b (r = s/2), antisymmetrised so that the pair
+/// force obeys action = reaction.
+#[inline]
+fn corner_force(a: &CellState, b: &CellState, weight: f64) -> Point {
+    let central = radial(a.x, b.x, 0.5 * (a.side + b.side));
+    let from_b = corners_on(a, b);
+    let from_a = corners_on(b, a);
+    [
+        central[0] + 0.5 * weight * (from_b[0] - from_a[0]),
+        central[1] + 0.5 * weight * (from_b[1] - from_a[1]),
+    ]
+}
+
+/// The force on `a`'s centre from the four corner sub-potentials of `b`.
+#[inline]
+fn corners_on(a: &CellState, b: &CellState) -> Point {
+    let rb = 0.5 * b.side;
+    let l0 = 0.5 * a.side + (std::f64::consts::SQRT_2 - 1.0) * rb;
+    let mut f = [0.0, 0.0];
+    for k in 0..4 {
+        let t = b.angle + std::f64::consts::FRAC_PI_4 + k as f64 * std::f64::consts::FRAC_PI_2;
+        let corner = [b.x[0] + std::f64::consts::SQRT_2 * rb * t.cos(), b.x[1] + std::f64::consts::SQRT_2 * rb * t.sin()];
+        let g = radial(a.x, corner, l0);
+        f[0] += g[0];
+        f[1] += g[1];
+    }
+    f
+}
+
+/// Eq. (1) between two points: on `a`, along a − b when repelling.
+#[inline]
+fn radial(a: Point, b: Point, l0: f64) -> Point {
+    let d = [a[0] - b[0], a[1] - b[1]];
+    let l = d[0].hypot(d[1]);
+    if l == 0.0 {
+        return [0.0, 0.0];
+    }
+    let f = bubble_force(l / l0);
+    [f * d[0] / l, f * d[1] / l]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cell(x: f64, y: f64, angle: f64) -> CellState {
+        CellState { x: [x, y], side: 1.0, angle }
+    }
+
+    #[test]
+    fn bubble_force_is_zero_at_the_stable_distance_and_beyond_its_range() {
+        assert!(bubble_force(1.0).abs() < 1e-15);
+        assert_eq!(bubble_force(1.6), 0.0);
+        assert!(bubble_force(0.5) > 0.0 && bubble_force(1.2) < 0.0);
+    }
+
+    #[test]
+    fn side_by_side_is_in_equilibrium_and_forces_are_opposite() {
+        for model in [ForceModel::LpNorm { p: 8.0 }, ForceModel::Corners { weight: CORNER_WEIGHT }] {
+            let (a, b) = (cell(0.0, 0.0, 0.3), cell(0.3f64.cos(), 0.3f64.sin(), 0.3));
+            let f = model.on(&a, &b);
+            assert!(f[0].hypot(f[1]) < 1e-9, "{model:?}: {f:?}");
+            let (a, b) = (cell(0.0, 0.0, 0.1), cell(0.7, 0.2, -0.2));
+            let (fa, fb) = (model.on(&a, &b), model.on(&b, &a));
+            assert!((fa[0] + fb[0]).abs() < 1e-12 && (fa[1] + fb[1]).abs() < 1e-12, "{model:?}");
+        }
+    }
+
+    #[test]
+    fn lp_norm_gradient_matches_finite_differences() {
+        let (r, phi, h) = ([0.7, -0.4], 0.35, 1e-7);
+        let (_, g) = lp_norm_grad(r, phi, 8.0);
+        let gx = (lp_norm_grad([r[0] + h, r[1]], phi, 8.0).0 - lp_norm_grad([r[0] - h, r[1]], phi, 8.0).0) / (2.0 * h);
+        let gy = (lp_norm_grad([r[0], r[1] + h], phi, 8.0).0 - lp_norm_grad([r[0], r[1] - h], phi, 8.0).0) / (2.0 * h);
+        assert!((g[0] - gx).abs() < 1e-6 && (g[1] - gy).abs() < 1e-6, "{g:?} vs {gx} {gy}");
+        let (n8, _) = lp_norm_grad(r, phi, 8.0);
+        let (n8b, _) = lp_norm_grad(r, phi, 8.000001);
+        assert!((n8 - n8b).abs() < 1e-5);
+    }
+
+    #[test]
+    fn mean_cross_treats_quarter_turns_as_equal() {
+        let q = std::f64::consts::FRAC_PI_2;
+        assert!((mean_cross(0.2, 0.2 + q) - 0.2).abs() < 1e-12);
+    }
+}
