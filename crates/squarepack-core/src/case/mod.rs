@@ -6,6 +6,9 @@ use crate::error::{Error, Result};
 use crate::expr::Expr;
 use crate::mesh::Point;
 use crate::params::MeshKind;
+use std::path::Path;
+
+mod parse;
 
 pub const FORMAT: &str = "squarepack-case/1";
 
@@ -14,7 +17,10 @@ pub const FORMAT: &str = "squarepack-case/1";
 pub enum LoopSpec {
     /// Closed implicitly; every vertex is a corner.
     Polygon(Vec<Point>),
-    Circle { center: Point, radius: f64 },
+    Circle {
+        center: Point,
+        radius: f64,
+    },
     /// One closed subpath of SVG path data, y up.
     Svg(String),
 }
@@ -32,9 +38,15 @@ pub enum SizeSpec {
     Expr(Expr),
     /// A point/cell array of a mesh file (resolved by the Python layer through meshio into
     /// `Samples`); the path is relative to the case file.
-    File { path: String, array: String },
+    File {
+        path: String,
+        array: String,
+    },
     /// Values at scattered points (from a file or a Python caller), interpolated.
-    Samples { points: Vec<Point>, values: Vec<f64> },
+    Samples {
+        points: Vec<Point>,
+        values: Vec<f64>,
+    },
     /// Values already on the background grid the fields module chose (Python callables).
     Grid(crate::fields::GridValues),
 }
@@ -50,7 +62,10 @@ pub enum DirectionSpec {
     VectorExpr(Expr, Expr),
     /// Directions (degrees) at a few points; smooth in between.
     Samples(Vec<(Point, f64)>),
-    File { path: String, array: String },
+    File {
+        path: String,
+        array: String,
+    },
     /// Angles in radians already on the background grid (Python callables, resolved files).
     Grid(crate::fields::GridValues),
 }
@@ -67,16 +82,23 @@ pub struct Case {
 }
 
 impl Case {
-    /// Read a case from JSON text. `source` names the file in error messages.
+    /// Read a case from JSON text. `source` names the file in error messages; the name
+    /// defaults to "case" when the document has none.
     pub fn from_json(text: &str, source: &str) -> Result<Case> {
-        parse::case_from_json(text).map_err(|e| e.context(source))
+        parse::case_from_json(text, "case").map_err(|e| e.context(source))
     }
-}
 
-mod parse {
-    use super::*;
-
-    pub fn case_from_json(_text: &str) -> Result<Case> {
-        Err(Error::input("case reader not written yet"))
+    /// Read a case file. Errors start with the path; the name defaults to the file stem.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Case> {
+        let path = path.as_ref();
+        let source = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::input(format!("{source}: cannot read the case file: {e}")))?;
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .filter(|s| !s.is_empty())
+            .unwrap_or_else(|| "case".to_string());
+        parse::case_from_json(&text, &stem).map_err(|e| e.context(&source))
     }
 }
