@@ -38,6 +38,8 @@ enum Tok {
     RParen,
     Comma,
     End,
+    /// Where lexing failed; everything after it is unread.
+    Bad(Error),
 }
 
 #[derive(Clone, Debug)]
@@ -70,9 +72,26 @@ fn is_name_char(c: char) -> bool {
     c.is_ascii_alphanumeric() || c == '_'
 }
 
-fn lex(text: &str) -> Result<Vec<Token>> {
+/// Tokenise `text`. A lexical error becomes a final `Bad` token instead of failing at once, so
+/// that the parser reports problems left to right (`a.b` is about the unknown name `a`, not
+/// the stray `.b` after it).
+fn lex(text: &str) -> Vec<Token> {
     let chars: Vec<char> = text.chars().collect();
     let mut toks = Vec::new();
+    let end_col = chars.len() + 1;
+    let tok = match lex_into(&chars, &mut toks) {
+        Ok(()) => Tok::End,
+        Err(e) => Tok::Bad(e),
+    };
+    toks.push(Token {
+        tok,
+        col: end_col,
+        text: String::new(),
+    });
+    toks
+}
+
+fn lex_into(chars: &[char], toks: &mut Vec<Token>) -> Result<()> {
     let mut i = 0;
     while i < chars.len() {
         let c = chars[i];
@@ -83,7 +102,7 @@ fn lex(text: &str) -> Result<Vec<Token>> {
         }
         let start = i;
         let tok = if c.is_ascii_digit() || c == '.' {
-            i = lex_number(&chars, i);
+            i = lex_number(chars, i);
             // A number glued to letters, digits or another dot (`2x`, `1e`, `1.2.3`) is a typo,
             // not two tokens: reporting the whole run names what the user actually wrote.
             let mut end = i;
@@ -131,7 +150,7 @@ fn lex(text: &str) -> Result<Vec<Token>> {
                     };
                     return Err(err(
                         col,
-                        format!("unexpected character '{}'{hint}", c.escape_debug()),
+                        format!("unexpected character {}{hint}", show_char(c)),
                     ));
                 }
             }
@@ -142,12 +161,7 @@ fn lex(text: &str) -> Result<Vec<Token>> {
             text: chars[start..i].iter().collect(),
         });
     }
-    toks.push(Token {
-        tok: Tok::End,
-        col: chars.len() + 1,
-        text: String::new(),
-    });
-    Ok(toks)
+    Ok(())
 }
 
 /// End of the longest number starting at `i`: digits, an optional fraction, an optional
@@ -186,8 +200,8 @@ struct Parser {
 
 /// Parse `text` into a postfix program and the stack depth it needs.
 pub(crate) fn compile(text: &str) -> Result<(Vec<Op>, usize)> {
-    let toks = lex(text)?;
-    if toks.len() == 1 {
+    let toks = lex(text);
+    if toks.len() == 1 && toks[0].tok == Tok::End {
         return Err(err(1, "empty expression"));
     }
     let mut p = Parser {
@@ -202,13 +216,9 @@ pub(crate) fn compile(text: &str) -> Result<(Vec<Op>, usize)> {
         Tok::End => {}
         Tok::RParen => return Err(err(t.col, "unmatched ')'")),
         _ => {
-            return Err(err(
-                t.col,
-                format!(
-                    "expected an operator or the end of the expression, found {}",
-                    t.found()
-                ),
-            ))
+            return Err(Parser::unexpected(t, |f| {
+                format!("expected an operator or the end of the expression, found {f}")
+            }))
         }
     }
     let stack = stack_need(&p.prog)
@@ -231,6 +241,15 @@ fn stack_need(prog: &[Op]) -> Option<usize> {
 }
 
 impl Parser {
+    /// The error for meeting `t` where something else was expected: a lexical error at that
+    /// spot explains more than "found X" would.
+    fn unexpected(t: &Token, msg: impl FnOnce(String) -> String) -> Error {
+        match &t.tok {
+            Tok::Bad(e) => e.clone(),
+            _ => err(t.col, msg(t.found())),
+        }
+    }
+
     fn peek(&self) -> &Token {
         // lex() always ends the list with End and the parser never steps past it.
         &self.toks[self.pos.min(self.toks.len() - 1)]
@@ -354,13 +373,9 @@ impl Parser {
             }
             Tok::Name(name) => self.name(&t, name)?,
             _ => {
-                return Err(err(
-                    t.col,
-                    format!(
-                        "expected a number, x, y, pi, a function or '(', found {}",
-                        t.found()
-                    ),
-                ))
+                return Err(Self::unexpected(&t, |f| {
+                    format!("expected a number, x, y, pi, a function or '(', found {f}")
+                }))
             }
         }
         Ok(())
@@ -419,19 +434,17 @@ impl Parser {
         if t.tok == Tok::RParen {
             return Ok(());
         }
-        let msg = match func {
+        Err(Self::unexpected(&t, |found| match func {
             Some(f) => format!(
-                "expected ',' or ')' in the arguments of '{f}' (opened at column {}), found {}",
-                open.col,
-                t.found()
+                "expected ',' or ')' in the arguments of '{f}' (opened at column {}), \
+                 found {found}",
+                open.col
             ),
             None => format!(
-                "expected ')' to close the '(' at column {}, found {}",
-                open.col,
-                t.found()
+                "expected ')' to close the '(' at column {}, found {found}",
+                open.col
             ),
-        };
-        Err(err(t.col, msg))
+        }))
     }
 }
 
@@ -455,5 +468,15 @@ fn unknown_name(t: &Token, name: &str, called: bool) -> Error {
             t.col,
             format!("unknown name '{name}'{hint}; allowed: {ALLOWED_NAMES} (and functions {ALLOWED_FUNCTIONS})"),
         )
+    }
+}
+
+/// A character for a message: control and invisible characters as escapes, so an error about
+/// a stray NUL or tab is readable.
+fn show_char(c: char) -> String {
+    if c.is_control() || c.is_whitespace() {
+        format!("'{}' (U+{:04X})", c.escape_debug(), c as u32)
+    } else {
+        format!("'{c}'")
     }
 }

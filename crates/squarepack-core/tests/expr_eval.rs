@@ -1,0 +1,180 @@
+//! Values of well-formed expressions against hand-computed ones.
+
+use squarepack_core::expr::Expr;
+use std::f64::consts::PI;
+
+fn ev(src: &str, x: f64, y: f64) -> f64 {
+    Expr::parse(src)
+        .unwrap_or_else(|e| panic!("{src:?} should parse: {e}"))
+        .eval(x, y)
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * (1.0 + b.abs())
+}
+
+#[track_caller]
+fn check(src: &str, x: f64, y: f64, want: f64) {
+    let got = ev(src, x, y);
+    assert!(
+        close(got, want),
+        "{src:?} at ({x}, {y}): got {got}, want {want}"
+    );
+}
+
+#[test]
+fn numbers() {
+    check("1", 0.0, 0.0, 1.0);
+    check("1e-3", 0.0, 0.0, 1e-3);
+    check("2.5E+2", 0.0, 0.0, 250.0);
+    check(".5", 0.0, 0.0, 0.5);
+    check("5.", 0.0, 0.0, 5.0);
+    check("  0012.50  ", 0.0, 0.0, 12.5);
+}
+
+#[test]
+fn variables_and_pi() {
+    check("x", 3.0, 4.0, 3.0);
+    check("y", 3.0, 4.0, 4.0);
+    check("pi", 0.0, 0.0, PI);
+    check("2*pi*x", 0.5, 0.0, PI);
+}
+
+#[test]
+fn precedence() {
+    check("1 + 2 * 3", 0.0, 0.0, 7.0);
+    check("(1 + 2) * 3", 0.0, 0.0, 9.0);
+    check("2 * 3 ^ 2", 0.0, 0.0, 18.0);
+    check("1 - 2 - 3", 0.0, 0.0, -4.0);
+    check("8 / 4 / 2", 0.0, 0.0, 1.0);
+    check("x - y * 2", 5.0, 1.0, 3.0);
+    check("x / y * 2", 6.0, 3.0, 4.0);
+}
+
+#[test]
+fn power_is_right_associative_and_tighter_than_unary_minus() {
+    check("2^3^2", 0.0, 0.0, 512.0);
+    check("-x^2", 3.0, 0.0, -9.0);
+    check("-2^2", 0.0, 0.0, -4.0);
+    check("(-2)^2", 0.0, 0.0, 4.0);
+    check("2^-1", 0.0, 0.0, 0.5);
+    check("x^-2", 2.0, 0.0, 0.25);
+    check("2^-x^2", 1.0, 0.0, 0.5);
+    check("x^0.5", 9.0, 0.0, 3.0);
+    check("x^y", 2.0, 10.0, 1024.0);
+    check("x^3", -2.0, 0.0, -8.0);
+}
+
+#[test]
+fn unary_signs() {
+    check("--x", 3.0, 0.0, 3.0);
+    check("+x", 3.0, 0.0, 3.0);
+    check("-+-x", 3.0, 0.0, 3.0);
+    check("1 - -x", 2.0, 0.0, 3.0);
+    check("x * -y", 2.0, 3.0, -6.0);
+    check("-x * y", 2.0, 3.0, -6.0);
+}
+
+#[test]
+fn functions() {
+    check("sqrt(x)", 16.0, 0.0, 4.0);
+    check("exp(1)", 0.0, 0.0, std::f64::consts::E);
+    check("log(exp(2))", 0.0, 0.0, 2.0);
+    check("sin(pi/2)", 0.0, 0.0, 1.0);
+    check("cos(pi)", 0.0, 0.0, -1.0);
+    check("tan(pi/4)", 0.0, 0.0, 1.0);
+    // atan2(y, x): first argument is the ordinate, as in C and numpy.
+    check("atan2(1, 0)", 0.0, 0.0, PI / 2.0);
+    check("atan2(y, x)", -1.0, 0.0, PI);
+    check("abs(x)", -2.5, 0.0, 2.5);
+    check("min(x, y)", 1.0, 2.0, 1.0);
+    check("max(x, y)", 1.0, 2.0, 2.0);
+    check("max(0, max(-x, x - 1))", 0.5, 0.0, 0.0);
+    check("max(0, max(-x, x - 1))", 1.5, 0.0, 0.5);
+}
+
+#[test]
+fn shared_case_expressions() {
+    let r = (0.3f64 * 0.3 + 0.4 * 0.4).sqrt();
+    check("0.012 + 0.08*sqrt(x^2 + y^2)", 0.3, 0.4, 0.012 + 0.08 * r);
+    let a = "min(0.12, 0.008 + 0.15*sqrt(max(0, max(-x, x - 1))^2 + y^2))";
+    check(a, 0.5, 0.1, 0.008 + 0.15 * 0.1);
+    check(a, 2.5, 0.0, 0.12);
+    check(a, -0.2, 0.0, 0.008 + 0.15 * 0.2);
+}
+
+#[test]
+fn constant_folding_and_queries() {
+    let e = Expr::parse("2*pi + sqrt(4)").unwrap();
+    assert_eq!(e.constant_value(), Some(2.0 * PI + 2.0));
+    assert!(!e.uses_xy());
+    assert_eq!(e.source(), "2*pi + sqrt(4)");
+    let e = Expr::parse("0*x").unwrap();
+    // Not folded: 0*x is NaN at x = inf, and folding must never change a value.
+    assert_eq!(e.constant_value(), None);
+    assert!(e.uses_xy());
+    assert_eq!(Expr::parse("-(1)").unwrap().constant_value(), Some(-1.0));
+}
+
+#[test]
+fn ieee_results_not_panics() {
+    assert!(ev("sqrt(x)", -1.0, 0.0).is_nan());
+    assert_eq!(ev("1/x", 0.0, 0.0), f64::INFINITY);
+    assert_eq!(ev("log(x)", 0.0, 0.0), f64::NEG_INFINITY);
+    // NaN is not swallowed by min/max: an undefined size must stay visible.
+    assert!(ev("min(sqrt(x), 1)", -1.0, 0.0).is_nan());
+    assert!(ev("max(1, sqrt(x))", -1.0, 0.0).is_nan());
+}
+
+#[test]
+fn eval_many_matches_eval() {
+    let e = Expr::parse("sin(3*x) * cos(2*y) + x^2").unwrap();
+    let n = 10_007;
+    let xs: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
+    let ys: Vec<f64> = (0..n).map(|i| 1.0 - i as f64 * 7e-4).collect();
+    let mut out = vec![0.0; n];
+    e.eval_many(&xs, &ys, &mut out);
+    for i in 0..n {
+        assert_eq!(out[i], e.eval(xs[i], ys[i]));
+    }
+    let c = Expr::parse("0.25").unwrap();
+    c.eval_many(&xs, &ys, &mut out);
+    assert!(out.iter().all(|&v| v == 0.25));
+}
+
+#[test]
+fn deep_but_legal_nesting_evaluates() {
+    let depth = 60;
+    let src = format!("{}x{}", "(1+".repeat(depth), ")".repeat(depth));
+    check(&src, 0.5, 0.0, depth as f64 + 0.5);
+    // Long flat chains are not nesting: any length is fine.
+    let src = vec!["x"; 5000].join(" + ");
+    check(&src, 1.0, 0.0, 5000.0);
+    let src = vec!["x"; 5000].join(" - ");
+    check(&src, 1.0, 0.0, -4998.0);
+}
+
+/// Prints the time to sample a 1000×1000 grid; run with
+/// `cargo test -p squarepack-core --release --test expr_eval -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn timing_1000x1000_grid() {
+    let e = Expr::parse("min(0.12, 0.008 + 0.15*sqrt(max(0, max(-x, x - 1))^2 + y^2))").unwrap();
+    let n = 1000;
+    let xs: Vec<f64> = (0..n * n).map(|k| (k % n) as f64 / n as f64).collect();
+    let ys: Vec<f64> = (0..n * n).map(|k| (k / n) as f64 / n as f64).collect();
+    let mut out = vec![0.0; n * n];
+    let t = std::time::Instant::now();
+    let mut sum = 0.0;
+    for k in 0..n * n {
+        sum += e.eval(xs[k], ys[k]);
+    }
+    let serial = t.elapsed();
+    // The first call also starts rayon's thread pool; time the second.
+    e.eval_many(&xs, &ys, &mut out);
+    let t = std::time::Instant::now();
+    e.eval_many(&xs, &ys, &mut out);
+    let parallel = t.elapsed();
+    println!("1000x1000 grid: eval loop {serial:?}, eval_many {parallel:?} (checksum {sum:.6})");
+}
+
