@@ -177,4 +177,3 @@ fn timing_1000x1000_grid() {
     let parallel = t.elapsed();
     println!("1000x1000 grid: eval loop {serial:?}, eval_many {parallel:?} (checksum {sum:.6})");
 }
-
