@@ -437,3 +437,9 @@ proptest! {
         let _ = Case::from_json(&String::from_utf8_lossy(&text), SRC);
     }
 }
+
+#[test]
+fn duplicate_keys_are_refused() {
+    let text = "{\"format\": \"squarepack-case/1\",\n \"size\": 0.1,\n \"size\": 0.2}";
+    refused(text, &["invalid JSON at line 3", "duplicate key 'size'"]);
+}

@@ -8,6 +8,7 @@ use crate::mesh::Point;
 use crate::params::MeshKind;
 use std::path::Path;
 
+mod json;
 mod parse;
 
 pub const FORMAT: &str = "squarepack-case/1";

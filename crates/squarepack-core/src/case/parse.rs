@@ -34,7 +34,7 @@ const DIRECTION_VARIANTS: Variants = &[
 ];
 
 pub(super) fn case_from_json(text: &str, default_name: &str) -> Result<Case> {
-    let root: Value = serde_json::from_str(text).map_err(json_error)?;
+    let root = super::json::parse(text)?;
     let top = match &root {
         Value::Object(m) => m,
         other => {
@@ -415,23 +415,6 @@ fn point(v: &Value, path: &str) -> Result<Point> {
             format!("a point must be [x, y], got {}", describe(v)),
         )),
     }
-}
-
-fn json_error(e: serde_json::Error) -> Error {
-    // serde_json appends " at line L column C" to its message; restate it in our style.
-    let full = e.to_string();
-    let suffix = format!(" at line {} column {}", e.line(), e.column());
-    let msg = full.strip_suffix(&suffix).unwrap_or(&full);
-    let hint = if msg.contains("number out of range") {
-        " (numbers must be finite)"
-    } else {
-        ""
-    };
-    Error::input(format!(
-        "invalid JSON at line {}, column {}: {msg}{hint}",
-        e.line(),
-        e.column()
-    ))
 }
 
 fn at(path: &str, msg: impl std::fmt::Display) -> Error {
