@@ -2,9 +2,13 @@
 //! removal makes; pairs are taken best first (the paper's queue) or by a matching that raises
 //! the number of quads. Topology only: coordinates come in, no geometry queries go out.
 
+mod augment;
+
+use rayon::prelude::*;
+
 use crate::mesh::Point;
 use crate::params::MergeMode;
-use crate::triangulate::Triangulation;
+use crate::triangulate::{Triangulation, NONE};
 
 /// Quads (counter-clockwise) made of merged triangle pairs, and the triangles left over.
 #[derive(Clone, Debug, Default)]
@@ -13,13 +17,219 @@ pub struct QuadDominant {
     pub triangles: Vec<[u32; 3]>,
 }
 
-/// `cross_angle(p)` is the direction cross at p, as an angle in radians (any of its four arms).
+/// A corner whose sine (cross product over the product of the side lengths) is at most this is
+/// taken as flat or folded: the pair does not make a strictly convex quad.
+pub const CONVEX_SINE_TOLERANCE: f64 = 1e-9;
+
+/// Largest interior angle allowed in a merged quad, degrees. A corner near 180° is a triangle
+/// with a node on one side: it scores well on eq. (6) but is useless as a quad, and its
+/// split (step 7) makes near-degenerate sub-quads.
+pub const MAX_QUAD_CORNER_ANGLE_DEG: f64 = 170.0;
+
+/// λ of eq. (5) for a side with unit direction `u` against the cross arm at angle `theta`:
+/// |u·v| or |u·v⊥|, whichever is larger — so λ ∈ [1/√2, 1], 1 when the side follows an arm.
+pub fn side_alignment(u: [f64; 2], theta: f64) -> f64 {
+    let c = (u[0] * theta.cos() + u[1] * theta.sin()).abs();
+    if c >= std::f64::consts::FRAC_1_SQRT_2 {
+        c
+    } else {
+        (1.0 - c * c).max(0.0).sqrt()
+    }
+}
+
+/// True when the corners `q` (counter-clockwise) make a strictly convex quad with no corner
+/// above [`MAX_QUAD_CORNER_ANGLE_DEG`].
+pub fn is_mergeable_quad(q: [Point; 4]) -> bool {
+    // Turning angle at a corner = 180° − interior angle, so the corner limit is a lower bound
+    // on the turn: tan(turn) = cross/dot must stay above tan(180° − max angle) when dot > 0.
+    let min_turn_tan = (180.0 - MAX_QUAD_CORNER_ANGLE_DEG).to_radians().tan();
+    (0..4).all(|i| {
+        let (p, c, n) = (q[(i + 3) % 4], q[i], q[(i + 1) % 4]);
+        let a = [c[0] - p[0], c[1] - p[1]];
+        let b = [n[0] - c[0], n[1] - c[1]];
+        let cross = a[0] * b[1] - a[1] * b[0];
+        let dot = a[0] * b[0] + a[1] * b[1];
+        let scale = a[0].hypot(a[1]) * b[0].hypot(b[1]);
+        cross > CONVEX_SINE_TOLERANCE * scale && !(dot > 0.0 && cross < min_turn_tan * dot)
+    })
+}
+
+/// The quad left when the edge of half-edge `h` is removed, counter-clockwise: `h` runs a→b
+/// in a triangle (a, b, c), its twin b→a in (b, a, d), so the quad is (a, d, b, c).
+fn quad_of(tri: &Triangulation, h: u32) -> [u32; 4] {
+    let g = tri.halfedges[h as usize];
+    let (t, k) = ((h / 3) as usize, (h % 3) as usize);
+    let (t2, k2) = ((g / 3) as usize, (g % 3) as usize);
+    let a = tri.triangles[t][k];
+    let b = tri.triangles[t][(k + 1) % 3];
+    let c = tri.triangles[t][(k + 2) % 3];
+    let d = tri.triangles[t2][(k2 + 2) % 3];
+    [a, d, b, c]
+}
+
+fn next(h: u32) -> u32 {
+    if h % 3 == 2 {
+        h - 2
+    } else {
+        h + 1
+    }
+}
+
+/// Λ (eq. 6) of every mergeable pair, stored on both of its half-edges; `f64::NEG_INFINITY` for
+/// boundary edges and pairs that do not make a valid quad.
+///
+/// λ of a side depends on that edge alone, so it is computed once per triangulation edge (the
+/// cross field is sampled at each edge midpoint once, not four times per candidate).
+fn pair_scores(
+    points: &[Point],
+    tri: &Triangulation,
+    cross_angle: &(dyn Fn(Point) -> f64 + Sync),
+) -> Vec<f64> {
+    let nh = tri.halfedges.len();
+    let origin = |h: usize| tri.triangles[h / 3][h % 3] as usize;
+    let lambda_once: Vec<f64> = (0..nh)
+        .into_par_iter()
+        .map(|h| {
+            let g = tri.halfedges[h];
+            if g != NONE && (g as usize) < h {
+                return f64::NAN;
+            }
+            let (p, q) = (points[origin(h)], points[origin(next(h as u32) as usize)]);
+            let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+            let len = dx.hypot(dy);
+            if len <= 0.0 {
+                return f64::NAN;
+            }
+            let mid = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
+            side_alignment([dx / len, dy / len], cross_angle(mid))
+        })
+        .collect();
+    let lambda = |h: u32| {
+        let g = tri.halfedges[h as usize];
+        if g != NONE && g < h {
+            lambda_once[g as usize]
+        } else {
+            lambda_once[h as usize]
+        }
+    };
+    let once: Vec<f64> = (0..nh as u32)
+        .into_par_iter()
+        .map(|h| {
+            let g = tri.halfedges[h as usize];
+            if g == NONE || g < h {
+                return f64::NEG_INFINITY;
+            }
+            let q = quad_of(tri, h);
+            if !is_mergeable_quad(q.map(|v| points[v as usize])) {
+                return f64::NEG_INFINITY;
+            }
+            // The quad's sides are the two triangles' other edges (see quad_of).
+            let sides = [next(g), next(next(g)), next(h), next(next(h))];
+            // Fixed summation order: the score, hence the merge, must not depend on threads.
+            let s = sides.iter().fold(0.0, |acc, &e| acc + lambda(e));
+            let score = 0.25 * s;
+            if score.is_finite() {
+                score
+            } else {
+                f64::NEG_INFINITY
+            }
+        })
+        .collect();
+    (0..nh)
+        .into_par_iter()
+        .map(|h| {
+            let g = tri.halfedges[h];
+            if g != NONE && (g as usize) < h {
+                once[g as usize]
+            } else {
+                once[h]
+            }
+        })
+        .collect()
+}
+
+/// Merge triangle pairs into quads. `cross_angle(p)` is the direction cross at p, as an angle
+/// in radians (any of its four arms).
+///
+/// [`MergeMode::Greedy`] is the paper's priority queue: candidates sorted once by Λ (best
+/// first, ties by half-edge id so the result is reproducible), each merged when both triangles
+/// are still free. [`MergeMode::Matching`] starts from that and adds augmenting paths (see
+/// [`augment`]) that each make one more quad; it is a heuristic, not a proven optimum.
 pub fn merge_triangles(
     points: &[Point],
     tri: &Triangulation,
     cross_angle: &(dyn Fn(Point) -> f64 + Sync),
     mode: MergeMode,
 ) -> QuadDominant {
-    let _ = (points, tri, cross_angle, mode);
-    todo!()
+    let score = pair_scores(points, tri, cross_angle);
+    let mut via = greedy(tri, &score);
+    if mode == MergeMode::Matching {
+        augment::augment(tri, &score, &mut via);
+    }
+    collect(tri, &via)
+}
+
+/// `via[t]` is the half-edge of triangle t shared with its partner, or `NONE` when t is free.
+fn greedy(tri: &Triangulation, score: &[f64]) -> Vec<u32> {
+    let mut cand: Vec<(f64, u32)> = (0..score.len() as u32)
+        .into_par_iter()
+        .filter(|&h| score[h as usize] > f64::NEG_INFINITY && tri.halfedges[h as usize] > h)
+        .map(|h| (score[h as usize], h))
+        .collect();
+    cand.par_sort_unstable_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+    let mut via = vec![NONE; tri.triangles.len()];
+    for (_, h) in cand {
+        let g = tri.halfedges[h as usize];
+        let (t, u) = ((h / 3) as usize, (g / 3) as usize);
+        if via[t] == NONE && via[u] == NONE {
+            via[t] = h;
+            via[u] = g;
+        }
+    }
+    via
+}
+
+fn collect(tri: &Triangulation, via: &[u32]) -> QuadDominant {
+    let mut qd = QuadDominant::default();
+    for (t, &h) in via.iter().enumerate() {
+        if h == NONE {
+            qd.triangles.push(tri.triangles[t]);
+        } else if (tri.halfedges[h as usize] / 3) as usize > t {
+            qd.quads.push(quad_of(tri, h));
+        }
+    }
+    qd
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::triangulate::triangulate;
+
+    #[test]
+    fn alignment_is_one_on_an_arm_and_min_at_45_degrees() {
+        assert!((side_alignment([1.0, 0.0], 0.0) - 1.0).abs() < 1e-15);
+        assert!((side_alignment([0.0, 1.0], 0.0) - 1.0).abs() < 1e-15);
+        let d = std::f64::consts::FRAC_1_SQRT_2;
+        assert!((side_alignment([d, d], 0.0) - d).abs() < 1e-15);
+    }
+
+    #[test]
+    fn flat_corner_is_rejected() {
+        // The corner at (1, 0) is 175°.
+        let y = 5f64.to_radians().tan();
+        assert!(!is_mergeable_quad([[0.0, 0.0], [1.0, 0.0], [2.0, y], [1.0, 1.0]]));
+        assert!(is_mergeable_quad([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]));
+        assert!(!is_mergeable_quad([[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]));
+    }
+
+    #[test]
+    fn unit_square_merges_into_one_quad() {
+        let p = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let t = triangulate(&p, &[vec![0, 1, 2, 3]]).unwrap();
+        for mode in [MergeMode::Greedy, MergeMode::Matching] {
+            let qd = merge_triangles(&p, &t, &|_| 0.0, mode);
+            assert_eq!((qd.quads.len(), qd.triangles.len()), (1, 0));
+        }
+    }
 }
