@@ -29,6 +29,7 @@ pub struct QualityReport {
     pub eps_t: f64,
     pub eps_g: f64,
     pub valid: bool,
+    pub problems: Vec<String>,
 }
 
 pub fn report(

@@ -129,12 +129,12 @@ impl PyCase {
 }
 
 fn grid_values(x0: f64, y0: f64, h: f64, values: PyReadonlyArray2<f64>) -> PyResult<GridValues> {
-    let shape = values.shape();
-    let (ny, nx) = (shape[0], shape[1]);
+    let view = values.as_array();
+    let (ny, nx) = view.dim();
     if nx < 2 || ny < 2 || !(h > 0.0) {
         return Err(InputError::new_err("a field grid needs at least 2×2 nodes and a spacing > 0"));
     }
-    let values: Vec<f64> = values.as_array().iter().copied().collect();
+    let values: Vec<f64> = view.iter().copied().collect();
     Ok(GridValues { grid: Grid { origin: [x0, y0], h, nx, ny }, values })
 }
 

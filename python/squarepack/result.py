@@ -1,0 +1,143 @@
+"""Running the pipeline from Python, and what comes back."""
+
+from __future__ import annotations
+
+import json
+from typing import Any, Callable, Optional
+
+import numpy as np
+
+from . import _core
+from .case import Case
+
+ProgressHook = Callable[[str, int, int, int, float], Optional[bool]]
+
+
+def _params_json(
+    mesh: Optional[str] = None,
+    seed: int = 0,
+    max_elements: float = 20e6,
+    merge: str = "matching",
+    max_iterations: Optional[int] = None,
+    smoothing: int = 0,
+    integrator: Optional[str] = None,
+) -> str:
+    params: dict[str, Any] = {
+        "seed": int(seed),
+        "max_elements": float(max_elements),
+        "merge": merge,
+        "smoothing_iterations": int(smoothing),
+    }
+    if mesh is not None:
+        params["mesh"] = mesh
+    packing: dict[str, Any] = {}
+    if max_iterations is not None:
+        packing["max_iterations"] = int(max_iterations)
+    if integrator is not None:
+        packing["integrator"] = integrator
+    if packing:
+        params["packing"] = packing
+    return json.dumps(params)
+
+
+def prepare(case: Case, max_elements: float = 20e6) -> "_core.Prepared":
+    """Validate the case and build its fields (the method's Figure 1a), without meshing."""
+    return _core.prepare(case._core, _params_json(max_elements=max_elements))
+
+
+def mesh(
+    case: Case,
+    *,
+    mesh: Optional[str] = None,
+    seed: int = 0,
+    max_elements: float = 20e6,
+    merge: str = "matching",
+    max_iterations: Optional[int] = None,
+    smoothing: int = 0,
+    integrator: Optional[str] = None,
+    progress: Optional[ProgressHook] = None,
+    check: bool = True,
+) -> "Result":
+    """Mesh a case.
+
+    mesh: ``"all-quad"`` or ``"quad-dominant"`` (default: the case's own).
+    seed: the only randomness (initial jitter); the same seed gives the same mesh.
+    progress: called as ``progress(stage, iteration, max_iterations, cells, residual)``;
+        returning ``False`` stops the run (so does Ctrl-C), raising KeyboardInterrupt.
+    check: raise MeshError if the final mesh fails the validity check (default).
+    """
+    params = _params_json(mesh, seed, max_elements, merge, max_iterations, smoothing, integrator)
+    return Result(_core.generate(case._core, params, progress, check))
+
+
+class Result:
+    """The mesh and every stage that led to it, as numpy arrays."""
+
+    def __init__(self, core: "_core.MeshResult") -> None:
+        self._core = core
+        self.points: np.ndarray = core.points
+        self.quads: np.ndarray = core.quads
+        self.triangles: np.ndarray = core.triangles
+        self.node_loop: np.ndarray = core.node_loop
+        self.loop_names: list[str] = core.loop_names
+        self.report: dict[str, Any] = json.loads(core.report_json)
+        self.packing: dict[str, Any] = json.loads(core.packing_json)
+        self.timings: list[tuple[str, float]] = core.timings
+
+    @property
+    def kind(self) -> str:
+        return self._core.kind
+
+    def boundary_edges(self) -> tuple[np.ndarray, np.ndarray]:
+        """Edges used by one element, (e, 2), and the loop index of each, (e,)."""
+        return boundary_edges(self.quads, self.triangles, self.node_loop)
+
+    def to_meshio(self) -> Any:
+        """A meshio.Mesh with the boundary loops as named physical groups / node sets."""
+        from .io import to_meshio
+
+        edges, edge_loop = self.boundary_edges()
+        return to_meshio(self.points, self.quads, self.triangles, edges, edge_loop, self.loop_names, self.node_loop)
+
+    def write(self, path: str, fmt: Optional[str] = None) -> None:
+        """Write the mesh; the format follows the extension (.msh, .vtu, .inp, ...)."""
+        from .io import write_mesh
+
+        write_mesh(self.to_meshio(), path, fmt)
+
+    def polylines(self, tolerance: Optional[float] = None) -> list[np.ndarray]:
+        lo, hi = self.points.min(axis=0), self.points.max(axis=0)
+        tol = tolerance if tolerance is not None else 1e-4 * float(np.hypot(*(hi - lo)))
+        return self._core.polylines(tol)
+
+    def angle_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return self._core.angle_at(np.ascontiguousarray(x, float), np.ascontiguousarray(y, float))
+
+    def size_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return self._core.size_at(np.ascontiguousarray(x, float), np.ascontiguousarray(y, float))
+
+    def __repr__(self) -> str:
+        return (
+            f"Result({self.kind}, {len(self.points)} nodes, {len(self.quads)} quads, "
+            f"{len(self.triangles)} triangles, valid={self.report.get('valid')})"
+        )
+
+
+def boundary_edges(quads: np.ndarray, triangles: np.ndarray, node_loop: Optional[np.ndarray] = None) -> tuple[np.ndarray, np.ndarray]:
+    """Edges used by exactly one element (in the element's direction) and their loop."""
+    parts = []
+    for cells, n in ((quads, 4), (triangles, 3)):
+        cells = np.asarray(cells, dtype=np.int64).reshape(-1, n)
+        if len(cells):
+            parts.append(np.stack([cells, np.roll(cells, -1, axis=1)], axis=2).reshape(-1, 2))
+    if not parts:
+        return np.zeros((0, 2), np.int64), np.zeros(0, np.int64)
+    e = np.concatenate(parts)
+    key = np.sort(e, axis=1)
+    _, inv, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    once = counts[inv.ravel()] == 1
+    edges = e[once]
+    if node_loop is None:
+        return edges, np.zeros(len(edges), np.int64)
+    loop = np.maximum(np.asarray(node_loop)[edges[:, 0]], np.asarray(node_loop)[edges[:, 1]])
+    return edges, loop
