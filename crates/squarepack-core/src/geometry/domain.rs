@@ -4,12 +4,45 @@
 //! length along a loop.
 
 use crate::case::{DomainSpec, LoopSpec};
-use crate::error::Result;
-use crate::geometry::Curve;
+use crate::error::{Error, Result};
+use crate::geometry::curve::CurveShape;
+use crate::geometry::index::{flatten, Seg, SegIndex};
+use crate::geometry::vec2::{cross, dist, sub};
+use crate::geometry::{svg, validate, Curve};
 use crate::mesh::{BoundaryPos, Point};
+
+/// An SVG join is a corner where the tangent turns by more than this (radians, = 1°).
+///
+/// Measured on the airfoil hole of airfoil_channel.json: its 47 smooth Bézier joins kink by at
+/// most 0.0086° (the control points are rounded to 6 decimals), its trailing edge turns by
+/// 163.6°. A join the author meant to be smooth is within round-off of 0°, and any kink a
+/// mesh should keep is degrees wide, so 1° sits two orders of magnitude above the round-off
+/// and well below any drawn corner. The lbracket fillet's tangent joins (exactly 0°) stay smooth.
+pub const CORNER_ANGLE: f64 = std::f64::consts::PI / 180.0;
+/// Chord error of the indexing polyline, relative to the bounding-box diagonal: far below
+/// any mesh size, so the coarse answers of the index are already nearly exact.
+const CHORD_REL: f64 = 1e-5;
+/// Loops closer than this (relative to the diagonal) touch: a few chord errors, the finest
+/// gap the polyline can tell from contact (inscribed chords of two tangent circles part by
+/// up to two chord errors).
+const TOUCH_REL: f64 = 4.0 * CHORD_REL;
+/// Consecutive polygon points closer than this (relative to the extent) are one point.
+const DUPLICATE_REL: f64 = 1e-12;
+/// |area| below this fraction of extent² is no area.
+const ZERO_AREA_REL: f64 = 1e-12;
+/// A point this close (relative to the diagonal) to the boundary is on it: not strictly inside.
+const ON_BOUNDARY_REL: f64 = 1e-12;
+/// Most candidate chords refined on the exact curves per nearest-point query: beyond this the
+/// candidates are all within two chord errors of each other (a point at a circle's centre).
+const MAX_REFINE: usize = 8;
+/// A curve parameter this close to 0 or 1 is the join with the neighbouring curve.
+const JOIN_T: f64 = 1e-9;
 
 /// A closed chain of curves, oriented with the domain on its left (outer loop counter-clockwise,
 /// holes clockwise, whatever the input's orientation).
+///
+/// Build it with [`Loop::new`] (it caches the arc length at every join); the fields are public
+/// for reading, a changed loop needs a new `Loop`.
 #[derive(Clone, Debug)]
 pub struct Loop {
     /// `"outer"`, `"hole_1"`, ...: the name output groups get.
@@ -18,35 +51,84 @@ pub struct Loop {
     /// `corner[i]`: the join at the start of `curves[i]` is a corner (every polygon vertex; an
     /// SVG or circle join only where the tangent turns). Corners get fixed vertex cells.
     pub corner: Vec<bool>,
+    /// `cum[i]`: arc length at the start of `curves[i]`; `cum[n]` is the loop's length.
+    cum: Vec<f64>,
 }
 
 impl Loop {
+    pub fn new(name: impl Into<String>, curves: Vec<Curve>, corner: Vec<bool>) -> Loop {
+        let mut cum = Vec::with_capacity(curves.len() + 1);
+        let mut s = 0.0;
+        cum.push(s);
+        for c in &curves {
+            s += c.length();
+            cum.push(s);
+        }
+        Loop {
+            name: name.into(),
+            curves,
+            corner,
+            cum,
+        }
+    }
+
     /// Total arc length.
     pub fn length(&self) -> f64 {
-        todo!()
+        *self.cum.last().unwrap_or(&0.0)
     }
     /// Point at arc length `s` from the loop's start (taken modulo the length).
     pub fn point_at(&self, s: f64) -> Point {
-        let _ = s;
-        todo!()
+        let (i, t) = self.curve_at(s);
+        self.curves.get(i).map_or([f64::NAN; 2], |c| c.point(t))
     }
-    /// Unit tangent at arc length `s`, in the loop's direction (domain on the left).
+    /// Unit tangent at arc length `s`, in the loop's direction (domain on the left). At a
+    /// corner (s exactly at a join) it is the tangent of the curve that starts there.
     pub fn tangent_at(&self, s: f64) -> Point {
-        let _ = s;
-        todo!()
+        let (i, t) = self.curve_at(s);
+        self.curves.get(i).map_or([1.0, 0.0], |c| c.tangent(t))
     }
     /// Arc lengths of the corners, ascending. Empty for a smooth loop (a circle).
     pub fn corners(&self) -> Vec<f64> {
-        todo!()
+        (0..self.curves.len())
+            .filter(|&i| self.corner.get(i) == Some(&true))
+            .map(|i| self.cum[i])
+            .collect()
     }
     /// Which curve (index into `curves`) holds arc length `s`, and the parameter there.
     pub fn curve_at(&self, s: f64) -> (usize, f64) {
-        let _ = s;
-        todo!()
+        let len = self.length();
+        if self.curves.is_empty() || len <= 0.0 || !s.is_finite() {
+            return (0, 0.0);
+        }
+        let s = s.rem_euclid(len);
+        let n = self.curves.len();
+        let i = self
+            .cum
+            .partition_point(|&c| c <= s)
+            .saturating_sub(1)
+            .min(n - 1);
+        (i, self.curves[i].param_at_length(s - self.cum[i]))
     }
     /// Exact signed area (positive for counter-clockwise).
     pub fn signed_area(&self) -> f64 {
-        todo!()
+        self.curves.iter().map(|c| c.area_term()).sum()
+    }
+    /// Arc length from the loop start to parameter `t` of curve `i`, in [0, length).
+    pub fn arc_length_at(&self, i: usize, t: f64) -> f64 {
+        let s = self.cum[i] + self.curves[i].length_at(t);
+        if s >= self.length() {
+            s - self.length()
+        } else {
+            s
+        }
+    }
+    /// The same loop run the other way, starting at the same point.
+    fn reversed(&self) -> Loop {
+        let n = self.curves.len();
+        let curves = self.curves.iter().rev().map(|c| c.reversed()).collect();
+        // New curve j is old curve n-1-j backwards; it starts where old curve n-j started.
+        let corner = (0..n).map(|j| self.corner[(n - j) % n]).collect();
+        Loop::new(self.name.clone(), curves, corner)
     }
 }
 
@@ -64,44 +146,325 @@ pub struct BoundaryPoint {
 #[derive(Clone, Debug)]
 pub struct Domain {
     pub loops: Vec<Loop>,
+    index: SegIndex,
+    /// Chord error of the indexing polyline (absolute).
+    chord: f64,
+    bbox: (Point, Point),
+}
+
+/// What the query code needs of a nearest point: where, and which curve and parameter.
+struct Nearest {
+    loop_id: usize,
+    curve: usize,
+    t: f64,
+    point: Point,
+    distance: f64,
+}
+
+/// How loop `k` is named in error messages.
+pub(crate) fn loop_label(k: usize) -> String {
+    if k == 0 {
+        "outer loop".to_string()
+    } else {
+        format!("hole {k}")
+    }
+}
+
+fn extent(pts: &[Point]) -> f64 {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in pts {
+        lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+        hi = [hi[0].max(p[0]), hi[1].max(p[1])];
+    }
+    dist(lo, hi)
+}
+
+/// Curves and corner flags of one loop spec, in the input's orientation.
+fn loop_curves(spec: &LoopSpec) -> Result<(Vec<Curve>, Vec<bool>)> {
+    match spec {
+        LoopSpec::Polygon(pts) => {
+            if let Some((i, _)) = pts
+                .iter()
+                .enumerate()
+                .find(|(_, p)| !p[0].is_finite() || !p[1].is_finite())
+            {
+                return Err(Error::input(format!(
+                    "polygon point {} is not finite",
+                    i + 1
+                )));
+            }
+            let tol = DUPLICATE_REL * extent(pts);
+            let mut clean: Vec<Point> = Vec::with_capacity(pts.len());
+            for p in pts {
+                if clean.last().is_none_or(|q| dist(*q, *p) > tol) {
+                    clean.push(*p);
+                }
+            }
+            while clean.len() > 1 && dist(clean[0], clean[clean.len() - 1]) <= tol {
+                clean.pop();
+            }
+            if clean.len() < 3 {
+                return Err(Error::input(format!(
+                    "polygon has {} distinct point(s); at least 3 are needed",
+                    clean.len()
+                )));
+            }
+            let n = clean.len();
+            let curves = (0..n)
+                .map(|i| {
+                    Curve::new(CurveShape::Line {
+                        a: clean[i],
+                        b: clean[(i + 1) % n],
+                    })
+                })
+                .collect();
+            Ok((curves, vec![true; n]))
+        }
+        LoopSpec::Circle { center, radius } => {
+            if !center[0].is_finite() || !center[1].is_finite() || !radius.is_finite() {
+                return Err(Error::input("circle centre and radius must be finite"));
+            }
+            if *radius <= 0.0 {
+                return Err(Error::input(format!(
+                    "circle radius must be > 0, not {radius}"
+                )));
+            }
+            let pi = std::f64::consts::PI;
+            let half = |start: f64| {
+                Curve::new(CurveShape::Arc {
+                    center: *center,
+                    radii: [*radius; 2],
+                    rotation: 0.0,
+                    start,
+                    sweep: pi,
+                })
+            };
+            Ok((vec![half(0.0), half(pi)], vec![false, false]))
+        }
+        LoopSpec::Svg(data) => {
+            let curves = svg::parse_svg_loop(data)?;
+            if curves.iter().any(|c| !c.is_finite()) {
+                return Err(Error::input("SVG path has non-finite coordinates"));
+            }
+            let n = curves.len();
+            let corner = (0..n)
+                .map(|i| {
+                    let (a, b) = (curves[(i + n - 1) % n].tangent(1.0), curves[i].tangent(0.0));
+                    cross(a, b).atan2(crate::geometry::vec2::dot(a, b)).abs() > CORNER_ANGLE
+                })
+                .collect();
+            Ok((curves, corner))
+        }
+    }
 }
 
 impl Domain {
     /// Build and validate. Errors name the loop (`outer loop`, `hole 2`) and the problem.
     pub fn build(spec: &DomainSpec) -> Result<Domain> {
-        let _ = (spec, LoopSpec::Polygon(vec![]));
-        todo!()
+        let mut loops = Vec::with_capacity(1 + spec.holes.len());
+        for (k, ls) in std::iter::once(&spec.outer).chain(&spec.holes).enumerate() {
+            let label = loop_label(k);
+            let (curves, corner) = loop_curves(ls).map_err(|e| e.context(&label))?;
+            let name = if k == 0 {
+                "outer".to_string()
+            } else {
+                format!("hole_{k}")
+            };
+            let mut lp = Loop::new(name, curves, corner);
+            let pts: Vec<Point> = lp
+                .curves
+                .iter()
+                .flat_map(|c| {
+                    let (a, b) = c.bbox();
+                    [a, b]
+                })
+                .collect();
+            let size = extent(&pts);
+            let area = lp.signed_area();
+            if !area.is_finite() || !size.is_finite() {
+                return Err(Error::input(format!(
+                    "{label}: coordinates are too large to be finite"
+                )));
+            }
+            if area.abs() <= ZERO_AREA_REL * size * size {
+                return Err(Error::input(format!("{label} has zero area")));
+            }
+            // Domain on the left: the outer loop runs counter-clockwise, holes clockwise.
+            if (k == 0) != (area > 0.0) {
+                lp = lp.reversed();
+            }
+            loops.push(lp);
+        }
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        for c in loops.iter().flat_map(|l| &l.curves) {
+            let (a, b) = c.bbox();
+            lo = [lo[0].min(a[0]), lo[1].min(a[1])];
+            hi = [hi[0].max(b[0]), hi[1].max(b[1])];
+        }
+        let diag = dist(lo, hi);
+        let chord = CHORD_REL * diag;
+        let mut segs = Vec::new();
+        let mut per_loop = Vec::with_capacity(loops.len());
+        for (k, lp) in loops.iter().enumerate() {
+            let first = segs.len();
+            let mut seq = 0;
+            for (i, c) in lp.curves.iter().enumerate() {
+                let ts = flatten(c, chord);
+                for w in ts.windows(2) {
+                    segs.push(Seg {
+                        a: c.point(w[0]),
+                        b: c.point(w[1]),
+                        loop_id: k as u32,
+                        curve: i as u32,
+                        seq,
+                        t0: w[0],
+                        t1: w[1],
+                    });
+                    seq += 1;
+                }
+            }
+            per_loop.push(segs[first..].to_vec());
+        }
+        let index = SegIndex::new(segs);
+        validate::check(&index, &per_loop, TOUCH_REL * diag)?;
+        Ok(Domain {
+            loops,
+            index,
+            chord,
+            bbox: (lo, hi),
+        })
     }
+
     /// (min, max) corners of the bounding box.
     pub fn bbox(&self) -> (Point, Point) {
-        todo!()
+        self.bbox
     }
     /// Exact area: outer minus holes.
     pub fn area(&self) -> f64 {
-        todo!()
+        // Holes are clockwise, so their signed areas already subtract.
+        self.loops.iter().map(|l| l.signed_area()).sum()
     }
     /// Strictly inside the outer loop and outside every hole.
     pub fn contains(&self, p: Point) -> bool {
-        let _ = p;
-        todo!()
+        if !p[0].is_finite() || !p[1].is_finite() {
+            return false;
+        }
+        // Farther than a few chord errors from the polyline, the polyline and the curves agree.
+        if !self.index.any_within(p, 4.0 * self.chord) {
+            return self.index.crossings(p, None) % 2 == 1;
+        }
+        let Some(n) = self.nearest(p) else {
+            return false;
+        };
+        if n.distance <= ON_BOUNDARY_REL * self.diag() {
+            return false;
+        }
+        let lp = &self.loops[n.loop_id];
+        let m = lp.curves.len();
+        let d = sub(p, n.point);
+        let (inc, out) = if n.t <= JOIN_T {
+            (
+                lp.curves[(n.curve + m - 1) % m].tangent(1.0),
+                lp.curves[n.curve].tangent(0.0),
+            )
+        } else if n.t >= 1.0 - JOIN_T {
+            (
+                lp.curves[n.curve].tangent(1.0),
+                lp.curves[(n.curve + 1) % m].tangent(0.0),
+            )
+        } else {
+            let t = lp.curves[n.curve].tangent(n.t);
+            return cross(t, d) > 0.0;
+        };
+        // Nearest at a join: inside a convex corner means left of both sides, at a reflex
+        // corner left of either.
+        let (l_in, l_out) = (cross(inc, d) > 0.0, cross(out, d) > 0.0);
+        if cross(inc, out) >= 0.0 {
+            l_in && l_out
+        } else {
+            l_in || l_out
+        }
     }
     /// Distance from `p` to the nearest boundary point (any loop).
     pub fn distance_to_boundary(&self, p: Point) -> f64 {
-        let _ = p;
-        todo!()
+        self.nearest(p).map_or(f64::INFINITY, |n| n.distance)
     }
     pub fn closest_boundary(&self, p: Point) -> BoundaryPoint {
-        let _ = p;
-        todo!()
+        match self.nearest(p) {
+            Some(n) => {
+                let lp = &self.loops[n.loop_id];
+                BoundaryPoint {
+                    pos: BoundaryPos {
+                        loop_id: n.loop_id as u32,
+                        s: lp.arc_length_at(n.curve, n.t),
+                    },
+                    point: n.point,
+                    tangent: lp.curves[n.curve].tangent(n.t),
+                    distance: n.distance,
+                }
+            }
+            None => BoundaryPoint {
+                pos: BoundaryPos { loop_id: 0, s: 0.0 },
+                point: self.loops[0].point_at(0.0),
+                tangent: self.loops[0].tangent_at(0.0),
+                distance: f64::INFINITY,
+            },
+        }
+    }
+    /// Candidate chords from the index, each refined on its exact curve.
+    fn nearest(&self, p: Point) -> Option<Nearest> {
+        if !p[0].is_finite() || !p[1].is_finite() {
+            return None;
+        }
+        // A curve point lies within one chord error of its chord, so the true nearest point is
+        // on a chord at most two chord errors farther than the nearest chord.
+        let cands = self.index.nearest(p, 2.0 * self.chord);
+        let mut best: Option<Nearest> = None;
+        for &(k, _) in cands.iter().take(MAX_REFINE) {
+            let s = &self.index.segs[k];
+            let c = &self.loops[s.loop_id as usize].curves[s.curve as usize];
+            let (_, u) = crate::geometry::vec2::point_segment(p, s.a, s.b);
+            let (t, d) = c.refine_closest(p, s.t0 + u * (s.t1 - s.t0), s.t0, s.t1);
+            if best.as_ref().is_none_or(|b| d < b.distance) {
+                best = Some(Nearest {
+                    loop_id: s.loop_id as usize,
+                    curve: s.curve as usize,
+                    t,
+                    point: c.point(t),
+                    distance: d,
+                });
+            }
+        }
+        best
+    }
+    fn diag(&self) -> f64 {
+        dist(self.bbox.0, self.bbox.1)
     }
     pub fn point_at(&self, pos: BoundaryPos) -> Point {
         self.loops[pos.loop_id as usize].point_at(pos.s)
     }
     /// The point halfway along the boundary between two positions on the same loop (the
-    /// shorter way round): where the all-quad split puts a boundary edge's midpoint.
+    /// shorter way round): where the all-quad split puts a boundary edge's midpoint. Positions
+    /// on different loops have no path between them: `a` is returned.
     pub fn midpoint(&self, a: BoundaryPos, b: BoundaryPos) -> BoundaryPos {
-        let _ = b;
-        todo!("{a:?}")
+        let Some(lp) = self.loops.get(a.loop_id as usize) else {
+            return a;
+        };
+        let len = lp.length();
+        if a.loop_id != b.loop_id || len <= 0.0 || !a.s.is_finite() || !b.s.is_finite() {
+            return a;
+        }
+        let d = (b.s - a.s).rem_euclid(len);
+        let mid = if d <= 0.5 * len {
+            a.s + 0.5 * d
+        } else {
+            a.s - 0.5 * (len - d)
+        };
+        BoundaryPos {
+            loop_id: a.loop_id,
+            s: mid.rem_euclid(len),
+        }
     }
     /// Loop index, curve index within the loop, and that curve's parameter, at `pos`.
     pub fn curve_at(&self, pos: BoundaryPos) -> (usize, usize, f64) {
@@ -109,9 +472,26 @@ impl Domain {
         (pos.loop_id as usize, c, t)
     }
     /// Each loop as a closed polyline whose chords stay within `tolerance` of the curves
-    /// (for drawing and for coarse spatial indexes).
+    /// (for drawing and for coarse spatial indexes). The first point is not repeated at the
+    /// end; it starts at the loop's start and runs in the loop's direction. A tolerance that
+    /// is not positive or too fine to be meaningful is raised to 1e-12 of the diagonal.
     pub fn polylines(&self, tolerance: f64) -> Vec<Vec<Point>> {
-        let _ = tolerance;
-        todo!()
+        let floor = 1e-12 * self.diag();
+        let tol = if tolerance.is_finite() && tolerance > floor {
+            tolerance
+        } else {
+            floor
+        };
+        self.loops
+            .iter()
+            .map(|lp| {
+                let mut pts = Vec::new();
+                for c in &lp.curves {
+                    let ts = flatten(c, tol);
+                    pts.extend(ts[..ts.len() - 1].iter().map(|&t| c.point(t)));
+                }
+                pts
+            })
+            .collect()
     }
 }

@@ -4,7 +4,10 @@
 
 pub mod curve;
 pub mod domain;
+mod index;
 pub mod svg;
+mod validate;
+pub(crate) mod vec2;
 
-pub use curve::Curve;
+pub use curve::{Curve, CurveShape};
 pub use domain::{BoundaryPoint, Domain, Loop};

@@ -1,0 +1,88 @@
+//! Plane-vector arithmetic on `[f64; 2]`, kept tiny so the hot queries inline it.
+
+use crate::mesh::Point;
+
+#[inline]
+pub fn add(a: Point, b: Point) -> Point {
+    [a[0] + b[0], a[1] + b[1]]
+}
+#[inline]
+pub fn sub(a: Point, b: Point) -> Point {
+    [a[0] - b[0], a[1] - b[1]]
+}
+#[inline]
+pub fn scale(a: Point, k: f64) -> Point {
+    [a[0] * k, a[1] * k]
+}
+#[inline]
+pub fn dot(a: Point, b: Point) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+#[inline]
+pub fn cross(a: Point, b: Point) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+#[inline]
+pub fn norm(a: Point) -> f64 {
+    a[0].hypot(a[1])
+}
+#[inline]
+pub fn dist(a: Point, b: Point) -> f64 {
+    norm(sub(a, b))
+}
+#[inline]
+pub fn lerp(a: Point, b: Point, t: f64) -> Point {
+    [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t]
+}
+/// `a` rotated by `angle` radians counter-clockwise.
+#[inline]
+pub fn rotate(a: Point, angle: f64) -> Point {
+    let (s, c) = angle.sin_cos();
+    [c * a[0] - s * a[1], s * a[0] + c * a[1]]
+}
+
+/// Distance from `p` to segment `ab` and the segment parameter of the nearest point.
+#[inline]
+pub fn point_segment(p: Point, a: Point, b: Point) -> (f64, f64) {
+    let ab = sub(b, a);
+    let l2 = dot(ab, ab);
+    let u = if l2 > 0.0 {
+        (dot(sub(p, a), ab) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (dist(p, lerp(a, b, u)), u)
+}
+
+/// Whether closed segments `ab` and `cd` share a point (touching counts).
+pub fn segments_intersect(a: Point, b: Point, c: Point, d: Point) -> bool {
+    let d1 = cross(sub(b, a), sub(c, a));
+    let d2 = cross(sub(b, a), sub(d, a));
+    let d3 = cross(sub(d, c), sub(a, c));
+    let d4 = cross(sub(d, c), sub(b, c));
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+    {
+        return true;
+    }
+    let on = |p: Point, q: Point, r: Point, o: f64| {
+        o == 0.0
+            && r[0] >= p[0].min(q[0])
+            && r[0] <= p[0].max(q[0])
+            && r[1] >= p[1].min(q[1])
+            && r[1] <= p[1].max(q[1])
+    };
+    on(a, b, c, d1) || on(a, b, d, d2) || on(c, d, a, d3) || on(c, d, b, d4)
+}
+
+/// Distance between closed segments `ab` and `cd`.
+pub fn segment_segment(a: Point, b: Point, c: Point, d: Point) -> f64 {
+    if segments_intersect(a, b, c, d) {
+        return 0.0;
+    }
+    point_segment(a, c, d)
+        .0
+        .min(point_segment(b, c, d).0)
+        .min(point_segment(c, a, b).0)
+        .min(point_segment(d, a, b).0)
+}
