@@ -18,7 +18,7 @@ const VANISHING_REGION_NODES: usize = 4;
 /// fixed value of the "boundary" field.
 const BOUNDARY_BAND: f64 = 1.0;
 /// Conjugate-gradient stop: residual over right-hand side.
-const CG_TOLERANCE: f64 = 1e-9;
+const CG_TOLERANCE: f64 = 1e-7;
 /// Most samples the thin-plate spline solves densely.
 const MAX_SPLINE_SAMPLES: usize = 3000;
 
@@ -137,8 +137,17 @@ fn finish(grid: Grid, mut c: Vec<f64>, mut s: Vec<f64>) -> CrossField {
 }
 
 /// "From the boundary": tangents fixed on and outside the boundary, a harmonic (Laplace)
-/// extension of (cos 4θ, sin 4θ) inside — the paper's relaxation, solved exactly by CG.
+/// extension of (cos 4θ, sin 4θ) inside — the paper's relaxation, solved by CG started from the
+/// solution on a grid twice as coarse (so the iterations only remove the fine-scale error).
 fn from_boundary(domain: &Domain, grid: Grid) -> CrossField {
+    let (c, s) = boundary_solve(domain, grid);
+    finish(grid, c, s)
+}
+
+/// Below this many nodes the Laplace solve starts from zero instead of a coarser solution.
+const CASCADE_MIN_NODES: usize = 20_000;
+
+fn boundary_solve(domain: &Domain, grid: Grid) -> (Vec<f64>, Vec<f64>) {
     let inside = inside_mask(domain, &grid);
     let band = BOUNDARY_BAND * grid.h;
     let fixed: Vec<Option<(f64, f64)>> = (0..grid.len())
@@ -153,13 +162,31 @@ fn from_boundary(domain: &Domain, grid: Grid) -> CrossField {
             Some((a.cos(), a.sin()))
         })
         .collect();
-    let c = laplace_fill(&grid, &fixed, |v| v.0);
-    let s = laplace_fill(&grid, &fixed, |v| v.1);
-    finish(grid, c, s)
+    let start = if grid.len() > CASCADE_MIN_NODES {
+        let coarse = Grid { origin: grid.origin, h: 2.0 * grid.h, nx: grid.nx.div_ceil(2) + 1, ny: grid.ny.div_ceil(2) + 1 };
+        let (cc, cs) = boundary_solve(domain, coarse);
+        let guess = |v: &[f64]| -> Vec<f64> {
+            (0..grid.len())
+                .into_par_iter()
+                .map(|k| super::grid::bilinear(&coarse, v, grid.node(k % grid.nx, k / grid.nx)))
+                .collect()
+        };
+        Some((guess(&cc), guess(&cs)))
+    } else {
+        None
+    };
+    let c = laplace_fill(&grid, &fixed, |v| v.0, start.as_ref().map(|s| s.0.as_slice()));
+    let s = laplace_fill(&grid, &fixed, |v| v.1, start.as_ref().map(|s| s.1.as_slice()));
+    (c, s)
 }
 
 /// Solve the 5-point Laplace equation for the nodes without a fixed value, matrix-free CG.
-fn laplace_fill(grid: &Grid, fixed: &[Option<(f64, f64)>], pick: impl Fn(&(f64, f64)) -> f64 + Sync) -> Vec<f64> {
+fn laplace_fill(
+    grid: &Grid,
+    fixed: &[Option<(f64, f64)>],
+    pick: impl Fn(&(f64, f64)) -> f64 + Sync,
+    start: Option<&[f64]>,
+) -> Vec<f64> {
     let (nx, ny) = (grid.nx, grid.ny);
     let unknown: Vec<usize> = (0..grid.len()).filter(|&k| fixed[k].is_none()).collect();
     let mut index = vec![usize::MAX; grid.len()];
@@ -195,8 +222,13 @@ fn laplace_fill(grid: &Grid, fixed: &[Option<(f64, f64)>], pick: impl Fn(&(f64, 
         })
     };
     let n = unknown.len();
-    let mut x = vec![0.0; n];
-    let mut r = b.clone();
+    let mut x: Vec<f64> = match start {
+        Some(v) => unknown.iter().map(|&k| v[k]).collect(),
+        None => vec![0.0; n],
+    };
+    let mut r = vec![0.0; n];
+    apply(&x, &mut r);
+    r.par_iter_mut().zip(&b).for_each(|(r, b)| *r = b - *r);
     let mut p = r.clone();
     let mut ap = vec![0.0; n];
     let dot = |a: &[f64], b: &[f64]| a.par_iter().zip(b).map(|(x, y)| x * y).sum::<f64>();

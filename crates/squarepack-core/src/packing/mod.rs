@@ -20,6 +20,7 @@ pub struct Packing {
 pub mod boundary;
 pub mod face;
 pub mod force;
+pub mod metrics;
 pub mod neighbours;
 
 pub use boundary::{pack_boundary_cells, BoundaryCells};
