@@ -35,8 +35,9 @@ const ON_BOUNDARY_REL: f64 = 1e-12;
 /// Most candidate chords refined on the exact curves per nearest-point query: beyond this the
 /// candidates are all within two chord errors of each other (a point at a circle's centre).
 const MAX_REFINE: usize = 8;
-/// A curve parameter this close to 0 or 1 is the join with the neighbouring curve.
-const JOIN_T: f64 = 1e-9;
+/// A nearest point this close (relative to the diagonal) to a curve's end is at the join with
+/// the neighbouring curve, where the side of the boundary depends on both curves.
+const JOIN_REL: f64 = 1e-9;
 
 /// A closed chain of curves, oriented with the domain on its left (outer loop counter-clockwise,
 /// holes clockwise, whatever the input's orientation).
@@ -304,7 +305,7 @@ impl Domain {
         }
         let diag = dist(lo, hi);
         let chord = CHORD_REL * diag;
-        let mut segs = Vec::new();
+        let mut segs: Vec<Seg> = Vec::new();
         let mut per_loop = Vec::with_capacity(loops.len());
         for (k, lp) in loops.iter().enumerate() {
             let first = segs.len();
@@ -312,8 +313,16 @@ impl Domain {
             for (i, c) in lp.curves.iter().enumerate() {
                 let ts = flatten(c, chord);
                 for w in ts.windows(2) {
+                    // Chords share their end points bit for bit, so the polyline is closed
+                    // exactly even where a curve's computed end misses the next curve's start
+                    // by round-off (sin 2π ≠ 0): a ray through such a gap would miscount.
+                    let a = if segs.len() > first {
+                        segs[segs.len() - 1].b
+                    } else {
+                        c.point(w[0])
+                    };
                     segs.push(Seg {
-                        a: c.point(w[0]),
+                        a,
                         b: c.point(w[1]),
                         loop_id: k as u32,
                         curve: i as u32,
@@ -323,6 +332,11 @@ impl Domain {
                     });
                     seq += 1;
                 }
+            }
+            if segs.len() > first {
+                let start = segs[first].a;
+                let last = segs.len() - 1;
+                segs[last].b = start;
             }
             per_loop.push(segs[first..].to_vec());
         }
@@ -362,23 +376,27 @@ impl Domain {
         }
         let lp = &self.loops[n.loop_id];
         let m = lp.curves.len();
-        let d = sub(p, n.point);
-        let (inc, out) = if n.t <= JOIN_T {
+        let c = &lp.curves[n.curve];
+        let (v0, v1) = (c.point(0.0), c.point(1.0));
+        let near = JOIN_REL * self.diag();
+        let (v, inc, out) = if dist(n.point, v0) <= near {
             (
+                v0,
                 lp.curves[(n.curve + m - 1) % m].tangent(1.0),
-                lp.curves[n.curve].tangent(0.0),
+                c.tangent(0.0),
             )
-        } else if n.t >= 1.0 - JOIN_T {
+        } else if dist(n.point, v1) <= near {
             (
-                lp.curves[n.curve].tangent(1.0),
+                v1,
+                c.tangent(1.0),
                 lp.curves[(n.curve + 1) % m].tangent(0.0),
             )
         } else {
-            let t = lp.curves[n.curve].tangent(n.t);
-            return cross(t, d) > 0.0;
+            return cross(c.tangent(n.t), sub(p, n.point)) > 0.0;
         };
-        // Nearest at a join: inside a convex corner means left of both sides, at a reflex
-        // corner left of either.
+        // Nearest at a join: one side's half-plane is wrong for a point off a sharp corner, so
+        // inside a convex corner means left of both sides, at a reflex corner left of either.
+        let d = sub(p, v);
         let (l_in, l_out) = (cross(inc, d) > 0.0, cross(out, d) > 0.0);
         if cross(inc, out) >= 0.0 {
             l_in && l_out

@@ -256,6 +256,11 @@ impl State {
             )));
         }
         let area: f64 = curves.iter().map(|c| c.area_term()).sum();
+        if !area.is_finite() || !extent.is_finite() {
+            return Err(Error::input(
+                "SVG path coordinates are too large to compute with",
+            ));
+        }
         if area.abs() <= ZERO_AREA_REL * extent * extent {
             return Err(Error::input("SVG path encloses no area"));
         }
