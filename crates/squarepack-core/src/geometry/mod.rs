@@ -3,8 +3,10 @@
 //! queries the later steps need. Curves stay curves: boundary nodes lie on them exactly.
 
 pub mod curve;
+mod curve_props;
 pub mod domain;
 mod index;
+mod spec;
 pub mod svg;
 mod validate;
 pub(crate) mod vec2;

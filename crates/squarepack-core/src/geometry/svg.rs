@@ -72,6 +72,10 @@ impl State {
     fn command(&mut self, n: usize, seg: PathSegment) -> Result<()> {
         let l = letter(&seg);
         let at = format!("command {n} ({l})");
+        if self.closed && matches!(seg, PathSegment::ClosePath { .. }) {
+            // A repeated Z draws nothing.
+            return Ok(());
+        }
         if self.closed {
             return Err(Error::input(format!(
                 "SVG path has more than one subpath: {at} follows Z (a loop is one closed subpath)"
