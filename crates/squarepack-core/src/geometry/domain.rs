@@ -3,12 +3,12 @@
 //! asks: area, point-in-domain, distance and nearest point on the boundary, positions by arc
 //! length along a loop.
 
-use crate::case::{DomainSpec, LoopSpec};
+use crate::case::DomainSpec;
 use crate::error::{Error, Result};
-use crate::geometry::curve::CurveShape;
 use crate::geometry::index::{flatten, Seg, SegIndex};
+use crate::geometry::spec::{extent, loop_curves};
 use crate::geometry::vec2::{cross, dist, sub};
-use crate::geometry::{svg, validate, Curve};
+use crate::geometry::{validate, Curve};
 use crate::mesh::{BoundaryPos, Point};
 
 /// An SVG join is a corner where the tangent turns by more than this (radians, = 1°).
@@ -26,8 +26,6 @@ const CHORD_REL: f64 = 1e-5;
 /// gap the polyline can tell from contact (inscribed chords of two tangent circles part by
 /// up to two chord errors).
 const TOUCH_REL: f64 = 4.0 * CHORD_REL;
-/// Consecutive polygon points closer than this (relative to the extent) are one point.
-const DUPLICATE_REL: f64 = 1e-12;
 /// |area| below this fraction of extent² is no area.
 const ZERO_AREA_REL: f64 = 1e-12;
 /// A point this close (relative to the diagonal) to the boundary is on it: not strictly inside.
@@ -35,8 +33,9 @@ const ON_BOUNDARY_REL: f64 = 1e-12;
 /// Most candidate chords refined on the exact curves per nearest-point query: beyond this the
 /// candidates are all within two chord errors of each other (a point at a circle's centre).
 const MAX_REFINE: usize = 8;
-/// A curve parameter this close to 0 or 1 is the join with the neighbouring curve.
-const JOIN_T: f64 = 1e-9;
+/// A nearest point this close (relative to the diagonal) to a curve's end is at the join with
+/// the neighbouring curve, where the side of the boundary depends on both curves.
+const JOIN_REL: f64 = 1e-9;
 
 /// A closed chain of curves, oriented with the domain on its left (outer loop counter-clockwise,
 /// holes clockwise, whatever the input's orientation).
@@ -170,94 +169,6 @@ pub(crate) fn loop_label(k: usize) -> String {
     }
 }
 
-fn extent(pts: &[Point]) -> f64 {
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in pts {
-        lo = [lo[0].min(p[0]), lo[1].min(p[1])];
-        hi = [hi[0].max(p[0]), hi[1].max(p[1])];
-    }
-    dist(lo, hi)
-}
-
-/// Curves and corner flags of one loop spec, in the input's orientation.
-fn loop_curves(spec: &LoopSpec) -> Result<(Vec<Curve>, Vec<bool>)> {
-    match spec {
-        LoopSpec::Polygon(pts) => {
-            if let Some((i, _)) = pts
-                .iter()
-                .enumerate()
-                .find(|(_, p)| !p[0].is_finite() || !p[1].is_finite())
-            {
-                return Err(Error::input(format!(
-                    "polygon point {} is not finite",
-                    i + 1
-                )));
-            }
-            let tol = DUPLICATE_REL * extent(pts);
-            let mut clean: Vec<Point> = Vec::with_capacity(pts.len());
-            for p in pts {
-                if clean.last().is_none_or(|q| dist(*q, *p) > tol) {
-                    clean.push(*p);
-                }
-            }
-            while clean.len() > 1 && dist(clean[0], clean[clean.len() - 1]) <= tol {
-                clean.pop();
-            }
-            if clean.len() < 3 {
-                return Err(Error::input(format!(
-                    "polygon has {} distinct point(s); at least 3 are needed",
-                    clean.len()
-                )));
-            }
-            let n = clean.len();
-            let curves = (0..n)
-                .map(|i| {
-                    Curve::new(CurveShape::Line {
-                        a: clean[i],
-                        b: clean[(i + 1) % n],
-                    })
-                })
-                .collect();
-            Ok((curves, vec![true; n]))
-        }
-        LoopSpec::Circle { center, radius } => {
-            if !center[0].is_finite() || !center[1].is_finite() || !radius.is_finite() {
-                return Err(Error::input("circle centre and radius must be finite"));
-            }
-            if *radius <= 0.0 {
-                return Err(Error::input(format!(
-                    "circle radius must be > 0, not {radius}"
-                )));
-            }
-            let pi = std::f64::consts::PI;
-            let half = |start: f64| {
-                Curve::new(CurveShape::Arc {
-                    center: *center,
-                    radii: [*radius; 2],
-                    rotation: 0.0,
-                    start,
-                    sweep: pi,
-                })
-            };
-            Ok((vec![half(0.0), half(pi)], vec![false, false]))
-        }
-        LoopSpec::Svg(data) => {
-            let curves = svg::parse_svg_loop(data)?;
-            if curves.iter().any(|c| !c.is_finite()) {
-                return Err(Error::input("SVG path has non-finite coordinates"));
-            }
-            let n = curves.len();
-            let corner = (0..n)
-                .map(|i| {
-                    let (a, b) = (curves[(i + n - 1) % n].tangent(1.0), curves[i].tangent(0.0));
-                    cross(a, b).atan2(crate::geometry::vec2::dot(a, b)).abs() > CORNER_ANGLE
-                })
-                .collect();
-            Ok((curves, corner))
-        }
-    }
-}
-
 impl Domain {
     /// Build and validate. Errors name the loop (`outer loop`, `hole 2`) and the problem.
     pub fn build(spec: &DomainSpec) -> Result<Domain> {
@@ -304,7 +215,7 @@ impl Domain {
         }
         let diag = dist(lo, hi);
         let chord = CHORD_REL * diag;
-        let mut segs = Vec::new();
+        let mut segs: Vec<Seg> = Vec::new();
         let mut per_loop = Vec::with_capacity(loops.len());
         for (k, lp) in loops.iter().enumerate() {
             let first = segs.len();
@@ -312,8 +223,16 @@ impl Domain {
             for (i, c) in lp.curves.iter().enumerate() {
                 let ts = flatten(c, chord);
                 for w in ts.windows(2) {
+                    // Chords share their end points bit for bit, so the polyline is closed
+                    // exactly even where a curve's computed end misses the next curve's start
+                    // by round-off (sin 2π ≠ 0): a ray through such a gap would miscount.
+                    let a = if segs.len() > first {
+                        segs[segs.len() - 1].b
+                    } else {
+                        c.point(w[0])
+                    };
                     segs.push(Seg {
-                        a: c.point(w[0]),
+                        a,
                         b: c.point(w[1]),
                         loop_id: k as u32,
                         curve: i as u32,
@@ -323,6 +242,11 @@ impl Domain {
                     });
                     seq += 1;
                 }
+            }
+            if segs.len() > first {
+                let start = segs[first].a;
+                let last = segs.len() - 1;
+                segs[last].b = start;
             }
             per_loop.push(segs[first..].to_vec());
         }
@@ -362,23 +286,27 @@ impl Domain {
         }
         let lp = &self.loops[n.loop_id];
         let m = lp.curves.len();
-        let d = sub(p, n.point);
-        let (inc, out) = if n.t <= JOIN_T {
+        let c = &lp.curves[n.curve];
+        let (v0, v1) = (c.point(0.0), c.point(1.0));
+        let near = JOIN_REL * self.diag();
+        let (v, inc, out) = if dist(n.point, v0) <= near {
             (
+                v0,
                 lp.curves[(n.curve + m - 1) % m].tangent(1.0),
-                lp.curves[n.curve].tangent(0.0),
+                c.tangent(0.0),
             )
-        } else if n.t >= 1.0 - JOIN_T {
+        } else if dist(n.point, v1) <= near {
             (
-                lp.curves[n.curve].tangent(1.0),
+                v1,
+                c.tangent(1.0),
                 lp.curves[(n.curve + 1) % m].tangent(0.0),
             )
         } else {
-            let t = lp.curves[n.curve].tangent(n.t);
-            return cross(t, d) > 0.0;
+            return cross(c.tangent(n.t), sub(p, n.point)) > 0.0;
         };
-        // Nearest at a join: inside a convex corner means left of both sides, at a reflex
-        // corner left of either.
+        // Nearest at a join: one side's half-plane is wrong for a point off a sharp corner, so
+        // inside a convex corner means left of both sides, at a reflex corner left of either.
+        let d = sub(p, v);
         let (l_in, l_out) = (cross(inc, d) > 0.0, cross(out, d) > 0.0);
         if cross(inc, out) >= 0.0 {
             l_in && l_out

@@ -72,6 +72,10 @@ impl State {
     fn command(&mut self, n: usize, seg: PathSegment) -> Result<()> {
         let l = letter(&seg);
         let at = format!("command {n} ({l})");
+        if self.closed && matches!(seg, PathSegment::ClosePath { .. }) {
+            // A repeated Z draws nothing.
+            return Ok(());
+        }
         if self.closed {
             return Err(Error::input(format!(
                 "SVG path has more than one subpath: {at} follows Z (a loop is one closed subpath)"
@@ -256,6 +260,11 @@ impl State {
             )));
         }
         let area: f64 = curves.iter().map(|c| c.area_term()).sum();
+        if !area.is_finite() || !extent.is_finite() {
+            return Err(Error::input(
+                "SVG path coordinates are too large to compute with",
+            ));
+        }
         if area.abs() <= ZERO_AREA_REL * extent * extent {
             return Err(Error::input("SVG path encloses no area"));
         }
