@@ -49,7 +49,7 @@ pub fn is_mergeable_quad(q: [Point; 4]) -> bool {
         let b = [n[0] - c[0], n[1] - c[1]];
         let cross = a[0] * b[1] - a[1] * b[0];
         let dot = a[0] * b[0] + a[1] * b[1];
-        let scale = a[0].hypot(a[1]) * b[0].hypot(b[1]);
+        let scale = ((a[0] * a[0] + a[1] * a[1]) * (b[0] * b[0] + b[1] * b[1])).sqrt();
         cross > CONVEX_SINE_TOLERANCE * scale && !(dot > 0.0 && cross < min_turn_tan * dot)
     })
 }
@@ -75,8 +75,19 @@ fn next(h: u32) -> u32 {
     }
 }
 
-/// Λ (eq. 6) of every mergeable pair, stored on both of its half-edges; `f64::NEG_INFINITY` for
-/// boundary edges and pairs that do not make a valid quad.
+/// The half-edge that stands for an edge in per-edge arrays: the smaller of the pair.
+fn canonical(tri: &Triangulation, h: u32) -> u32 {
+    let g = tri.halfedges[h as usize];
+    if g != NONE && g < h {
+        g
+    } else {
+        h
+    }
+}
+
+/// Λ (eq. 6) of every mergeable pair, stored at its [`canonical`] half-edge;
+/// `f64::NEG_INFINITY` at boundary edges, at pairs that do not make a valid quad, and at the
+/// non-canonical half-edge of every pair.
 ///
 /// λ of a side depends on that edge alone, so it is computed once per triangulation edge (the
 /// cross field is sampled at each edge midpoint once, not four times per candidate).
@@ -85,64 +96,42 @@ fn pair_scores(
     tri: &Triangulation,
     cross_angle: &(dyn Fn(Point) -> f64 + Sync),
 ) -> Vec<f64> {
-    let nh = tri.halfedges.len();
-    let origin = |h: usize| tri.triangles[h / 3][h % 3] as usize;
-    let lambda_once: Vec<f64> = (0..nh)
+    let nh = tri.halfedges.len() as u32;
+    let origin = |h: u32| points[tri.triangles[(h / 3) as usize][(h % 3) as usize] as usize];
+    let lambda: Vec<f64> = (0..nh)
         .into_par_iter()
         .map(|h| {
-            let g = tri.halfedges[h];
-            if g != NONE && (g as usize) < h {
+            if canonical(tri, h) != h {
                 return f64::NAN;
             }
-            let (p, q) = (points[origin(h)], points[origin(next(h as u32) as usize)]);
+            let (p, q) = (origin(h), origin(next(h)));
             let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
-            let len = dx.hypot(dy);
-            if len <= 0.0 {
-                return f64::NAN;
-            }
+            let len = (dx * dx + dy * dy).sqrt();
             let mid = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
             side_alignment([dx / len, dy / len], cross_angle(mid))
         })
         .collect();
-    let lambda = |h: u32| {
-        let g = tri.halfedges[h as usize];
-        if g != NONE && g < h {
-            lambda_once[g as usize]
-        } else {
-            lambda_once[h as usize]
-        }
-    };
-    let once: Vec<f64> = (0..nh as u32)
+    (0..nh)
         .into_par_iter()
         .map(|h| {
             let g = tri.halfedges[h as usize];
             if g == NONE || g < h {
                 return f64::NEG_INFINITY;
             }
-            let q = quad_of(tri, h);
-            if !is_mergeable_quad(q.map(|v| points[v as usize])) {
+            if !is_mergeable_quad(quad_of(tri, h).map(|v| points[v as usize])) {
                 return f64::NEG_INFINITY;
             }
-            // The quad's sides are the two triangles' other edges (see quad_of).
+            // The quad's sides are the two triangles' other edges (see quad_of). Fixed
+            // summation order: the score, hence the merge, must not depend on threads.
             let sides = [next(g), next(next(g)), next(h), next(next(h))];
-            // Fixed summation order: the score, hence the merge, must not depend on threads.
-            let s = sides.iter().fold(0.0, |acc, &e| acc + lambda(e));
+            let s = sides
+                .iter()
+                .fold(0.0, |acc, &e| acc + lambda[canonical(tri, e) as usize]);
             let score = 0.25 * s;
             if score.is_finite() {
                 score
             } else {
                 f64::NEG_INFINITY
-            }
-        })
-        .collect();
-    (0..nh)
-        .into_par_iter()
-        .map(|h| {
-            let g = tri.halfedges[h];
-            if g != NONE && (g as usize) < h {
-                once[g as usize]
-            } else {
-                once[h]
             }
         })
         .collect()
@@ -171,12 +160,14 @@ pub fn merge_triangles(
 
 /// `via[t]` is the half-edge of triangle t shared with its partner, or `NONE` when t is free.
 fn greedy(tri: &Triangulation, score: &[f64]) -> Vec<u32> {
-    let mut cand: Vec<(f64, u32)> = (0..score.len() as u32)
+    // Scores are finite and positive (Λ ≥ 1/√2), where the IEEE bit pattern orders like the
+    // value: sorting the inverted bits ascending is best-first, and integer keys sort faster.
+    let mut cand: Vec<(u64, u32)> = (0..score.len() as u32)
         .into_par_iter()
-        .filter(|&h| score[h as usize] > f64::NEG_INFINITY && tri.halfedges[h as usize] > h)
-        .map(|h| (score[h as usize], h))
+        .filter(|&h| score[h as usize] > 0.0)
+        .map(|h| (!score[h as usize].to_bits(), h))
         .collect();
-    cand.par_sort_unstable_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+    cand.par_sort_unstable();
     let mut via = vec![NONE; tri.triangles.len()];
     for (_, h) in cand {
         let g = tri.halfedges[h as usize];
@@ -218,9 +209,24 @@ mod tests {
     fn flat_corner_is_rejected() {
         // The corner at (1, 0) is 175°.
         let y = 5f64.to_radians().tan();
-        assert!(!is_mergeable_quad([[0.0, 0.0], [1.0, 0.0], [2.0, y], [1.0, 1.0]]));
-        assert!(is_mergeable_quad([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]));
-        assert!(!is_mergeable_quad([[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]));
+        assert!(!is_mergeable_quad([
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [2.0, y],
+            [1.0, 1.0]
+        ]));
+        assert!(is_mergeable_quad([
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [1.0, 1.0],
+            [0.0, 1.0]
+        ]));
+        assert!(!is_mergeable_quad([
+            [0.0, 0.0],
+            [1.0, 1.0],
+            [1.0, 0.0],
+            [0.0, 1.0]
+        ]));
     }
 
     #[test]

@@ -172,7 +172,13 @@ pub fn split_all_quad(
         let s0 = first_side(qd, e);
         let n = element(qd, e).len();
         if (0..n).any(|j| chord[edge_of_side[s0 + j] as usize].is_some()) {
-            untangle(&mut pts, &quads[s0..s0 + n], &edge_of_side[s0..s0 + n], &chord, n_pts);
+            untangle(
+                &mut pts,
+                &quads[s0..s0 + n],
+                &edge_of_side[s0..s0 + n],
+                &chord,
+                n_pts,
+            );
         }
     }
 
@@ -206,7 +212,9 @@ fn untangle(
     let mids: Vec<usize> = subs.iter().map(|q| q[1] as usize).collect();
     let curved: Vec<(usize, Point, Point)> = edges
         .iter()
-        .filter_map(|&e| chord[e as usize].map(|ch| (n_pts + e as usize, ch, pts[n_pts + e as usize])))
+        .filter_map(|&e| {
+            chord[e as usize].map(|ch| (n_pts + e as usize, ch, pts[n_pts + e as usize]))
+        })
         .collect();
     for step in 0..=PULL_BACK_STEPS {
         let t = 1.0 - step as f64 / PULL_BACK_STEPS as f64;
@@ -327,7 +335,13 @@ mod tests {
             triangles: vec![[0, 1, 2]],
         };
         split_all_quad(&points, &boundary, &qd, &|a, b| {
-            (m, BoundaryPos { loop_id: 0, s: 0.5 * (a.s + b.s) })
+            (
+                m,
+                BoundaryPos {
+                    loop_id: 0,
+                    s: 0.5 * (a.s + b.s),
+                },
+            )
         })
     }
 

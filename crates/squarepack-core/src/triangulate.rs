@@ -49,7 +49,11 @@ pub fn triangulate(points: &[Point], loops: &[Vec<u32>]) -> Result<Triangulation
     }));
     let cdt = match loaded {
         Ok(Ok(cdt)) => cdt,
-        Ok(Err(e)) => return Err(Error::mesh(format!("constrained triangulation failed: {e}"))),
+        Ok(Err(e)) => {
+            return Err(Error::mesh(format!(
+                "constrained triangulation failed: {e}"
+            )))
+        }
         Err(_) => {
             return Err(Error::mesh(
                 "constrained triangulation failed inside spade (near-degenerate input?)",
@@ -99,7 +103,10 @@ fn describe_segment(loops: &[Vec<u32>], a: u32, b: u32) -> String {
 
 fn validate_input(points: &[Point], loops: &[Vec<u32>]) -> Result<()> {
     if points.len() >= NONE as usize {
-        return Err(Error::input(format!("{} nodes: too many for u32 ids", points.len())));
+        return Err(Error::input(format!(
+            "{} nodes: too many for u32 ids",
+            points.len()
+        )));
     }
     for (i, p) in points.iter().enumerate() {
         for &c in p {
@@ -148,7 +155,9 @@ fn validate_input(points: &[Point], loops: &[Vec<u32>]) -> Result<()> {
     let mut order: Vec<u32> = (0..points.len() as u32).collect();
     order.sort_unstable_by(|&i, &j| {
         let (p, q) = (points[i as usize], points[j as usize]);
-        p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1])).then(i.cmp(&j))
+        p[0].total_cmp(&q[0])
+            .then(p[1].total_cmp(&q[1]))
+            .then(i.cmp(&j))
     });
     for w in order.windows(2) {
         let (p, q) = (points[w[0] as usize], points[w[1] as usize]);
@@ -234,10 +243,7 @@ fn extract(cdt: &Cdt, inside: &[bool]) -> Triangulation {
             edges.push(e.fix());
         }
     }
-    let halfedges = edges
-        .iter()
-        .map(|e| he_of_edge[e.rev().index()])
-        .collect();
+    let halfedges = edges.iter().map(|e| he_of_edge[e.rev().index()]).collect();
     Triangulation {
         triangles,
         halfedges,
@@ -291,7 +297,9 @@ mod tests {
     #[test]
     fn bow_tie_loop_is_an_error() {
         let p = vec![[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]];
-        let e = triangulate(&p, &[vec![0, 1, 2, 3]]).unwrap_err().to_string();
+        let e = triangulate(&p, &[vec![0, 1, 2, 3]])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("crosses"), "{e}");
     }
 }

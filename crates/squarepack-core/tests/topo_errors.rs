@@ -18,7 +18,10 @@ fn err(points: &[Point], loops: &[Vec<u32>]) -> String {
 }
 
 fn unit_square() -> (Vec<Point>, Vec<Vec<u32>>) {
-    (vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], vec![vec![0, 1, 2, 3]])
+    (
+        vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
+        vec![vec![0, 1, 2, 3]],
+    )
 }
 
 #[test]
@@ -31,7 +34,10 @@ fn crossing_constraints_name_the_loop_and_segment() {
     points.extend([[0.45, -0.1], [0.55, -0.1], [0.55, 0.05], [0.45, 0.05]]);
     loops.push(vec![n, n + 1, n + 2, n + 3]);
     let e = err(&points, &loops);
-    assert!(e.contains("loop") && e.contains("segment") && e.contains("crosses"), "{e}");
+    assert!(
+        e.contains("loop") && e.contains("segment") && e.contains("crosses"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -73,7 +79,10 @@ fn node_on_a_boundary_segment_splits_it() {
     let (mut p, l) = unit_square();
     p.push([1.0, 0.5]);
     let e = err(&p, &l);
-    assert!(e.contains("loop 0 (outer), segment 1") && e.contains("split"), "{e}");
+    assert!(
+        e.contains("loop 0 (outer), segment 1") && e.contains("split"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -14,7 +14,11 @@ use topo_common::*;
 const MODES: [MergeMode; 2] = [MergeMode::Greedy, MergeMode::Matching];
 
 fn expect(inp: &Input, area: Option<f64>) -> Expect<'_> {
-    Expect { area, holes: inp.holes(), boundary: &inp.boundary }
+    Expect {
+        area,
+        holes: inp.holes(),
+        boundary: &inp.boundary,
+    }
 }
 
 fn triangulated(inp: &Input) -> Triangulation {
@@ -40,7 +44,10 @@ fn merged(inp: &Input, tri: &Triangulation, angle: f64, mode: MergeMode) -> (Qua
         &expect(inp, Some(inp.polygon_area())),
     );
     for q in &qd.quads {
-        assert!(is_mergeable_quad(q.map(|v| inp.points[v as usize])), "quad {q:?}");
+        assert!(
+            is_mergeable_quad(q.map(|v| inp.points[v as usize])),
+            "quad {q:?}"
+        );
     }
     assert_eq!(2 * qd.quads.len() + qd.triangles.len(), tri.triangles.len());
     let frac = qd.triangles.len() as f64 / (qd.quads.len() + qd.triangles.len()) as f64;
@@ -62,7 +69,11 @@ fn split_checked(
         &m.quads,
         &[],
         None,
-        &Expect { area, holes: inp.holes(), boundary: &m.boundary },
+        &Expect {
+            area,
+            holes: inp.holes(),
+            boundary: &m.boundary,
+        },
     );
     assert!(a > 0.0);
     m
@@ -136,7 +147,10 @@ fn annulus_keeps_its_hole_and_puts_midpoints_on_the_circles() {
             let p = inp.points[v as usize];
             [s[0] + p[0] / 3.0, s[1] + p[1] / 3.0]
         });
-        assert!(c[0].hypot(c[1]) > ANNULUS_HOLE_R * 0.99, "triangle {t:?} in the hole");
+        assert!(
+            c[0].hypot(c[1]) > ANNULUS_HOLE_R * 0.99,
+            "triangle {t:?} in the hole"
+        );
     }
     let true_area = PI * (ANNULUS_R.powi(2) - ANNULUS_HOLE_R.powi(2));
     let chord_area = inp.polygon_area();
@@ -153,7 +167,10 @@ fn annulus_keeps_its_hole_and_puts_midpoints_on_the_circles() {
         for (p, b) in m.points.iter().zip(&m.boundary) {
             if let Some(b) = b {
                 let r = inp.radii[b.loop_id as usize];
-                assert!((p[0].hypot(p[1]) - r).abs() < 1e-12, "node {p:?} off circle {r}");
+                assert!(
+                    (p[0].hypot(p[1]) - r).abs() < 1e-12,
+                    "node {p:?} off circle {r}"
+                );
             }
         }
     }
@@ -193,7 +210,10 @@ fn merge_does_not_depend_on_the_number_of_threads() {
     let tri = triangulated(&inp);
     let field = |p: Point| 0.3 * p[0] + 0.1 * p[1];
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         pool.install(|| {
             let qd = merge_triangles(&inp.points, &tri, &field, MergeMode::Matching);
             let m = split_all_quad(&inp.points, &inp.boundary, &qd, &inp.square_midpoint());
@@ -216,18 +236,26 @@ fn smoothing_keeps_the_mesh_valid_and_its_worst_element() {
             .fold(f64::INFINITY, f64::min)
     };
     let before = worst(&m);
-    let boundary_before: Vec<Point> =
-        (0..m.points.len()).filter(|&i| m.boundary[i].is_some()).map(|i| m.points[i]).collect();
+    let boundary_before: Vec<Point> = (0..m.points.len())
+        .filter(|&i| m.boundary[i].is_some())
+        .map(|i| m.points[i])
+        .collect();
     smooth_interior(&mut m, 5);
     assert!(worst(&m) >= before);
-    let boundary_after: Vec<Point> =
-        (0..m.points.len()).filter(|&i| m.boundary[i].is_some()).map(|i| m.points[i]).collect();
+    let boundary_after: Vec<Point> = (0..m.points.len())
+        .filter(|&i| m.boundary[i].is_some())
+        .map(|i| m.points[i])
+        .collect();
     assert_eq!(boundary_before, boundary_after);
     check_mesh_invariants(
         &m.points,
         &m.quads,
         &[],
         None,
-        &Expect { area: Some(1.0), holes: 0, boundary: &m.boundary },
+        &Expect {
+            area: Some(1.0),
+            holes: 0,
+            boundary: &m.boundary,
+        },
     );
 }

@@ -18,37 +18,34 @@ use crate::triangulate::{Triangulation, NONE};
 /// triangle branches at most twice per pair (degree ≤ 3), so its cost is at most 2^this.
 pub const MAX_PATH_PAIRS: usize = 8;
 
-/// An augmentation can open a path for a triangle already passed over; a few passes catch
-/// those, and stop as soon as one pass finds nothing.
-const MAX_PASSES: usize = 4;
-
+/// `score` is indexed by canonical half-edge (see `pair_scores`).
 pub(super) fn augment(tri: &Triangulation, score: &[f64], via: &mut [u32]) {
-    for _ in 0..MAX_PASSES {
-        let mut changed = false;
-        for f in 0..via.len() as u32 {
-            if via[f as usize] != NONE {
-                continue;
-            }
-            let mut s = Search {
-                tri,
-                score,
-                via,
-                path: Vec::with_capacity(MAX_PATH_PAIRS + 1),
-                visited: vec![f],
-                best: None,
-            };
-            s.dfs(f, 0.0, 0);
-            if let Some((_, path)) = s.best {
-                for h in path {
-                    let g = tri.halfedges[h as usize];
-                    via[(h / 3) as usize] = h;
-                    via[(g / 3) as usize] = g;
-                }
-                changed = true;
-            }
+    // One pass: a vertex with no augmenting path keeps having none after augmentations
+    // elsewhere (Edmonds), so revisiting triangles passed over finds nothing for an exact
+    // search — and measured with four passes, the bounded one found nothing either.
+    for f in 0..via.len() as u32 {
+        if via[f as usize] != NONE {
+            continue;
         }
-        if !changed {
-            break;
+        let mut s = Search {
+            tri,
+            score,
+            via,
+            path: Vec::with_capacity(MAX_PATH_PAIRS + 1),
+            visited: vec![f],
+            best: None,
+            limit: 0,
+        };
+        while s.best.is_none() && s.limit <= MAX_PATH_PAIRS {
+            s.dfs(f, 0.0, 0);
+            s.limit += 1;
+        }
+        if let Some((_, path)) = s.best {
+            for h in path {
+                let g = tri.halfedges[h as usize];
+                via[(h / 3) as usize] = h;
+                via[(g / 3) as usize] = g;
+            }
         }
     }
 }
@@ -63,13 +60,18 @@ struct Search<'a> {
     visited: Vec<u32>,
     /// Change of total Λ and the path achieving it.
     best: Option<(f64, Vec<u32>)>,
+    limit: usize,
 }
 
 impl Search<'_> {
+    fn score(&self, h: u32) -> f64 {
+        self.score[super::canonical(self.tri, h) as usize]
+    }
+
     fn dfs(&mut self, x: u32, gain: f64, depth: usize) {
         for slot in 0..3 {
             let h = 3 * x + slot;
-            let s = self.score[h as usize];
+            let s = self.score(h);
             if s == f64::NEG_INFINITY {
                 continue;
             }
@@ -81,11 +83,11 @@ impl Search<'_> {
             let mate_edge = self.via[y as usize];
             if mate_edge == NONE {
                 self.consider(gain + s);
-            } else if depth < MAX_PATH_PAIRS {
+            } else if depth < self.limit {
                 let b = self.tri.halfedges[mate_edge as usize] / 3;
                 if !self.visited.contains(&b) {
                     self.visited.extend([y, b]);
-                    self.dfs(b, gain + s - self.score[mate_edge as usize], depth + 1);
+                    self.dfs(b, gain + s - self.score(mate_edge), depth + 1);
                     self.visited.truncate(self.visited.len() - 2);
                 }
             }
@@ -93,12 +95,12 @@ impl Search<'_> {
         }
     }
 
-    /// Best Λ gain wins; on a tie the shorter path (fewer greedy choices undone), then the one
-    /// found first.
+    /// Best Λ gain wins (all candidates have the same length under iterative deepening), then
+    /// the one found first.
     fn consider(&mut self, gain: f64) {
         let better = match &self.best {
             None => true,
-            Some((g, p)) => gain > *g || (gain == *g && self.path.len() < p.len()),
+            Some((g, _)) => gain > *g,
         };
         if better {
             self.best = Some((gain, self.path.clone()));

@@ -44,7 +44,10 @@ impl Input {
             let n = lp.len();
             (0..n)
                 .map(|i| {
-                    let (p, q) = (self.points[lp[i] as usize], self.points[lp[(i + 1) % n] as usize]);
+                    let (p, q) = (
+                        self.points[lp[i] as usize],
+                        self.points[lp[(i + 1) % n] as usize],
+                    );
                     p[0] * q[1] - p[1] * q[0]
                 })
                 .sum::<f64>()
@@ -61,11 +64,19 @@ impl Input {
         |a: BoundaryPos, b: BoundaryPos| {
             let sb = if b.s < a.s { b.s + 4.0 } else { b.s };
             let s = 0.5 * (a.s + sb) % 4.0;
-            (square_perimeter(s), BoundaryPos { loop_id: a.loop_id, s })
+            (
+                square_perimeter(s),
+                BoundaryPos {
+                    loop_id: a.loop_id,
+                    s,
+                },
+            )
         }
     }
     /// Midpoint on the circle of the loop, at the angle halfway between the ends.
-    pub fn circle_midpoint(&self) -> impl Fn(BoundaryPos, BoundaryPos) -> (Point, BoundaryPos) + '_ {
+    pub fn circle_midpoint(
+        &self,
+    ) -> impl Fn(BoundaryPos, BoundaryPos) -> (Point, BoundaryPos) + '_ {
         move |a: BoundaryPos, b: BoundaryPos| {
             let r = self.radii[a.loop_id as usize];
             let (ta, tb) = (a.s / r, b.s / r);
@@ -76,7 +87,13 @@ impl Input {
                 d += 2.0 * PI;
             }
             let t = (ta + 0.5 * d).rem_euclid(2.0 * PI);
-            ([r * t.cos(), r * t.sin()], BoundaryPos { loop_id: a.loop_id, s: t * r })
+            (
+                [r * t.cos(), r * t.sin()],
+                BoundaryPos {
+                    loop_id: a.loop_id,
+                    s: t * r,
+                },
+            )
         }
     }
 }
@@ -106,7 +123,12 @@ fn square_boundary(m: usize, inp: &mut Input) {
 /// Unit square, m cells a side: boundary nodes exactly on the sides, interior nodes on the
 /// lattice moved by up to `jitter`·h in each coordinate.
 pub fn square_lattice(m: usize, jitter: f64, seed: u64) -> Input {
-    let mut inp = Input { points: vec![], loops: vec![], boundary: vec![], radii: vec![] };
+    let mut inp = Input {
+        points: vec![],
+        loops: vec![],
+        boundary: vec![],
+        radii: vec![],
+    };
     square_boundary(m, &mut inp);
     let h = 1.0 / m as f64;
     let mut rng = Rng::new(seed);
@@ -125,7 +147,12 @@ pub fn square_lattice(m: usize, jitter: f64, seed: u64) -> Input {
 /// Unit square with a lattice turned by `angle_deg` inside, kept 0.6·h from the sides (where a
 /// packing's face cells stop short of the axis-aligned boundary cells).
 pub fn rotated_lattice(m: usize, angle_deg: f64) -> Input {
-    let mut inp = Input { points: vec![], loops: vec![], boundary: vec![], radii: vec![] };
+    let mut inp = Input {
+        points: vec![],
+        loops: vec![],
+        boundary: vec![],
+        radii: vec![],
+    };
     square_boundary(m, &mut inp);
     let h = 1.0 / m as f64;
     let (c, s) = (angle_deg.to_radians().cos(), angle_deg.to_radians().sin());
@@ -163,7 +190,10 @@ pub fn annulus(h: f64, jitter: f64, seed: u64) -> Input {
             let t = 2.0 * PI * k as f64 / n as f64;
             lp.push(inp.points.len() as u32);
             inp.points.push([r * t.cos(), r * t.sin()]);
-            inp.boundary.push(Some(BoundaryPos { loop_id: l as u32, s: t * r }));
+            inp.boundary.push(Some(BoundaryPos {
+                loop_id: l as u32,
+                s: t * r,
+            }));
         }
         inp.loops.push(lp);
     }
@@ -218,27 +248,40 @@ pub fn check_mesh_invariants(
     halfedges: Option<&[u32]>,
     expect: &Expect,
 ) -> f64 {
-    let elems: Vec<&[u32]> =
-        quads.iter().map(|q| &q[..]).chain(triangles.iter().map(|t| &t[..])).collect();
+    let elems: Vec<&[u32]> = quads
+        .iter()
+        .map(|q| &q[..])
+        .chain(triangles.iter().map(|t| &t[..]))
+        .collect();
     let mut used = vec![false; points.len()];
     let mut area = 0.0;
     let mut directed: HashMap<(u32, u32), usize> = HashMap::new();
     for (e, el) in elems.iter().enumerate() {
         for &v in el.iter() {
-            assert!((v as usize) < points.len(), "element {e}: node {v} out of range");
+            assert!(
+                (v as usize) < points.len(),
+                "element {e}: node {v} out of range"
+            );
             used[v as usize] = true;
         }
         let poly: Vec<Point> = el.iter().map(|&v| points[v as usize]).collect();
         for (k, s) in corner_sines(&poly).enumerate() {
-            assert!(s > 1e-9, "element {e} {el:?}: corner {k} not strictly convex/CCW (sine {s})");
+            assert!(
+                s > 1e-9,
+                "element {e} {el:?}: corner {k} not strictly convex/CCW (sine {s})"
+            );
         }
         let n = el.len();
         for j in 0..n {
             let (a, b) = (el[j], el[(j + 1) % n]);
-            area += 0.5 * (points[a as usize][0] * points[b as usize][1]
-                - points[a as usize][1] * points[b as usize][0]);
+            area += 0.5
+                * (points[a as usize][0] * points[b as usize][1]
+                    - points[a as usize][1] * points[b as usize][0]);
             let prev = directed.insert((a, b), e);
-            assert!(prev.is_none(), "edge {a}->{b} in elements {prev:?} and {e}: overlap");
+            assert!(
+                prev.is_none(),
+                "edge {a}->{b} in elements {prev:?} and {e}: overlap"
+            );
         }
     }
     if let Some(i) = used.iter().position(|&u| !u) {
@@ -277,7 +320,10 @@ pub fn check_mesh_invariants(
     let euler = points.len() as i64 - n_edges as i64 + elems.len() as i64;
     assert_eq!(euler, 1 - expect.holes as i64, "Euler characteristic");
     if let Some(a) = expect.area {
-        assert!((area - a).abs() <= 1e-9 * a.abs(), "area {area}, expected {a}");
+        assert!(
+            (area - a).abs() <= 1e-9 * a.abs(),
+            "area {area}, expected {a}"
+        );
     }
     if let Some(he) = halfedges {
         assert!(quads.is_empty());
@@ -286,12 +332,19 @@ pub fn check_mesh_invariants(
             let t = &triangles[e / 3];
             let (a, b) = (t[e % 3], t[(e % 3 + 1) % 3]);
             if g == NONE {
-                assert!(!directed.contains_key(&(b, a)), "half-edge {e} NONE on an interior edge");
+                assert!(
+                    !directed.contains_key(&(b, a)),
+                    "half-edge {e} NONE on an interior edge"
+                );
             } else {
                 let g = g as usize;
                 assert_eq!(he[g] as usize, e, "half-edge {e}: twin not symmetric");
                 let u = &triangles[g / 3];
-                assert_eq!((u[g % 3], u[(g % 3 + 1) % 3]), (b, a), "half-edge {e}: twin ends");
+                assert_eq!(
+                    (u[g % 3], u[(g % 3 + 1) % 3]),
+                    (b, a),
+                    "half-edge {e}: twin ends"
+                );
             }
         }
     }
@@ -302,7 +355,11 @@ pub fn check_mesh_invariants(
 /// nodes, the degree counting distinct edge neighbours in the (mixed) mesh.
 pub fn topological_irregularity(n: usize, quads: &[[u32; 4]], triangles: &[[u32; 3]]) -> f64 {
     let mut edges: HashMap<(u32, u32), u32> = HashMap::new();
-    for el in quads.iter().map(|q| &q[..]).chain(triangles.iter().map(|t| &t[..])) {
+    for el in quads
+        .iter()
+        .map(|q| &q[..])
+        .chain(triangles.iter().map(|t| &t[..]))
+    {
         for j in 0..el.len() {
             let (a, b) = (el[j], el[(j + 1) % el.len()]);
             *edges.entry((a.min(b), a.max(b))).or_default() += 1;
@@ -318,6 +375,33 @@ pub fn topological_irregularity(n: usize, quads: &[[u32; 4]], triangles: &[[u32;
             on_boundary[b as usize] = true;
         }
     }
-    let total: i64 = (0..n).map(|i| (deg[i] - if on_boundary[i] { 3 } else { 4 }).abs()).sum();
+    let total: i64 = (0..n)
+        .map(|i| (deg[i] - if on_boundary[i] { 3 } else { 4 }).abs())
+        .sum();
     total as f64 / n as f64
+}
+
+/// Unit square filled with a hexagonal lattice of spacing h = 1/m (what isotropic bubbles
+/// pack into), kept 0.6·h from the sides: the hard case for the merge.
+pub fn hex_lattice(m: usize) -> Input {
+    let mut inp = Input {
+        points: vec![],
+        loops: vec![],
+        boundary: vec![],
+        radii: vec![],
+    };
+    square_boundary(m, &mut inp);
+    let h = 1.0 / m as f64;
+    let dy = h * 3f64.sqrt() / 2.0;
+    for j in 0..=((1.0 / dy) as usize + 1) {
+        for i in 0..=(m + 1) {
+            let p = [(i as f64 + 0.5 * (j % 2) as f64) * h, j as f64 * dy];
+            let margin = p[0].min(p[1]).min(1.0 - p[0]).min(1.0 - p[1]);
+            if margin > 0.6 * h {
+                inp.points.push(p);
+                inp.boundary.push(None);
+            }
+        }
+    }
+    inp
 }

@@ -1,0 +1,107 @@
+//! Timings of steps 5–7 and the greedy-vs-matching comparison. Ignored by default; run once in
+//! release:
+//! `cargo test --release -p squarepack-core --test topo_bench -- --ignored --nocapture`
+
+mod topo_common;
+
+use std::time::Instant;
+
+use squarepack_core::merge::merge_triangles;
+use squarepack_core::split::split_all_quad;
+use squarepack_core::triangulate::triangulate;
+use squarepack_core::{MergeMode, Point};
+use topo_common::*;
+
+type Field<'a> = &'a (dyn Fn(Point) -> f64 + Sync);
+
+fn secs(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64()
+}
+
+#[test]
+#[ignore]
+fn topo_timings_on_jittered_lattices() {
+    println!("threads: {}", rayon::current_num_threads());
+    println!(
+        "{:>9} {:>6} {:>10} {:>8} {:>8} {:>10} {:>8}",
+        "nodes", "jitter", "triangles", "cdt s", "greedy s", "matching s", "split s"
+    );
+    for (m, jitter) in [(100usize, 0.15), (316, 0.15), (1000, 0.15), (1000, 0.45)] {
+        let inp = square_lattice(m, jitter, 42);
+        let t = Instant::now();
+        let tri = triangulate(&inp.points, &inp.loops).unwrap();
+        let t_cdt = secs(t);
+        let t = Instant::now();
+        let _g = merge_triangles(&inp.points, &tri, &|_| 0.0, MergeMode::Greedy);
+        let t_greedy = secs(t);
+        let t = Instant::now();
+        let qd = merge_triangles(&inp.points, &tri, &|_| 0.0, MergeMode::Matching);
+        let t_match = secs(t);
+        let t = Instant::now();
+        let mesh = split_all_quad(&inp.points, &inp.boundary, &qd, &inp.square_midpoint());
+        let t_split = secs(t);
+        assert_eq!(
+            mesh.quads.len(),
+            4 * qd.quads.len() + 3 * qd.triangles.len()
+        );
+        println!(
+            "{:>9} {:>6} {:>10} {:>8.3} {:>8.3} {:>10.3} {:>8.3}",
+            inp.points.len(),
+            jitter,
+            tri.triangles.len(),
+            t_cdt,
+            t_greedy,
+            t_match,
+            t_split
+        );
+    }
+}
+
+/// Triangles left and ε_t of the quad-dominant mesh, greedy against matching.
+#[test]
+#[ignore]
+fn greedy_versus_matching() {
+    let field_30 = |_: Point| 30f64.to_radians();
+    let flat = |_: Point| 0.0;
+    let cases: Vec<(&str, Input, Field)> = vec![
+        ("square jitter 0.15", square_lattice(100, 0.15, 1), &flat),
+        ("square jitter 0.30", square_lattice(100, 0.30, 2), &flat),
+        ("square jitter 0.45", square_lattice(100, 0.45, 3), &flat),
+        ("exact lattice", square_lattice(100, 0.0, 0), &flat),
+        ("rotated 30°", rotated_lattice(100, 30.0), &field_30),
+        ("hexagonal", hex_lattice(100), &flat),
+        ("annulus jitter 0.15", annulus(0.02, 0.15, 4), &flat),
+        ("annulus jitter 0.40", annulus(0.02, 0.40, 5), &flat),
+    ];
+    println!(
+        "{:<20} {:>6} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>6} {:>6} {:>6}",
+        "case", "tris", "G tris", "G %", "G ε_t", "G ε_t4", "M tris", "M %", "M ε_t", "M ε_t4"
+    );
+    println!("(ε_t of the quad-dominant mesh, ε_t4 of the all-quad mesh after the split)");
+    for (name, inp, field) in &cases {
+        let tri = triangulate(&inp.points, &inp.loops).unwrap();
+        let mut row = format!("{name:<20} {:>6} |", tri.triangles.len());
+        for mode in [MergeMode::Greedy, MergeMode::Matching] {
+            let qd = merge_triangles(&inp.points, &tri, field, mode);
+            let frac = qd.triangles.len() as f64 / (qd.quads.len() + qd.triangles.len()) as f64;
+            let et = topological_irregularity(inp.points.len(), &qd.quads, &qd.triangles);
+            let mid = |a, b| {
+                if inp.radii.is_empty() {
+                    inp.square_midpoint()(a, b)
+                } else {
+                    inp.circle_midpoint()(a, b)
+                }
+            };
+            let m = split_all_quad(&inp.points, &inp.boundary, &qd, &mid);
+            let et4 = topological_irregularity(m.points.len(), &m.quads, &[]);
+            row += &format!(
+                " {:>6} {:>5.2}% {:>6.3} {:>6.3} |",
+                qd.triangles.len(),
+                100.0 * frac,
+                et,
+                et4
+            );
+        }
+        println!("{row}");
+    }
+}
