@@ -156,7 +156,7 @@ fn annulus_keeps_its_hole_and_puts_midpoints_on_the_circles() {
     let chord_area = inp.polygon_area();
     for mode in MODES {
         let (qd, frac) = merged(&inp, &tri, 0.0, mode);
-        assert!(frac <= 0.15, "{mode:?}: {:.1}% triangles", 100.0 * frac);
+        assert!(frac <= 0.10, "{mode:?}: {:.1}% triangles", 100.0 * frac);
         let mid = inp.circle_midpoint();
         let m = split_checked(&inp, &qd, &mid, None);
         let area = mesh_area(&m);
