@@ -18,7 +18,7 @@ const VANISHING_REGION_NODES: usize = 4;
 /// fixed value of the "boundary" field.
 const BOUNDARY_BAND: f64 = 1.0;
 /// Conjugate-gradient stop: residual over right-hand side.
-const CG_TOLERANCE: f64 = 1e-7;
+const CG_TOLERANCE: f64 = 1e-5;
 /// Most samples the thin-plate spline solves densely.
 const MAX_SPLINE_SAMPLES: usize = 3000;
 
@@ -207,18 +207,25 @@ fn laplace_fill(
         .par_iter()
         .map(|&k| neighbours(k).iter().flatten().filter_map(|&q| fixed[q].as_ref().map(&pick)).sum())
         .collect();
+    // The operator as a table: each unknown's degree and its unknown neighbours (u32::MAX: none
+    // or fixed), so one CG iteration is a tight loop.
+    let table: Vec<(f64, [u32; 4])> = unknown
+        .par_iter()
+        .map(|&k| {
+            let nb = neighbours(k);
+            let deg = nb.iter().flatten().count() as f64;
+            (deg, nb.map(|q| q.map_or(u32::MAX, |q| if index[q] == usize::MAX { u32::MAX } else { index[q] as u32 })))
+        })
+        .collect();
     let apply = |x: &[f64], out: &mut [f64]| {
-        out.par_iter_mut().enumerate().for_each(|(u, o)| {
-            let k = unknown[u];
-            let mut acc = 0.0;
-            let mut deg = 0.0;
-            for q in neighbours(k).into_iter().flatten() {
-                deg += 1.0;
-                if index[q] != usize::MAX {
-                    acc -= x[index[q]];
+        out.par_iter_mut().zip(&table).enumerate().for_each(|(u, (o, (deg, nb)))| {
+            let mut acc = deg * x[u];
+            for &q in nb {
+                if q != u32::MAX {
+                    acc -= x[q as usize];
                 }
             }
-            *o = deg * x[u] + acc;
+            *o = acc;
         })
     };
     let n = unknown.len();
