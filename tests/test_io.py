@@ -1,0 +1,236 @@
+"""Mesh files through squarepack.io: every format reads back with the same points, cells
+and named groups, and a .msh file opens in Gmsh itself."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import meshio
+import numpy as np
+import pytest
+
+from squarepack.io import DOMAIN_GROUP, read_mesh, to_meshio, write_mesh
+
+LOOPS = ["outer", "hole_1"]
+
+
+def _ring(nodes: list[int]) -> np.ndarray:
+    return np.array([[nodes[k], nodes[(k + 1) % len(nodes)]] for k in range(len(nodes))])
+
+
+@pytest.fixture
+def problem() -> dict[str, np.ndarray | list[str]]:
+    """A 3 × 3 grid with the middle cell removed (one hole) and a corner cell split into two
+    triangles: quads, triangles and two boundary loops, as the mesher hands them over."""
+    n = 3
+    idx = lambda i, j: j * (n + 1) + i  # noqa: E731
+    points = np.array([[i * 0.5, j * 0.5] for j in range(n + 1) for i in range(n + 1)])
+    quads = np.array(
+        [
+            [idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1)]
+            for j in range(n)
+            for i in range(n)
+            if (i, j) not in ((0, 0), (1, 1))
+        ]
+    )
+    triangles = np.array([[idx(0, 0), idx(1, 0), idx(1, 1)], [idx(0, 0), idx(1, 1), idx(0, 1)]])
+    outer = (
+        [idx(i, 0) for i in range(n)]
+        + [idx(n, j) for j in range(n)]
+        + [idx(i, n) for i in range(n, 0, -1)]
+        + [idx(0, j) for j in range(n, 0, -1)]
+    )
+    hole = [idx(1, 1), idx(1, 2), idx(2, 2), idx(2, 1)]  # clockwise: the domain is on its left
+    edges = np.vstack([_ring(outer), _ring(hole)])
+    edge_loop = np.array([0] * len(outer) + [1] * len(hole))
+    node_loop = np.full(len(points), -1)
+    node_loop[outer] = 0
+    node_loop[hole] = 1
+    return {
+        "points": points,
+        "quads": quads,
+        "triangles": triangles,
+        "boundary_edges": edges,
+        "boundary_edge_loop": edge_loop,
+        "loop_names": LOOPS,
+        "node_loop": node_loop,
+    }
+
+
+@pytest.fixture
+def mesh(problem: dict) -> meshio.Mesh:
+    return to_meshio(**problem)
+
+
+def _cells(m: meshio.Mesh, kind: str) -> np.ndarray:
+    blocks = [c.data for c in m.cells if c.type == kind]
+    return np.concatenate(blocks) if blocks else np.zeros((0, 0), dtype=int)
+
+
+def _line_tags(m: meshio.Mesh) -> dict[tuple[int, int], int]:
+    """Physical tag of each boundary line, keyed by its sorted end nodes."""
+    out = {}
+    for cb, tags in zip(m.cells, m.cell_data["gmsh:physical"]):
+        if cb.type == "line":
+            for (a, b), t in zip(cb.data, tags):
+                out[(min(a, b), max(a, b))] = int(t)
+    return out
+
+
+def _expected_line_tags(problem: dict) -> dict[tuple[int, int], int]:
+    return {
+        (min(a, b), max(a, b)): int(loop) + 1
+        for (a, b), loop in zip(problem["boundary_edges"], problem["boundary_edge_loop"])
+    }
+
+
+def test_to_meshio_carries_groups_every_way(problem: dict, mesh: meshio.Mesh) -> None:
+    assert mesh.points.shape == (16, 3) and np.all(mesh.points[:, 2] == 0)
+    assert [c.type for c in mesh.cells] == ["quad", "triangle", "line", "line"]
+    assert {k: v.tolist() for k, v in mesh.field_data.items()} == {
+        "outer": [1, 1],
+        "hole_1": [2, 1],
+        DOMAIN_GROUP: [3, 2],
+    }
+    assert _line_tags(mesh) == _expected_line_tags(problem)
+    assert [len(s) for s in mesh.cell_sets[DOMAIN_GROUP]] == [7, 2, 0, 0]
+    assert [len(s) for s in mesh.cell_sets["hole_1"]] == [0, 0, 0, 4]
+    assert sorted(mesh.point_sets["hole_1"].tolist()) == [5, 6, 9, 10]
+    assert len(mesh.point_sets["outer"]) == 12
+
+
+def test_to_meshio_without_triangles_has_no_triangle_block(problem: dict) -> None:
+    problem["triangles"] = np.zeros((0, 3), dtype=int)
+    m = to_meshio(**problem)
+    assert [c.type for c in m.cells] == ["quad", "line", "line"]
+
+
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        ({"loop_names": ["a", "a"]}, "distinct"),
+        ({"loop_names": ["outer", DOMAIN_GROUP]}, "distinct"),
+        ({"loop_names": ["outer"]}, "names loop 1"),
+        ({"quads": np.array([[0, 1, 2, 99]])}, "outside"),
+        ({"node_loop": np.zeros(3, dtype=int)}, "node_loop has 3"),
+    ],
+)
+def test_to_meshio_rejects_inconsistent_input(problem: dict, bad: dict, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        to_meshio(**{**problem, **bad})
+
+
+FORMATS = [
+    ("mesh.msh", None, "4.1"),
+    ("mesh22.msh", "msh22", "2.2"),
+    ("mesh.vtu", None, None),
+    ("mesh.inp", None, None),
+]
+
+
+@pytest.mark.parametrize("name, fmt, version", FORMATS)
+def test_written_file_reads_back_the_same(
+    tmp_path: Path, problem: dict, mesh: meshio.Mesh, name: str, fmt: str | None, version: str | None
+) -> None:
+    path = tmp_path / name
+    write_mesh(mesh, path, fmt=fmt)
+    assert path.stat().st_size > 0
+    back = meshio.read(path)
+    np.testing.assert_array_equal(back.points[:, :2], problem["points"])
+    np.testing.assert_array_equal(_cells(back, "quad"), problem["quads"])
+    np.testing.assert_array_equal(_cells(back, "triangle"), problem["triangles"])
+
+    if path.suffix == ".msh":
+        assert path.read_text().splitlines()[1].startswith(version + " 0 ")
+        assert {k: v.tolist() for k, v in back.field_data.items()} == {
+            k: v.tolist() for k, v in mesh.field_data.items()
+        }
+        assert _line_tags(back) == _expected_line_tags(problem)
+    elif path.suffix == ".vtu":
+        # VTU has no named groups; the tags travel as cell data.
+        assert _line_tags(back) == _expected_line_tags(problem)
+    else:
+        # Abaqus: boundary loops as node sets, all plane elements in the domain set, no lines.
+        assert not [c for c in back.cells if c.type == "line"]
+        for i, loop in enumerate(LOOPS):
+            expected = np.flatnonzero(problem["node_loop"] == i)
+            np.testing.assert_array_equal(np.sort(back.point_sets[loop]), expected)
+        assert sum(len(s) for s in back.cell_sets[DOMAIN_GROUP]) == 9
+        text = path.read_text()
+        assert "*ELEMENT, TYPE=CPS4" in text and "*ELEMENT, TYPE=CPS3" in text
+
+    p, q, t = read_mesh(path)
+    np.testing.assert_array_equal(p, problem["points"])
+    np.testing.assert_array_equal(q, problem["quads"])
+    np.testing.assert_array_equal(t, problem["triangles"])
+
+
+def test_msh_opens_in_gmsh_with_its_physical_groups(tmp_path: Path, mesh: meshio.Mesh) -> None:
+    gmsh = pytest.importorskip("gmsh")
+    for name, fmt in (("mesh.msh", None), ("mesh22.msh", "msh22")):
+        path = tmp_path / name
+        write_mesh(mesh, path, fmt=fmt)
+        gmsh.initialize(["-noenv"], readConfigFiles=False)
+        try:
+            gmsh.option.setNumber("General.Terminal", 0)
+            gmsh.open(str(path))
+            groups = {
+                gmsh.model.getPhysicalName(dim, tag): (dim, tag)
+                for dim, tag in gmsh.model.getPhysicalGroups()
+            }
+            assert groups == {"outer": (1, 1), "hole_1": (1, 2), DOMAIN_GROUP: (2, 3)}
+            node_tags, _, _ = gmsh.model.mesh.getNodes()
+            assert len(node_tags) == 16
+            lines = 0
+            for loop in ("outer", "hole_1"):
+                for entity in gmsh.model.getEntitiesForPhysicalGroup(*groups[loop]):
+                    _, elems, _ = gmsh.model.mesh.getElements(1, entity)
+                    lines += sum(len(e) for e in elems)
+            assert lines == 16
+            counts = {}
+            for entity in gmsh.model.getEntitiesForPhysicalGroup(*groups[DOMAIN_GROUP]):
+                types, elems, _ = gmsh.model.mesh.getElements(2, entity)
+                for ty, el in zip(types, elems):
+                    counts[int(ty)] = counts.get(int(ty), 0) + len(el)
+            assert counts == {2: 2, 3: 7}  # Gmsh types: 2 triangle, 3 quad
+        finally:
+            gmsh.finalize()
+
+
+def test_other_meshio_formats_pass_through(tmp_path: Path, problem: dict, mesh: meshio.Mesh) -> None:
+    path = tmp_path / "mesh.vtk"
+    write_mesh(mesh, path)
+    p, q, t = read_mesh(path)
+    np.testing.assert_array_equal(q, problem["quads"])
+    write_mesh(mesh, tmp_path / "mesh.anything", fmt="vtu")
+    assert meshio.read(tmp_path / "mesh.anything", file_format="vtu").points.shape == (16, 3)
+
+
+def test_unknown_extension_names_it_and_the_supported_ones(tmp_path: Path, mesh: meshio.Mesh) -> None:
+    with pytest.raises(ValueError, match=r"'\.xyz'.*\.msh.*\.vtu"):
+        write_mesh(mesh, tmp_path / "mesh.xyz")
+    with pytest.raises(ValueError, match=r"unknown mesh format 'nope'.*msh22"):
+        write_mesh(mesh, tmp_path / "mesh.msh", fmt="nope")
+
+
+def test_abaqus_rejects_set_names_it_cannot_parse(tmp_path: Path, problem: dict) -> None:
+    m = to_meshio(**{**problem, "loop_names": ["outer wall", "hole"]})
+    with pytest.raises(ValueError, match="outer wall"):
+        write_mesh(m, tmp_path / "mesh.inp")
+
+
+def test_read_mesh_keeps_corners_of_higher_order_cells(tmp_path: Path) -> None:
+    pts = np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0], [1, 0.5], [0.5, 1], [0, 0.5], [0.5, 0.5]])
+    meshio.write(tmp_path / "q9.vtu", meshio.Mesh(pts, [("quad9", np.arange(9)[None, :])]))
+    p, q, t = read_mesh(tmp_path / "q9.vtu")
+    assert q.tolist() == [[0, 1, 2, 3]] and t.shape == (0, 3) and p.shape == (9, 2)
+
+
+def test_read_mesh_rejects_non_planar_and_element_free_meshes(tmp_path: Path) -> None:
+    pts = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 1.0], [0, 1, 0]])
+    meshio.write(tmp_path / "bent.vtu", meshio.Mesh(pts, [("quad", [[0, 1, 2, 3]])]))
+    with pytest.raises(ValueError, match="not a planar mesh"):
+        read_mesh(tmp_path / "bent.vtu")
+    meshio.write(tmp_path / "lines.vtu", meshio.Mesh(pts[:2], [("line", [[0, 1]])]))
+    with pytest.raises(ValueError, match=r"no quad or triangle cells \(found \['line'\]\)"):
+        read_mesh(tmp_path / "lines.vtu")
