@@ -34,19 +34,32 @@ fn main() {
             }
         };
         let td = t.elapsed().as_secs_f64();
-        let size = squarepack_core::fields::SizeField::build(&domain, &case.size).unwrap();
+        let _size = squarepack_core::fields::SizeField::build(&domain, &case.size).unwrap();
         let ts = t.elapsed().as_secs_f64();
         let fields = Fields::build(&domain, &case.size, &case.direction).unwrap();
-        eprintln!("domain {td:.3}s size {:.3}s both {:.3}s", ts - td, t.elapsed().as_secs_f64() - ts);
+        eprintln!(
+            "domain {td:.3}s size {:.3}s both {:.3}s",
+            ts - td,
+            t.elapsed().as_secs_f64() - ts
+        );
         let tf = t.elapsed().as_secs_f64();
         let t = Instant::now();
-        let (packing, stats) = pack(&domain, &fields, case.mesh.spacing_factor(), &params.packing, params.seed, &Silent).unwrap();
+        let (packing, stats) = pack(
+            &domain,
+            &fields,
+            case.mesh.spacing_factor(),
+            &params.packing,
+            params.seed,
+            &Silent,
+        )
+        .unwrap();
         let tp = t.elapsed().as_secs_f64();
         let dist = |p| domain.distance_to_boundary(p);
         let lat = lattice_stats(&packing, &dist, 1.5);
         let mut nr = lat.nearest_ratio.clone();
         nr.sort_by(f64::total_cmp);
-        let within = nr.iter().filter(|&&r| (0.8..=1.25).contains(&r)).count() as f64 / nr.len().max(1) as f64;
+        let within = nr.iter().filter(|&&r| (0.8..=1.25).contains(&r)).count() as f64
+            / nr.len().max(1) as f64;
         println!(
             "{:<20} nodes {:>6} (bnd {:>4}, init {:>5}) it {:>4} conv {} ins {:>4} del {:>4} rounds {:>2} | regular {:.3} dev {:.2}° nn∈[.8,1.25] {:.3} | fields {:.3}s pack {:.3}s",
             case.name, packing.points.len(), stats.boundary_cells, stats.initial_cells, stats.iterations, stats.converged,

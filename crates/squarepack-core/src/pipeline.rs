@@ -49,7 +49,11 @@ pub fn prepare(case: &Case, params: &Params) -> Result<Prepared> {
             params.max_elements
         )));
     }
-    Ok(Prepared { domain, fields, kind: params.mesh.unwrap_or(case.mesh) })
+    Ok(Prepared {
+        domain,
+        fields,
+        kind: params.mesh.unwrap_or(case.mesh),
+    })
 }
 
 /// Run the pipeline; a mesh that fails the validity check is an error, never a result.
@@ -66,7 +70,11 @@ pub fn generate(case: &Case, params: &Params, progress: &dyn Progress) -> Result
 }
 
 /// The pipeline without the final verdict (for diagnosing a bad mesh).
-pub fn generate_unchecked(case: &Case, params: &Params, progress: &dyn Progress) -> Result<MeshResult> {
+pub fn generate_unchecked(
+    case: &Case,
+    params: &Params,
+    progress: &dyn Progress,
+) -> Result<MeshResult> {
     let mut timings = Vec::new();
     let mut clock = Instant::now();
     let mut lap = |name: &'static str, timings: &mut Vec<(&'static str, f64)>| {
@@ -74,12 +82,22 @@ pub fn generate_unchecked(case: &Case, params: &Params, progress: &dyn Progress)
         clock = Instant::now();
     };
     progress.stage("fields");
-    let Prepared { domain, fields, kind } = prepare(case, params)?;
+    let Prepared {
+        domain,
+        fields,
+        kind,
+    } = prepare(case, params)?;
     lap("fields", &mut timings);
 
     progress.stage("packing");
-    let (mut packing, packing_stats) =
-        pack(&domain, &fields, kind.spacing_factor(), &params.packing, params.seed, progress)?;
+    let (mut packing, packing_stats) = pack(
+        &domain,
+        &fields,
+        kind.spacing_factor(),
+        &params.packing,
+        params.seed,
+        progress,
+    )?;
     drop_nodes_outside_chords(&mut packing);
     lap("packing", &mut timings);
 
@@ -105,7 +123,12 @@ pub fn generate_unchecked(case: &Case, params: &Params, progress: &dyn Progress)
                 let m = domain.midpoint(a, b);
                 (domain.point_at(m), m)
             };
-            split_all_quad(&packing.points, &packing.boundary, &quad_dominant, &midpoint)
+            split_all_quad(
+                &packing.points,
+                &packing.boundary,
+                &quad_dominant,
+                &midpoint,
+            )
         }
     };
     if params.smoothing_iterations > 0 {
@@ -150,15 +173,20 @@ pub fn quality_of(mesh: &Mesh, domain: &Domain, fields: &Fields) -> QualityRepor
 /// A face node can end outside the polygon of boundary chords where the boundary bulges
 /// (between a chord and its arc); the triangulation could not keep it, so it goes.
 fn drop_nodes_outside_chords(packing: &mut Packing) {
-    let polygons: Vec<Vec<Point>> =
-        packing.loops.iter().map(|ids| ids.iter().map(|&i| packing.points[i as usize]).collect()).collect();
+    let polygons: Vec<Vec<Point>> = packing
+        .loops
+        .iter()
+        .map(|ids| ids.iter().map(|&i| packing.points[i as usize]).collect())
+        .collect();
     let inside = |p: Point| {
         // Even-odd over all loops: inside the outer polygon and outside every hole polygon.
         let mut crossings = 0;
         for poly in &polygons {
             for k in 0..poly.len() {
                 let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
-                if (a[1] > p[1]) != (b[1] > p[1]) && p[0] < a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]) {
+                if (a[1] > p[1]) != (b[1] > p[1])
+                    && p[0] < a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
+                {
                     crossings += 1;
                 }
             }

@@ -14,8 +14,18 @@ use squarepack_core::{Case, Error, Mesh, Params};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
 
-pyo3::create_exception!(_core, InputError, PyValueError, "The input is wrong; the message names the place.");
-pyo3::create_exception!(_core, MeshError, PyRuntimeError, "No valid mesh could be made.");
+pyo3::create_exception!(
+    _core,
+    InputError,
+    PyValueError,
+    "The input is wrong; the message names the place."
+);
+pyo3::create_exception!(
+    _core,
+    MeshError,
+    PyRuntimeError,
+    "No valid mesh could be made."
+);
 
 fn to_py(e: Error) -> PyErr {
     match e {
@@ -35,7 +45,9 @@ fn guarded<T>(f: impl FnOnce() -> squarepack_core::Result<T>) -> PyResult<T> {
                 .cloned()
                 .or_else(|| payload.downcast_ref::<&str>().map(|s| s.to_string()))
                 .unwrap_or_else(|| "unknown".into());
-            Err(MeshError::new_err(format!("internal error (please report it with the case): {msg}")))
+            Err(MeshError::new_err(format!(
+                "internal error (please report it with the case): {msg}"
+            )))
         }
     }
 }
@@ -43,23 +55,36 @@ fn guarded<T>(f: impl FnOnce() -> squarepack_core::Result<T>) -> PyResult<T> {
 fn params_from(json: Option<&str>) -> PyResult<Params> {
     match json {
         None => Ok(Params::default()),
-        Some(text) => serde_json::from_str(text).map_err(|e| InputError::new_err(format!("parameters: {e}"))),
+        Some(text) => {
+            serde_json::from_str(text).map_err(|e| InputError::new_err(format!("parameters: {e}")))
+        }
     }
 }
 
 fn points_array<'py>(py: Python<'py>, pts: &[[f64; 2]]) -> Bound<'py, PyArray2<f64>> {
     let flat: Vec<f64> = pts.iter().flat_map(|p| *p).collect();
-    PyArray1::from_vec(py, flat).reshape([pts.len(), 2]).expect("shape matches length")
+    PyArray1::from_vec(py, flat)
+        .reshape([pts.len(), 2])
+        .expect("shape matches length")
 }
 
-fn index_array<'py, const N: usize>(py: Python<'py>, cells: &[[u32; N]]) -> Bound<'py, PyArray2<i64>> {
+fn index_array<'py, const N: usize>(
+    py: Python<'py>,
+    cells: &[[u32; N]],
+) -> Bound<'py, PyArray2<i64>> {
     let flat: Vec<i64> = cells.iter().flat_map(|c| c.map(|v| v as i64)).collect();
-    PyArray1::from_vec(py, flat).reshape([cells.len(), N]).expect("shape matches length")
+    PyArray1::from_vec(py, flat)
+        .reshape([cells.len(), N])
+        .expect("shape matches length")
 }
 
 fn to_points(x: &[f64], y: &[f64]) -> PyResult<Vec<[f64; 2]>> {
     if x.len() != y.len() {
-        return Err(InputError::new_err(format!("x and y differ in length ({} and {})", x.len(), y.len())));
+        return Err(InputError::new_err(format!(
+            "x and y differ in length ({} and {})",
+            x.len(),
+            y.len()
+        )));
     }
     Ok(x.iter().zip(y).map(|(a, b)| [*a, *b]).collect())
 }
@@ -106,21 +131,35 @@ impl PyCase {
     /// A grid over the domain with spacing near `h`: (x0, y0, h, nx, ny), for sampling callables.
     fn field_grid(&self, h: f64) -> PyResult<(f64, f64, f64, usize, usize)> {
         if !(h.is_finite() && h > 0.0) {
-            return Err(InputError::new_err(format!("grid spacing must be > 0, got {h}")));
+            return Err(InputError::new_err(format!(
+                "grid spacing must be > 0, got {h}"
+            )));
         }
         let domain = guarded(|| Domain::build(&self.inner.domain))?;
         let g = grid_over(&domain, h, MAX_GRID_NODES);
         Ok((g.origin[0], g.origin[1], g.h, g.nx, g.ny))
     }
     /// This case with d given as values (ny, nx) on the grid (x0, y0, h).
-    fn with_size_grid(&self, x0: f64, y0: f64, h: f64, values: PyReadonlyArray2<f64>) -> PyResult<PyCase> {
+    fn with_size_grid(
+        &self,
+        x0: f64,
+        y0: f64,
+        h: f64,
+        values: PyReadonlyArray2<f64>,
+    ) -> PyResult<PyCase> {
         let g = grid_values(x0, y0, h, values)?;
         let mut inner = self.inner.clone();
         inner.size = SizeSpec::Grid(g);
         Ok(PyCase { inner })
     }
     /// This case with the cross angle (radians) given on the grid (x0, y0, h).
-    fn with_direction_grid(&self, x0: f64, y0: f64, h: f64, values: PyReadonlyArray2<f64>) -> PyResult<PyCase> {
+    fn with_direction_grid(
+        &self,
+        x0: f64,
+        y0: f64,
+        h: f64,
+        values: PyReadonlyArray2<f64>,
+    ) -> PyResult<PyCase> {
         let g = grid_values(x0, y0, h, values)?;
         let mut inner = self.inner.clone();
         inner.direction = DirectionSpec::Grid(g);
@@ -131,11 +170,21 @@ impl PyCase {
 fn grid_values(x0: f64, y0: f64, h: f64, values: PyReadonlyArray2<f64>) -> PyResult<GridValues> {
     let view = values.as_array();
     let (ny, nx) = view.dim();
-    if nx < 2 || ny < 2 || !(h > 0.0) {
-        return Err(InputError::new_err("a field grid needs at least 2×2 nodes and a spacing > 0"));
+    if nx < 2 || ny < 2 || h.is_nan() || h <= 0.0 {
+        return Err(InputError::new_err(
+            "a field grid needs at least 2×2 nodes and a spacing > 0",
+        ));
     }
     let values: Vec<f64> = view.iter().copied().collect();
-    Ok(GridValues { grid: Grid { origin: [x0, y0], h, nx, ny }, values })
+    Ok(GridValues {
+        grid: Grid {
+            origin: [x0, y0],
+            h,
+            nx,
+            ny,
+        },
+        values,
+    })
 }
 
 /// The validated domain and fields of a case.
@@ -168,41 +217,94 @@ impl PyPrepared {
     }
     #[getter]
     fn loop_names(&self) -> Vec<String> {
-        self.inner.domain.loops.iter().map(|l| l.name.clone()).collect()
+        self.inner
+            .domain
+            .loops
+            .iter()
+            .map(|l| l.name.clone())
+            .collect()
     }
-    fn size_at<'py>(&self, py: Python<'py>, x: PyReadonlyArray1<f64>, y: PyReadonlyArray1<f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn size_at<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray1<f64>,
+        y: PyReadonlyArray1<f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let pts = to_points(x.as_slice()?, y.as_slice()?)?;
-        Ok(PyArray1::from_vec(py, pts.iter().map(|&p| self.inner.fields.size_at(p)).collect()))
+        Ok(PyArray1::from_vec(
+            py,
+            pts.iter().map(|&p| self.inner.fields.size_at(p)).collect(),
+        ))
     }
     /// Cross angle (radians, in (−π/4, π/4]) at the points.
-    fn angle_at<'py>(&self, py: Python<'py>, x: PyReadonlyArray1<f64>, y: PyReadonlyArray1<f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn angle_at<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray1<f64>,
+        y: PyReadonlyArray1<f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let pts = to_points(x.as_slice()?, y.as_slice()?)?;
-        Ok(PyArray1::from_vec(py, pts.iter().map(|&p| self.inner.fields.angle_at(p)).collect()))
+        Ok(PyArray1::from_vec(
+            py,
+            pts.iter().map(|&p| self.inner.fields.angle_at(p)).collect(),
+        ))
     }
-    fn contains<'py>(&self, py: Python<'py>, x: PyReadonlyArray1<f64>, y: PyReadonlyArray1<f64>) -> PyResult<Bound<'py, PyArray1<bool>>> {
+    fn contains<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray1<f64>,
+        y: PyReadonlyArray1<f64>,
+    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
         let pts = to_points(x.as_slice()?, y.as_slice()?)?;
-        Ok(PyArray1::from_vec(py, pts.iter().map(|&p| self.inner.domain.contains(p)).collect()))
+        Ok(PyArray1::from_vec(
+            py,
+            pts.iter().map(|&p| self.inner.domain.contains(p)).collect(),
+        ))
     }
     /// Each loop as a closed polyline within `tolerance` of the true curves.
     fn polylines<'py>(&self, py: Python<'py>, tolerance: f64) -> Vec<Bound<'py, PyArray2<f64>>> {
-        self.inner.domain.polylines(tolerance).iter().map(|p| points_array(py, p)).collect()
+        self.inner
+            .domain
+            .polylines(tolerance)
+            .iter()
+            .map(|p| points_array(py, p))
+            .collect()
     }
     /// The quality report (JSON) of any mesh against this case.
-    fn quality(&self, points: PyReadonlyArray2<f64>, quads: PyReadonlyArray2<i64>, triangles: PyReadonlyArray2<i64>) -> PyResult<String> {
+    fn quality(
+        &self,
+        points: PyReadonlyArray2<f64>,
+        quads: PyReadonlyArray2<i64>,
+        triangles: PyReadonlyArray2<i64>,
+    ) -> PyResult<String> {
         let mesh = mesh_from_arrays(points, quads, triangles)?;
-        let report = guarded(|| Ok(pipeline::quality_of(&mesh, &self.inner.domain, &self.inner.fields)))?;
+        let report = guarded(|| {
+            Ok(pipeline::quality_of(
+                &mesh,
+                &self.inner.domain,
+                &self.inner.fields,
+            ))
+        })?;
         Ok(serde_json::to_string(&report).expect("report serialises"))
     }
 }
 
-fn mesh_from_arrays(points: PyReadonlyArray2<f64>, quads: PyReadonlyArray2<i64>, triangles: PyReadonlyArray2<i64>) -> PyResult<Mesh> {
+fn mesh_from_arrays(
+    points: PyReadonlyArray2<f64>,
+    quads: PyReadonlyArray2<i64>,
+    triangles: PyReadonlyArray2<i64>,
+) -> PyResult<Mesh> {
     let p = points.as_array();
     if p.ncols() != 2 && p.ncols() != 3 {
         return Err(InputError::new_err("points must have 2 (or 3) columns"));
     }
     let n = p.nrows() as i64;
     let pts: Vec<[f64; 2]> = p.rows().into_iter().map(|r| [r[0], r[1]]).collect();
-    fn cells<const N: usize>(a: PyReadonlyArray2<i64>, n: i64, what: &str) -> PyResult<Vec<[u32; N]>> {
+    fn cells<const N: usize>(
+        a: PyReadonlyArray2<i64>,
+        n: i64,
+        what: &str,
+    ) -> PyResult<Vec<[u32; N]>> {
         let a = a.as_array();
         if a.nrows() > 0 && a.ncols() != N {
             return Err(InputError::new_err(format!("{what} must have {N} columns")));
@@ -213,7 +315,10 @@ fn mesh_from_arrays(points: PyReadonlyArray2<f64>, quads: PyReadonlyArray2<i64>,
                 let mut c = [0u32; N];
                 for k in 0..N {
                     if r[k] < 0 || r[k] >= n {
-                        return Err(InputError::new_err(format!("{what}: node index {} out of range", r[k])));
+                        return Err(InputError::new_err(format!(
+                            "{what}: node index {} out of range",
+                            r[k]
+                        )));
                     }
                     c[k] = r[k] as u32;
                 }
@@ -221,7 +326,12 @@ fn mesh_from_arrays(points: PyReadonlyArray2<f64>, quads: PyReadonlyArray2<i64>,
             })
             .collect()
     }
-    Ok(Mesh { quads: cells(quads, n, "quads")?, triangles: cells(triangles, n, "triangles")?, boundary: vec![None; pts.len()], points: pts })
+    Ok(Mesh {
+        quads: cells(quads, n, "quads")?,
+        triangles: cells(triangles, n, "triangles")?,
+        boundary: vec![None; pts.len()],
+        points: pts,
+    })
 }
 
 /// Reports to a Python callable (if any) and turns Ctrl-C or a `False` answer into a stop.
@@ -240,7 +350,9 @@ impl PyProgress {
             if let Some(cb) = &self.callback {
                 match cb.call1(py, args) {
                     Ok(v) => {
-                        if v.bind(py).is_instance_of::<pyo3::types::PyBool>() && !v.extract::<bool>(py).unwrap_or(true) {
+                        if v.bind(py).is_instance_of::<pyo3::types::PyBool>()
+                            && !v.extract::<bool>(py).unwrap_or(true)
+                        {
                             self.stop.store(true, Ordering::Relaxed);
                         }
                     }
@@ -272,16 +384,26 @@ impl Progress for PyProgress {
 fn prepare(py: Python<'_>, case: &PyCase, params: Option<&str>) -> PyResult<PyPrepared> {
     let params = params_from(params)?;
     let case = case.inner.clone();
-    py.detach(|| guarded(|| pipeline::prepare(&case, &params))).map(|inner| PyPrepared { inner })
+    py.detach(|| guarded(|| pipeline::prepare(&case, &params)))
+        .map(|inner| PyPrepared { inner })
 }
 
 /// Run the whole pipeline.
 #[pyfunction]
 #[pyo3(signature = (case, params=None, progress=None, check=true))]
-fn generate(py: Python<'_>, case: &PyCase, params: Option<&str>, progress: Option<Py<PyAny>>, check: bool) -> PyResult<PyResult_> {
+fn generate(
+    py: Python<'_>,
+    case: &PyCase,
+    params: Option<&str>,
+    progress: Option<Py<PyAny>>,
+    check: bool,
+) -> PyResult<PyResult_> {
     let params = params_from(params)?;
     let case = case.inner.clone();
-    let hook = PyProgress { callback: progress, stop: AtomicBool::new(false) };
+    let hook = PyProgress {
+        callback: progress,
+        stop: AtomicBool::new(false),
+    };
     let result = py.detach(|| {
         guarded(|| {
             if check {
@@ -321,16 +443,37 @@ impl PyResult_ {
     /// Loop index of each node (−1 inside).
     #[getter]
     fn node_loop<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
-        PyArray1::from_vec(py, self.inner.mesh.boundary.iter().map(|b| b.map_or(-1, |b| b.loop_id as i64)).collect())
+        PyArray1::from_vec(
+            py,
+            self.inner
+                .mesh
+                .boundary
+                .iter()
+                .map(|b| b.map_or(-1, |b| b.loop_id as i64))
+                .collect(),
+        )
     }
     /// Arc length along its loop of each boundary node (NaN inside).
     #[getter]
     fn node_arclength<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.inner.mesh.boundary.iter().map(|b| b.map_or(f64::NAN, |b| b.s)).collect())
+        PyArray1::from_vec(
+            py,
+            self.inner
+                .mesh
+                .boundary
+                .iter()
+                .map(|b| b.map_or(f64::NAN, |b| b.s))
+                .collect(),
+        )
     }
     #[getter]
     fn loop_names(&self) -> Vec<String> {
-        self.inner.domain.loops.iter().map(|l| l.name.clone()).collect()
+        self.inner
+            .domain
+            .loops
+            .iter()
+            .map(|l| l.name.clone())
+            .collect()
     }
     #[getter]
     fn cell_centres<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
@@ -346,7 +489,15 @@ impl PyResult_ {
     }
     #[getter]
     fn cell_is_boundary<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
-        PyArray1::from_vec(py, self.inner.packing.boundary.iter().map(|b| b.is_some()).collect())
+        PyArray1::from_vec(
+            py,
+            self.inner
+                .packing
+                .boundary
+                .iter()
+                .map(|b| b.is_some())
+                .collect(),
+        )
     }
     /// Step 5: the triangles over the cell centres.
     #[getter]
@@ -355,8 +506,14 @@ impl PyResult_ {
     }
     /// Step 6: quads and triangles over the cell centres.
     #[getter]
-    fn quad_dominant<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray2<i64>>, Bound<'py, PyArray2<i64>>) {
-        (index_array(py, &self.inner.quad_dominant.quads), index_array(py, &self.inner.quad_dominant.triangles))
+    fn quad_dominant<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyArray2<i64>>, Bound<'py, PyArray2<i64>>) {
+        (
+            index_array(py, &self.inner.quad_dominant.quads),
+            index_array(py, &self.inner.quad_dominant.triangles),
+        )
     }
     #[getter]
     fn report_json(&self) -> String {
@@ -371,15 +528,36 @@ impl PyResult_ {
         self.inner.timings.clone()
     }
     fn polylines<'py>(&self, py: Python<'py>, tolerance: f64) -> Vec<Bound<'py, PyArray2<f64>>> {
-        self.inner.domain.polylines(tolerance).iter().map(|p| points_array(py, p)).collect()
+        self.inner
+            .domain
+            .polylines(tolerance)
+            .iter()
+            .map(|p| points_array(py, p))
+            .collect()
     }
-    fn size_at<'py>(&self, py: Python<'py>, x: PyReadonlyArray1<f64>, y: PyReadonlyArray1<f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn size_at<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray1<f64>,
+        y: PyReadonlyArray1<f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let pts = to_points(x.as_slice()?, y.as_slice()?)?;
-        Ok(PyArray1::from_vec(py, pts.iter().map(|&p| self.inner.fields.size_at(p)).collect()))
+        Ok(PyArray1::from_vec(
+            py,
+            pts.iter().map(|&p| self.inner.fields.size_at(p)).collect(),
+        ))
     }
-    fn angle_at<'py>(&self, py: Python<'py>, x: PyReadonlyArray1<f64>, y: PyReadonlyArray1<f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn angle_at<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray1<f64>,
+        y: PyReadonlyArray1<f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let pts = to_points(x.as_slice()?, y.as_slice()?)?;
-        Ok(PyArray1::from_vec(py, pts.iter().map(|&p| self.inner.fields.angle_at(p)).collect()))
+        Ok(PyArray1::from_vec(
+            py,
+            pts.iter().map(|&p| self.inner.fields.angle_at(p)).collect(),
+        ))
     }
 }
 

@@ -2,7 +2,9 @@
 //! as the complex number (cos 4θ, sin 4θ) on a grid (method README: averaging raw vectors is wrong
 //! for a cross), interpolated bilinearly and read back as θ = arg / 4.
 
-use super::{extend_from_known, grid_over, inside_mask, Grid, MAX_DIRECTION_GRID_NODES, NODES_PER_SIZE};
+use super::{
+    extend_from_known, grid_over, inside_mask, Grid, MAX_DIRECTION_GRID_NODES, NODES_PER_SIZE,
+};
 use crate::case::DirectionSpec;
 use crate::error::{Error, Result};
 use crate::geometry::Domain;
@@ -29,8 +31,14 @@ pub struct CrossField {
 
 #[derive(Clone, Debug)]
 enum Repr {
-    Uniform { angle: f64 },
-    Grid { grid: Grid, c: Vec<f64>, s: Vec<f64> },
+    Uniform {
+        angle: f64,
+    },
+    Grid {
+        grid: Grid,
+        c: Vec<f64>,
+        s: Vec<f64>,
+    },
 }
 
 /// The angle of a cross arm, folded to (−π/4, π/4].
@@ -45,7 +53,11 @@ pub fn fold_angle(theta: f64) -> f64 {
 
 impl CrossField {
     pub fn uniform(angle: f64) -> CrossField {
-        CrossField { repr: Repr::Uniform { angle: fold_angle(angle) } }
+        CrossField {
+            repr: Repr::Uniform {
+                angle: fold_angle(angle),
+            },
+        }
     }
 
     pub fn build(domain: &Domain, spec: &DirectionSpec, d_min: f64) -> Result<CrossField> {
@@ -84,7 +96,8 @@ impl CrossField {
                 let (i, j, u, w) = grid.locate(p);
                 let k = j * grid.nx + i;
                 let lerp = |v: &[f64]| {
-                    (1.0 - w) * ((1.0 - u) * v[k] + u * v[k + 1]) + w * ((1.0 - u) * v[k + grid.nx] + u * v[k + grid.nx + 1])
+                    (1.0 - w) * ((1.0 - u) * v[k] + u * v[k + 1])
+                        + w * ((1.0 - u) * v[k + grid.nx] + u * v[k + grid.nx + 1])
                 };
                 lerp(s).atan2(lerp(c)) / 4.0
             }
@@ -110,14 +123,21 @@ impl GridPair {
     fn from_angles(values: &super::GridValues) -> GridPair {
         let c = values.values.iter().map(|t| (4.0 * t).cos()).collect();
         let s = values.values.iter().map(|t| (4.0 * t).sin()).collect();
-        GridPair { grid: values.grid, c, s }
+        GridPair {
+            grid: values.grid,
+            c,
+            s,
+        }
     }
     fn resample(&self, target: &Grid) -> CrossField {
         let (c, s): (Vec<f64>, Vec<f64>) = (0..target.len())
             .into_par_iter()
             .map(|k| {
                 let p = target.node(k % target.nx, k / target.nx);
-                (super::grid::bilinear(&self.grid, &self.c, p), super::grid::bilinear(&self.grid, &self.s, p))
+                (
+                    super::grid::bilinear(&self.grid, &self.c, p),
+                    super::grid::bilinear(&self.grid, &self.s, p),
+                )
             })
             .unzip();
         finish(*target, c, s)
@@ -133,7 +153,9 @@ fn finish(grid: Grid, mut c: Vec<f64>, mut s: Vec<f64>) -> CrossField {
             s[k] /= m;
         }
     }
-    CrossField { repr: Repr::Grid { grid, c, s } }
+    CrossField {
+        repr: Repr::Grid { grid, c, s },
+    }
 }
 
 /// "From the boundary": tangents fixed on and outside the boundary, a harmonic (Laplace)
@@ -163,7 +185,12 @@ fn boundary_solve(domain: &Domain, grid: Grid) -> (Vec<f64>, Vec<f64>) {
         })
         .collect();
     let start = if grid.len() > CASCADE_MIN_NODES {
-        let coarse = Grid { origin: grid.origin, h: 2.0 * grid.h, nx: grid.nx.div_ceil(2) + 1, ny: grid.ny.div_ceil(2) + 1 };
+        let coarse = Grid {
+            origin: grid.origin,
+            h: 2.0 * grid.h,
+            nx: grid.nx.div_ceil(2) + 1,
+            ny: grid.ny.div_ceil(2) + 1,
+        };
         let (cc, cs) = boundary_solve(domain, coarse);
         let guess = |v: &[f64]| -> Vec<f64> {
             (0..grid.len())
@@ -175,8 +202,18 @@ fn boundary_solve(domain: &Domain, grid: Grid) -> (Vec<f64>, Vec<f64>) {
     } else {
         None
     };
-    let c = laplace_fill(&grid, &fixed, |v| v.0, start.as_ref().map(|s| s.0.as_slice()));
-    let s = laplace_fill(&grid, &fixed, |v| v.1, start.as_ref().map(|s| s.1.as_slice()));
+    let c = laplace_fill(
+        &grid,
+        &fixed,
+        |v| v.0,
+        start.as_ref().map(|s| s.0.as_slice()),
+    );
+    let s = laplace_fill(
+        &grid,
+        &fixed,
+        |v| v.1,
+        start.as_ref().map(|s| s.1.as_slice()),
+    );
     (c, s)
 }
 
@@ -205,7 +242,13 @@ fn laplace_fill(
     // b: the fixed neighbours' values; A: 4 on the diagonal (edge of the grid: its degree).
     let b: Vec<f64> = unknown
         .par_iter()
-        .map(|&k| neighbours(k).iter().flatten().filter_map(|&q| fixed[q].as_ref().map(&pick)).sum())
+        .map(|&k| {
+            neighbours(k)
+                .iter()
+                .flatten()
+                .filter_map(|&q| fixed[q].as_ref().map(&pick))
+                .sum()
+        })
         .collect();
     // The operator as a table: each unknown's degree and its unknown neighbours (u32::MAX: none
     // or fixed), so one CG iteration is a tight loop.
@@ -214,19 +257,33 @@ fn laplace_fill(
         .map(|&k| {
             let nb = neighbours(k);
             let deg = nb.iter().flatten().count() as f64;
-            (deg, nb.map(|q| q.map_or(u32::MAX, |q| if index[q] == usize::MAX { u32::MAX } else { index[q] as u32 })))
+            (
+                deg,
+                nb.map(|q| {
+                    q.map_or(u32::MAX, |q| {
+                        if index[q] == usize::MAX {
+                            u32::MAX
+                        } else {
+                            index[q] as u32
+                        }
+                    })
+                }),
+            )
         })
         .collect();
     let apply = |x: &[f64], out: &mut [f64]| {
-        out.par_iter_mut().zip(&table).enumerate().for_each(|(u, (o, (deg, nb)))| {
-            let mut acc = deg * x[u];
-            for &q in nb {
-                if q != u32::MAX {
-                    acc -= x[q as usize];
+        out.par_iter_mut()
+            .zip(&table)
+            .enumerate()
+            .for_each(|(u, (o, (deg, nb)))| {
+                let mut acc = deg * x[u];
+                for &q in nb {
+                    if q != u32::MAX {
+                        acc -= x[q as usize];
+                    }
                 }
-            }
-            *o = acc;
-        })
+                *o = acc;
+            })
     };
     let n = unknown.len();
     let mut x: Vec<f64> = match start {
@@ -252,9 +309,14 @@ fn laplace_fill(
         let rr_new = dot(&r, &r);
         let beta = rr_new / rr;
         rr = rr_new;
-        p.par_iter_mut().zip(&r).for_each(|(p, r)| *p = r + beta * *p);
+        p.par_iter_mut()
+            .zip(&r)
+            .for_each(|(p, r)| *p = r + beta * *p);
     }
-    let mut out: Vec<f64> = fixed.iter().map(|f| f.as_ref().map(&pick).unwrap_or(0.0)).collect();
+    let mut out: Vec<f64> = fixed
+        .iter()
+        .map(|f| f.as_ref().map(&pick).unwrap_or(0.0))
+        .collect();
     for (u, &k) in unknown.iter().enumerate() {
         out[k] = x[u];
     }
@@ -263,17 +325,32 @@ fn laplace_fill(
 
 /// A vector field: only its direction counts. Isolated zeros are filled from their neighbours;
 /// a region where it vanishes is refused.
-fn from_vectors(domain: &Domain, grid: Grid, f: &(dyn Fn(Point) -> [f64; 2] + Sync), what: &str) -> Result<CrossField> {
+fn from_vectors(
+    domain: &Domain,
+    grid: Grid,
+    f: &(dyn Fn(Point) -> [f64; 2] + Sync),
+    what: &str,
+) -> Result<CrossField> {
     let inside = inside_mask(domain, &grid);
-    let v: Vec<[f64; 2]> = (0..grid.len()).into_par_iter().map(|k| f(grid.node(k % grid.nx, k / grid.nx))).collect();
-    if let Some(k) = (0..grid.len()).find(|&k| inside[k] && !(v[k][0].is_finite() && v[k][1].is_finite())) {
+    let v: Vec<[f64; 2]> = (0..grid.len())
+        .into_par_iter()
+        .map(|k| f(grid.node(k % grid.nx, k / grid.nx)))
+        .collect();
+    if let Some(k) =
+        (0..grid.len()).find(|&k| inside[k] && !(v[k][0].is_finite() && v[k][1].is_finite()))
+    {
         let p = grid.node(k % grid.nx, k / grid.nx);
         return Err(Error::input(format!(
             "direction field: {what} is not finite at ({:.6}, {:.6}) inside the domain",
             p[0], p[1]
         )));
     }
-    let vmax = v.iter().zip(&inside).filter(|(_, &i)| i).map(|(v, _)| v[0].hypot(v[1])).fold(0.0, f64::max);
+    let vmax = v
+        .iter()
+        .zip(&inside)
+        .filter(|(_, &i)| i)
+        .map(|(v, _)| v[0].hypot(v[1]))
+        .fold(0.0, f64::max);
     let vanishing: Vec<usize> = (0..grid.len())
         .filter(|&k| inside[k] && v[k][0].hypot(v[k][1]) <= VANISHING_FRACTION * vmax)
         .collect();
@@ -287,7 +364,12 @@ fn from_vectors(domain: &Domain, grid: Grid, f: &(dyn Fn(Point) -> [f64; 2] + Sy
             vanishing.len()
         )));
     }
-    let mut known: Vec<bool> = v.iter().map(|v| v[0].is_finite() && v[1].is_finite() && v[0].hypot(v[1]) > VANISHING_FRACTION * vmax).collect();
+    let mut known: Vec<bool> = v
+        .iter()
+        .map(|v| {
+            v[0].is_finite() && v[1].is_finite() && v[0].hypot(v[1]) > VANISHING_FRACTION * vmax
+        })
+        .collect();
     let mut c: Vec<f64> = v.iter().map(|v| (4.0 * v[1].atan2(v[0])).cos()).collect();
     let mut s: Vec<f64> = v.iter().map(|v| (4.0 * v[1].atan2(v[0])).sin()).collect();
     let mut known_s = known.clone();
@@ -300,7 +382,9 @@ fn from_vectors(domain: &Domain, grid: Grid, f: &(dyn Fn(Point) -> [f64; 2] + Sy
 /// interpolant, r² log r) of (cos 4θ, sin 4θ) through the samples.
 fn from_samples(domain: &Domain, grid: Grid, samples: &[(Point, f64)]) -> Result<CrossField> {
     if samples.is_empty() {
-        return Err(Error::input("direction field: samples: at least one sample is needed"));
+        return Err(Error::input(
+            "direction field: samples: at least one sample is needed",
+        ));
     }
     if samples.len() > MAX_SPLINE_SAMPLES {
         return Err(Error::input(format!(
@@ -310,7 +394,9 @@ fn from_samples(domain: &Domain, grid: Grid, samples: &[(Point, f64)]) -> Result
     }
     for (k, (p, deg)) in samples.iter().enumerate() {
         if !(p[0].is_finite() && p[1].is_finite() && deg.is_finite()) {
-            return Err(Error::input(format!("direction field: samples[{k}] is not finite")));
+            return Err(Error::input(format!(
+                "direction field: samples[{k}] is not finite"
+            )));
         }
         if !domain.contains(*p) {
             return Err(Error::input(format!(
@@ -320,8 +406,14 @@ fn from_samples(domain: &Domain, grid: Grid, samples: &[(Point, f64)]) -> Result
         }
     }
     let pts: Vec<Point> = samples.iter().map(|s| s.0).collect();
-    let vc: Vec<f64> = samples.iter().map(|s| (4.0 * s.1.to_radians()).cos()).collect();
-    let vs: Vec<f64> = samples.iter().map(|s| (4.0 * s.1.to_radians()).sin()).collect();
+    let vc: Vec<f64> = samples
+        .iter()
+        .map(|s| (4.0 * s.1.to_radians()).cos())
+        .collect();
+    let vs: Vec<f64> = samples
+        .iter()
+        .map(|s| (4.0 * s.1.to_radians()).sin())
+        .collect();
     let tc = ThinPlate::fit(&pts, &vc);
     let ts = ThinPlate::fit(&pts, &vs);
     let (c, s): (Vec<f64>, Vec<f64>) = (0..grid.len())
@@ -354,11 +446,13 @@ impl ThinPlate {
     fn fit(p: &[Point], v: &[f64]) -> ThinPlate {
         let n = p.len();
         let with_plane = if n >= 3 { Self::solve(p, v, 3) } else { None };
-        with_plane.or_else(|| Self::solve(p, v, 1)).unwrap_or_else(|| ThinPlate {
-            centres: vec![],
-            weights: vec![],
-            affine: [v.iter().sum::<f64>() / n as f64, 0.0, 0.0],
-        })
+        with_plane
+            .or_else(|| Self::solve(p, v, 1))
+            .unwrap_or_else(|| ThinPlate {
+                centres: vec![],
+                weights: vec![],
+                affine: [v.iter().sum::<f64>() / n as f64, 0.0, 0.0],
+            })
     }
     fn solve(p: &[Point], v: &[f64], terms: usize) -> Option<ThinPlate> {
         let n = p.len();
@@ -380,7 +474,11 @@ impl ThinPlate {
         let x = solve_dense(&mut a, &mut b, m)?;
         let mut affine = [0.0; 3];
         affine[..terms].copy_from_slice(&x[n..]);
-        Some(ThinPlate { centres: p.to_vec(), weights: x[..n].to_vec(), affine })
+        Some(ThinPlate {
+            centres: p.to_vec(),
+            weights: x[..n].to_vec(),
+            affine,
+        })
     }
     fn eval(&self, q: Point) -> f64 {
         let mut f = self.affine[0] + self.affine[1] * q[0] + self.affine[2] * q[1];
@@ -396,7 +494,8 @@ impl ThinPlate {
 fn solve_dense(a: &mut [f64], b: &mut [f64], m: usize) -> Option<Vec<f64>> {
     let scale = a.iter().fold(0.0f64, |s, v| s.max(v.abs())).max(1e-300);
     for col in 0..m {
-        let piv = (col..m).max_by(|&i, &j| a[i * m + col].abs().total_cmp(&a[j * m + col].abs()))?;
+        let piv =
+            (col..m).max_by(|&i, &j| a[i * m + col].abs().total_cmp(&a[j * m + col].abs()))?;
         if a[piv * m + col].abs() <= 1e-12 * scale {
             return None;
         }

@@ -20,7 +20,10 @@ pub struct GridValues {
 
 impl Grid {
     pub fn node(&self, i: usize, j: usize) -> Point {
-        [self.origin[0] + i as f64 * self.h, self.origin[1] + j as f64 * self.h]
+        [
+            self.origin[0] + i as f64 * self.h,
+            self.origin[1] + j as f64 * self.h,
+        ]
     }
     pub fn len(&self) -> usize {
         self.nx * self.ny

@@ -60,7 +60,12 @@ pub fn grid_over(domain: &Domain, h: f64, max_nodes: usize) -> Grid {
     let h = h.max(h_budget).min(w.max(ht) / 16.0);
     let nx = ((w / h).ceil() as usize + 5).max(2);
     let ny = ((ht / h).ceil() as usize + 5).max(2);
-    Grid { origin: [lo[0] - 2.0 * h, lo[1] - 2.0 * h], h, nx, ny }
+    Grid {
+        origin: [lo[0] - 2.0 * h, lo[1] - 2.0 * h],
+        h,
+        nx,
+        ny,
+    }
 }
 
 /// Nodes of `grid` that lie inside the domain.

@@ -1,6 +1,8 @@
 //! The node-spacing field d(x): the target edge length of the output mesh.
 
-use super::{extend_from_known, grid_over, inside_mask, GridValues, MAX_GRID_NODES, NODES_PER_SIZE};
+use super::{
+    extend_from_known, grid_over, inside_mask, GridValues, MAX_GRID_NODES, NODES_PER_SIZE,
+};
 use crate::case::SizeSpec;
 use crate::error::{Error, Result};
 use crate::geometry::Domain;
@@ -69,7 +71,10 @@ impl SizeField {
         // Outside the domain the expression may be anything (even NaN); lookups near the
         // boundary blend outside nodes, so they take the values of their inside neighbours.
         let mut known: Vec<bool> = (0..grid.len())
-            .map(|k| inside[k] || near_inside(&grid, &inside, k) && values[k].is_finite() && values[k] > 0.0)
+            .map(|k| {
+                inside[k]
+                    || near_inside(&grid, &inside, k) && values[k].is_finite() && values[k] > 0.0
+            })
             .collect();
         extend_from_known(&grid, &mut values, &mut known);
         let cell = grid.h * grid.h;
@@ -77,7 +82,13 @@ impl SizeField {
             .filter(|&k| inside[k])
             .map(|k| cell / (values[k] * values[k]))
             .sum();
-        Ok(SizeField { values: Some(GridValues { grid, values }), constant: 0.0, min, max, estimated_elements })
+        Ok(SizeField {
+            values: Some(GridValues { grid, values }),
+            constant: 0.0,
+            min,
+            max,
+            estimated_elements,
+        })
     }
 
     #[inline]
@@ -105,17 +116,28 @@ fn near_inside(grid: &super::Grid, inside: &[bool], k: usize) -> bool {
     let (i, j) = (k % grid.nx, k / grid.nx);
     let lo_i = i.saturating_sub(1);
     let lo_j = j.saturating_sub(1);
-    (lo_j..=(j + 1).min(grid.ny - 1)).any(|b| (lo_i..=(i + 1).min(grid.nx - 1)).any(|a| inside[b * grid.nx + a]))
+    (lo_j..=(j + 1).min(grid.ny - 1))
+        .any(|b| (lo_i..=(i + 1).min(grid.nx - 1)).any(|a| inside[b * grid.nx + a]))
 }
 
 fn sample_on(grid: &super::Grid, f: &(dyn Fn(Point) -> f64 + Sync)) -> Vec<f64> {
-    (0..grid.len()).into_par_iter().map(|k| f(grid.node(k % grid.nx, k / grid.nx))).collect()
+    (0..grid.len())
+        .into_par_iter()
+        .map(|k| f(grid.node(k % grid.nx, k / grid.nx)))
+        .collect()
 }
 
 /// Smallest and largest value at the grid nodes inside the domain; an error naming the first
 /// place where it is not a finite positive number.
-fn checked_range(grid: &super::Grid, values: &[f64], inside: &[bool], what: &str) -> Result<(f64, f64)> {
-    if let Some(k) = (0..grid.len()).find(|&k| inside[k] && !(values[k].is_finite() && values[k] > 0.0)) {
+fn checked_range(
+    grid: &super::Grid,
+    values: &[f64],
+    inside: &[bool],
+    what: &str,
+) -> Result<(f64, f64)> {
+    if let Some(k) =
+        (0..grid.len()).find(|&k| inside[k] && !(values[k].is_finite() && values[k] > 0.0))
+    {
         let p = grid.node(k % grid.nx, k / grid.nx);
         return Err(Error::input(format!(
             "size field: {what} is {} at ({:.6}, {:.6}) inside the domain; it must be finite and > 0",
@@ -124,9 +146,13 @@ fn checked_range(grid: &super::Grid, values: &[f64], inside: &[bool], what: &str
     }
     let (min, max) = (0..grid.len())
         .filter(|&k| inside[k])
-        .fold((f64::INFINITY, 0.0f64), |(a, b), k| (a.min(values[k]), b.max(values[k])));
+        .fold((f64::INFINITY, 0.0f64), |(a, b), k| {
+            (a.min(values[k]), b.max(values[k]))
+        });
     if !min.is_finite() {
-        return Err(Error::input(format!("size field: {what}: no grid node falls inside the domain")));
+        return Err(Error::input(format!(
+            "size field: {what}: no grid node falls inside the domain"
+        )));
     }
     Ok((min, max))
 }

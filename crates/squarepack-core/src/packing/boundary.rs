@@ -27,7 +27,10 @@ pub struct BoundaryCells {
 
 /// Vertex cells on the corners (step 1) and edge cells along the chains (step 2), at the packing
 /// spacing `spacing(p)`.
-pub fn pack_boundary_cells(domain: &Domain, spacing: &(dyn Fn(Point) -> f64 + Sync)) -> Result<BoundaryCells> {
+pub fn pack_boundary_cells(
+    domain: &Domain,
+    spacing: &(dyn Fn(Point) -> f64 + Sync),
+) -> Result<BoundaryCells> {
     let mut out = BoundaryCells::default();
     for (loop_id, lp) in domain.loops.iter().enumerate() {
         let length = lp.length();
@@ -42,7 +45,11 @@ pub fn pack_boundary_cells(domain: &Domain, spacing: &(dyn Fn(Point) -> f64 + Sy
             positions.extend(chain.relaxed_positions(n, &at));
         } else {
             for (k, &c0) in corners.iter().enumerate() {
-                let c1 = if k + 1 < corners.len() { corners[k + 1] } else { corners[0] + length };
+                let c1 = if k + 1 < corners.len() {
+                    corners[k + 1]
+                } else {
+                    corners[0] + length
+                };
                 let chain = Chain::new(c0, c1, &at);
                 let n = (chain.normalised_length().round() as usize).max(1);
                 positions.extend(chain.relaxed_positions(n, &at));
@@ -53,7 +60,10 @@ pub fn pack_boundary_cells(domain: &Domain, spacing: &(dyn Fn(Point) -> f64 + Sy
             let s = u.rem_euclid(length);
             ids.push(out.points.len() as u32);
             out.points.push(lp.point_at(s));
-            out.pos.push(BoundaryPos { loop_id: loop_id as u32, s });
+            out.pos.push(BoundaryPos {
+                loop_id: loop_id as u32,
+                s,
+            });
         }
         if ids.len() < 3 {
             return Err(Error::mesh(format!(
@@ -80,8 +90,13 @@ struct Chain {
 impl Chain {
     fn new(start: f64, end: f64, spacing: &dyn Fn(f64) -> f64) -> Chain {
         // Resolve the spacing along the chain; the coarsest estimate uses its ends and middle.
-        let s_est = [start, 0.5 * (start + end), end].iter().map(|&u| spacing(u)).fold(f64::INFINITY, f64::min);
-        let n = (((end - start) / s_est) * SAMPLES_PER_SPACING).ceil().clamp(8.0, 1e6) as usize;
+        let s_est = [start, 0.5 * (start + end), end]
+            .iter()
+            .map(|&u| spacing(u))
+            .fold(f64::INFINITY, f64::min);
+        let n = (((end - start) / s_est) * SAMPLES_PER_SPACING)
+            .ceil()
+            .clamp(8.0, 1e6) as usize;
         let mut u = Vec::with_capacity(n + 1);
         let mut cumulative = Vec::with_capacity(n + 1);
         let mut acc = 0.0;
@@ -96,7 +111,12 @@ impl Chain {
             u.push(uk);
             cumulative.push(acc);
         }
-        Chain { start, end, u, cumulative }
+        Chain {
+            start,
+            end,
+            u,
+            cumulative,
+        }
     }
 
     fn normalised_length(&self) -> f64 {
@@ -105,9 +125,16 @@ impl Chain {
 
     /// Arc length where the normalised length reaches `target`.
     fn position_at(&self, target: f64) -> f64 {
-        let k = self.cumulative.partition_point(|&c| c < target).clamp(1, self.u.len() - 1);
+        let k = self
+            .cumulative
+            .partition_point(|&c| c < target)
+            .clamp(1, self.u.len() - 1);
         let (c0, c1) = (self.cumulative[k - 1], self.cumulative[k]);
-        let t = if c1 > c0 { (target - c0) / (c1 - c0) } else { 0.0 };
+        let t = if c1 > c0 {
+            (target - c0) / (c1 - c0)
+        } else {
+            0.0
+        };
         self.u[k - 1] + t * (self.u[k] - self.u[k - 1])
     }
 
@@ -115,7 +142,9 @@ impl Chain {
     /// and n − 1 cells inside, equidistributed in ∫ ds / s and then relaxed with eq. (1).
     fn relaxed_positions(&self, n: usize, spacing: &dyn Fn(f64) -> f64) -> Vec<f64> {
         let total = self.normalised_length();
-        let mut u: Vec<f64> = (0..=n).map(|k| self.position_at(total * k as f64 / n as f64)).collect();
+        let mut u: Vec<f64> = (0..=n)
+            .map(|k| self.position_at(total * k as f64 / n as f64))
+            .collect();
         u[0] = self.start;
         u[n] = self.end;
         for _ in 0..EDGE_RELAX_ITERATIONS {

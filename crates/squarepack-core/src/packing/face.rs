@@ -79,7 +79,11 @@ pub struct Fieldview<'a> {
 impl Fieldview<'_> {
     #[inline]
     fn state(&self, x: Point) -> CellState {
-        CellState { x, side: (self.spacing)(x), angle: (self.angle)(x) }
+        CellState {
+            x,
+            side: (self.spacing)(x),
+            angle: (self.angle)(x),
+        }
     }
 }
 
@@ -148,10 +152,22 @@ pub fn relax_face_cells(
     params: &PackingParams,
     progress: &dyn Progress,
 ) -> Result<(Vec<Point>, PackingStats)> {
-    let model = ForceModel::LpNorm { p: params.norm_exponent };
-    let model = if params.norm_exponent <= 0.0 { ForceModel::Corners { weight: super::force::CORNER_WEIGHT } } else { model };
+    let model = ForceModel::LpNorm {
+        p: params.norm_exponent,
+    };
+    let model = if params.norm_exponent <= 0.0 {
+        ForceModel::Corners {
+            weight: super::force::CORNER_WEIGHT,
+        }
+    } else {
+        model
+    };
     let fixed_states: Vec<CellState> = fixed.par_iter().map(|&x| fields.state(x)).collect();
-    let mut stats = PackingStats { initial_cells: free.len(), boundary_cells: fixed.len(), ..Default::default() };
+    let mut stats = PackingStats {
+        initial_cells: free.len(),
+        boundary_cells: fixed.len(),
+        ..Default::default()
+    };
     let mut velocity = vec![[0.0; 2]; free.len()];
     let mut near = vec![true; free.len()];
     let mut last_round = 0;
@@ -171,7 +187,9 @@ pub fn relax_face_cells(
         if !settled && it >= WARMUP_ITERATIONS && it >= last_round + POPULATION_INTERVAL {
             let waited = it >= last_round + POPULATION_PATIENCE * POPULATION_INTERVAL;
             if residual < POPULATION_RESIDUAL || waited {
-                let changed = control_population(domain, fields, &model, &all, nfixed, &grid, &mut free, &mut stats);
+                let changed = control_population(
+                    domain, fields, &model, &all, nfixed, &grid, &mut free, &mut stats,
+                );
                 last_round = it;
                 stats.population_rounds += 1;
                 if changed == 0 || stats.population_rounds >= MAX_POPULATION_ROUNDS {
@@ -208,7 +226,10 @@ pub fn relax_face_cells(
                 let s = states[i].side;
                 let mut v = [STEP * s * force[i][0], STEP * s * force[i][1]];
                 if params.integrator == Integrator::SecondOrder {
-                    v = [MOMENTUM * velocity[i][0] + v[0], MOMENTUM * velocity[i][1] + v[1]];
+                    v = [
+                        MOMENTUM * velocity[i][0] + v[0],
+                        MOMENTUM * velocity[i][1] + v[1],
+                    ];
                 }
                 let len = v[0].hypot(v[1]);
                 if len > MAX_STEP * s {
@@ -239,11 +260,20 @@ pub fn relax_face_cells(
             near[i] = is_near;
             total += moved;
         }
-        residual = if free.is_empty() { 0.0 } else { total / free.len() as f64 };
+        residual = if free.is_empty() {
+            0.0
+        } else {
+            total / free.len() as f64
+        };
         stats.iterations = it + 1;
         stats.history.push(residual);
         if it % REPORT_EVERY == 0 {
-            progress.packing(it, params.max_iterations, fixed.len() + free.len(), residual);
+            progress.packing(
+                it,
+                params.max_iterations,
+                fixed.len() + free.len(),
+                residual,
+            );
         }
         if settled && residual < params.tolerance {
             stats.converged = true;
@@ -311,12 +341,16 @@ fn control_population(
         })
         .filter_map(|q| {
             let c = fields.state(q);
-            if !domain.contains(q) || domain.distance_to_boundary(q) < INSERT_BOUNDARY_GAP * c.side {
+            if !domain.contains(q) || domain.distance_to_boundary(q) < INSERT_BOUNDARY_GAP * c.side
+            {
                 return None;
             }
             let mut free_here = true;
             grid.for_each_near(q, SEARCH_RADIUS * c.side, |j| {
-                if free_here && alive[j as usize] && model.ratio(&c, &all[j as usize]) < INSERT_RATIO {
+                if free_here
+                    && alive[j as usize]
+                    && model.ratio(&c, &all[j as usize]) < INSERT_RATIO
+                {
                     free_here = false;
                 }
             });
@@ -326,7 +360,12 @@ fn control_population(
     // Candidates may crowd each other: accept them one by one, in a fixed order, checking each
     // against those already accepted through a hash of buckets.
     let bucket = mean_side(all);
-    let key = |p: Point| ((p[0] / bucket).floor() as i64, (p[1] / bucket).floor() as i64);
+    let key = |p: Point| {
+        (
+            (p[0] / bucket).floor() as i64,
+            (p[1] / bucket).floor() as i64,
+        )
+    };
     let mut taken: std::collections::HashMap<(i64, i64), Vec<usize>> = Default::default();
     let mut accepted: Vec<CellState> = Vec::new();
     for c in candidates {
@@ -334,7 +373,10 @@ fn control_population(
         let reach = (SEARCH_RADIUS * c.side / bucket).ceil() as i64;
         let clear = (ki - reach..=ki + reach).all(|a| {
             (kj - reach..=kj + reach).all(|b| {
-                taken.get(&(a, b)).is_none_or(|ids| ids.iter().all(|&k| model.ratio(&c, &accepted[k]) >= INSERT_RATIO))
+                taken.get(&(a, b)).is_none_or(|ids| {
+                    ids.iter()
+                        .all(|&k| model.ratio(&c, &accepted[k]) >= INSERT_RATIO)
+                })
             })
         });
         if clear {
@@ -343,7 +385,10 @@ fn control_population(
         }
     }
     let inserted = accepted.len();
-    let mut next: Vec<Point> = (0..free.len()).filter(|&k| alive[nfixed + k]).map(|k| free[k]).collect();
+    let mut next: Vec<Point> = (0..free.len())
+        .filter(|&k| alive[nfixed + k])
+        .map(|k| free[k])
+        .collect();
     next.extend(accepted.iter().map(|c| c.x));
     *free = next;
     stats.inserted += inserted;
@@ -352,8 +397,18 @@ fn control_population(
 }
 
 /// Drop face cells that ended on top of another cell.
-fn remove_duplicates(fields: &Fieldview, model: &ForceModel, fixed: &[Point], free: &mut Vec<Point>, stats: &mut PackingStats) {
-    let all: Vec<CellState> = fixed.iter().chain(free.iter()).map(|&x| fields.state(x)).collect();
+fn remove_duplicates(
+    fields: &Fieldview,
+    model: &ForceModel,
+    fixed: &[Point],
+    free: &mut Vec<Point>,
+    stats: &mut PackingStats,
+) {
+    let all: Vec<CellState> = fixed
+        .iter()
+        .chain(free.iter())
+        .map(|&x| fields.state(x))
+        .collect();
     let positions: Vec<Point> = all.iter().map(|c| c.x).collect();
     let grid = CellGrid::build(&positions, mean_side(&all));
     let mut alive = vec![true; all.len()];
@@ -361,7 +416,10 @@ fn remove_duplicates(fields: &Fieldview, model: &ForceModel, fixed: &[Point], fr
         let a = &all[i];
         let mut dup = false;
         grid.for_each_near(a.x, a.side, |j| {
-            if j as usize != i && alive[j as usize] && model.ratio(a, &all[j as usize]) < DUPLICATE_RATIO {
+            if j as usize != i
+                && alive[j as usize]
+                && model.ratio(a, &all[j as usize]) < DUPLICATE_RATIO
+            {
                 dup = true;
             }
         });
@@ -371,5 +429,8 @@ fn remove_duplicates(fields: &Fieldview, model: &ForceModel, fixed: &[Point], fr
         }
     }
     let n = fixed.len();
-    *free = (0..free.len()).filter(|&k| alive[n + k]).map(|k| free[k]).collect();
+    *free = (0..free.len())
+        .filter(|&k| alive[n + k])
+        .map(|k| free[k])
+        .collect();
 }

@@ -98,7 +98,11 @@ fn lp_norm_grad(r: Point, phi: f64, p: f64) -> (f64, Point) {
     } else {
         (ua.powf(p) + ub.powf(p), ua.powf(p - 1.0), ub.powf(p - 1.0))
     };
-    let k = if p == 8.0 { sum.sqrt().sqrt().sqrt() } else { sum.powf(1.0 / p) };
+    let k = if p == 8.0 {
+        sum.sqrt().sqrt().sqrt()
+    } else {
+        sum.powf(1.0 / p)
+    };
     let n = m * k;
     // ∂n/∂a = sign(a) (|a|/n)^{p−1}; scaled by m here, so divide by k^{p−1}.
     let kp = if p == 8.0 { sum / k } else { k.powf(p - 1.0) };
@@ -139,7 +143,10 @@ fn corners_on(a: &CellState, b: &CellState) -> Point {
     let mut f = [0.0, 0.0];
     for k in 0..4 {
         let t = b.angle + std::f64::consts::FRAC_PI_4 + k as f64 * std::f64::consts::FRAC_PI_2;
-        let corner = [b.x[0] + std::f64::consts::SQRT_2 * rb * t.cos(), b.x[1] + std::f64::consts::SQRT_2 * rb * t.sin()];
+        let corner = [
+            b.x[0] + std::f64::consts::SQRT_2 * rb * t.cos(),
+            b.x[1] + std::f64::consts::SQRT_2 * rb * t.sin(),
+        ];
         let g = radial(a.x, corner, l0);
         f[0] += g[0];
         f[1] += g[1];
@@ -164,7 +171,11 @@ mod tests {
     use super::*;
 
     fn cell(x: f64, y: f64, angle: f64) -> CellState {
-        CellState { x: [x, y], side: 1.0, angle }
+        CellState {
+            x: [x, y],
+            side: 1.0,
+            angle,
+        }
     }
 
     #[test]
@@ -176,13 +187,21 @@ mod tests {
 
     #[test]
     fn side_by_side_is_in_equilibrium_and_forces_are_opposite() {
-        for model in [ForceModel::LpNorm { p: 8.0 }, ForceModel::Corners { weight: CORNER_WEIGHT }] {
+        for model in [
+            ForceModel::LpNorm { p: 8.0 },
+            ForceModel::Corners {
+                weight: CORNER_WEIGHT,
+            },
+        ] {
             let (a, b) = (cell(0.0, 0.0, 0.3), cell(0.3f64.cos(), 0.3f64.sin(), 0.3));
             let f = model.on(&a, &b);
             assert!(f[0].hypot(f[1]) < 1e-9, "{model:?}: {f:?}");
             let (a, b) = (cell(0.0, 0.0, 0.1), cell(0.7, 0.2, -0.2));
             let (fa, fb) = (model.on(&a, &b), model.on(&b, &a));
-            assert!((fa[0] + fb[0]).abs() < 1e-12 && (fa[1] + fb[1]).abs() < 1e-12, "{model:?}");
+            assert!(
+                (fa[0] + fb[0]).abs() < 1e-12 && (fa[1] + fb[1]).abs() < 1e-12,
+                "{model:?}"
+            );
         }
     }
 
@@ -190,9 +209,16 @@ mod tests {
     fn lp_norm_gradient_matches_finite_differences() {
         let (r, phi, h) = ([0.7, -0.4], 0.35, 1e-7);
         let (_, g) = lp_norm_grad(r, phi, 8.0);
-        let gx = (lp_norm_grad([r[0] + h, r[1]], phi, 8.0).0 - lp_norm_grad([r[0] - h, r[1]], phi, 8.0).0) / (2.0 * h);
-        let gy = (lp_norm_grad([r[0], r[1] + h], phi, 8.0).0 - lp_norm_grad([r[0], r[1] - h], phi, 8.0).0) / (2.0 * h);
-        assert!((g[0] - gx).abs() < 1e-6 && (g[1] - gy).abs() < 1e-6, "{g:?} vs {gx} {gy}");
+        let gx = (lp_norm_grad([r[0] + h, r[1]], phi, 8.0).0
+            - lp_norm_grad([r[0] - h, r[1]], phi, 8.0).0)
+            / (2.0 * h);
+        let gy = (lp_norm_grad([r[0], r[1] + h], phi, 8.0).0
+            - lp_norm_grad([r[0], r[1] - h], phi, 8.0).0)
+            / (2.0 * h);
+        assert!(
+            (g[0] - gx).abs() < 1e-6 && (g[1] - gy).abs() < 1e-6,
+            "{g:?} vs {gx} {gy}"
+        );
         let (n8, _) = lp_norm_grad(r, phi, 8.0);
         let (n8b, _) = lp_norm_grad(r, phi, 8.000001);
         assert!((n8 - n8b).abs() < 1e-5);

@@ -44,11 +44,18 @@ pub fn pack(
 ) -> Result<(Packing, PackingStats)> {
     let spacing = |p: Point| spacing_factor * fields.size_at(p);
     let angle = |p: Point| fields.angle_at(p);
-    let view = Fieldview { spacing: &spacing, angle: &angle };
+    let view = Fieldview {
+        spacing: &spacing,
+        angle: &angle,
+    };
     let boundary = pack_boundary_cells(domain, &spacing)?;
     let initial = initial_face_cells(domain, &view, seed);
-    let (free, stats) = relax_face_cells(domain, &view, &boundary.points, initial, params, progress)?;
-    let mut packing = Packing { loops: boundary.loops, ..Default::default() };
+    let (free, stats) =
+        relax_face_cells(domain, &view, &boundary.points, initial, params, progress)?;
+    let mut packing = Packing {
+        loops: boundary.loops,
+        ..Default::default()
+    };
     for (p, pos) in boundary.points.iter().zip(&boundary.pos) {
         packing.points.push(*p);
         packing.boundary.push(Some(*pos));

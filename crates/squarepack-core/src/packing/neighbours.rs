@@ -53,7 +53,14 @@ impl CellGrid {
             items[fill[k] as usize] = i as u32;
             fill[k] += 1;
         }
-        CellGrid { origin: lo, inv_bucket, nx, ny, start, items }
+        CellGrid {
+            origin: lo,
+            inv_bucket,
+            nx,
+            ny,
+            start,
+            items,
+        }
     }
 
     /// Calls `f` with every point index in the buckets that touch the disc (p, radius): a
@@ -78,7 +85,10 @@ impl CellGrid {
             if i0 > i1 {
                 continue;
             }
-            let (a, b) = (self.start[row + i0] as usize, self.start[row + i1 + 1] as usize);
+            let (a, b) = (
+                self.start[row + i0] as usize,
+                self.start[row + i1 + 1] as usize,
+            );
             for &q in &self.items[a..b] {
                 f(q);
             }
@@ -92,7 +102,14 @@ mod tests {
 
     #[test]
     fn finds_every_point_within_the_radius() {
-        let pts: Vec<Point> = (0..500).map(|k| [((k * 37) % 101) as f64 * 0.01, ((k * 53) % 97) as f64 * 0.01]).collect();
+        let pts: Vec<Point> = (0..500)
+            .map(|k| {
+                [
+                    ((k * 37) % 101) as f64 * 0.01,
+                    ((k * 53) % 97) as f64 * 0.01,
+                ]
+            })
+            .collect();
         let grid = CellGrid::build(&pts, 0.05);
         for q in [[0.5, 0.5], [0.0, 0.0], [1.2, -0.3]] {
             let mut found = vec![];
