@@ -58,11 +58,36 @@ pub enum Integrator {
     SecondOrder,
 }
 
+/// Where the face cells start (paper §4.3 uses a quadtree).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Seeding {
+    /// A lattice grown from the point deepest inside the domain along the cross field, one
+    /// side-by-side position at a time; the quadtree fills what it cannot reach.
+    #[default]
+    Lattice,
+    /// The paper's quadtree sized by d, with the fractional counts carried between leaves.
+    Quadtree,
+}
+
+/// Which reading of eq. (3) drives the cells (method README, "which reading packs squares").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ForceKind {
+    /// The bubble force of the L^p distance in the pair's cross frame.
+    #[default]
+    LpNorm,
+    /// The central potential plus four corner sub-potentials.
+    Corners,
+}
+
 /// Options of the square-cell packing (steps 1–4).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PackingParams {
     pub integrator: Integrator,
+    pub seeding: Seeding,
+    pub force: ForceKind,
     /// Most iterations of the face dynamics; reaching it is reported, not an error.
     pub max_iterations: usize,
     /// Stop when the mean cell movement of one step falls below this fraction of the spacing.
@@ -75,6 +100,8 @@ impl Default for PackingParams {
     fn default() -> Self {
         PackingParams {
             integrator: Integrator::FirstOrder,
+            seeding: Seeding::Lattice,
+            force: ForceKind::LpNorm,
             max_iterations: 600,
             tolerance: 2e-4,
             norm_exponent: 8.0,

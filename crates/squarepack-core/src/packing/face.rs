@@ -8,7 +8,7 @@ use super::neighbours::CellGrid;
 use crate::error::{Error, Result};
 use crate::geometry::Domain;
 use crate::mesh::Point;
-use crate::params::{Integrator, PackingParams};
+use crate::params::{ForceKind, Integrator, PackingParams};
 use crate::progress::Progress;
 use rayon::prelude::*;
 
@@ -78,7 +78,7 @@ pub struct Fieldview<'a> {
 
 impl Fieldview<'_> {
     #[inline]
-    fn state(&self, x: Point) -> CellState {
+    pub(crate) fn state(&self, x: Point) -> CellState {
         CellState {
             x,
             side: (self.spacing)(x),
@@ -87,60 +87,12 @@ impl Fieldview<'_> {
     }
 }
 
-/// A tiny deterministic generator (SplitMix64): the only randomness is the initial jitter.
-pub(crate) struct SplitMix64(u64);
-impl SplitMix64 {
-    pub(crate) fn new(seed: u64) -> Self {
-        SplitMix64(seed ^ 0x9E37_79B9_7F4A_7C15)
+/// The force the parameters ask for.
+pub fn force_model(params: &PackingParams) -> ForceModel {
+    match params.force {
+        ForceKind::LpNorm => ForceModel::LpNorm { p: params.norm_exponent },
+        ForceKind::Corners => ForceModel::Corners { weight: super::force::CORNER_WEIGHT },
     }
-    pub(crate) fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
-/// The initial face population (paper §4.3): a quadtree refined until each leaf is no larger
-/// than the spacing at its centre; leaves are visited in quadtree (Morton) order and the
-/// fractional count (leaf area / s²) is carried from leaf to leaf, so the total and the local
-/// density both match ∫ dA / s² over the face.
-pub fn initial_face_cells(domain: &Domain, fields: &Fieldview, seed: u64) -> Vec<Point> {
-    let (lo, hi) = domain.bbox();
-    let root = (hi[0] - lo[0]).max(hi[1] - lo[1]);
-    let mut rng = SplitMix64::new(seed);
-    let mut out = Vec::new();
-    let mut carry = 0.5;
-    let mut stack = vec![(lo[0], lo[1], root)];
-    while let Some((x0, y0, l)) = stack.pop() {
-        let c = [x0 + 0.5 * l, y0 + 0.5 * l];
-        let s = (fields.spacing)(c);
-        let dist = domain.distance_to_boundary(c);
-        let inside = domain.contains(c);
-        if !inside && dist > 0.75 * l {
-            continue; // the whole square is outside
-        }
-        if l > s {
-            // Children pushed in reverse so they pop in Morton order.
-            let h = 0.5 * l;
-            for (dx, dy) in [(1.0, 1.0), (0.0, 1.0), (1.0, 0.0), (0.0, 0.0)] {
-                stack.push((x0 + dx * h, y0 + dy * h, h));
-            }
-            continue;
-        }
-        if !inside || dist <= 0.5 * s {
-            continue; // the boundary cells cover this band
-        }
-        carry += (l / s) * (l / s);
-        while carry >= 1.0 {
-            carry -= 1.0;
-            let j = [rng.next_f64() - 0.5, rng.next_f64() - 0.5];
-            let p = [c[0] + 0.5 * l * j[0], c[1] + 0.5 * l * j[1]];
-            out.push(if domain.contains(p) { p } else { c });
-        }
-    }
-    out
 }
 
 /// Run the dynamics of the face cells among the fixed boundary cells until equilibrium.

@@ -22,14 +22,16 @@ pub mod face;
 pub mod force;
 pub mod metrics;
 pub mod neighbours;
+pub mod seed;
 
 pub use boundary::{pack_boundary_cells, BoundaryCells};
-pub use face::{initial_face_cells, relax_face_cells, Fieldview, PackingStats};
+pub use face::{relax_face_cells, Fieldview, PackingStats};
+pub use seed::{seed_lattice, seed_quadtree};
 
 use crate::error::Result;
 use crate::fields::Fields;
 use crate::geometry::Domain;
-use crate::params::PackingParams;
+use crate::params::{PackingParams, Seeding};
 use crate::progress::Progress;
 
 /// Steps 1–4: pack cells at `spacing_factor`·d (2 for all-quad output, 1 for quad-dominant) and
@@ -49,7 +51,10 @@ pub fn pack(
         angle: &angle,
     };
     let boundary = pack_boundary_cells(domain, &spacing)?;
-    let initial = initial_face_cells(domain, &view, seed);
+    let initial = match params.seeding {
+        Seeding::Lattice => seed_lattice(domain, &view, &boundary.points, &face::force_model(params), seed),
+        Seeding::Quadtree => seed_quadtree(domain, &view, seed),
+    };
     let (free, stats) =
         relax_face_cells(domain, &view, &boundary.points, initial, params, progress)?;
     let mut packing = Packing {

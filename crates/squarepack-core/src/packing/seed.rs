@@ -1,0 +1,185 @@
+//! Where the face cells start (step 3's initial population). The paper seeds from a quadtree
+//! sized by d; we also grow a lattice along the cross field from the deepest point of the
+//! domain, which starts the dynamics close to the square packing they look for.
+
+use super::face::Fieldview;
+use super::force::{mean_cross, CellState, ForceModel};
+use crate::geometry::Domain;
+use crate::mesh::Point;
+use std::collections::{HashMap, VecDeque};
+
+/// A seed is refused when an existing cell is closer than this fraction of the stable distance
+/// (the deletion threshold of population control, so no seed is born to be deleted).
+const SEED_RATIO: f64 = 0.8;
+/// Seeds keep this many spacings from the boundary (the boundary row sits at 1).
+const SEED_BOUNDARY_GAP: f64 = 0.75;
+/// Samples across the bounding box when looking for the deepest point of the domain.
+const DEEPEST_POINT_SAMPLES: usize = 96;
+
+/// Cells by bucket, for "is anything too close?" while seeding.
+struct Occupancy {
+    bucket: f64,
+    cells: Vec<CellState>,
+    index: HashMap<(i64, i64), Vec<u32>>,
+}
+
+impl Occupancy {
+    fn new(bucket: f64) -> Self {
+        Occupancy { bucket, cells: Vec::new(), index: HashMap::new() }
+    }
+    fn key(&self, p: Point) -> (i64, i64) {
+        ((p[0] / self.bucket).floor() as i64, (p[1] / self.bucket).floor() as i64)
+    }
+    fn insert(&mut self, c: CellState) -> usize {
+        let k = self.key(c.x);
+        self.index.entry(k).or_default().push(self.cells.len() as u32);
+        self.cells.push(c);
+        self.cells.len() - 1
+    }
+    /// Is some cell within `ratio` (in the force model's metric) of `c`?
+    fn crowded(&self, c: &CellState, model: &ForceModel, ratio: f64) -> bool {
+        let (ki, kj) = self.key(c.x);
+        let reach = (2.0 * c.side / self.bucket).ceil() as i64;
+        for a in ki - reach..=ki + reach {
+            for b in kj - reach..=kj + reach {
+                if let Some(ids) = self.index.get(&(a, b)) {
+                    if ids.iter().any(|&i| model.ratio(c, &self.cells[i as usize]) < ratio) {
+                        return true;
+                    }
+                }
+            }
+        }
+        false
+    }
+}
+
+/// Grow a lattice along the cross field from the deepest point of the domain (breadth first,
+/// each cell offering its four side-by-side positions), then let the quadtree fill whatever the
+/// lattice could not reach.
+pub fn seed_lattice(domain: &Domain, fields: &Fieldview, fixed: &[Point], model: &ForceModel, seed: u64) -> Vec<Point> {
+    let fixed_states: Vec<CellState> = fixed.iter().map(|&x| fields.state(x)).collect();
+    let bucket = fixed_states.iter().map(|c| c.side).fold(f64::INFINITY, f64::min);
+    let Some(start) = deepest_point(domain) else { return Vec::new() };
+    let bucket = bucket.min((fields.spacing)(start)).max(1e-12);
+    let mut occ = Occupancy::new(bucket);
+    for c in fixed_states {
+        occ.insert(c);
+    }
+    let first = occ.cells.len();
+    let admissible = |c: &CellState, occ: &Occupancy| {
+        domain.contains(c.x)
+            && domain.distance_to_boundary(c.x) >= SEED_BOUNDARY_GAP * c.side
+            && !occ.crowded(c, model, SEED_RATIO)
+    };
+    let mut queue = VecDeque::new();
+    let c0 = fields.state(start);
+    if admissible(&c0, &occ) {
+        queue.push_back(occ.insert(c0));
+    }
+    while let Some(i) = queue.pop_front() {
+        let a = occ.cells[i];
+        for k in 0..4 {
+            let arm = a.angle + k as f64 * std::f64::consts::FRAC_PI_2;
+            // Step along the arm, then correct the step to the pair's mean cross and size, so a
+            // turning or graded field bends and stretches the lattice as it grows.
+            let guess = [a.x[0] + a.side * arm.cos(), a.x[1] + a.side * arm.sin()];
+            let g = fields.state(guess);
+            let phi = mean_cross(a.angle, g.angle);
+            let turn = phi - a.angle;
+            let l = 0.5 * (a.side + g.side);
+            let q = [a.x[0] + l * (arm + turn).cos(), a.x[1] + l * (arm + turn).sin()];
+            let c = fields.state(q);
+            if admissible(&c, &occ) {
+                queue.push_back(occ.insert(c));
+            }
+        }
+    }
+    let mut out: Vec<Point> = occ.cells[first..].iter().map(|c| c.x).collect();
+    for p in seed_quadtree(domain, fields, seed) {
+        let c = fields.state(p);
+        if !occ.crowded(&c, model, SEED_RATIO) {
+            occ.insert(c);
+            out.push(p);
+        }
+    }
+    out
+}
+
+/// The inside point farthest from the boundary, on a coarse sample of the bounding box.
+fn deepest_point(domain: &Domain) -> Option<Point> {
+    let (lo, hi) = domain.bbox();
+    let n = DEEPEST_POINT_SAMPLES;
+    let mut best: Option<(f64, Point)> = None;
+    for j in 0..n {
+        for i in 0..n {
+            let p = [
+                lo[0] + (hi[0] - lo[0]) * (i as f64 + 0.5) / n as f64,
+                lo[1] + (hi[1] - lo[1]) * (j as f64 + 0.5) / n as f64,
+            ];
+            if domain.contains(p) {
+                let d = domain.distance_to_boundary(p);
+                if best.is_none_or(|(bd, _)| d > bd) {
+                    best = Some((d, p));
+                }
+            }
+        }
+    }
+    best.map(|(_, p)| p)
+}
+
+/// A tiny deterministic generator (SplitMix64): the only randomness is the initial jitter.
+pub(crate) struct SplitMix64(u64);
+impl SplitMix64 {
+    pub(crate) fn new(seed: u64) -> Self {
+        SplitMix64(seed ^ 0x9E37_79B9_7F4A_7C15)
+    }
+    pub(crate) fn next_f64(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// The initial face population (paper §4.3): a quadtree refined until each leaf is no larger
+/// than the spacing at its centre; leaves are visited in quadtree (Morton) order and the
+/// fractional count (leaf area / s²) is carried from leaf to leaf, so the total and the local
+/// density both match ∫ dA / s² over the face.
+pub fn seed_quadtree(domain: &Domain, fields: &Fieldview, seed: u64) -> Vec<Point> {
+    let (lo, hi) = domain.bbox();
+    let root = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    let mut rng = SplitMix64::new(seed);
+    let mut out = Vec::new();
+    let mut carry = 0.5;
+    let mut stack = vec![(lo[0], lo[1], root)];
+    while let Some((x0, y0, l)) = stack.pop() {
+        let c = [x0 + 0.5 * l, y0 + 0.5 * l];
+        let s = (fields.spacing)(c);
+        let dist = domain.distance_to_boundary(c);
+        let inside = domain.contains(c);
+        if !inside && dist > 0.75 * l {
+            continue; // the whole square is outside
+        }
+        if l > s {
+            // Children pushed in reverse so they pop in Morton order.
+            let h = 0.5 * l;
+            for (dx, dy) in [(1.0, 1.0), (0.0, 1.0), (1.0, 0.0), (0.0, 0.0)] {
+                stack.push((x0 + dx * h, y0 + dy * h, h));
+            }
+            continue;
+        }
+        if !inside || dist <= 0.5 * s {
+            continue; // the boundary cells cover this band
+        }
+        carry += (l / s) * (l / s);
+        while carry >= 1.0 {
+            carry -= 1.0;
+            let j = [rng.next_f64() - 0.5, rng.next_f64() - 0.5];
+            let p = [c[0] + 0.5 * l * j[0], c[1] + 0.5 * l * j[1]];
+            out.push(if domain.contains(p) { p } else { c });
+        }
+    }
+    out
+}
+
