@@ -1,0 +1,301 @@
+"""Pictures of meshes, fields and the method's stages (Figure 1 of the paper).
+
+Works on plain numpy arrays. Every function draws into an Axes it is given (or a Figure),
+with one collection per kind of item rather than a plot call per element, so a 10^6-element
+mesh draws in seconds. Polygons go into compound paths of many polygons each (a
+PathCollection of a few paths) rather than a PolyCollection: matplotlib builds one Path
+object per polygon in Python, which alone takes seconds at 10^6. Per-element colours are
+quantised to the colour map's levels, one compound path per level. Figures are made with ``matplotlib.figure.Figure`` directly, not
+pyplot, so nothing here touches pyplot's global figure state or the process's backend; png
+output is rendered by Agg.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib import colormaps
+from matplotlib.collections import Collection, LineCollection, PathCollection
+from matplotlib.colors import Normalize
+from matplotlib.cm import ScalarMappable
+from matplotlib.figure import Figure, SubFigure
+from matplotlib.path import Path as MplPath
+
+RASTERIZE_ABOVE = 20_000
+"""Collections with more items than this are rasterized in vector output, where 10^6
+polygons would make an svg/pdf of hundreds of megabytes."""
+
+STAGE_FORMATS = (".png", ".svg", ".pdf")
+
+Polylines = Sequence[np.ndarray]
+
+
+def _xy(points: np.ndarray) -> np.ndarray:
+    pts = np.asarray(points, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] < 2:
+        raise ValueError(f"points must have shape (n, 2), got {pts.shape}")
+    return pts[:, :2]
+
+
+def _indices(cells: np.ndarray | None, width: int) -> np.ndarray:
+    if cells is None:
+        return np.zeros((0, width), dtype=np.int64)
+    arr = np.asarray(cells, dtype=np.int64)
+    return arr.reshape(-1, width) if arr.size else np.zeros((0, width), dtype=np.int64)
+
+
+POLYGONS_PER_PATH = 20_000
+"""Polygons per compound path: long enough to be cheap, short enough for Agg's limits."""
+
+COLOR_LEVELS = 256
+
+
+def _compound_paths(verts: np.ndarray) -> list[MplPath]:
+    """(m, k, 2) polygons as closed subpaths of a few compound paths."""
+    m, k = verts.shape[:2]
+    codes_one = np.full(k + 1, MplPath.LINETO, dtype=MplPath.code_type)
+    codes_one[0], codes_one[-1] = MplPath.MOVETO, MplPath.CLOSEPOLY
+    closed = np.concatenate([verts, verts[:, :1]], axis=1)
+    paths = []
+    for start in range(0, m, POLYGONS_PER_PATH):
+        chunk = closed[start : start + POLYGONS_PER_PATH]
+        paths.append(MplPath(chunk.reshape(-1, 2), np.tile(codes_one, len(chunk))))
+    return paths
+
+
+def _polygons(verts: np.ndarray, **style: object) -> PathCollection:
+    """Polygons of one style, in data coordinates (no offsets, so not drawn as markers)."""
+    return PathCollection(_compound_paths(verts), **style)
+
+
+def _add(ax: Axes, collection: Collection, count: int) -> None:
+    if count > RASTERIZE_ABOVE:
+        collection.set_rasterized(True)
+    ax.add_collection(collection, autolim=True)
+
+
+def _finish(ax: Axes) -> None:
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+
+
+def _edge_width(count: int) -> float:
+    # Thin lines for big meshes, or the edges paint the elements over entirely.
+    return float(np.clip(2.0 / np.sqrt(max(count, 1)) * 10, 0.05, 0.8))
+
+
+def plot_mesh(
+    ax: Axes,
+    points: np.ndarray,
+    quads: np.ndarray | None,
+    triangles: np.ndarray | None,
+    boundary_polylines: Polylines | None = None,
+    *,
+    quad_color: str = "#dce9f5",
+    triangle_color: str = "#f5d9c4",
+    edge_color: str = "k",
+) -> None:
+    """Elements filled (triangles in a second colour, so a quad-dominant mesh shows them),
+    edges drawn, and optionally the true boundary on top."""
+    xy = _xy(points)
+    q, t = _indices(quads, 4), _indices(triangles, 3)
+    width = _edge_width(len(q) + len(t))
+    for cells, color in ((q, quad_color), (t, triangle_color)):
+        if len(cells):
+            pc = _polygons(xy[cells], facecolors=color, edgecolors=edge_color, linewidths=width)
+            _add(ax, pc, len(cells))
+    if boundary_polylines is not None:
+        plot_polylines(ax, boundary_polylines, color="C3", linewidth=1.2)
+    _finish(ax)
+
+
+def plot_polylines(ax: Axes, polylines: Polylines, *, color: str = "k", linewidth: float = 1.0) -> None:
+    """Open or closed curves, each an (k, 2) array of vertices (close a loop by repeating
+    its first vertex)."""
+    lines = [np.asarray(p, dtype=np.float64)[:, :2] for p in polylines if len(p) > 1]
+    if lines:
+        ax.add_collection(LineCollection(lines, colors=color, linewidths=linewidth), autolim=True)
+    _finish(ax)
+
+
+def plot_quality(
+    target: Figure | SubFigure | Axes,
+    points: np.ndarray,
+    quads: np.ndarray,
+    values: np.ndarray,
+    label: str,
+    *,
+    cmap: str = "viridis",
+    vmin: float | None = None,
+    vmax: float | None = None,
+    bins: int = 50,
+    hist_ax: Axes | None = None,
+) -> tuple[Axes, Axes | None]:
+    """Quads coloured by one value each, with a colour bar, and a histogram of the values.
+    Non-finite values are left blank.
+
+    Given a Figure, the map and the histogram get one panel each; given an Axes, the map goes
+    there and the histogram into ``hist_ax`` if one is passed. Returns (map, histogram).
+    """
+    xy = _xy(points)
+    q = _indices(quads, 4)
+    vals = np.asarray(values, dtype=np.float64).reshape(-1)
+    if len(vals) != len(q):
+        raise ValueError(f"{len(vals)} values for {len(q)} quads")
+    if isinstance(target, Axes):
+        ax, fig = target, target.figure
+    else:
+        fig = target
+        ax, hist_ax = fig.subplots(1, 2, gridspec_kw={"width_ratios": [3, 2]})
+    finite = vals[np.isfinite(vals)]
+    lo = vmin if vmin is not None else (float(finite.min()) if len(finite) else 0.0)
+    hi = vmax if vmax is not None else (float(finite.max()) if len(finite) else 1.0)
+    span = hi - lo if hi > lo else 1.0
+    ok = np.isfinite(vals)
+    level = np.clip(((vals[ok] - lo) / span * COLOR_LEVELS).astype(np.int64), 0, COLOR_LEVELS - 1)
+    cells = q[ok]
+    order = np.argsort(level, kind="stable")
+    counts = np.bincount(level, minlength=COLOR_LEVELS)
+    colors = colormaps[cmap]((np.arange(COLOR_LEVELS) + 0.5) / COLOR_LEVELS)
+    paths, facecolors = [], []
+    for lev, group in enumerate(np.split(order, np.cumsum(counts)[:-1])):
+        if len(group):
+            chunk = _compound_paths(xy[cells[group]])
+            paths += chunk
+            facecolors += [colors[lev]] * len(chunk)
+    pc = PathCollection(paths, facecolors=facecolors, edgecolors="none")
+    _add(ax, pc, len(q))
+    _finish(ax)
+    mappable = ScalarMappable(norm=Normalize(lo, hi), cmap=cmap)
+    fig.colorbar(mappable, ax=ax, label=label, shrink=0.8)
+    if hist_ax is not None:
+        hist_ax.hist(finite, bins=bins, range=(lo, hi) if hi > lo else None, color="C0")
+        hist_ax.set_xlabel(label)
+        hist_ax.set_ylabel("elements")
+    return ax, hist_ax
+
+
+def _cross_segments(cx: np.ndarray, cy: np.ndarray, theta: np.ndarray, arm: float) -> np.ndarray:
+    """Two perpendicular segments through each centre: (2n, 2, 2)."""
+    segs = []
+    for a in (theta, theta + np.pi / 2):
+        dx, dy = arm * np.cos(a), arm * np.sin(a)
+        segs.append(np.stack([np.stack([cx - dx, cy - dy], -1), np.stack([cx + dx, cy + dy], -1)], 1))
+    return np.concatenate(segs)
+
+
+def plot_fields(
+    ax: Axes,
+    polylines: Polylines,
+    xs: np.ndarray,
+    ys: np.ndarray,
+    size_values: np.ndarray,
+    angles: np.ndarray,
+    inside_mask: np.ndarray,
+    *,
+    crosses_across: int = 30,
+    cmap: str = "viridis",
+) -> None:
+    """The problem's fields as in Figure 1a: the size d as a colour map inside the domain,
+    direction crosses on a subsampled grid, and the domain outline.
+
+    ``size_values``, ``angles`` (radians) and ``inside_mask`` have shape (len(ys), len(xs)):
+    entry [j, i] belongs to (xs[i], ys[j]). About ``crosses_across`` crosses are drawn along
+    the longer side.
+    """
+    x = np.asarray(xs, dtype=np.float64).reshape(-1)
+    y = np.asarray(ys, dtype=np.float64).reshape(-1)
+    shape = (len(y), len(x))
+    size = np.asarray(size_values, dtype=np.float64)
+    ang = np.asarray(angles, dtype=np.float64)
+    inside = np.asarray(inside_mask, dtype=bool)
+    for arr, name in ((size, "size_values"), (ang, "angles"), (inside, "inside_mask")):
+        if arr.shape != shape:
+            raise ValueError(f"{name} must have shape (len(ys), len(xs)) = {shape}, got {arr.shape}")
+    mesh = ax.pcolormesh(x, y, np.ma.masked_where(~inside, size), cmap=cmap, shading="nearest")
+    ax.figure.colorbar(mesh, ax=ax, label="target size d", shrink=0.8)
+
+    step = max(1, int(np.ceil(max(shape) / max(crosses_across, 1))))
+    jj, ii = np.meshgrid(np.arange(0, shape[0], step), np.arange(0, shape[1], step), indexing="ij")
+    keep = inside[jj, ii]
+    jj, ii = jj[keep], ii[keep]
+    if len(jj):
+        spacing = step * min(np.ptp(x) / max(len(x) - 1, 1), np.ptp(y) / max(len(y) - 1, 1))
+        segs = _cross_segments(x[ii], y[jj], ang[jj, ii], 0.35 * spacing)
+        ax.add_collection(LineCollection(segs, colors="k", linewidths=0.8), autolim=True)
+    plot_polylines(ax, polylines, color="k", linewidth=1.2)
+
+
+def plot_cells(
+    ax: Axes,
+    centres: np.ndarray,
+    sides: np.ndarray,
+    angles: np.ndarray,
+    *,
+    facecolor: str = "#9ecae1",
+    edgecolor: str = "#08519c",
+    alpha: float = 0.6,
+) -> None:
+    """Square cells of side s turned by their angle (radians) about their centres."""
+    c = _xy(centres)
+    s = np.broadcast_to(np.asarray(sides, dtype=np.float64), (len(c),))
+    a = np.broadcast_to(np.asarray(angles, dtype=np.float64), (len(c),))
+    corners = np.array([[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]])
+    cos, sin = np.cos(a)[:, None], np.sin(a)[:, None]
+    lx, ly = corners[None, :, 0] * s[:, None], corners[None, :, 1] * s[:, None]
+    verts = np.stack([c[:, :1] + cos * lx - sin * ly, c[:, 1:2] + sin * lx + cos * ly], axis=-1)
+    pc = _polygons(
+        verts, facecolors=facecolor, edgecolors=edgecolor, alpha=alpha, linewidths=_edge_width(len(c))
+    )
+    _add(ax, pc, len(c))
+    _finish(ax)
+
+
+def plot_points(ax: Axes, points: np.ndarray, *, color: str = "k", markersize: float | None = None) -> None:
+    """Nodes as dots: one Line2D without a line, far cheaper than a scatter per point."""
+    xy = _xy(points)
+    ms = markersize if markersize is not None else float(np.clip(60 / np.sqrt(max(len(xy), 1)), 0.3, 4))
+    (line,) = ax.plot(xy[:, 0], xy[:, 1], linestyle="none", marker=".", markersize=ms, color=color)
+    if len(xy) > RASTERIZE_ABOVE:
+        line.set_rasterized(True)
+    _finish(ax)
+
+
+def plot_triangles(ax: Axes, points: np.ndarray, triangles: np.ndarray) -> None:
+    """A triangulation (the Delaunay stage)."""
+    plot_mesh(ax, points, None, triangles, triangle_color="#f5d9c4")
+
+
+def plot_stages(
+    path: str | os.PathLike[str],
+    stages: Sequence[tuple[str, Callable[[Axes], object]]],
+    *,
+    ncols: int = 3,
+    panel_size: float = 4.0,
+    dpi: int = 150,
+) -> Figure:
+    """The method's stages side by side (Figure 1: direction field, cells, nodes, triangles,
+    quad-dominant, all-quad), one panel per (title, draw function), saved as png, svg or pdf
+    by the extension of ``path``. Returns the figure (already saved)."""
+    p = Path(path)
+    if p.suffix.lower() not in STAGE_FORMATS:
+        raise ValueError(f"cannot save a figure as {p.suffix or '(no extension)'!r}; use one of {STAGE_FORMATS}")
+    if not stages:
+        raise ValueError("no stages to draw")
+    cols = min(ncols, len(stages))
+    rows = -(-len(stages) // cols)
+    fig = Figure(figsize=(panel_size * cols, panel_size * rows), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel()
+    for ax, (title, draw) in zip(axes, stages):
+        draw(ax)
+        ax.set_title(title)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    for ax in axes[len(stages) :]:
+        ax.set_visible(False)
+    fig.savefig(p, dpi=dpi)
+    return fig
