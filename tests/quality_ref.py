@@ -53,7 +53,9 @@ def corner_angles(points: np.ndarray, cells: np.ndarray) -> np.ndarray:
     return np.arccos(np.clip(cos, -1.0, 1.0))
 
 
-def eps_t(points: np.ndarray, quads: np.ndarray, triangles: np.ndarray, corner_aware: bool = False) -> float:
+def eps_t(
+    points: np.ndarray, quads: np.ndarray, triangles: np.ndarray, corner_aware: bool = False
+) -> float:
     """Topological irregularity (eq. 7) over the nodes the elements use. D = 4 inside, 3 on
     the boundary (the README); with ``corner_aware`` a boundary node's D is
     max(2, 1 + round(θ / 90°)) for its boundary angle θ (the Rust ``eps_t_corners``)."""
@@ -118,7 +120,9 @@ def paper_lambda(points: np.ndarray, edges: np.ndarray, cross: CrossField) -> np
     return np.where(dot >= 1 / np.sqrt(2), dot, np.sqrt(np.clip(1 - dot**2, 0, 1)))
 
 
-def alignment(points: np.ndarray, quads: np.ndarray, triangles: np.ndarray, cross: CrossField) -> dict[str, float]:
+def alignment(
+    points: np.ndarray, quads: np.ndarray, triangles: np.ndarray, cross: CrossField
+) -> dict[str, float]:
     """The README's alignment statistics in degrees (percentiles linear, as numpy's default),
     over all edges and over edges with neither end on the boundary, and λ's mean."""
     edges, _ = unique_edges(quads, triangles)
@@ -138,7 +142,10 @@ def alignment(points: np.ndarray, quads: np.ndarray, triangles: np.ndarray, cros
 
 
 def size_ratios(
-    points: np.ndarray, quads: np.ndarray, triangles: np.ndarray, size: Callable[[np.ndarray], np.ndarray]
+    points: np.ndarray,
+    quads: np.ndarray,
+    triangles: np.ndarray,
+    size: Callable[[np.ndarray], np.ndarray],
 ) -> dict[str, float]:
     """Edge length over the target size at the midpoint: median, p5, p95, share in [0.7, 1.4]."""
     edges, _ = unique_edges(quads, triangles)

@@ -70,9 +70,9 @@ def _cells(m: meshio.Mesh, kind: str) -> np.ndarray:
 def _line_tags(m: meshio.Mesh) -> dict[tuple[int, int], int]:
     """Physical tag of each boundary line, keyed by its sorted end nodes."""
     out = {}
-    for cb, tags in zip(m.cells, m.cell_data["gmsh:physical"]):
+    for cb, tags in zip(m.cells, m.cell_data["gmsh:physical"], strict=True):
         if cb.type == "line":
-            for (a, b), t in zip(cb.data, tags):
+            for (a, b), t in zip(cb.data, tags, strict=True):
                 out[(min(a, b), max(a, b))] = int(t)
     return out
 
@@ -80,7 +80,9 @@ def _line_tags(m: meshio.Mesh) -> dict[tuple[int, int], int]:
 def _expected_line_tags(problem: dict) -> dict[tuple[int, int], int]:
     return {
         (min(a, b), max(a, b)): int(loop) + 1
-        for (a, b), loop in zip(problem["boundary_edges"], problem["boundary_edge_loop"])
+        for (a, b), loop in zip(
+            problem["boundary_edges"], problem["boundary_edge_loop"], strict=True
+        )
     }
 
 
@@ -130,7 +132,12 @@ FORMATS = [
 
 @pytest.mark.parametrize("name, fmt, version", FORMATS)
 def test_written_file_reads_back_the_same(
-    tmp_path: Path, problem: dict, mesh: meshio.Mesh, name: str, fmt: str | None, version: str | None
+    tmp_path: Path,
+    problem: dict,
+    mesh: meshio.Mesh,
+    name: str,
+    fmt: str | None,
+    version: str | None,
 ) -> None:
     path = tmp_path / name
     write_mesh(mesh, path, fmt=fmt)
@@ -190,14 +197,16 @@ def test_msh_opens_in_gmsh_with_its_physical_groups(tmp_path: Path, mesh: meshio
             counts = {}
             for entity in gmsh.model.getEntitiesForPhysicalGroup(*groups[DOMAIN_GROUP]):
                 types, elems, _ = gmsh.model.mesh.getElements(2, entity)
-                for ty, el in zip(types, elems):
+                for ty, el in zip(types, elems, strict=True):
                     counts[int(ty)] = counts.get(int(ty), 0) + len(el)
             assert counts == {2: 2, 3: 7}  # Gmsh types: 2 triangle, 3 quad
         finally:
             gmsh.finalize()
 
 
-def test_other_meshio_formats_pass_through(tmp_path: Path, problem: dict, mesh: meshio.Mesh) -> None:
+def test_other_meshio_formats_pass_through(
+    tmp_path: Path, problem: dict, mesh: meshio.Mesh
+) -> None:
     path = tmp_path / "mesh.vtk"
     write_mesh(mesh, path)
     p, q, t = read_mesh(path)
@@ -206,11 +215,20 @@ def test_other_meshio_formats_pass_through(tmp_path: Path, problem: dict, mesh: 
     assert meshio.read(tmp_path / "mesh.anything", file_format="vtu").points.shape == (16, 3)
 
 
-def test_unknown_extension_names_it_and_the_supported_ones(tmp_path: Path, mesh: meshio.Mesh) -> None:
+def test_unknown_extension_names_it_and_the_supported_ones(
+    tmp_path: Path, mesh: meshio.Mesh
+) -> None:
     with pytest.raises(ValueError, match=r"'\.xyz'.*\.msh.*\.vtu"):
         write_mesh(mesh, tmp_path / "mesh.xyz")
     with pytest.raises(ValueError, match=r"unknown mesh format 'nope'.*msh22"):
         write_mesh(mesh, tmp_path / "mesh.msh", fmt="nope")
+
+
+def test_msh_read_back_converts_to_inp(tmp_path: Path, mesh: meshio.Mesh) -> None:
+    write_mesh(mesh, tmp_path / "mesh.msh")
+    write_mesh(meshio.read(tmp_path / "mesh.msh"), tmp_path / "mesh.inp")
+    back = meshio.read(tmp_path / "mesh.inp")
+    assert sum(len(c.data) for c in back.cells) == 9
 
 
 def test_abaqus_rejects_set_names_it_cannot_parse(tmp_path: Path, problem: dict) -> None:
@@ -220,7 +238,9 @@ def test_abaqus_rejects_set_names_it_cannot_parse(tmp_path: Path, problem: dict)
 
 
 def test_read_mesh_keeps_corners_of_higher_order_cells(tmp_path: Path) -> None:
-    pts = np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0], [1, 0.5], [0.5, 1], [0, 0.5], [0.5, 0.5]])
+    pts = np.array(
+        [[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0], [1, 0.5], [0.5, 1], [0, 0.5], [0.5, 0.5]]
+    )
     meshio.write(tmp_path / "q9.vtu", meshio.Mesh(pts, [("quad9", np.arange(9)[None, :])]))
     p, q, t = read_mesh(tmp_path / "q9.vtu")
     assert q.tolist() == [[0, 1, 2, 3]] and t.shape == (0, 3) and p.shape == (9, 2)

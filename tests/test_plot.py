@@ -87,7 +87,16 @@ def test_fields_draw_size_map_crosses_and_outline(tmp_path: Path) -> None:
     outline = [np.column_stack([np.cos(t), np.sin(t)])]
     fig = Figure()
     ax = fig.subplots()
-    plot_fields(ax, outline, xs, ys, 0.05 + 0.1 * np.hypot(x, y), np.arctan2(y, x), inside, crosses_across=20)
+    plot_fields(
+        ax,
+        outline,
+        xs,
+        ys,
+        0.05 + 0.1 * np.hypot(x, y),
+        np.arctan2(y, x),
+        inside,
+        crosses_across=20,
+    )
     crosses = ax.collections[1].get_segments()
     assert len(crosses) % 2 == 0 and 0 < len(crosses) // 2 <= 21 * 16
     # Each cross is two segments at right angles.

@@ -7,7 +7,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from quality_ref import alignment, eps_g, eps_t, paper_lambda, quad_r_over_big_r, size_ratios, unique_edges
+from quality_ref import (
+    alignment,
+    eps_g,
+    eps_t,
+    paper_lambda,
+    quad_r_over_big_r,
+    size_ratios,
+    unique_edges,
+)
 
 NO_TRIANGLES = np.zeros((0, 3), dtype=np.int64)
 
@@ -16,7 +24,9 @@ def grid(nx: int, ny: int, h: float = 1.0, turn_deg: float = 0.0) -> tuple[np.nd
     """nx × ny square cells of side h, counter-clockwise, turned about the origin."""
     x, y = np.meshgrid(np.arange(nx + 1) * h, np.arange(ny + 1) * h)
     t = np.radians(turn_deg)
-    pts = np.column_stack([x.ravel(), y.ravel()]) @ np.array([[np.cos(t), np.sin(t)], [-np.sin(t), np.cos(t)]])
+    pts = np.column_stack([x.ravel(), y.ravel()]) @ np.array(
+        [[np.cos(t), np.sin(t)], [-np.sin(t), np.cos(t)]]
+    )
     i, j = np.meshgrid(np.arange(nx), np.arange(ny))
     k = (j * (nx + 1) + i).ravel()
     return pts, np.column_stack([k, k + 1, k + nx + 2, k + nx + 1])
@@ -29,7 +39,9 @@ def annulus(n_around: int = 32, n_radial: int = 3) -> tuple[np.ndarray, np.ndarr
     pts = np.column_stack([(rho[:, None] * np.cos(t)).ravel(), (rho[:, None] * np.sin(t)).ravel()])
     i, j = np.meshgrid(np.arange(n_around), np.arange(n_radial))
     a, b = j * n_around + i, j * n_around + (i + 1) % n_around
-    return pts, np.column_stack([a.ravel(), b.ravel(), (b + n_around).ravel(), (a + n_around).ravel()])
+    return pts, np.column_stack(
+        [a.ravel(), b.ravel(), (b + n_around).ravel(), (a + n_around).ravel()]
+    )
 
 
 def zero_cross(m: np.ndarray) -> np.ndarray:
@@ -48,7 +60,9 @@ def test_structured_annulus_has_no_irregularity() -> None:
     pts, quads = annulus()
     assert eps_t(pts, quads, NO_TRIANGLES) == 0.0
     polar = lambda m: np.arctan2(m[:, 1], m[:, 0])  # noqa: E731
-    assert alignment(pts, quads, NO_TRIANGLES, polar)["alignment_max_deg"] == pytest.approx(0.0, abs=1e-9)
+    assert alignment(pts, quads, NO_TRIANGLES, polar)["alignment_max_deg"] == pytest.approx(
+        0.0, abs=1e-9
+    )
 
 
 def test_one_by_two_rectangle() -> None:
@@ -83,7 +97,9 @@ def test_turned_grid_alignment_is_the_turn() -> None:
 def test_alignment_folds_into_0_to_45(turn: float) -> None:
     pts, quads = grid(2, 2, turn_deg=turn)
     folded = abs((turn + 45.0) % 90.0 - 45.0)
-    assert alignment(pts, quads, NO_TRIANGLES, zero_cross)["alignment_max_deg"] == pytest.approx(folded, abs=1e-9)
+    assert alignment(pts, quads, NO_TRIANGLES, zero_cross)["alignment_max_deg"] == pytest.approx(
+        folded, abs=1e-9
+    )
 
 
 def test_paper_lambda_is_cos_of_the_deviation() -> None:
@@ -119,7 +135,9 @@ def test_uniform_grid_size_ratio() -> None:
 def test_jittered_grid_is_irregular_but_bounded() -> None:
     rng = np.random.default_rng(2)
     pts, quads = grid(10, 10, 0.1)
-    inner = (pts[:, 0] > 1e-9) & (pts[:, 0] < 1 - 1e-9) & (pts[:, 1] > 1e-9) & (pts[:, 1] < 1 - 1e-9)
+    inner = (
+        (pts[:, 0] > 1e-9) & (pts[:, 0] < 1 - 1e-9) & (pts[:, 1] > 1e-9) & (pts[:, 1] < 1 - 1e-9)
+    )
     pts[inner] += rng.uniform(-0.02, 0.02, (inner.sum(), 2))
     g = eps_g(pts, quads)
     assert 0 < g < 0.2

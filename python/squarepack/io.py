@@ -125,7 +125,7 @@ def to_meshio(
     cell_sets = {
         group: [
             np.arange(len(block[1])) if owner == group else np.zeros(0, dtype=np.int64)
-            for block, owner in zip(cells, block_group)
+            for block, owner in zip(cells, block_group, strict=True)
         ]
         for group in [DOMAIN_GROUP, *names]
     }
@@ -160,7 +160,9 @@ def _format_for(path: Path, fmt: str | None) -> str:
             return key
         if "." + key in extension_to_filetypes:
             return extension_to_filetypes["." + key][0]
-        raise ValueError(f"unknown mesh format {fmt!r}; supported: {', '.join(supported_formats())}")
+        raise ValueError(
+            f"unknown mesh format {fmt!r}; supported: {', '.join(supported_formats())}"
+        )
     name = path.name.lower()
     # Longest match first, so ".vol.gz" wins over ".gz".
     for ext in sorted(extension_to_filetypes, key=len, reverse=True):
@@ -240,7 +242,7 @@ def _write_msh41(mesh: meshio.Mesh, path: Path) -> None:
     # so a mesh read back lists its cells in the order they were given.
     blocks: list[tuple[int, int, str, np.ndarray]] = []
     entity_phys: dict[tuple[int, int], list[int]] = {}
-    for cb, phys, geo in zip(mesh.cells, physical, geometrical):
+    for cb, phys, geo in zip(mesh.cells, physical, geometrical, strict=True):
         data = np.asarray(cb.data, dtype=np.int64)
         if len(data) == 0:
             continue
@@ -274,7 +276,9 @@ def _write_msh41(mesh: meshio.Mesh, path: Path) -> None:
         fh.write("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n")
         if mesh.field_data:
             fh.write(f"$PhysicalNames\n{len(mesh.field_data)}\n")
-            for name, (tag, dim) in sorted(mesh.field_data.items(), key=lambda kv: (kv[1][1], kv[1][0])):
+            for name, (tag, dim) in sorted(
+                mesh.field_data.items(), key=lambda kv: (kv[1][1], kv[1][0])
+            ):
                 if '"' in name:
                     raise ValueError(f"a Gmsh physical name cannot contain '\"': {name!r}")
                 fh.write(f'{int(dim)} {int(tag)} "{name}"\n')
@@ -338,7 +342,10 @@ _ABAQUS_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_\-.]{0,79}$")
 def _write_inp(mesh: meshio.Mesh, path: Path, element_types: dict[str, str]) -> None:
     """Abaqus input: nodes (x, y), plane elements, an element set per 2D cell set and a node
     set per point set (the boundary loops)."""
-    names = [*mesh.cell_sets, *mesh.point_sets]
+    # meshio's own bookkeeping sets (e.g. gmsh:bounding_entities from a .msh) are not groups.
+    cell_sets = {k: v for k, v in mesh.cell_sets.items() if not k.startswith("gmsh:")}
+    point_sets = {k: v for k, v in mesh.point_sets.items() if not k.startswith("gmsh:")}
+    names = [*cell_sets, *point_sets]
     bad = [s for s in names if not _ABAQUS_NAME.match(s)]
     if bad:
         raise ValueError(
@@ -373,16 +380,16 @@ def _write_inp(mesh: meshio.Mesh, path: Path, element_types: dict[str, str]) -> 
             ids = np.arange(first, first + len(data)).reshape(-1, 1)
             np.savetxt(fh, np.hstack([ids, data + 1]), fmt="%d", delimiter=", ")
             first += len(data)
-        for name, per_block in mesh.cell_sets.items():
+        for name, per_block in cell_sets.items():
             ids = [
                 np.asarray(idx, dtype=np.int64) + start
-                for idx, start in zip(per_block, block_first)
+                for idx, start in zip(per_block, block_first, strict=True)
                 if start is not None and len(idx)
             ]
             if ids:
                 fh.write(f"*ELSET, ELSET={name}\n")
                 _write_id_list(fh, np.concatenate(ids))
-        for name, nodes in mesh.point_sets.items():
+        for name, nodes in point_sets.items():
             nodes = np.asarray(nodes, dtype=np.int64)
             if len(nodes):
                 fh.write(f"*NSET, NSET={name}\n")
@@ -408,8 +415,16 @@ def read_mesh(path: str | os.PathLike[str]) -> tuple[np.ndarray, np.ndarray, np.
         scale = max(float(np.ptp(pts[:, :2], axis=0).max()) if len(pts) else 0.0, 1.0)
         if len(pts) and np.abs(pts[:, 2]).max() > 1e-12 * scale:
             raise ValueError(f"{os.fspath(path)!r} is not a planar mesh in the xy plane")
-    quads = [np.asarray(c.data)[:, :4] for c in mesh.cells if c.type.startswith("quad") and c.type in _CORNERS]
-    tris = [np.asarray(c.data)[:, :3] for c in mesh.cells if c.type.startswith("triangle") and c.type in _CORNERS]
+    quads = [
+        np.asarray(c.data)[:, :4]
+        for c in mesh.cells
+        if c.type.startswith("quad") and c.type in _CORNERS
+    ]
+    tris = [
+        np.asarray(c.data)[:, :3]
+        for c in mesh.cells
+        if c.type.startswith("triangle") and c.type in _CORNERS
+    ]
     if not quads and not tris:
         kinds = sorted({c.type for c in mesh.cells})
         raise ValueError(f"{os.fspath(path)!r} has no quad or triangle cells (found {kinds})")

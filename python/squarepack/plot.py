@@ -5,9 +5,10 @@ with one collection per kind of item rather than a plot call per element, so a 1
 mesh draws in seconds. Polygons go into compound paths of many polygons each (a
 PathCollection of a few paths) rather than a PolyCollection: matplotlib builds one Path
 object per polygon in Python, which alone takes seconds at 10^6. Per-element colours are
-quantised to the colour map's levels, one compound path per level. Figures are made with ``matplotlib.figure.Figure`` directly, not
-pyplot, so nothing here touches pyplot's global figure state or the process's backend; png
-output is rendered by Agg.
+quantised to the colour map's levels, one compound path per level.
+
+Figures are made with ``matplotlib.figure.Figure`` directly, not pyplot, so nothing here
+touches pyplot's global figure state or the process's backend; png output is rendered by Agg.
 """
 
 from __future__ import annotations
@@ -113,7 +114,9 @@ def plot_mesh(
     _finish(ax)
 
 
-def plot_polylines(ax: Axes, polylines: Polylines, *, color: str = "k", linewidth: float = 1.0) -> None:
+def plot_polylines(
+    ax: Axes, polylines: Polylines, *, color: str = "k", linewidth: float = 1.0
+) -> None:
     """Open or closed curves, each an (k, 2) array of vertices (close a loop by repeating
     its first vertex)."""
     lines = [np.asarray(p, dtype=np.float64)[:, :2] for p in polylines if len(p) > 1]
@@ -184,7 +187,9 @@ def _cross_segments(cx: np.ndarray, cy: np.ndarray, theta: np.ndarray, arm: floa
     segs = []
     for a in (theta, theta + np.pi / 2):
         dx, dy = arm * np.cos(a), arm * np.sin(a)
-        segs.append(np.stack([np.stack([cx - dx, cy - dy], -1), np.stack([cx + dx, cy + dy], -1)], 1))
+        segs.append(
+            np.stack([np.stack([cx - dx, cy - dy], -1), np.stack([cx + dx, cy + dy], -1)], 1)
+        )
     return np.concatenate(segs)
 
 
@@ -215,7 +220,9 @@ def plot_fields(
     inside = np.asarray(inside_mask, dtype=bool)
     for arr, name in ((size, "size_values"), (ang, "angles"), (inside, "inside_mask")):
         if arr.shape != shape:
-            raise ValueError(f"{name} must have shape (len(ys), len(xs)) = {shape}, got {arr.shape}")
+            raise ValueError(
+                f"{name} must have shape (len(ys), len(xs)) = {shape}, got {arr.shape}"
+            )
     mesh = ax.pcolormesh(x, y, np.ma.masked_where(~inside, size), cmap=cmap, shading="nearest")
     ax.figure.colorbar(mesh, ax=ax, label="target size d", shrink=0.8)
 
@@ -249,16 +256,26 @@ def plot_cells(
     lx, ly = corners[None, :, 0] * s[:, None], corners[None, :, 1] * s[:, None]
     verts = np.stack([c[:, :1] + cos * lx - sin * ly, c[:, 1:2] + sin * lx + cos * ly], axis=-1)
     pc = _polygons(
-        verts, facecolors=facecolor, edgecolors=edgecolor, alpha=alpha, linewidths=_edge_width(len(c))
+        verts,
+        facecolors=facecolor,
+        edgecolors=edgecolor,
+        alpha=alpha,
+        linewidths=_edge_width(len(c)),
     )
     _add(ax, pc, len(c))
     _finish(ax)
 
 
-def plot_points(ax: Axes, points: np.ndarray, *, color: str = "k", markersize: float | None = None) -> None:
+def plot_points(
+    ax: Axes, points: np.ndarray, *, color: str = "k", markersize: float | None = None
+) -> None:
     """Nodes as dots: one Line2D without a line, far cheaper than a scatter per point."""
     xy = _xy(points)
-    ms = markersize if markersize is not None else float(np.clip(60 / np.sqrt(max(len(xy), 1)), 0.3, 4))
+    ms = (
+        markersize
+        if markersize is not None
+        else float(np.clip(60 / np.sqrt(max(len(xy), 1)), 0.3, 4))
+    )
     (line,) = ax.plot(xy[:, 0], xy[:, 1], linestyle="none", marker=".", markersize=ms, color=color)
     if len(xy) > RASTERIZE_ABOVE:
         line.set_rasterized(True)
@@ -283,14 +300,16 @@ def plot_stages(
     by the extension of ``path``. Returns the figure (already saved)."""
     p = Path(path)
     if p.suffix.lower() not in STAGE_FORMATS:
-        raise ValueError(f"cannot save a figure as {p.suffix or '(no extension)'!r}; use one of {STAGE_FORMATS}")
+        raise ValueError(
+            f"cannot save a figure as {p.suffix or '(no extension)'!r}; use one of {STAGE_FORMATS}"
+        )
     if not stages:
         raise ValueError("no stages to draw")
     cols = min(ncols, len(stages))
     rows = -(-len(stages) // cols)
     fig = Figure(figsize=(panel_size * cols, panel_size * rows), layout="constrained")
     axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel()
-    for ax, (title, draw) in zip(axes, stages):
+    for ax, (title, draw) in zip(axes[: len(stages)], stages, strict=True):
         draw(ax)
         ax.set_title(title)
         ax.set_xticks([])
