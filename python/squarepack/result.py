@@ -17,9 +17,9 @@ def _params_json(
     mesh: Optional[str] = None,
     seed: int = 0,
     max_elements: float = 20e6,
-    merge: str = "matching",
+    merge: str = "greedy",
     max_iterations: Optional[int] = None,
-    smoothing: int = 0,
+    smoothing: int = 10,
     integrator: Optional[str] = None,
 ) -> str:
     params: dict[str, Any] = {
@@ -51,9 +51,9 @@ def mesh(
     mesh: Optional[str] = None,
     seed: int = 0,
     max_elements: float = 20e6,
-    merge: str = "matching",
+    merge: str = "greedy",
     max_iterations: Optional[int] = None,
-    smoothing: int = 0,
+    smoothing: int = 10,
     integrator: Optional[str] = None,
     progress: Optional[ProgressHook] = None,
     check: bool = True,

@@ -37,13 +37,19 @@ impl MeshKind {
 }
 
 /// How triangle pairs are chosen in step 6.
+///
+/// Measured on the shared cases (all-quad, 10 smoothing sweeps): matching leaves fewer
+/// triangles (vortex 23% → 10%) and a lower ε_t (0.120 → 0.101), but the quads it adds are the
+/// misaligned ones, so alignment away from the boundary and ε_g get worse (vortex 8.2° → 13.8°,
+/// ε_g 0.106 → 0.149; graded_square 10.9° → 15.8°). Alignment is what squarepack is for, so the
+/// paper's queue is the default.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum MergeMode {
     /// The paper's priority queue, best Λ first.
+    #[default]
     Greedy,
     /// Greedy, then augmenting paths that raise the number of quads (ties broken by Λ).
-    #[default]
     Matching,
 }
 
@@ -109,6 +115,9 @@ impl Default for PackingParams {
     }
 }
 
+/// Smoothing sweeps after the split, by default.
+pub const DEFAULT_SMOOTHING: usize = 10;
+
 /// Options of the whole pipeline.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -122,6 +131,8 @@ pub struct Params {
     pub packing: PackingParams,
     pub merge: MergeMode,
     /// Laplacian smoothing sweeps of interior nodes after the split (0 = the paper's raw mesh).
+    /// Measured: 10 sweeps lift the smallest scaled Jacobian of every shared case from
+    /// 0.18–0.53 to 0.59–0.77 and lower ε_g by a quarter, at no cost in alignment.
     pub smoothing_iterations: usize,
 }
 
@@ -133,7 +144,7 @@ impl Default for Params {
             max_elements: 20e6,
             packing: PackingParams::default(),
             merge: MergeMode::default(),
-            smoothing_iterations: 0,
+            smoothing_iterations: DEFAULT_SMOOTHING,
         }
     }
 }

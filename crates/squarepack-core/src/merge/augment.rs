@@ -18,6 +18,12 @@ use crate::triangulate::{Triangulation, NONE};
 /// triangle branches at most twice per pair (degree ≤ 3), so its cost is at most 2^this.
 pub const MAX_PATH_PAIRS: usize = 8;
 
+/// An augmenting path may only create pairs at least this well aligned (Λ of eq. 6; a
+/// rhombus across a lattice edge scores 1/√2, a square on the cross 1). Without it the paths
+/// trade well-aligned quads for more, misaligned ones (measured on `vortex` and
+/// `graded_square`: interior alignment 8° → 15° for 15% fewer triangles).
+pub const AUGMENT_MIN_LAMBDA: f64 = 0.85;
+
 /// `score` is indexed by canonical half-edge (see `pair_scores`).
 pub(super) fn augment(tri: &Triangulation, score: &[f64], via: &mut [u32]) {
     // One pass: a vertex with no augmenting path keeps having none after augmentations
@@ -72,7 +78,7 @@ impl Search<'_> {
         for slot in 0..3 {
             let h = 3 * x + slot;
             let s = self.score(h);
-            if s == f64::NEG_INFINITY {
+            if s < AUGMENT_MIN_LAMBDA {
                 continue;
             }
             let y = self.tri.halfedges[h as usize] / 3;
