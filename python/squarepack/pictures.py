@@ -1,0 +1,149 @@
+"""The pictures the CLI draws, composed from the primitives in `plot`: the fields (Figure 1a
+of the paper), the mesh, the method's stages side by side (Figure 1), and a quality map."""
+
+from __future__ import annotations
+
+from typing import Any, Optional
+
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.path import Path as MplPath
+
+from . import plot
+
+#: Samples of the fields along the longer side of the bounding box.
+FIELD_SAMPLES = 160
+
+
+def _tolerance(bbox: tuple) -> float:
+    (x0, y0), (x1, y1) = bbox
+    return 2e-4 * float(np.hypot(x1 - x0, y1 - y0))
+
+
+def _inside(polylines: list, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Even-odd over the loops: inside the outer loop and outside every hole."""
+    pts = np.column_stack([x.ravel(), y.ravel()])
+    odd = np.zeros(len(pts), dtype=bool)
+    for loop in polylines:
+        odd ^= MplPath(np.asarray(loop)).contains_points(pts)
+    return odd.reshape(x.shape)
+
+
+def draw_fields(ax: Any, source: Any, bbox: tuple, polylines: list) -> None:
+    """Direction crosses over the size colour map. `source` has size_at/angle_at(x, y)."""
+    (x0, y0), (x1, y1) = bbox
+    step = max(x1 - x0, y1 - y0) / FIELD_SAMPLES
+    xs = np.arange(x0 + 0.5 * step, x1, step)
+    ys = np.arange(y0 + 0.5 * step, y1, step)
+    X, Y = np.meshgrid(xs, ys)
+    fx, fy = np.ascontiguousarray(X.ravel()), np.ascontiguousarray(Y.ravel())
+    size = np.asarray(source.size_at(fx, fy)).reshape(X.shape)
+    angle = np.asarray(source.angle_at(fx, fy)).reshape(X.shape)
+    plot.plot_fields(ax, polylines, xs, ys, size, angle, _inside(polylines, X, Y))
+
+
+def fields_picture(prep: Any, path: str, title: str = "") -> None:
+    """`squarepack fields --plot`: the method's Figure 1a for a prepared case."""
+    bbox = prep.bbox
+    polylines = prep.polylines(_tolerance(bbox))
+    fig = Figure(figsize=(8, 8 * _aspect(bbox) + 0.6), layout="constrained")
+    ax = fig.subplots()
+    draw_fields(ax, prep, bbox, polylines)
+    ax.set_aspect("equal")
+    ax.set_title(f"{title}: direction crosses over the size d" if title else "direction and size")
+    fig.savefig(path, dpi=150)
+
+
+def _aspect(bbox: tuple) -> float:
+    (x0, y0), (x1, y1) = bbox
+    return float(np.clip((y1 - y0) / max(x1 - x0, 1e-300), 0.3, 3.0))
+
+
+def _bbox(points: np.ndarray) -> tuple:
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    return (tuple(lo), tuple(hi))
+
+
+def mesh_picture(result: Any, path: str) -> None:
+    bbox = _bbox(result.points)
+    fig = Figure(figsize=(9, 9 * _aspect(bbox)), layout="constrained")
+    ax = fig.subplots()
+    plot.plot_mesh(ax, result.points, result.quads, result.triangles, result.polylines())
+    ax.set_aspect("equal")
+    ax.set_title(f"{len(result.quads)} quads, {len(result.triangles)} triangles")
+    fig.savefig(path, dpi=150)
+
+
+def stages_picture(result: Any, path: str) -> None:
+    """Figure 1 of the paper: direction field, packed cells, nodes, Delaunay triangles,
+    quad-dominant mesh, all-quad mesh."""
+    core = result._core
+    bbox = _bbox(result.points)
+    polylines = result.polylines()
+    centres = core.cell_centres
+    qd_quads, qd_tris = core.quad_dominant
+
+    def outline(ax: Any) -> None:
+        plot.plot_polylines(ax, polylines, color="0.4", linewidth=0.8)
+        ax.set_aspect("equal")
+
+    def fields(ax: Any) -> None:
+        draw_fields(ax, result, bbox, polylines)
+        ax.set_aspect("equal")
+
+    def cells(ax: Any) -> None:
+        plot.plot_cells(ax, centres, core.cell_sides, core.cell_angles)
+        outline(ax)
+
+    def nodes(ax: Any) -> None:
+        plot.plot_points(ax, centres)
+        outline(ax)
+
+    def triangles(ax: Any) -> None:
+        plot.plot_triangles(ax, centres, core.delaunay_triangles)
+        ax.set_aspect("equal")
+
+    def quad_dominant(ax: Any) -> None:
+        plot.plot_mesh(ax, centres, qd_quads, qd_tris)
+        ax.set_aspect("equal")
+
+    def final(ax: Any) -> None:
+        plot.plot_mesh(ax, result.points, result.quads, result.triangles)
+        ax.set_aspect("equal")
+
+    n_cells = len(centres)
+    stages = [
+        ("(a) direction field and size", fields),
+        (f"(b–d) {n_cells} packed square cells", cells),
+        ("(e) nodes at the cell centres", nodes),
+        (f"(f) Delaunay: {len(core.delaunay_triangles)} triangles", triangles),
+        (f"(g) quad-dominant: {len(qd_quads)} quads, {len(qd_tris)} triangles", quad_dominant),
+        (f"(h) {result.kind}: {len(result.quads)} quads", final),
+    ]
+    plot.plot_stages(path, stages, ncols=3, panel_size=4.5)
+
+
+def element_quality(result: Any, measure: str) -> tuple[np.ndarray, str]:
+    """Per-quad scaled Jacobian, or alignment error (degrees, mean over the quad's sides)."""
+    p = np.asarray(result.points, dtype=float)
+    q = np.asarray(result.quads, dtype=np.int64)
+    corners = p[q]
+    prev = np.roll(corners, 1, axis=1) - corners
+    nxt = np.roll(corners, -1, axis=1) - corners
+    if measure == "scaled_jacobian":
+        cross = nxt[..., 0] * prev[..., 1] - nxt[..., 1] * prev[..., 0]
+        norm = np.linalg.norm(nxt, axis=2) * np.linalg.norm(prev, axis=2)
+        return (cross / np.maximum(norm, 1e-300)).min(axis=1), "scaled Jacobian"
+    mid = 0.5 * (corners + np.roll(corners, -1, axis=1))
+    theta = np.asarray(result.angle_at(mid[..., 0].ravel(), mid[..., 1].ravel())).reshape(mid.shape[:2])
+    phi = np.arctan2(nxt[..., 1], nxt[..., 0])
+    d = np.mod(phi - theta, np.pi / 2)
+    dev = np.degrees(np.minimum(d, np.pi / 2 - d))
+    return dev.mean(axis=1), "alignment error (deg)"
+
+
+def quality_picture(result: Any, path: str, measure: str = "scaled_jacobian") -> None:
+    values, label = element_quality(result, measure)
+    fig = Figure(figsize=(12, 6), layout="constrained")
+    plot.plot_quality(fig, result.points, result.quads, values, label)
+    fig.savefig(path, dpi=150)
