@@ -57,6 +57,7 @@ def mesh(
     integrator: Optional[str] = None,
     progress: Optional[ProgressHook] = None,
     check: bool = True,
+    warm_start: Optional[np.ndarray] = None,
 ) -> "Result":
     """Mesh a case.
 
@@ -65,9 +66,11 @@ def mesh(
     progress: called as ``progress(stage, iteration, max_iterations, cells, residual)``;
         returning ``False`` stops the run (so does Ctrl-C), raising KeyboardInterrupt.
     check: raise MeshError if the final mesh fails the validity check (default).
+    warm_start: (n, 2) face-cell centres of a previous packing to start the dynamics from.
     """
     params = _params_json(mesh, seed, max_elements, merge, max_iterations, smoothing, integrator)
-    return Result(_core.generate(case._core, params, progress, check))
+    warm = None if warm_start is None else np.ascontiguousarray(warm_start, dtype=float)
+    return Result(_core.generate(case._core, params, progress, check, warm))
 
 
 class Result:

@@ -50,6 +50,7 @@ fn main() {
             case.mesh.spacing_factor(),
             &params.packing,
             params.seed,
+            None,
             &Silent,
         )
         .unwrap();

@@ -58,7 +58,17 @@ pub fn prepare(case: &Case, params: &Params) -> Result<Prepared> {
 
 /// Run the pipeline; a mesh that fails the validity check is an error, never a result.
 pub fn generate(case: &Case, params: &Params, progress: &dyn Progress) -> Result<MeshResult> {
-    let result = generate_unchecked(case, params, progress)?;
+    generate_from(case, params, None, progress)
+}
+
+/// [`generate`], starting the packing from the face cells of a previous run (warm remeshing).
+pub fn generate_from(
+    case: &Case,
+    params: &Params,
+    warm_start: Option<&[Point]>,
+    progress: &dyn Progress,
+) -> Result<MeshResult> {
+    let result = run(case, params, warm_start, progress)?;
     if !result.report.valid {
         return Err(Error::mesh(format!(
             "the {} mesh failed the validity check: {}",
@@ -73,6 +83,25 @@ pub fn generate(case: &Case, params: &Params, progress: &dyn Progress) -> Result
 pub fn generate_unchecked(
     case: &Case,
     params: &Params,
+    progress: &dyn Progress,
+) -> Result<MeshResult> {
+    run(case, params, None, progress)
+}
+
+/// [`generate_unchecked`] with a warm start.
+pub fn generate_unchecked_from(
+    case: &Case,
+    params: &Params,
+    warm_start: Option<&[Point]>,
+    progress: &dyn Progress,
+) -> Result<MeshResult> {
+    run(case, params, warm_start, progress)
+}
+
+fn run(
+    case: &Case,
+    params: &Params,
+    warm_start: Option<&[Point]>,
     progress: &dyn Progress,
 ) -> Result<MeshResult> {
     let mut timings = Vec::new();
@@ -96,6 +125,7 @@ pub fn generate_unchecked(
         kind.spacing_factor(),
         &params.packing,
         params.seed,
+        warm_start,
         progress,
     )?;
     drop_nodes_outside_chords(&mut packing);

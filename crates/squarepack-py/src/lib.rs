@@ -407,9 +407,9 @@ fn generate(
     let result = py.detach(|| {
         guarded(|| {
             if check {
-                pipeline::generate(&case, &params, &hook)
+                pipeline::generate_from(&case, &params, warm.as_deref(), &hook)
             } else {
-                pipeline::generate_unchecked(&case, &params, &hook)
+                pipeline::generate_unchecked_from(&case, &params, warm.as_deref(), &hook)
             }
         })
     })?;

@@ -34,8 +34,10 @@ const INSERT_BOUNDARY_GAP: f64 = 0.75;
 /// Face cells may not come closer to the boundary than this many spacings; closer ones are put
 /// back inside (overlap with the boundary cells is then resolved by population control).
 const MIN_BOUNDARY_GAP: f64 = 0.4;
-/// The dynamics settle for this many iterations before population control first acts.
-const WARMUP_ITERATIONS: usize = 20;
+/// The dynamics settle for this many iterations before population control first acts ...
+pub const WARMUP_ITERATIONS: usize = 20;
+/// ... or this many when they start from a previous packing, already near equilibrium.
+pub const WARM_WARMUP_ITERATIONS: usize = 5;
 /// Iterations between two population-control rounds.
 const POPULATION_INTERVAL: usize = 15;
 /// Population control acts only near equilibrium: mean movement below this fraction of s ...
@@ -90,8 +92,12 @@ impl Fieldview<'_> {
 /// The force the parameters ask for.
 pub fn force_model(params: &PackingParams) -> ForceModel {
     match params.force {
-        ForceKind::LpNorm => ForceModel::LpNorm { p: params.norm_exponent },
-        ForceKind::Corners => ForceModel::Corners { weight: super::force::CORNER_WEIGHT },
+        ForceKind::LpNorm => ForceModel::LpNorm {
+            p: params.norm_exponent,
+        },
+        ForceKind::Corners => ForceModel::Corners {
+            weight: super::force::CORNER_WEIGHT,
+        },
     }
 }
 
@@ -102,6 +108,7 @@ pub fn relax_face_cells(
     fixed: &[Point],
     mut free: Vec<Point>,
     params: &PackingParams,
+    warmup: usize,
     progress: &dyn Progress,
 ) -> Result<(Vec<Point>, PackingStats)> {
     let model = ForceModel::LpNorm {
@@ -136,7 +143,10 @@ pub fn relax_face_cells(
         let grid = CellGrid::build(&positions, bucket);
         let nfixed = fixed.len();
 
-        if !settled && it >= WARMUP_ITERATIONS && it >= last_round + POPULATION_INTERVAL {
+        if !settled
+            && it >= warmup
+            && (stats.population_rounds == 0 || it >= last_round + POPULATION_INTERVAL)
+        {
             let waited = it >= last_round + POPULATION_PATIENCE * POPULATION_INTERVAL;
             if residual < POPULATION_RESIDUAL || waited {
                 let changed = control_population(

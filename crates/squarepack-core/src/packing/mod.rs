@@ -36,12 +36,17 @@ use crate::progress::Progress;
 
 /// Steps 1–4: pack cells at `spacing_factor`·d (2 for all-quad output, 1 for quad-dominant) and
 /// return their centres as nodes, boundary nodes first, loop by loop.
+///
+/// `warm_start`: face cells of a previous packing (paper §4.3: after a small change of the
+/// domain, d or v, a few iterations from the previous cells replace a packing from scratch).
+/// Those outside the new face are dropped; the boundary is always packed anew.
 pub fn pack(
     domain: &Domain,
     fields: &Fields,
     spacing_factor: f64,
     params: &PackingParams,
     seed: u64,
+    warm_start: Option<&[Point]>,
     progress: &dyn Progress,
 ) -> Result<(Packing, PackingStats)> {
     let spacing = |p: Point| spacing_factor * fields.size_at(p);
@@ -51,12 +56,38 @@ pub fn pack(
         angle: &angle,
     };
     let boundary = pack_boundary_cells(domain, &spacing)?;
-    let initial = match params.seeding {
-        Seeding::Lattice => seed_lattice(domain, &view, &boundary.points, &face::force_model(params), seed),
-        Seeding::Quadtree => seed_quadtree(domain, &view, seed),
+    let (initial, warmup) = match (warm_start, params.seeding) {
+        (Some(previous), _) => (
+            previous
+                .iter()
+                .copied()
+                .filter(|&p| {
+                    domain.contains(p) && domain.distance_to_boundary(p) > 0.5 * spacing(p)
+                })
+                .collect(),
+            face::WARM_WARMUP_ITERATIONS,
+        ),
+        (None, Seeding::Lattice) => (
+            seed_lattice(
+                domain,
+                &view,
+                &boundary.points,
+                &face::force_model(params),
+                seed,
+            ),
+            face::WARMUP_ITERATIONS,
+        ),
+        (None, Seeding::Quadtree) => (seed_quadtree(domain, &view, seed), face::WARMUP_ITERATIONS),
     };
-    let (free, stats) =
-        relax_face_cells(domain, &view, &boundary.points, initial, params, progress)?;
+    let (free, stats) = relax_face_cells(
+        domain,
+        &view,
+        &boundary.points,
+        initial,
+        params,
+        warmup,
+        progress,
+    )?;
     let mut packing = Packing {
         loops: boundary.loops,
         ..Default::default()

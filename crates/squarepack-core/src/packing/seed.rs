@@ -25,14 +25,24 @@ struct Occupancy {
 
 impl Occupancy {
     fn new(bucket: f64) -> Self {
-        Occupancy { bucket, cells: Vec::new(), index: HashMap::new() }
+        Occupancy {
+            bucket,
+            cells: Vec::new(),
+            index: HashMap::new(),
+        }
     }
     fn key(&self, p: Point) -> (i64, i64) {
-        ((p[0] / self.bucket).floor() as i64, (p[1] / self.bucket).floor() as i64)
+        (
+            (p[0] / self.bucket).floor() as i64,
+            (p[1] / self.bucket).floor() as i64,
+        )
     }
     fn insert(&mut self, c: CellState) -> usize {
         let k = self.key(c.x);
-        self.index.entry(k).or_default().push(self.cells.len() as u32);
+        self.index
+            .entry(k)
+            .or_default()
+            .push(self.cells.len() as u32);
         self.cells.push(c);
         self.cells.len() - 1
     }
@@ -43,7 +53,10 @@ impl Occupancy {
         for a in ki - reach..=ki + reach {
             for b in kj - reach..=kj + reach {
                 if let Some(ids) = self.index.get(&(a, b)) {
-                    if ids.iter().any(|&i| model.ratio(c, &self.cells[i as usize]) < ratio) {
+                    if ids
+                        .iter()
+                        .any(|&i| model.ratio(c, &self.cells[i as usize]) < ratio)
+                    {
                         return true;
                     }
                 }
@@ -56,10 +69,21 @@ impl Occupancy {
 /// Grow a lattice along the cross field from the deepest point of the domain (breadth first,
 /// each cell offering its four side-by-side positions), then let the quadtree fill whatever the
 /// lattice could not reach.
-pub fn seed_lattice(domain: &Domain, fields: &Fieldview, fixed: &[Point], model: &ForceModel, seed: u64) -> Vec<Point> {
+pub fn seed_lattice(
+    domain: &Domain,
+    fields: &Fieldview,
+    fixed: &[Point],
+    model: &ForceModel,
+    seed: u64,
+) -> Vec<Point> {
     let fixed_states: Vec<CellState> = fixed.iter().map(|&x| fields.state(x)).collect();
-    let bucket = fixed_states.iter().map(|c| c.side).fold(f64::INFINITY, f64::min);
-    let Some(start) = deepest_point(domain) else { return Vec::new() };
+    let bucket = fixed_states
+        .iter()
+        .map(|c| c.side)
+        .fold(f64::INFINITY, f64::min);
+    let Some(start) = deepest_point(domain) else {
+        return Vec::new();
+    };
     let bucket = bucket.min((fields.spacing)(start)).max(1e-12);
     let mut occ = Occupancy::new(bucket);
     for c in fixed_states {
@@ -87,7 +111,10 @@ pub fn seed_lattice(domain: &Domain, fields: &Fieldview, fixed: &[Point], model:
             let phi = mean_cross(a.angle, g.angle);
             let turn = phi - a.angle;
             let l = 0.5 * (a.side + g.side);
-            let q = [a.x[0] + l * (arm + turn).cos(), a.x[1] + l * (arm + turn).sin()];
+            let q = [
+                a.x[0] + l * (arm + turn).cos(),
+                a.x[1] + l * (arm + turn).sin(),
+            ];
             let c = fields.state(q);
             if admissible(&c, &occ) {
                 queue.push_back(occ.insert(c));
@@ -182,4 +209,3 @@ pub fn seed_quadtree(domain: &Domain, fields: &Fieldview, seed: u64) -> Vec<Poin
     }
     out
 }
-
