@@ -388,18 +388,23 @@ fn prepare(py: Python<'_>, case: &PyCase, params: Option<&str>) -> PyResult<PyPr
         .map(|inner| PyPrepared { inner })
 }
 
-/// Run the whole pipeline.
+/// Run the whole pipeline; `warm_start` (n, 2) are face cells of a previous packing.
 #[pyfunction]
-#[pyo3(signature = (case, params=None, progress=None, check=true))]
+#[pyo3(signature = (case, params=None, progress=None, check=true, warm_start=None))]
 fn generate(
     py: Python<'_>,
     case: &PyCase,
     params: Option<&str>,
     progress: Option<Py<PyAny>>,
     check: bool,
+    warm_start: Option<PyReadonlyArray2<f64>>,
 ) -> PyResult<PyResult_> {
     let params = params_from(params)?;
     let case = case.inner.clone();
+    let warm = match warm_start {
+        None => None,
+        Some(a) => Some(warm_points(a)?),
+    };
     let hook = PyProgress {
         callback: progress,
         stop: AtomicBool::new(false),
@@ -414,6 +419,21 @@ fn generate(
         })
     })?;
     Ok(PyResult_ { inner: result })
+}
+
+fn warm_points(a: PyReadonlyArray2<f64>) -> PyResult<Vec<[f64; 2]>> {
+    let a = a.as_array();
+    if a.ncols() != 2 {
+        return Err(InputError::new_err(format!(
+            "warm_start must be an (n, 2) array, got {} columns",
+            a.ncols()
+        )));
+    }
+    let pts: Vec<[f64; 2]> = a.rows().into_iter().map(|r| [r[0], r[1]]).collect();
+    if pts.iter().any(|p| !(p[0].is_finite() && p[1].is_finite())) {
+        return Err(InputError::new_err("warm_start has non-finite coordinates"));
+    }
+    Ok(pts)
 }
 
 /// Every stage of one run, as arrays.
