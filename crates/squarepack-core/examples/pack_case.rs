@@ -56,7 +56,12 @@ fn main() {
         .unwrap();
         let tp = t.elapsed().as_secs_f64();
         let dist = |p| domain.distance_to_boundary(p);
-        let lat = lattice_stats(&packing, &dist, 1.5);
+        let margin: f64 = std::env::var("MARGIN")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(1.5);
+        let ang = |p| fields.angle_at(p);
+        let lat = lattice_stats(&packing, &dist, &ang, margin);
         let mut nr = lat.nearest_ratio.clone();
         nr.sort_by(f64::total_cmp);
         let within = nr.iter().filter(|&&r| (0.8..=1.25).contains(&r)).count() as f64

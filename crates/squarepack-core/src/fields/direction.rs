@@ -21,6 +21,8 @@ const VANISHING_REGION_NODES: usize = 4;
 const BOUNDARY_BAND: f64 = 1.0;
 /// Conjugate-gradient stop: residual over right-hand side.
 const CG_TOLERANCE: f64 = 1e-5;
+/// Length of the pieces a dot product is cut into (fixed, for reproducible sums).
+const DOT_CHUNK: usize = 4096;
 /// Most samples the thin-plate spline solves densely.
 const MAX_SPLINE_SAMPLES: usize = 3000;
 
@@ -295,7 +297,15 @@ fn laplace_fill(
     r.par_iter_mut().zip(&b).for_each(|(r, b)| *r = b - *r);
     let mut p = r.clone();
     let mut ap = vec![0.0; n];
-    let dot = |a: &[f64], b: &[f64]| a.par_iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    // Fixed chunks summed in order: the result must not depend on the number of threads.
+    let dot = |a: &[f64], b: &[f64]| {
+        a.par_chunks(DOT_CHUNK)
+            .zip(b.par_chunks(DOT_CHUNK))
+            .map(|(x, y)| x.iter().zip(y).map(|(x, y)| x * y).sum::<f64>())
+            .collect::<Vec<f64>>()
+            .iter()
+            .sum::<f64>()
+    };
     let bnorm = dot(&b, &b).sqrt().max(1e-300);
     let mut rr = dot(&r, &r);
     for _ in 0..(4 * (nx + ny) + 100) {

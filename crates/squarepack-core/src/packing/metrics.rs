@@ -25,10 +25,13 @@ pub struct LatticeStats {
     pub nearest_ratio: Vec<f64>,
 }
 
-/// Judge the face nodes at least `margin`·s away from the boundary (`boundary_distance`).
+/// Judge the face nodes at least `margin`·s away from the boundary (`boundary_distance`). A
+/// neighbour's direction is compared with the cross at the midpoint of the pair (`cross_angle`),
+/// where the chord of a curved row is tangent to it.
 pub fn lattice_stats(
     packing: &Packing,
     boundary_distance: &(dyn Fn(Point) -> f64 + Sync),
+    cross_angle: &(dyn Fn(Point) -> f64 + Sync),
     margin: f64,
 ) -> LatticeStats {
     let pts = &packing.points;
@@ -44,7 +47,6 @@ pub fn lattice_stats(
             continue;
         }
         stats.judged += 1;
-        let theta = packing.angle[i];
         let mut near = 0;
         let mut good = 0;
         let mut nearest = f64::INFINITY;
@@ -58,7 +60,8 @@ pub fn lattice_stats(
             nearest = nearest.min(l / s);
             if l < (1.0 + DISTANCE_TOLERANCE) * s {
                 near += 1;
-                let dev = arm_deviation_deg(d[1].atan2(d[0]), theta);
+                let mid = [0.5 * (pts[i][0] + pts[j][0]), 0.5 * (pts[i][1] + pts[j][1])];
+                let dev = arm_deviation_deg(d[1].atan2(d[0]), cross_angle(mid));
                 deviation_sum += dev;
                 deviation_n += 1;
                 if l > (1.0 - DISTANCE_TOLERANCE) * s && dev <= ANGLE_TOLERANCE_DEG {

@@ -1,0 +1,137 @@
+//! Issue 3's acceptance: how square the packings of the shared cases are.
+//!
+//! "Interior" nodes are face nodes at least two spacings from the boundary: the first face row
+//! is where a turned lattice meets the axis-aligned boundary cells, and there the misfit is
+//! inherent (method README, "where defects are inherent").
+
+use squarepack_core::fields::Fields;
+use squarepack_core::geometry::Domain;
+use squarepack_core::packing::metrics::{lattice_stats, LatticeStats};
+use squarepack_core::packing::{pack, Packing};
+use squarepack_core::progress::Silent;
+use squarepack_core::{Case, Params};
+use std::path::PathBuf;
+
+const INTERIOR_MARGIN: f64 = 2.0;
+
+fn shared_case(name: &str) -> Option<Case> {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join(format!("../../../shared/cases/{name}.json"));
+    if !path.exists() {
+        eprintln!("skipping: shared case {} not found", path.display());
+        return None;
+    }
+    Some(Case::from_file(&path).expect("shared case reads"))
+}
+
+fn packed(case: &Case, margin: f64) -> (Packing, LatticeStats) {
+    let domain = Domain::build(&case.domain).unwrap();
+    let fields = Fields::build(&domain, &case.size, &case.direction).unwrap();
+    let params = Params::default();
+    let (packing, _) = pack(
+        &domain,
+        &fields,
+        case.mesh.spacing_factor(),
+        &params.packing,
+        params.seed,
+        None,
+        &Silent,
+    )
+    .unwrap();
+    let dist = |p| domain.distance_to_boundary(p);
+    let angle = |p| fields.angle_at(p);
+    let stats = lattice_stats(&packing, &dist, &angle, margin);
+    (packing, stats)
+}
+
+#[test]
+fn square_aligned_packs_a_square_lattice() {
+    let Some(case) = shared_case("square_aligned") else {
+        return;
+    };
+    let (_, s) = packed(&case, INTERIOR_MARGIN);
+    assert!(s.judged > 20, "{s:?}");
+    assert!(
+        s.regular_share >= 0.95,
+        "regular share {:.3}",
+        s.regular_share
+    );
+    assert!(
+        s.mean_deviation_deg < 1.0,
+        "deviation {:.2}°",
+        s.mean_deviation_deg
+    );
+}
+
+#[test]
+fn square_rot30_packs_a_lattice_turned_by_30_degrees() {
+    let Some(case) = shared_case("square_rot30") else {
+        return;
+    };
+    let (_, s) = packed(&case, INTERIOR_MARGIN);
+    assert!(s.judged > 20, "{s:?}");
+    assert!(
+        s.regular_share >= 0.95,
+        "regular share {:.3}",
+        s.regular_share
+    );
+    assert!(
+        s.mean_deviation_deg < 2.0,
+        "deviation {:.2}°",
+        s.mean_deviation_deg
+    );
+}
+
+#[test]
+fn graded_square_spacing_follows_the_size_field() {
+    let Some(case) = shared_case("graded_square") else {
+        return;
+    };
+    // Every face node is judged here: the grading is what is tested, not the lattice.
+    let (_, s) = packed(&case, 0.0);
+    let within = s
+        .nearest_ratio
+        .iter()
+        .filter(|&&r| (0.8..=1.25).contains(&r))
+        .count();
+    let share = within as f64 / s.nearest_ratio.len() as f64;
+    assert!(
+        share >= 0.9,
+        "nearest-neighbour ratio in [0.8, 1.25] for {share:.3} of nodes"
+    );
+}
+
+#[test]
+fn vortex_neighbours_follow_the_circles() {
+    let Some(case) = shared_case("vortex") else {
+        return;
+    };
+    let (_, s) = packed(&case, INTERIOR_MARGIN);
+    // Compared with the cross at each pair's midpoint, where a ring's chord is tangent to it.
+    assert!(
+        s.mean_deviation_deg < 5.0,
+        "deviation {:.2}°",
+        s.mean_deviation_deg
+    );
+}
+
+#[test]
+fn the_packing_does_not_depend_on_the_number_of_threads() {
+    let Some(case) = shared_case("plate_hole") else {
+        return;
+    };
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| packed(&case, 2.0).0)
+    };
+    let (a, b) = (run(1), run(2));
+    assert_eq!(a.points.len(), b.points.len());
+    assert!(a
+        .points
+        .iter()
+        .zip(&b.points)
+        .all(|(p, q)| p[0].to_bits() == q[0].to_bits() && p[1].to_bits() == q[1].to_bits()));
+}
