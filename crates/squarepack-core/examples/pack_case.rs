@@ -13,8 +13,8 @@ fn main() {
     for a in &args {
         if let Some(v) = a.strip_prefix("--p=") {
             params.packing.norm_exponent = v.parse().unwrap();
-        } else if a == "--second-order" {
-            params.packing.integrator = squarepack_core::params::Integrator::SecondOrder;
+        } else if a == "--first-order" {
+            params.packing.integrator = squarepack_core::params::Integrator::FirstOrder;
         } else if let Some(v) = a.strip_prefix("--iters=") {
             params.packing.max_iterations = v.parse().unwrap();
         } else if let Some(v) = a.strip_prefix("--seed=") {

@@ -54,13 +54,19 @@ pub enum MergeMode {
 }
 
 /// The integrator for eq. (4).
+///
+/// Measured on the shared cases (same seeding, `examples/pack_case.rs`): iterations to
+/// converge, first order → second order: plate_hole 230 → 123, annulus 294 → 181, lbracket
+/// 256 → 191, graded_square 600 (cap) → 234, square_aligned 66 → 34, square_rot30 112 → 104,
+/// vortex 141 → 164, partial_directions 332 → 362; 2031 → 1393 in all, at the same packing
+/// quality. So the second-order one is the default.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum Integrator {
     /// x' = F (paper footnote 1): only the equilibrium matters.
-    #[default]
     FirstOrder,
     /// m x'' + c x' = F, semi-implicit Euler.
+    #[default]
     SecondOrder,
 }
 
@@ -105,7 +111,7 @@ pub struct PackingParams {
 impl Default for PackingParams {
     fn default() -> Self {
         PackingParams {
-            integrator: Integrator::FirstOrder,
+            integrator: Integrator::SecondOrder,
             seeding: Seeding::Lattice,
             force: ForceKind::LpNorm,
             max_iterations: 600,

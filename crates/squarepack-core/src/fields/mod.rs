@@ -22,7 +22,7 @@ pub const MAX_GRID_NODES: usize = 4_000_000;
 /// Grid nodes per smallest target size d_min (paper §4.1: "fine enough for the smallest d").
 pub const NODES_PER_SIZE: f64 = 2.0;
 /// The direction field is smooth away from the boundary; it needs fewer nodes than the size.
-pub const MAX_DIRECTION_GRID_NODES: usize = 250_000;
+pub const MAX_DIRECTION_GRID_NODES: usize = 80_000;
 
 /// Both fields of one case.
 #[derive(Clone, Debug)]

@@ -53,6 +53,14 @@ const DUPLICATE_RATIO: f64 = 0.5;
 const NEAR_REFRESH: usize = 8;
 /// Cells within this many spacings of the boundary are checked for escaping every step.
 const NEAR_BOUNDARY: f64 = 0.4 + MAX_STEP * NEAR_REFRESH as f64 + 0.5;
+/// After population control has settled, the run stops when the mean movement has not fallen
+/// below `STAGNATION_GAIN` times its lowest value for this many iterations.
+const STAGNATION_WINDOW: usize = 80;
+const STAGNATION_GAIN: f64 = 0.9;
+/// A warm start begins near equilibrium: its last iterations change nothing measurable, so it
+/// stops at this multiple of the tolerance (measured on plate_hole with the hole moved by 0.05:
+/// ε_t and ε_g unchanged, 91 → 36 iterations).
+const WARM_TOLERANCE_FACTOR: f64 = 5.0;
 /// Progress is reported every this many iterations.
 const REPORT_EVERY: usize = 5;
 
@@ -64,12 +72,17 @@ pub struct PackingStats {
     pub boundary_cells: usize,
     pub iterations: usize,
     pub converged: bool,
+    /// Stopped because the movement no longer fell (see `STAGNATION_WINDOW`).
+    pub stagnated: bool,
     pub residual: f64,
     pub inserted: usize,
     pub deleted: usize,
     pub population_rounds: usize,
     /// Mean movement / spacing after each iteration (the convergence history).
     pub history: Vec<f64>,
+    /// Wall-clock seconds of the seeding and of the dynamics.
+    pub seconds_seeding: f64,
+    pub seconds_dynamics: f64,
 }
 
 /// The fields the dynamics read: spacing s(p) and cross angle θ(p).
@@ -81,11 +94,7 @@ pub struct Fieldview<'a> {
 impl Fieldview<'_> {
     #[inline]
     pub(crate) fn state(&self, x: Point) -> CellState {
-        CellState {
-            x,
-            side: (self.spacing)(x),
-            angle: (self.angle)(x),
-        }
+        CellState::new(x, (self.spacing)(x), (self.angle)(x))
     }
 }
 
@@ -111,16 +120,8 @@ pub fn relax_face_cells(
     warmup: usize,
     progress: &dyn Progress,
 ) -> Result<(Vec<Point>, PackingStats)> {
-    let model = ForceModel::LpNorm {
-        p: params.norm_exponent,
-    };
-    let model = if params.norm_exponent <= 0.0 {
-        ForceModel::Corners {
-            weight: super::force::CORNER_WEIGHT,
-        }
-    } else {
-        model
-    };
+    let started = std::time::Instant::now();
+    let model = force_model(params);
     let fixed_states: Vec<CellState> = fixed.par_iter().map(|&x| fields.state(x)).collect();
     let mut stats = PackingStats {
         initial_cells: free.len(),
@@ -132,6 +133,12 @@ pub fn relax_face_cells(
     let mut last_round = 0;
     let mut settled = free.is_empty();
     let mut residual = f64::INFINITY;
+    let (mut best_residual, mut best_at) = (f64::INFINITY, 0);
+    let tolerance = if warmup == WARM_WARMUP_ITERATIONS {
+        WARM_TOLERANCE_FACTOR * params.tolerance
+    } else {
+        params.tolerance
+    };
     for it in 0..params.max_iterations {
         if progress.cancelled() {
             return Err(Error::Cancelled);
@@ -237,14 +244,27 @@ pub fn relax_face_cells(
                 residual,
             );
         }
-        if settled && residual < params.tolerance {
+        if settled && residual < tolerance {
             stats.converged = true;
             break;
+        }
+        // Some packings never get below the tolerance: a few cells trade places with the
+        // boundary for ever. Once the population has settled, stop when the movement has not
+        // reached a new low for a while (reported as stagnated, not converged).
+        if settled {
+            if residual < best_residual * STAGNATION_GAIN {
+                best_residual = residual;
+                best_at = it;
+            } else if it >= best_at + STAGNATION_WINDOW {
+                stats.stagnated = true;
+                break;
+            }
         }
     }
     remove_duplicates(fields, &model, fixed, &mut free, &mut stats);
     stats.residual = residual;
     stats.final_cells = free.len();
+    stats.seconds_dynamics = started.elapsed().as_secs_f64();
     Ok((free, stats))
 }
 

@@ -34,12 +34,54 @@ pub enum ForceModel {
     Corners { weight: f64 },
 }
 
-/// One cell as the force sees it: centre, side s (the packing spacing there) and cross angle.
+/// One cell as the force sees it: centre, side s (the packing spacing there) and cross angle,
+/// with the cross as the unit complex number e^{4iθ} ready for the pair frame.
 #[derive(Clone, Copy, Debug)]
 pub struct CellState {
     pub x: Point,
     pub side: f64,
     pub angle: f64,
+    pub cross: Point,
+}
+
+impl CellState {
+    pub fn new(x: Point, side: f64, angle: f64) -> CellState {
+        let (s, c) = (4.0 * angle).sin_cos();
+        CellState {
+            x,
+            side,
+            angle,
+            cross: [c, s],
+        }
+    }
+}
+
+/// The L^p ball of radius 1.5 reaches farthest along its diagonal, at 1.5·2^{1/2 − 1/p} ≤
+/// 1.5·√2: pairs farther apart than that (in units of l0) feel no force.
+const LP_REACH: f64 = BUBBLE_RANGE * std::f64::consts::SQRT_2;
+
+/// (cos φ, sin φ) of the pair frame φ = arg(e^{4iθa} + e^{4iθb}) / 4, without trigonometry:
+/// two half-angle steps from the unit complex number of 4φ. This is the innermost loop.
+#[inline]
+fn pair_frame(a: &CellState, b: &CellState) -> (f64, f64) {
+    let (c4, s4) = (a.cross[0] + b.cross[0], a.cross[1] + b.cross[1]);
+    let m = (c4 * c4 + s4 * s4).sqrt();
+    if m < 1e-6 {
+        return a.angle.sin_cos();
+    }
+    let (c4, s4) = (c4 / m, s4 / m);
+    // cos(t/2) = √((1 + cos t)/2) ≥ 0 and sin(t/2) = sin t / (2 cos(t/2)) for t ∈ (−π, π].
+    let half = |c: f64, s: f64| {
+        let ch = (0.5 * (1.0 + c)).max(0.0).sqrt();
+        if ch < 1e-8 {
+            (0.0, 1.0)
+        } else {
+            (ch, 0.5 * s / ch)
+        }
+    };
+    let (c2, s2) = half(c4, s4);
+    let (c1, s1) = half(c2, s2);
+    (s1, c1)
 }
 
 /// The mean of two crosses: arg(e^{4iθa} + e^{4iθb}) / 4.
@@ -70,19 +112,16 @@ impl ForceModel {
         let r = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
         let l0 = 0.5 * (a.side + b.side);
         match *self {
-            ForceModel::LpNorm { p } => {
-                let phi = mean_cross(a.angle, b.angle);
-                lp_norm_grad(r, phi, p).0 / l0
-            }
+            ForceModel::LpNorm { p } => lp_norm_grad(r, pair_frame(a, b), p).0 / l0,
             ForceModel::Corners { .. } => r[0].hypot(r[1]) / l0,
         }
     }
 }
 
-/// ‖R(−φ) r‖_p and its gradient with respect to r.
+/// ‖R(−φ) r‖_p and its gradient with respect to r; `frame` is (sin φ, cos φ).
 #[inline]
-fn lp_norm_grad(r: Point, phi: f64, p: f64) -> (f64, Point) {
-    let (s, c) = phi.sin_cos();
+fn lp_norm_grad(r: Point, frame: (f64, f64), p: f64) -> (f64, Point) {
+    let (s, c) = frame;
     let a = c * r[0] + s * r[1];
     let b = -s * r[0] + c * r[1];
     let m = a.abs().max(b.abs());
@@ -114,8 +153,10 @@ fn lp_norm_grad(r: Point, phi: f64, p: f64) -> (f64, Point) {
 fn lp_force(a: &CellState, b: &CellState, p: f64) -> Point {
     let r = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
     let l0 = 0.5 * (a.side + b.side);
-    let phi = mean_cross(a.angle, b.angle);
-    let (n, g) = lp_norm_grad(r, phi, p);
+    if r[0] * r[0] + r[1] * r[1] > (LP_REACH * l0) * (LP_REACH * l0) {
+        return [0.0, 0.0];
+    }
+    let (n, g) = lp_norm_grad(r, pair_frame(a, b), p);
     let f = bubble_force(n / l0);
     // f > 0 repels: a moves against the gradient of the distance to b.
     [-f * g[0], -f * g[1]]
@@ -171,11 +212,7 @@ mod tests {
     use super::*;
 
     fn cell(x: f64, y: f64, angle: f64) -> CellState {
-        CellState {
-            x: [x, y],
-            side: 1.0,
-            angle,
-        }
+        CellState::new([x, y], 1.0, angle)
     }
 
     #[test]
@@ -207,7 +244,7 @@ mod tests {
 
     #[test]
     fn lp_norm_gradient_matches_finite_differences() {
-        let (r, phi, h) = ([0.7, -0.4], 0.35, 1e-7);
+        let (r, phi, h) = ([0.7, -0.4], 0.35f64.sin_cos(), 1e-7);
         let (_, g) = lp_norm_grad(r, phi, 8.0);
         let gx = (lp_norm_grad([r[0] + h, r[1]], phi, 8.0).0
             - lp_norm_grad([r[0] - h, r[1]], phi, 8.0).0)
@@ -222,6 +259,20 @@ mod tests {
         let (n8, _) = lp_norm_grad(r, phi, 8.0);
         let (n8b, _) = lp_norm_grad(r, phi, 8.000001);
         assert!((n8 - n8b).abs() < 1e-5);
+    }
+
+    #[test]
+    fn pair_frame_is_the_mean_cross() {
+        for (a, b) in [(0.1, 0.3), (-0.7, 0.7), (0.2, 0.2 + 1.3), (0.0, 0.0)] {
+            let (s, c) = pair_frame(&cell(0.0, 0.0, a), &cell(1.0, 0.0, b));
+            let want = mean_cross(a, b);
+            let d = (s.atan2(c) - want).rem_euclid(std::f64::consts::FRAC_PI_2);
+            assert!(
+                d < 1e-9 || std::f64::consts::FRAC_PI_2 - d < 1e-9,
+                "{a} {b}: {} vs {want}",
+                s.atan2(c)
+            );
+        }
     }
 
     #[test]

@@ -56,6 +56,7 @@ pub fn pack(
         angle: &angle,
     };
     let boundary = pack_boundary_cells(domain, &spacing)?;
+    let seeding_started = std::time::Instant::now();
     let (initial, warmup) = match (warm_start, params.seeding) {
         (Some(previous), _) => (
             previous
@@ -79,7 +80,8 @@ pub fn pack(
         ),
         (None, Seeding::Quadtree) => (seed_quadtree(domain, &view, seed), face::WARMUP_ITERATIONS),
     };
-    let (free, stats) = relax_face_cells(
+    let seconds_seeding = seeding_started.elapsed().as_secs_f64();
+    let (free, mut stats) = relax_face_cells(
         domain,
         &view,
         &boundary.points,
@@ -88,6 +90,7 @@ pub fn pack(
         warmup,
         progress,
     )?;
+    stats.seconds_seeding = seconds_seeding;
     let mut packing = Packing {
         loops: boundary.loops,
         ..Default::default()

@@ -90,10 +90,11 @@ pub fn seed_lattice(
         occ.insert(c);
     }
     let first = occ.cells.len();
+    // The cheap test first: most offered positions of a growing lattice are taken already.
     let admissible = |c: &CellState, occ: &Occupancy| {
-        domain.contains(c.x)
+        !occ.crowded(c, model, SEED_RATIO)
+            && domain.contains(c.x)
             && domain.distance_to_boundary(c.x) >= SEED_BOUNDARY_GAP * c.side
-            && !occ.crowded(c, model, SEED_RATIO)
     };
     let mut queue = VecDeque::new();
     let c0 = fields.state(start);
