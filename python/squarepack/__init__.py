@@ -14,15 +14,26 @@ from __future__ import annotations
 
 from ._core import InputError, MeshError, __version__
 from .case import Case, load_case
+from .fields_io import MeshField, field_from_grid, field_from_mesh, read_field
+from .remesh import face_cells, load_packing, read_packing, remesh, save_packing
 from .result import Result, mesh, prepare
 
 __all__ = [
     "Case",
     "InputError",
     "MeshError",
+    "MeshField",
     "Result",
     "__version__",
+    "face_cells",
+    "field_from_grid",
+    "field_from_mesh",
     "load_case",
+    "load_packing",
     "mesh",
     "prepare",
+    "read_field",
+    "read_packing",
+    "remesh",
+    "save_packing",
 ]

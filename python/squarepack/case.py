@@ -29,10 +29,14 @@ class Case:
         ``{"svg": "M ... Z"}``, an SVG path string, or a shapely Polygon for ``outer`` (its
         interiors become holes).
     size: the target edge length of the output mesh: a number, an expression string in x and y
-        (``"0.01 + 0.05*x"``), or a callable ``f(x, y) -> array`` evaluated on numpy arrays.
+        (``"0.01 + 0.05*x"``), a callable ``f(x, y) -> array`` evaluated on numpy arrays,
+        ``(meshio_mesh, "array")`` (a point or cell array of a previous analysis), or a grid
+        ``(xs, ys, values[ny, nx])``.
     direction: ``"boundary"``, an angle in degrees, a pair of expression strings (a vector
-        field), a list of ``(x, y, degrees)`` samples, or a callable ``f(x, y)`` returning
-        angles in degrees or a pair ``(vx, vy)`` of arrays.
+        field), a list of ``(x, y, degrees)`` samples, a callable ``f(x, y)`` returning
+        angles in degrees or a pair ``(vx, vy)`` of arrays, ``(meshio_mesh, "array")`` (a
+        vector or symmetric-tensor array; see :mod:`squarepack.fields_io`), or a grid
+        ``(xs, ys, values)`` of angles in degrees (ny, nx) or vectors/tensors (ny, nx, k).
     mesh: ``"all-quad"`` (default) or ``"quad-dominant"``.
     """
 
@@ -47,6 +51,8 @@ class Case:
         description: str = "",
     ) -> None:
         holes = list(holes)
+        size = _field_object(size, "size")
+        direction = _field_object(direction, "direction")
         if _is_shapely_polygon(outer):
             holes = [np.asarray(r.coords)[:-1] for r in outer.interiors] + holes
             outer = np.asarray(outer.exterior.coords)[:-1]
@@ -102,12 +108,41 @@ def load_case(path: Union[str, os.PathLike]) -> Case:
     except UnicodeDecodeError as e:
         raise InputError(f"{path}: the case file is not UTF-8 text ({e.reason})") from None
     core = _core.CoreCase.from_json(text, path)
-    for which, spec in (("size", core.size_file()), ("direction", core.direction_file())):
-        if spec is not None:
-            raise InputError(
-                f"{path}: {which}: fields from a file ('{spec[0]}') are not supported yet"
-            )
-    return Case._from_core(core)
+    return Case._from_core(_resolve_file_fields(core, path))
+
+
+def _resolve_file_fields(core: "_core.CoreCase", case_path: str) -> "_core.CoreCase":
+    """Read `{"file": ..., "array": ...}` size and direction fields (paths relative to the case
+    file) and put them on the core's background grid; errors name the case file."""
+    from .fields_io import read_field
+
+    base = os.path.dirname(os.path.abspath(case_path))
+    for kind, spec, sample in (
+        ("size", core.size_file(), _sample_size),
+        ("direction", core.direction_file(), _sample_direction),
+    ):
+        if spec is None:
+            continue
+        file, array = spec
+        try:
+            field = read_field(file, array, kind, relative_to=base)
+        except InputError as e:
+            raise InputError(f"{case_path}: {e}") from None
+        core = sample(core, field)
+    return core
+
+
+def _field_object(spec: Any, kind: str) -> Any:
+    """``(meshio.Mesh, "array")`` and ``(xs, ys, values)`` grids become callables (MeshField)."""
+    if not isinstance(spec, tuple):
+        return spec
+    from . import fields_io
+
+    if len(spec) == 2 and isinstance(spec[1], str) and hasattr(spec[0], "points") and hasattr(spec[0], "cells"):
+        return fields_io.field_from_mesh(spec[0], spec[1], kind)
+    if len(spec) == 3 and not isinstance(spec[2], str) and np.ndim(spec[2]) >= 2:
+        return fields_io.field_from_grid(spec[0], spec[1], spec[2], kind)
+    return spec
 
 
 def _is_shapely_polygon(obj: Any) -> bool:

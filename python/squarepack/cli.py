@@ -76,6 +76,9 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--stages", metavar="FILE", help="draw the method's stages side by side")
     m.add_argument("--plot-quality", metavar="FILE", help="colour elements by a quality measure")
     m.add_argument("--quality-measure", choices=["scaled_jacobian", "alignment"], default="scaled_jacobian")
+    m.add_argument("--from", dest="warm_from", metavar="PREV.npz",
+                   help="warm start: begin the packing from a packing saved by --save-packing")
+    m.add_argument("--save-packing", metavar="OUT.npz", help="save the packing, for a later --from")
     m.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no table")
 
     f = sub.add_parser("fields", help="show a case's size and direction fields",
@@ -122,6 +125,11 @@ def _mesh(args: argparse.Namespace) -> int:
     from . import load_case, mesh
 
     case = load_case(args.case)
+    warm = None
+    if args.warm_from:
+        from .remesh import load_packing
+
+        warm = load_packing(args.warm_from)
     bar = ProgressBar(not args.quiet)
     try:
         result = mesh(
@@ -133,9 +141,14 @@ def _mesh(args: argparse.Namespace) -> int:
             max_iterations=args.max_iterations,
             smoothing=args.smoothing,
             progress=bar,
+            warm_start=warm,
         )
     finally:
         bar.close()
+    if args.save_packing:
+        from .remesh import save_packing
+
+        save_packing(result, args.save_packing)
     for out in args.output:
         fmt = "gmsh22" if out.endswith(".msh") and args.msh_version == "2.2" else None
         result.write(out, fmt)
@@ -152,7 +165,8 @@ def _mesh(args: argparse.Namespace) -> int:
             pictures.quality_picture(result, args.plot_quality, args.quality_measure)
     if not args.quiet:
         print(format_report(case.name, result.kind, result.report, result.timings, result.packing))
-        for out in args.output + [a for a in (args.report, args.plot, args.stages, args.plot_quality) if a]:
+        written = (args.report, args.plot, args.stages, args.plot_quality, args.save_packing)
+        for out in args.output + [a for a in written if a]:
             print(f"wrote {out}")
     return 0
 
