@@ -12,15 +12,17 @@ same from the command line.
 
 from __future__ import annotations
 
+import json
 import os
 import zipfile
-from typing import Any, Union
+from typing import Any, Optional, Union
 
 import numpy as np
 
+from . import _core
 from ._core import InputError
 from .case import Case
-from .result import Result, mesh
+from .result import Result, _params_json, mesh
 
 #: The format tag and version written into every packing file.
 PACKING_FORMAT = "squarepack-packing"
@@ -43,17 +45,40 @@ def face_cells(previous: PackingLike) -> np.ndarray:
     return np.ascontiguousarray(pts)
 
 
-def remesh(previous: PackingLike, new_case: Case, **mesh_kwargs: Any) -> Result:
+def remesh(
+    previous: PackingLike,
+    new_case: Case,
+    *,
+    tolerance: Optional[float] = None,
+    **mesh_kwargs: Any,
+) -> Result:
     """Mesh ``new_case`` starting from the packing of ``previous`` (a Result, a ``.npz`` packing
     file or an (n, 2) array of face-cell centres); ``mesh_kwargs`` as for :func:`squarepack.mesh`.
 
+    tolerance: the packing stops when the mean cell movement of a step falls below this
+        fraction of the spacing (default: the core's, 2e-4, as when meshing from scratch). A
+        warm start begins near equilibrium, and its last iterations barely change the mesh:
+        on benchmarks/remesh_warm.py, 1e-3 gave the same ε_t and ε_g within 1% (plate_hole)
+        and 1% (graded_square) as 2e-4, in half the iterations or fewer.
+
     The previous packing should be of the same mesh kind (all-quad packs at 2·d, quad-dominant
     at d); otherwise population control has a lot to add or remove and the warm start gains
-    little.
+    little. So should the change be small: a size change everywhere (d scaled by 0.9) leaves
+    every cell too big, population control then inserts cells round by round, and the warm
+    start may take longer than a fresh lattice seeding.
     """
     if "warm_start" in mesh_kwargs:
         raise TypeError("remesh() takes the warm start from `previous`, not from warm_start=")
-    return mesh(new_case, warm_start=face_cells(previous), **mesh_kwargs)
+    warm = face_cells(previous)
+    if tolerance is None:
+        return mesh(new_case, warm_start=warm, **mesh_kwargs)
+    if not (isinstance(tolerance, (int, float)) and tolerance > 0 and np.isfinite(tolerance)):
+        raise InputError(f"tolerance must be a number > 0, got {tolerance!r}")
+    progress = mesh_kwargs.pop("progress", None)
+    check = mesh_kwargs.pop("check", True)
+    params = json.loads(_params_json(**mesh_kwargs))
+    params.setdefault("packing", {})["tolerance"] = float(tolerance)
+    return Result(_core.generate(new_case._core, json.dumps(params), progress, check, warm))
 
 
 def save_packing(result: Result, path: Union[str, os.PathLike]) -> None:
