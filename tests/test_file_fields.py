@@ -9,7 +9,6 @@ from pathlib import Path
 import meshio
 import numpy as np
 import pytest
-
 import squarepack
 from squarepack import InputError
 
@@ -28,7 +27,13 @@ def _source_grid(n: int = 31, lo: float = -0.1, hi: float = 1.1) -> tuple[np.nda
 
 def _write_case(tmp: Path, size, direction, name: str = "from_file") -> Path:
     path = tmp / f"{name}.json"
-    doc = {"format": "squarepack-case/1", "name": name, "domain": SQUARE, "size": size, "direction": direction}
+    doc = {
+        "format": "squarepack-case/1",
+        "name": name,
+        "domain": SQUARE,
+        "size": size,
+        "direction": direction,
+    }
     path.write_text(json.dumps(doc))
     return path
 
@@ -68,7 +73,9 @@ def field_file(tmp_path: Path) -> Path:
 
 
 def test_uniform_vector_field_from_vtu_aligns(field_file: Path) -> None:
-    case = squarepack.load_case(_write_case(field_file.parent, 0.025, {"file": "field.vtu", "array": "v"}))
+    case = squarepack.load_case(
+        _write_case(field_file.parent, 0.025, {"file": "field.vtu", "array": "v"})
+    )
     prep = squarepack.prepare(case)
     got = np.degrees(prep.angle_at(np.array([0.2, 0.5, 0.9]), np.array([0.3, 0.5, 0.8])))
     np.testing.assert_allclose(got, 30.0, atol=0.1)
@@ -77,7 +84,9 @@ def test_uniform_vector_field_from_vtu_aligns(field_file: Path) -> None:
     # Measured 2.75° (all edges 5.2°: the boundary at 0° cannot follow a 30° field).
     assert r.report["alignment_interior_mean_deg"] < 5.0
     direct = squarepack.mesh(squarepack.Case(SQUARE["outer"], size=0.025, direction=30.0)).report
-    assert abs(r.report["alignment_interior_mean_deg"] - direct["alignment_interior_mean_deg"]) < 0.5
+    assert (
+        abs(r.report["alignment_interior_mean_deg"] - direct["alignment_interior_mean_deg"]) < 0.5
+    )
 
 
 def test_circular_vector_field_from_vtu(field_file: Path) -> None:
@@ -85,7 +94,9 @@ def test_circular_vector_field_from_vtu(field_file: Path) -> None:
     gives the same mesh quality as the same field as a callable, within 1°. Measured: interior
     alignment 5.5° from the file, 5.1° from the callable (the 31 × 31 source grid is coarse
     near the corner closest to the centre)."""
-    case = squarepack.load_case(_write_case(field_file.parent, 0.025, {"file": "field.vtu", "array": "circle"}))
+    case = squarepack.load_case(
+        _write_case(field_file.parent, 0.025, {"file": "field.vtu", "array": "circle"})
+    )
     r = squarepack.mesh(case).report
     assert r["valid"]
     assert r["alignment_interior_mean_deg"] < 8.0
@@ -96,7 +107,9 @@ def test_circular_vector_field_from_vtu(field_file: Path) -> None:
 
 
 def test_size_from_file(field_file: Path) -> None:
-    case = squarepack.load_case(_write_case(field_file.parent, {"file": "field.vtu", "array": "h"}, {"angle": 0}))
+    case = squarepack.load_case(
+        _write_case(field_file.parent, {"file": "field.vtu", "array": "h"}, {"angle": 0})
+    )
     prep = squarepack.prepare(case)
     x = np.array([0.0, 0.25, 0.5, 1.0])
     np.testing.assert_allclose(prep.size_at(x, 0.5 + 0 * x), 0.02 + 0.04 * x, rtol=1e-3)
@@ -107,7 +120,9 @@ def test_size_from_file(field_file: Path) -> None:
 
 def test_stress_tensor_principal_direction(field_file: Path) -> None:
     """A cell array of a symmetric tensor (xx, yy, xy): the mesh follows its principal axes."""
-    case = squarepack.load_case(_write_case(field_file.parent, 0.03, {"file": "field.vtu", "array": "stress"}))
+    case = squarepack.load_case(
+        _write_case(field_file.parent, 0.03, {"file": "field.vtu", "array": "stress"})
+    )
     prep = squarepack.prepare(case)
     got = np.degrees(prep.angle_at(np.array([0.3, 0.7]), np.array([0.4, 0.6])))
     assert np.all(np.abs(((got - 20.0) + 45.0) % 90.0 - 45.0) < 0.1)
@@ -140,8 +155,10 @@ def test_outside_the_source_mesh_takes_the_nearest_value() -> None:
     pts, quads = _source_grid(11, 0.0, 0.5)  # covers only [0, 0.5]²
     mesh = meshio.Mesh(pts, [("quad", quads)], point_data={"h": 0.01 + pts[:, 0] + 2 * pts[:, 1]})
     f = squarepack.field_from_mesh(mesh, "h", "size")
-    np.testing.assert_allclose(f(np.array([0.25, 0.9, 0.9, -1.0]), np.array([0.25, 0.25, 0.9, 0.0])),
-                               [0.01 + 0.75, 0.01 + 0.5 + 0.5, 0.01 + 0.5 + 1.0, 0.01])
+    np.testing.assert_allclose(
+        f(np.array([0.25, 0.9, 0.9, -1.0]), np.array([0.25, 0.25, 0.9, 0.0])),
+        [0.01 + 0.75, 0.01 + 0.5 + 0.5, 0.01 + 0.5 + 1.0, 0.01],
+    )
 
 
 def test_cross_interpolation_does_not_cancel() -> None:
@@ -149,9 +166,14 @@ def test_cross_interpolation_does_not_cancel() -> None:
     keep the direction (interpolating raw vectors or θ would not)."""
     pts = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
     v = np.array([[1.0, 0.2, 0.0], [-1.0, -0.2, 0.0], [-0.2, 1.0, 0.0]])
-    f = squarepack.field_from_mesh(meshio.Mesh(pts, [("triangle", np.array([[0, 1, 2]]))], point_data={"v": v}),
-                                   "v", "direction")
-    np.testing.assert_allclose(f(np.array([0.3]), np.array([0.3])), np.degrees(np.arctan2(0.2, 1.0)), atol=1e-9)
+    f = squarepack.field_from_mesh(
+        meshio.Mesh(pts, [("triangle", np.array([[0, 1, 2]]))], point_data={"v": v}),
+        "v",
+        "direction",
+    )
+    np.testing.assert_allclose(
+        f(np.array([0.3]), np.array([0.3])), np.degrees(np.arctan2(0.2, 1.0)), atol=1e-9
+    )
 
 
 def test_case_accepts_a_meshio_mesh_and_a_grid(field_file: Path) -> None:
@@ -161,8 +183,11 @@ def test_case_accepts_a_meshio_mesh_and_a_grid(field_file: Path) -> None:
     assert abs(np.degrees(prep.angle_at(np.array([0.5]), np.array([0.5])))[0] - 30.0) < 0.1
     assert abs(prep.size_at(np.array([0.5]), np.array([0.5]))[0] - 0.04) < 1e-4
     xs = np.linspace(0, 1, 6)
-    grid_case = squarepack.Case(SQUARE["outer"], size=(xs, xs, np.full((6, 6), 0.05)),
-                                direction=(xs, xs, np.full((6, 6), -15.0)))
+    grid_case = squarepack.Case(
+        SQUARE["outer"],
+        size=(xs, xs, np.full((6, 6), 0.05)),
+        direction=(xs, xs, np.full((6, 6), -15.0)),
+    )
     prep = squarepack.prepare(grid_case)
     assert abs(np.degrees(prep.angle_at(np.array([0.4]), np.array([0.6])))[0] + 15.0) < 0.1
     assert squarepack.mesh(grid_case).report["valid"]
@@ -173,7 +198,11 @@ def test_case_accepts_a_meshio_mesh_and_a_grid(field_file: Path) -> None:
     [
         ("direction", {"file": "missing.vtu", "array": "v"}, "no such file"),
         ("direction", {"file": "garbage.vtu", "array": "v"}, "meshio cannot read it"),
-        ("direction", {"file": "field.vtu", "array": "nope"}, "available arrays: 'circle', 'five', 'h'"),
+        (
+            "direction",
+            {"file": "field.vtu", "array": "nope"},
+            "available arrays: 'circle', 'five', 'h'",
+        ),
         ("direction", {"file": "field.vtu", "array": "five"}, "has 5"),
         ("direction", {"file": "field.vtu", "array": "h"}, "has 1"),
         ("size", {"file": "field.vtu", "array": "v"}, "scalar array; 'v' has 3 components"),
@@ -207,6 +236,8 @@ def test_zero_vector_field_is_an_error() -> None:
 def test_cli_meshes_a_case_with_file_fields(field_file: Path, tmp_path: Path) -> None:
     from squarepack.cli import main
 
-    path = _write_case(field_file.parent, {"file": "field.vtu", "array": "h"}, {"file": "field.vtu", "array": "v"})
+    path = _write_case(
+        field_file.parent, {"file": "field.vtu", "array": "h"}, {"file": "field.vtu", "array": "v"}
+    )
     assert main(["mesh", str(path), "-q", "-o", str(tmp_path / "out.vtu")]) == 0
     assert (tmp_path / "out.vtu").exists()

@@ -11,13 +11,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 import squarepack
 from squarepack import InputError
 from squarepack.remesh import PACKING_FORMAT
 
-CASES = Path(os.environ.get("SQUAREPACK_CASES", Path(__file__).resolve().parents[2] / "shared" / "cases"))
-pytestmark = pytest.mark.skipif(not (CASES / "plate_hole.json").exists(), reason=f"no shared cases in {CASES}")
+CASES = Path(
+    os.environ.get("SQUAREPACK_CASES", Path(__file__).resolve().parents[2] / "shared" / "cases")
+)
+pytestmark = pytest.mark.skipif(
+    not (CASES / "plate_hole.json").exists(), reason=f"no shared cases in {CASES}"
+)
 
 
 def _doc(name: str) -> dict:
@@ -50,7 +53,9 @@ def test_save_load_round_trip(plate_hole: squarepack.Result, tmp_path: Path) -> 
     assert face.shape == (int((~core.cell_is_boundary).sum()), 2)
 
 
-def test_remesh_from_a_file_equals_remesh_from_the_result(plate_hole: squarepack.Result, tmp_path: Path) -> None:
+def test_remesh_from_a_file_equals_remesh_from_the_result(
+    plate_hole: squarepack.Result, tmp_path: Path
+) -> None:
     path = tmp_path / "p.npz"
     squarepack.save_packing(plate_hole, path)
     case = squarepack.load_case(CASES / "plate_hole.json")
@@ -79,7 +84,11 @@ def test_warm_remesh_quality_matches_meshing_from_scratch(name: str, tmp_path: P
     warm = squarepack.remesh(previous, case)
     assert warm.report["valid"] and cold.report["valid"]
     for eps in ("eps_t", "eps_g"):
-        assert warm.report[eps] <= 1.10 * cold.report[eps], (eps, warm.report[eps], cold.report[eps])
+        assert warm.report[eps] <= 1.10 * cold.report[eps], (
+            eps,
+            warm.report[eps],
+            cold.report[eps],
+        )
     # The warm run did start from the previous cells, not from a fresh seeding.
     assert warm.packing["initial_cells"] >= 0.7 * len(squarepack.face_cells(previous))
 
@@ -105,14 +114,26 @@ def test_cli_save_packing_and_from(tmp_path: Path) -> None:
     moved = _write(tmp_path, doc)
     report = tmp_path / "r.json"
     second = tmp_path / "second.npz"
-    args = ["mesh", str(moved), "-q", "--from", str(first), "--save-packing", str(second), "--report", str(report)]
+    args = [
+        "mesh",
+        str(moved),
+        "-q",
+        "--from",
+        str(first),
+        "--save-packing",
+        str(second),
+        "--report",
+        str(report),
+    ]
     assert main(args) == 0
     r = json.loads(report.read_text())
     assert r["valid"] and r["packing"]["initial_cells"] > 0.7 * len(squarepack.load_packing(first))
     assert len(squarepack.load_packing(second)) > 0
 
 
-def test_cli_from_a_bad_file_is_an_input_error(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+def test_cli_from_a_bad_file_is_an_input_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
     from squarepack.cli import main
 
     bad = tmp_path / "bad.npz"
@@ -126,15 +147,15 @@ def _npz(path: Path, **arrays) -> Path:
     return path
 
 
-GOOD = dict(
-    format=np.array(PACKING_FORMAT),
-    version=np.array(1),
-    kind=np.array("all-quad"),
-    centres=np.zeros((3, 2)),
-    sides=np.ones(3),
-    angles=np.zeros(3),
-    is_boundary=np.array([True, False, False]),
-)
+GOOD = {
+    "format": np.array(PACKING_FORMAT),
+    "version": np.array(1),
+    "kind": np.array("all-quad"),
+    "centres": np.zeros((3, 2)),
+    "sides": np.ones(3),
+    "angles": np.zeros(3),
+    "is_boundary": np.array([True, False, False]),
+}
 
 
 @pytest.mark.parametrize(
@@ -164,7 +185,9 @@ def test_load_packing_missing_tag_missing_arrays_and_not_a_file(tmp_path: Path) 
         squarepack.load_packing(_npz(tmp_path / "b.npz", **no_sides))
     with pytest.raises(InputError, match="no such packing file"):
         squarepack.load_packing(tmp_path / "missing.npz")
-    np.testing.assert_array_equal(squarepack.load_packing(_npz(tmp_path / "c.npz", **GOOD)), np.zeros((2, 2)))
+    np.testing.assert_array_equal(
+        squarepack.load_packing(_npz(tmp_path / "c.npz", **GOOD)), np.zeros((2, 2))
+    )
 
 
 def test_remesh_rejects_a_bad_warm_start() -> None:

@@ -100,7 +100,8 @@ class MeshField:
         finder = tri.get_trifinder()
         cols = self.values.reshape(len(self.x), -1)
         self._interp = [
-            mtri.LinearTriInterpolator(tri, cols[:, k], trifinder=finder) for k in range(cols.shape[1])
+            mtri.LinearTriInterpolator(tri, cols[:, k], trifinder=finder)
+            for k in range(cols.shape[1])
         ]
         nb = np.asarray(tri.neighbors)
         # Nodes of the edges that have no neighbouring triangle: the source mesh's boundary.
@@ -137,7 +138,9 @@ class MeshField:
         return f"MeshField({self.kind!r}, {self.source!r}, {len(self.x)} nodes)"
 
 
-def _nearest(x: np.ndarray, y: np.ndarray, candidates: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
+def _nearest(
+    x: np.ndarray, y: np.ndarray, candidates: np.ndarray, px: np.ndarray, py: np.ndarray
+) -> np.ndarray:
     """Index (into x, y) of the nearest candidate node of each point, in memory-bounded blocks."""
     cx, cy = x[candidates], y[candidates]
     out = np.empty(len(px), np.int64)
@@ -171,7 +174,11 @@ def read_field(
         a vector when the third component is zero everywhere, else the tensor xx, yy, xy).
     """
     path = os.fspath(path)
-    full = path if relative_to is None or os.path.isabs(path) else os.path.join(os.fspath(relative_to), path)
+    full = (
+        path
+        if relative_to is None or os.path.isabs(path)
+        else os.path.join(os.fspath(relative_to), path)
+    )
     what = f"{kind}: {path}"
     if not os.path.isfile(full):
         raise InputError(f"{what}: no such file ({os.path.abspath(full)})")
@@ -189,7 +196,7 @@ def _read_mesh(path: str, what: str) -> Any:
     try:
         with contextlib.redirect_stdout(said), contextlib.redirect_stderr(said):
             return meshio.read(path)
-    except (Exception, SystemExit) as e:  # meshio raises many types, or exits, on a bad file
+    except (Exception, SystemExit) as e:  # noqa: BLE001 (meshio raises many types, or exits)
         lines = [ln.strip() for ln in said.getvalue().splitlines() if ln.strip()]
         detail = f"{type(e).__name__}: {e}" if not isinstance(e, SystemExit) else ""
         why = "; ".join(x for x in [*lines[-2:], detail] if x) or "unknown reason"
@@ -214,7 +221,9 @@ def field_from_mesh(
     if array in mesh.point_data:
         raw = _as_rows(mesh.point_data[array], len(points), what, array)
         rep, _ = _representation(raw, kind, what, array, components, points)
-        tris = np.concatenate([np.zeros((0, 3), np.int64)] + [_split_cells(c, n)[0] for c, n in corners])
+        tris = np.concatenate(
+            [np.zeros((0, 3), np.int64)] + [_split_cells(c, n)[0] for c, n in corners]
+        )
         x, y, tris, rep = _dedupe(points[:, 0], points[:, 1], tris, rep)
         return MeshField(kind, x, y, tris, rep, source)
     if array in mesh.cell_data:
@@ -229,7 +238,9 @@ def field_from_mesh(
             owner.append(c + offset)
             offset += len(cells)
         if not rows:
-            raise InputError(f"{what}: cell array '{array}' is on no 2D cells (triangles, quads, polygons)")
+            raise InputError(
+                f"{what}: cell array '{array}' is on no 2D cells (triangles, quads, polygons)"
+            )
         rep, weight = _representation(np.concatenate(rows), kind, what, array, components, None)
         cell_tris, owner = np.concatenate(tris), np.concatenate(owner)
         # Each split triangle carries its cell's value; a node gets the area-weighted mean of the
@@ -319,7 +330,9 @@ def _as_rows(data: Any, n: int, what: str, array: str) -> np.ndarray:
         raise InputError(f"{what}: array '{array}' is not numeric ({a.dtype})")
     a = a.astype(float)
     if a.ndim == 0 or a.shape[0] != n:
-        raise InputError(f"{what}: array '{array}' has {a.shape[0] if a.ndim else 0} rows for {n} entities")
+        raise InputError(
+            f"{what}: array '{array}' has {a.shape[0] if a.ndim else 0} rows for {n} entities"
+        )
     return a.reshape(n, -1)
 
 
@@ -340,7 +353,11 @@ def _representation(
         bad = ~(np.isfinite(v) & (v > 0))
         if bad.any():
             i = int(np.argmax(bad))
-            at = f" (first at ({points[i, 0]:.6g}, {points[i, 1]:.6g}))" if points is not None else ""
+            at = (
+                f" (first at ({points[i, 0]:.6g}, {points[i, 1]:.6g}))"
+                if points is not None
+                else ""
+            )
             raise InputError(
                 f"{what}: size array '{array}' must be finite and > 0; {int(bad.sum())} of {len(v)} "
                 f"values are not, e.g. {float(v[i]):.6g}{at}"
@@ -352,7 +369,13 @@ def _representation(
     if components not in (None, "vector", "tensor"):
         raise ValueError(f"components must be None, 'vector' or 'tensor', got {components!r}")
     scale = float(np.abs(raw).max()) if raw.size else 0.0
-    if k == 2 or (k == 3 and (components == "vector" or (components is None and np.all(np.abs(raw[:, 2]) <= 1e-12 * max(scale, 1e-300))))):
+    if k == 2 or (
+        k == 3
+        and (
+            components == "vector"
+            or (components is None and np.all(np.abs(raw[:, 2]) <= 1e-12 * max(scale, 1e-300)))
+        )
+    ):
         theta4 = 4.0 * np.arctan2(raw[:, 1], raw[:, 0])
         mag = np.hypot(raw[:, 0], raw[:, 1])
         defined = mag > 1e-12 * max(scale, 1e-300)
@@ -391,10 +414,14 @@ def _principal_theta4(xx: np.ndarray, yy: np.ndarray, xy: np.ndarray) -> np.ndar
 
 def _areas(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
     a, b, c = points[tris[:, 0], :2], points[tris[:, 1], :2], points[tris[:, 2], :2]
-    return 0.5 * np.abs((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    return 0.5 * np.abs(
+        (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    )
 
 
-def _to_nodes(n: int, tris: np.ndarray, tri_values: np.ndarray, tri_weight: np.ndarray) -> np.ndarray:
+def _to_nodes(
+    n: int, tris: np.ndarray, tri_values: np.ndarray, tri_weight: np.ndarray
+) -> np.ndarray:
     cols = tri_values.reshape(len(tris), -1)
     acc = np.zeros((n, cols.shape[1]))
     w = np.zeros(n)
@@ -425,7 +452,10 @@ def _dedupe(
     m = len(uniq)
     cnt = np.bincount(inv, minlength=m).astype(float)
     cols = values.reshape(len(x), -1)[ids]
-    vals = np.stack([np.bincount(inv, cols[:, k], m) for k in range(cols.shape[1])], axis=1) / cnt[:, None]
+    vals = (
+        np.stack([np.bincount(inv, cols[:, k], m) for k in range(cols.shape[1])], axis=1)
+        / cnt[:, None]
+    )
     px = np.bincount(inv, x[ids], m) / cnt
     py = np.bincount(inv, y[ids], m) / cnt
     t = remap[tris] if len(tris) else np.zeros((0, 3), np.int64)

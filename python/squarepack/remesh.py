@@ -29,19 +29,26 @@ PACKING_FORMAT = "squarepack-packing"
 PACKING_VERSION = 1
 _ARRAYS = ("centres", "sides", "angles", "is_boundary")
 
-PackingLike = Union[Result, np.ndarray, str, os.PathLike]
+PackingLike = Union[Result, np.ndarray, str, os.PathLike, None]
 
 
-def face_cells(previous: PackingLike) -> np.ndarray:
-    """The (n, 2) face-cell centres of a previous packing: a Result, a packing file or an array."""
+def face_cells(previous: PackingLike) -> Optional[np.ndarray]:
+    """The (n, 2) face-cell centres of a previous packing: a Result, a packing file or an array
+    (None stays None: no warm start)."""
+    if previous is None:
+        return None
     if isinstance(previous, Result):
         core = previous._core
-        return np.ascontiguousarray(np.asarray(core.cell_centres)[~np.asarray(core.cell_is_boundary, bool)])
+        return np.ascontiguousarray(
+            np.asarray(core.cell_centres)[~np.asarray(core.cell_is_boundary, bool)]
+        )
     if isinstance(previous, (str, os.PathLike)):
         return load_packing(previous)
     pts = np.asarray(previous, dtype=float)
     if pts.ndim != 2 or pts.shape[1] != 2:
-        raise InputError(f"a warm start must be an (n, 2) array of cell centres, got shape {pts.shape}")
+        raise InputError(
+            f"a warm start must be an (n, 2) array of cell centres, got shape {pts.shape}"
+        )
     return np.ascontiguousarray(pts)
 
 
@@ -53,13 +60,15 @@ def remesh(
     **mesh_kwargs: Any,
 ) -> Result:
     """Mesh ``new_case`` starting from the packing of ``previous`` (a Result, a ``.npz`` packing
-    file or an (n, 2) array of face-cell centres); ``mesh_kwargs`` as for :func:`squarepack.mesh`.
+    file or an (n, 2) array of face-cell centres; None meshes from scratch); ``mesh_kwargs`` as
+    for :func:`squarepack.mesh`.
 
     tolerance: the packing stops when the mean cell movement of a step falls below this
         fraction of the spacing (default: the core's, 2e-4, as when meshing from scratch). A
         warm start begins near equilibrium, and its last iterations barely change the mesh:
-        on benchmarks/remesh_warm.py, 1e-3 gave the same ε_t and ε_g within 1% (plate_hole)
-        and 1% (graded_square) as 2e-4, in half the iterations or fewer.
+        on benchmarks/remesh_warm.py's two changes 1e-3 gave the same ε_t and ε_g within 1%
+        as 2e-4 in 40–60% fewer iterations; but on graded_square with d × 1.1 ε_g rose by 13%,
+        so measure before relying on it.
 
     The previous packing should be of the same mesh kind (all-quad packs at 2·d, quad-dominant
     at d); otherwise population control has a lot to add or remove and the warm start gains
@@ -121,7 +130,9 @@ def read_packing(path: Union[str, os.PathLike]) -> dict[str, Any]:
     except (TypeError, ValueError):
         version = -1
     if version != PACKING_VERSION:
-        raise InputError(f"{p}: packing format version {version} is not supported (this squarepack reads {PACKING_VERSION})")
+        raise InputError(
+            f"{p}: packing format version {version} is not supported (this squarepack reads {PACKING_VERSION})"
+        )
     missing = [k for k in _ARRAYS if k not in data]
     if missing:
         raise InputError(f"{p}: packing file lacks {', '.join(missing)}")
@@ -135,7 +146,11 @@ def read_packing(path: Union[str, os.PathLike]) -> dict[str, Any]:
             raise InputError(f"{p}: {k} must have shape ({n},), got {a.shape}")
     if np.asarray(data["is_boundary"]).dtype != bool:
         raise InputError(f"{p}: is_boundary must be boolean")
-    if not (np.all(np.isfinite(c)) and np.all(np.isfinite(data["sides"])) and np.all(np.isfinite(data["angles"]))):
+    if not (
+        np.all(np.isfinite(c))
+        and np.all(np.isfinite(data["sides"]))
+        and np.all(np.isfinite(data["angles"]))
+    ):
         raise InputError(f"{p}: packing has non-finite values")
     return {
         "kind": str(data.get("kind", "")),
