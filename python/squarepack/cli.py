@@ -65,8 +65,10 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--mesh", choices=["all-quad", "quad-dominant"], help="override the case's mesh kind")
     m.add_argument("--msh-version", choices=["4.1", "2.2"], default="4.1", help="Gmsh file version for .msh")
     m.add_argument("--seed", type=int, default=0, help="seed of the initial jitter (default 0)")
-    m.add_argument("--merge", choices=["greedy", "matching"], default="greedy",
-                   help="triangle-pair selection: the paper's greedy queue (default) or greedy plus augmenting paths (fewer triangles, worse alignment)")
+    m.add_argument("--merge", choices=["auto", "greedy", "matching"], default="auto",
+                   help="triangle-pair selection: the paper's greedy queue, or greedy plus augmenting "
+                        "paths (fewer triangles, worse alignment); auto (default): matching for "
+                        "quad-dominant output, greedy for all-quad")
     m.add_argument("--max-iterations", type=int, help="cap on packing iterations")
     m.add_argument("--smoothing", type=int, default=10, metavar="N",
                    help="Laplacian smoothing sweeps after the split (default 10; 0 gives the paper's raw mesh)")

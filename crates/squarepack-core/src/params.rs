@@ -38,19 +38,33 @@ impl MeshKind {
 
 /// How triangle pairs are chosen in step 6.
 ///
-/// Measured on the shared cases (all-quad, 10 smoothing sweeps): matching leaves fewer
-/// triangles (vortex 23% → 10%) and a lower ε_t (0.120 → 0.101), but the quads it adds are the
-/// misaligned ones, so alignment away from the boundary and ε_g get worse (vortex 8.2° → 13.8°,
-/// ε_g 0.106 → 0.149; graded_square 10.9° → 15.8°). Alignment is what squarepack is for, so the
-/// paper's queue is the default.
+/// Measured on the shared cases. All-quad output (10 smoothing sweeps): matching leaves fewer
+/// triangles to split (vortex 23% → 10%) and a lower ε_t (0.120 → 0.101), but the quads it adds
+/// are the misaligned ones, so alignment away from the boundary and ε_g get worse (vortex
+/// 8.2° → 13.8°, ε_g 0.106 → 0.149; graded_square 10.9° → 15.8°). Quad-dominant output, where
+/// the triangles stay in the mesh: matching cuts them from 12.5% to 7.0% on airfoil_channel,
+/// 12.0% → 8.9% on vortex, 8.0% → 4.1% on graded_square. Hence [`MergeMode::Auto`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum MergeMode {
-    /// The paper's priority queue, best Λ first.
+    /// Matching for quad-dominant output, greedy for all-quad output (see above).
     #[default]
+    Auto,
+    /// The paper's priority queue, best Λ first.
     Greedy,
     /// Greedy, then augmenting paths that raise the number of quads (ties broken by Λ).
     Matching,
+}
+
+impl MergeMode {
+    /// The mode to run for an output kind.
+    pub fn resolve(self, kind: MeshKind) -> MergeMode {
+        match (self, kind) {
+            (MergeMode::Auto, MeshKind::QuadDominant) => MergeMode::Matching,
+            (MergeMode::Auto, MeshKind::AllQuad) => MergeMode::Greedy,
+            (mode, _) => mode,
+        }
+    }
 }
 
 /// The integrator for eq. (4).

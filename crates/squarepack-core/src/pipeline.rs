@@ -137,7 +137,12 @@ fn run(
 
     progress.stage("merge");
     let angle = |p: Point| fields.angle_at(p);
-    let quad_dominant = merge_triangles(&packing.points, &triangulation, &angle, params.merge);
+    let quad_dominant = merge_triangles(
+        &packing.points,
+        &triangulation,
+        &angle,
+        params.merge.resolve(kind),
+    );
     lap("merge", &mut timings);
 
     let mut mesh = match kind {

@@ -26,7 +26,7 @@ pub mod seed;
 
 pub use boundary::{pack_boundary_cells, BoundaryCells};
 pub use face::{relax_face_cells, Fieldview, PackingStats};
-pub use seed::{seed_lattice, seed_quadtree};
+pub use seed::{grow_lattice, seed_lattice, seed_quadtree};
 
 use crate::error::Result;
 use crate::fields::Fields;

@@ -76,6 +76,19 @@ pub fn seed_lattice(
     model: &ForceModel,
     seed: u64,
 ) -> Vec<Point> {
+    grow_lattice(domain, fields, fixed, &[], model, seed)
+}
+
+/// [`seed_lattice`] grown from `kept` cells (a warm start's survivors) instead of one point, so
+/// only the gaps a changed domain or field opened get new cells.
+pub fn grow_lattice(
+    domain: &Domain,
+    fields: &Fieldview,
+    fixed: &[Point],
+    kept: &[Point],
+    model: &ForceModel,
+    seed: u64,
+) -> Vec<Point> {
     let fixed_states: Vec<CellState> = fixed.iter().map(|&x| fields.state(x)).collect();
     let bucket = fixed_states
         .iter()
@@ -97,8 +110,11 @@ pub fn seed_lattice(
             && domain.distance_to_boundary(c.x) >= SEED_BOUNDARY_GAP * c.side
     };
     let mut queue = VecDeque::new();
+    for &p in kept {
+        queue.push_back(occ.insert(fields.state(p)));
+    }
     let c0 = fields.state(start);
-    if admissible(&c0, &occ) {
+    if kept.is_empty() && admissible(&c0, &occ) {
         queue.push_back(occ.insert(c0));
     }
     while let Some(i) = queue.pop_front() {
