@@ -1,0 +1,148 @@
+#!/usr/bin/env python3
+"""squarepack next to Gmsh on the shared cases, all scored by squarepack's own quality module.
+
+For each case: squarepack (all-quad, the case's fields), Gmsh algorithm 8 + blossom full-quad
+recombination (size d; Gmsh splits the recombined mesh itself) and Gmsh algorithm 11
+(quasi-structured quad, size 2·d as issue 6 prescribes, and optionally at size d as well, since
+algorithm 11 does not halve the edges in Gmsh 4.15). Gmsh gets the same geometry through
+OpenCASCADE with exact curves and the same size field (MathEval), runs single-threaded, and
+takes NO direction field: its alignment is scored against the requested direction anyway.
+
+Seconds are medians of --repeats runs in this process (squarepack: the `mesh()` call minus its
+own quality stage; Gmsh: geometry + generate(2) + reading the mesh back).
+
+    python benchmarks/compare_gmsh.py                 # every shared case
+    python benchmarks/compare_gmsh.py CASE.json ...   # given cases
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import gmsh_cases as G  # noqa: E402
+
+ROWS = [
+    # label, function of (report, run) -> str
+    ("elements (quads + tris)", lambda r, m: f"{r['quads']} + {r['triangles']}"),
+    ("nodes", lambda r, m: f"{r['nodes']}"),
+    ("seconds (median)", lambda r, m: f"{m['seconds']:.3f}"),
+    ("eps_t", lambda r, m: f"{r['eps_t']:.3f}"),
+    ("eps_g", lambda r, m: f"{r['eps_g']:.3f}"),
+    ("scaled Jacobian min", lambda r, m: _f(r["scaled_jacobian_min"], 2)),
+    ("scaled Jacobian mean", lambda r, m: _f(r["scaled_jacobian_mean"], 3)),
+    ("mean |angle - 90| (deg)", lambda r, m: _f(r["angle_deviation_mean_deg"], 1)),
+    ("alignment mean, all (deg)", lambda r, m: f"{r['alignment_mean_deg']:.1f}"),
+    ("alignment p95, all (deg)", lambda r, m: f"{r['alignment_p95_deg']:.1f}"),
+    ("alignment mean, interior (deg)", lambda r, m: _f(r["alignment_interior_mean_deg"], 1)),
+    ("alignment p95, interior (deg)", lambda r, m: _f(r["alignment_interior_p95_deg"], 1)),
+    ("size ratio median", lambda r, m: f"{r['size_ratio_median']:.2f}"),
+    ("size share in [0.7, 1.4]", lambda r, m: f"{r['size_ratio_in_range']:.2f}"),
+    ("valid", lambda r, m: "yes" if r["valid"] else "NO"),
+]
+
+
+def _f(v, n):
+    return "-" if v is None else f"{v:.{n}f}"
+
+
+def run_squarepack(squarepack, case, repeats: int, seed: int):
+    times, result = [], None
+    for _ in range(repeats):
+        t = time.perf_counter()
+        result = squarepack.mesh(case, seed=seed, check=False)
+        wall = time.perf_counter() - t
+        times.append(wall - dict(result.timings).get("quality", 0.0))
+    return result, G.median(times)
+
+
+def run_gmsh(gmsh, doc, algo: str, repeats: int, scale: float = 1.0):
+    times, out = [], None
+    for _ in range(repeats):
+        out = G.gmsh_mesh(gmsh, doc, algo, threads=1, scale=scale)
+        times.append(out["seconds"])
+    out["seconds"] = G.median(times)
+    return out
+
+
+def print_table(name: str, columns: list[tuple[str, dict, dict]], out=sys.stdout) -> None:
+    labels = [c[0] for c in columns]
+    w0 = max(len(r[0]) for r in ROWS)
+    cells = [[fn(rep, run) for _, rep, run in columns] for _, fn in ROWS]
+    widths = [max(len(labels[j]), *(len(row[j]) for row in cells)) for j in range(len(columns))]
+    print(f"\n### {name}\n", file=out)
+    print("| " + "measure".ljust(w0) + " | " + " | ".join(l.rjust(w) for l, w in zip(labels, widths)) + " |", file=out)
+    print("|" + "-" * (w0 + 2) + "|" + "|".join("-" * (w + 1) + ":" for w in widths) + "|", file=out)
+    for (label, _), row in zip(ROWS, cells):
+        print("| " + label.ljust(w0) + " | " + " | ".join(c.rjust(w) for c, w in zip(row, widths)) + " |", file=out)
+    for lab, rep, _ in columns:
+        if rep.get("problems"):
+            print(f"\n{lab}: " + "; ".join(p[:160] for p in rep["problems"]), file=out)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("cases", nargs="*", help="case files (default: every shared case)")
+    p.add_argument("--repeats", type=int, default=3, help="runs per mesher; seconds are medians (default 3)")
+    p.add_argument("--seed", type=int, default=0, help="squarepack seed (default 0)")
+    p.add_argument("--gmsh11-at-d", action="store_true",
+                   help="also run Gmsh algorithm 11 at size d (it does not halve edges in Gmsh 4.15)")
+    p.add_argument("--no-gmsh11", action="store_true", help="skip Gmsh algorithm 11")
+    p.add_argument("--json", metavar="FILE", help="write every report and time as JSON")
+    args = p.parse_args(argv)
+
+    import squarepack
+
+    try:
+        import gmsh  # noqa: F401
+    except ImportError:
+        print("Gmsh is not installed: pip install .[bench]  (or pip install gmsh)", file=sys.stderr)
+        return 2
+    gmsh = G.gmsh_session(threads=1)
+
+    print(f"# squarepack {squarepack.__version__} vs Gmsh {gmsh.__version__}")
+    print(f"# machine: {G.machine_description()}")
+    print("# Gmsh takes no direction field: its alignment is scored against the requested direction anyway.")
+    print("# Gmsh single-threaded (General.NumThreads=1); all scores from squarepack's quality module;")
+    print(f"# seconds are medians of {args.repeats} runs (squarepack: mesh() minus its quality stage;"
+          " Gmsh: geometry + generate + read-back).")
+    print("# 'interior' alignment = edges with neither end on the boundary.")
+    everything = {}
+    for path in G.case_paths(args.cases):
+        doc = G.load_doc(path)
+        name = doc.get("name", os.path.basename(path))
+        case = squarepack.load_case(path)
+        prepared = squarepack.prepare(case)
+        cols = []
+        res, secs = run_squarepack(squarepack, case, args.repeats, args.seed)
+        rep = G.score(prepared, res.points, res.quads, res.triangles)
+        cols.append(("squarepack", rep, {"seconds": secs, "packing": {k: v for k, v in res.packing.items() if k != "history"},
+                                         "timings": res.timings}))
+        algos = [("gmsh8", "Gmsh 8+blossom", 1.0)]
+        if not args.no_gmsh11:
+            algos.append(("gmsh11", "Gmsh 11 (2d)", 1.0))
+            if args.gmsh11_at_d:
+                algos.append(("gmsh11", "Gmsh 11 (d)", 0.5))
+        for algo, label, scale in algos:
+            try:
+                m = run_gmsh(gmsh, doc, algo, args.repeats, scale)
+                rep = G.score(prepared, m["points"], m["quads"], m["triangles"])
+                cols.append((label, rep, {"seconds": m["seconds"]}))
+            except Exception as e:  # Gmsh failing on a case is a result, not a crash
+                print(f"\n{label} failed on {name}: {e}")
+        print_table(name, cols)
+        everything[name] = {lab: {"report": rep, **run} for lab, rep, run in cols}
+        sys.stdout.flush()
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(everything, f, indent=1, default=str)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
