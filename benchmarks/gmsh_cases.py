@@ -466,4 +466,6 @@ def machine_description() -> str:
             mem = f"{kb / 2**20:.1f} GiB"
     except OSError:
         pass
-    return f"{os.cpu_count()} CPUs ({cpu}), {mem} RAM, {platform.system()} {platform.release()}, Python {platform.python_version()}"
+    load = "/".join(f"{x:.1f}" for x in os.getloadavg())
+    return (f"{os.cpu_count()} CPUs ({cpu}), {mem} RAM, {platform.system()} {platform.release()}, "
+            f"Python {platform.python_version()}; load average now {load}")

@@ -2,7 +2,7 @@
 """Speed and memory on the unit square (uniform size d, direction 0°), squarepack vs Gmsh.
 
 For every d, squarepack (all-quad) and Gmsh (algorithm 8 + blossom full-quad, single-threaded)
-run alternately, each run in a fresh subprocess so that its peak memory (ru_maxrss) is its own;
+run alternately (optionally also squarepack on one thread, `squarepack-1t`), each run in a fresh subprocess so that its peak memory (ru_maxrss) is its own;
 --repeats runs each, medians reported. squarepack's seconds are the whole `mesh()` call (its
 stages: fields, packing, triangulate, merge, split, quality = its report); Gmsh's are geometry +
 generate(2) + reading the mesh back. Memory is the process's peak RSS, and per element the
@@ -54,7 +54,7 @@ def _rss_kb() -> int:
 def worker(tool: str, d: float) -> dict:
     """One run in this process; returns a JSON-able dict."""
     doc = unit_square_doc(d)
-    if tool == "squarepack":
+    if tool in ("squarepack", "squarepack-1t"):
         import squarepack
 
         case = squarepack.Case._from_core(squarepack._core.CoreCase.from_json(json.dumps(doc), doc["name"]))
@@ -65,7 +65,8 @@ def worker(tool: str, d: float) -> dict:
         out = {"elements": int(len(r.quads) + len(r.triangles)), "quads": int(len(r.quads)),
                "triangles": int(len(r.triangles)), "nodes": int(len(r.points)), "valid": r.report["valid"],
                "stages": dict(r.timings), "iterations": r.packing.get("iterations"),
-               "converged": r.packing.get("converged")}
+               "converged": r.packing.get("converged"),
+               "quality": {k: r.report.get(k) for k in ("eps_t", "eps_g", "scaled_jacobian_min")}}
     elif tool == "gmsh8":
         gmsh = G.gmsh_session(threads=1)
         base = _rss_kb()
@@ -82,8 +83,11 @@ def worker(tool: str, d: float) -> dict:
 
 def run_sub(tool: str, d: float, timeout: float) -> dict:
     cmd = [sys.executable, os.path.abspath(__file__), "--worker", tool, repr(d)]
+    env = dict(os.environ)
+    if tool == "squarepack-1t":  # squarepack's rayon pool on one thread, like Gmsh here
+        env["RAYON_NUM_THREADS"] = "1"
     t = time.perf_counter()
-    p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
     if p.returncode != 0:
         raise RuntimeError(f"{tool} d={d} failed ({p.returncode}): {p.stderr.strip()[-500:]}")
     out = json.loads(p.stdout.strip().splitlines()[-1])
@@ -105,6 +109,8 @@ def summarise(runs: list[dict]) -> dict:
     s["bytes_per_element"] = G.median([(r["peak_kb"] - r["base_kb"]) * 1024 / r["elements"] for r in runs])
     s["stages"] = {k: G.median([r["stages"].get(k, 0.0) for r in runs]) for k in STAGES} if r0["stages"] else {}
     s["iterations"] = r0.get("iterations")
+    s["converged"] = r0.get("converged")
+    s["quality"] = r0.get("quality")
     return s
 
 
@@ -114,22 +120,27 @@ def print_tables(rows: list[dict]) -> None:
     for s in rows:
         print(f"| {s['tool']} | {s['d']:g} | {s['elements']} | {s['seconds']:.3f} | {s['seconds_min']:.2f}–{s['seconds_max']:.2f}"
               f" | {s['elements_per_s']:.3g} | {s['us_per_element']:.2f} | {s['peak_mb']:.0f} | {s['bytes_per_element']:.0f} |")
-    sp = [s for s in rows if s["tool"] == "squarepack"]
+    sp = [s for s in rows if s["tool"].startswith("squarepack")]
     if sp:
-        print("\nsquarepack, seconds per stage (medians):\n")
-        print("| d | elements | iterations | " + " | ".join(STAGES) + " |")
-        print("|---:|---:|---:|" + "---:|" * len(STAGES))
+        print("\nsquarepack, seconds per stage (medians), and the mesh it made:\n")
+        print("| tool | d | elements | iterations (converged) | " + " | ".join(STAGES) + " | eps_t | eps_g | SJ min | valid |")
+        print("|---|---:|---:|---:|" + "---:|" * len(STAGES) + "---:|---:|---:|---|")
         for s in sp:
-            print(f"| {s['d']:g} | {s['elements']} | {s['iterations']} | " + " | ".join(f"{s['stages'][k]:.3f}" for k in STAGES) + " |")
+            q = s.get("quality") or {}
+            print(f"| {s['tool']} | {s['d']:g} | {s['elements']} | {s['iterations']} ({'yes' if s['converged'] else 'no'}) | "
+                  + " | ".join(f"{s['stages'][k]:.3f}" for k in STAGES)
+                  + f" | {q.get('eps_t', 0):.4f} | {q.get('eps_g', 0):.4f} | {q.get('scaled_jacobian_min') or 0:.2f} | {'yes' if s['valid'] else 'NO'} |")
     by_d = {}
     for s in rows:
         by_d.setdefault(s["d"], {})[s["tool"]] = s
-    pairs = [(d, t) for d, t in sorted(by_d.items(), reverse=True) if "squarepack" in t and "gmsh8" in t]
+    pairs = [(d, t) for d, t in sorted(by_d.items(), reverse=True) if "gmsh8" in t and len(t) > 1]
     if pairs:
-        print("\n| d | squarepack s | Gmsh 8 s | squarepack / Gmsh |")
-        print("|---:|---:|---:|---:|")
+        print("\n| d | tool | s | Gmsh 8 s | tool / Gmsh (target <= 0.10 at 10^6) |")
+        print("|---:|---|---:|---:|---:|")
         for d, t in pairs:
-            print(f"| {d:g} | {t['squarepack']['seconds']:.3f} | {t['gmsh8']['seconds']:.3f} | {t['squarepack']['seconds'] / t['gmsh8']['seconds']:.2f} |")
+            for tool in ("squarepack", "squarepack-1t"):
+                if tool in t:
+                    print(f"| {d:g} | {tool} | {t[tool]['seconds']:.3f} | {t['gmsh8']['seconds']:.3f} | {t[tool]['seconds'] / t['gmsh8']['seconds']:.2f} |")
 
 
 def plot(rows: list[dict], path: str) -> None:
@@ -140,7 +151,8 @@ def plot(rows: list[dict], path: str) -> None:
     import numpy as np
 
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    for tool, style, label in (("squarepack", "o-", "squarepack (all-quad)"), ("gmsh8", "s--", "Gmsh 8 + blossom full-quad, 1 thread")):
+    for tool, style, label in (("squarepack", "o-", "squarepack (all-quad, all cores)"),
+                               ("squarepack-1t", "^-", "squarepack (all-quad, 1 thread)"), ("gmsh8", "s--", "Gmsh 8 + blossom full-quad, 1 thread")):
         pts = sorted((s["elements"], s["seconds"], s["seconds_min"], s["seconds_max"]) for s in rows if s["tool"] == tool)
         if not pts:
             continue
@@ -167,7 +179,7 @@ def main(argv=None) -> int:
     p.add_argument("--sizes", help="comma-separated d values (default 0.02,0.01,0.005,0.002)")
     p.add_argument("--full", action="store_true", help="also d = 0.001 (about 10^6 elements; slow)")
     p.add_argument("--repeats", type=int, default=3, help="runs per tool and size (default 3)")
-    p.add_argument("--tools", default="squarepack,gmsh8", help="comma-separated: squarepack, gmsh8")
+    p.add_argument("--tools", default="squarepack,gmsh8", help="comma-separated: squarepack, squarepack-1t (RAYON_NUM_THREADS=1), gmsh8 (default squarepack,gmsh8)")
     p.add_argument("--plot", default="scaling.png", metavar="PNG", help="log-log plot (default scaling.png; '' for none)")
     p.add_argument("--json", metavar="FILE", help="write every run as JSON")
     p.add_argument("--timeout", type=float, default=1800, help="seconds per run before giving up (default 1800)")
