@@ -17,9 +17,9 @@ def _params_json(
     mesh: Optional[str] = None,
     seed: int = 0,
     max_elements: float = 20e6,
-    merge: str = "matching",
+    merge: str = "greedy",
     max_iterations: Optional[int] = None,
-    smoothing: int = 0,
+    smoothing: int = 10,
     integrator: Optional[str] = None,
 ) -> str:
     params: dict[str, Any] = {
@@ -51,12 +51,13 @@ def mesh(
     mesh: Optional[str] = None,
     seed: int = 0,
     max_elements: float = 20e6,
-    merge: str = "matching",
+    merge: str = "greedy",
     max_iterations: Optional[int] = None,
-    smoothing: int = 0,
+    smoothing: int = 10,
     integrator: Optional[str] = None,
     progress: Optional[ProgressHook] = None,
     check: bool = True,
+    warm_start: Optional[np.ndarray] = None,
 ) -> "Result":
     """Mesh a case.
 
@@ -65,9 +66,11 @@ def mesh(
     progress: called as ``progress(stage, iteration, max_iterations, cells, residual)``;
         returning ``False`` stops the run (so does Ctrl-C), raising KeyboardInterrupt.
     check: raise MeshError if the final mesh fails the validity check (default).
+    warm_start: (n, 2) face-cell centres of a previous packing to start the dynamics from.
     """
     params = _params_json(mesh, seed, max_elements, merge, max_iterations, smoothing, integrator)
-    return Result(_core.generate(case._core, params, progress, check))
+    warm = None if warm_start is None else np.ascontiguousarray(warm_start, dtype=float)
+    return Result(_core.generate(case._core, params, progress, check, warm))
 
 
 class Result:
