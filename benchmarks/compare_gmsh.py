@@ -107,6 +107,7 @@ def main(argv=None) -> int:
 
     print(f"# squarepack {squarepack.__version__} vs Gmsh {gmsh.__version__}")
     print(f"# machine: {G.machine_description()}")
+    print(f"# {G.squarepack_defaults()}")
     print("# Gmsh takes no direction field: its alignment is scored against the requested direction anyway.")
     print("# Gmsh single-threaded (General.NumThreads=1); all scores from squarepack's quality module;")
     print(f"# seconds are medians of {args.repeats} runs (squarepack: mesh() minus its quality stage;"

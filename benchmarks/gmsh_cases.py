@@ -469,3 +469,15 @@ def machine_description() -> str:
     load = "/".join(f"{x:.1f}" for x in os.getloadavg())
     return (f"{os.cpu_count()} CPUs ({cpu}), {mem} RAM, {platform.system()} {platform.release()}, "
             f"Python {platform.python_version()}; load average now {load}")
+
+
+def squarepack_defaults() -> str:
+    """The keyword defaults of squarepack.mesh() (the benchmarks run with them)."""
+    import inspect
+
+    import squarepack
+
+    sig = inspect.signature(squarepack.mesh)
+    keep = ("mesh", "seed", "merge", "max_iterations", "smoothing", "integrator")
+    args = ", ".join(f"{k}={sig.parameters[k].default!r}" for k in keep if k in sig.parameters)
+    return f"squarepack {squarepack.__version__} mesh() defaults: {args}"

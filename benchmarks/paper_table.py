@@ -87,6 +87,7 @@ def main(argv=None) -> int:
 
     print(f"# squarepack {squarepack.__version__}; machine: {G.machine_description()}")
     print(f"# times: medians of {args.repeats} runs, seconds\n")
+    print(f"# {G.squarepack_defaults()}")
     print("| case | all-quad elements | nodes / quads / tris (quad-dominant) | initial mesh s | 100 iterations s"
           " | iterations to converge (converged) | full run s | eps_t | eps_g | eps_t (q-d) | eps_g (q-d) | valid |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")

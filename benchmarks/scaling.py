@@ -204,6 +204,7 @@ def main(argv=None) -> int:
             print("Gmsh is not installed (pip install .[bench]); running squarepack only", file=sys.stderr)
             tools = [t for t in tools if t != "gmsh8"]
     print(f"# machine: {G.machine_description()}")
+    print(f"# {G.squarepack_defaults()}")
     print(f"# unit square, sizes {sizes}, tools {tools} alternating, {args.repeats} repeats, medians; one subprocess per run")
     runs: dict = {}
     for d in sizes:
