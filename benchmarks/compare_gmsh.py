@@ -36,7 +36,7 @@ ROWS = [
     ("eps_g", lambda r, m: f"{r['eps_g']:.3f}"),
     ("scaled Jacobian min", lambda r, m: _f(r["scaled_jacobian_min"], 2)),
     ("scaled Jacobian mean", lambda r, m: _f(r["scaled_jacobian_mean"], 3)),
-    ("mean |angle - 90| (deg)", lambda r, m: _f(r["angle_deviation_mean_deg"], 1)),
+    ("mean abs(angle - 90) (deg)", lambda r, m: _f(r["angle_deviation_mean_deg"], 1)),
     ("alignment mean, all (deg)", lambda r, m: f"{r['alignment_mean_deg']:.1f}"),
     ("alignment p95, all (deg)", lambda r, m: f"{r['alignment_p95_deg']:.1f}"),
     ("alignment mean, interior (deg)", lambda r, m: _f(r["alignment_interior_mean_deg"], 1)),
