@@ -23,6 +23,7 @@ import squarepack
 from conftest import (
     EXACT_AREAS,
     check_result,
+    REPRODUCIBILITY_BUG,
     example_case,
     reference_for,
     shared_case_params,
@@ -155,8 +156,10 @@ print(h.hexdigest())
 """
 
 
-def _digest_in_subprocess(path: Path, kind: str, threads: int) -> str:
-    env = dict(os.environ, RAYON_NUM_THREADS=str(threads))
+def _digest_in_subprocess(path: Path, kind: str, threads: int | None) -> str:
+    env = dict(os.environ)
+    if threads is not None:
+        env["RAYON_NUM_THREADS"] = str(threads)
     env.pop("PYTHONPATH", None)
     p = subprocess.run(
         [sys.executable, "-c", _DIGEST_SCRIPT, str(path), kind],
@@ -170,15 +173,7 @@ def _digest_in_subprocess(path: Path, kind: str, threads: int) -> str:
     return p.stdout.strip()
 
 
-# Known bug (reported, crates/ not ours to fix): the conjugate-gradient solve of the direction
-# field (fields/direction.rs, `dot` = `par_iter().sum()`) reduces in an order that depends on
-# the thread count, so the cross field, and from it every node, moves by ~1e-16 between
-# RAYON_NUM_THREADS=1 and 2. Cases whose field needs no solve (uniform angle) are unaffected.
-THREADS_XFAIL = pytest.mark.xfail(
-    strict=False,
-    reason="fields/direction.rs CG dot product uses rayon's thread-count-dependent sum: "
-    "points differ by ~4e-16 between 1 and 2 threads",
-)
+THREADS_XFAIL = pytest.mark.xfail(strict=False, reason=REPRODUCIBILITY_BUG)
 
 
 @pytest.mark.parametrize(
@@ -198,3 +193,13 @@ def test_mesh_does_not_depend_on_the_thread_count(name: str, kind: str) -> None:
     # ... and the same as in this process (whatever its thread pool).
     here = squarepack.mesh(squarepack.load_case(path), mesh=kind, seed=3)
     assert _digest(here) == one
+
+
+@pytest.mark.parametrize(
+    "name",
+    [pytest.param("plate_hole", marks=THREADS_XFAIL), "square_aligned", "vortex"],
+)
+def test_same_seed_same_mesh_in_fresh_processes(name: str) -> None:
+    """Four fresh interpreters, default thread pool: one mesh, byte for byte."""
+    digests = {_digest_in_subprocess(example_case(name), "all-quad", None) for _ in range(4)}
+    assert len(digests) == 1, f"{name}: {len(digests)} different meshes from 4 runs with seed 3"
