@@ -203,3 +203,49 @@ def test_same_seed_same_mesh_in_fresh_processes(name: str) -> None:
     """Four fresh interpreters, default thread pool: one mesh, byte for byte."""
     digests = {_digest_in_subprocess(example_case(name), "all-quad", None) for _ in range(4)}
     assert len(digests) == 1, f"{name}: {len(digests)} different meshes from 4 runs with seed 3"
+
+
+# ---------------------------------------------------------------------------------------------
+# The checker itself catches what it claims to.
+
+
+def _grid(n: int = 3):
+    idx = lambda i, j: j * (n + 1) + i  # noqa: E731
+    pts = np.array([[i / n, j / n] for j in range(n + 1) for i in range(n + 1)], float)
+    quads = np.array([[idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1)] for j in range(n) for i in range(n)])
+    return pts, quads
+
+
+def test_checker_accepts_a_grid_and_rejects_broken_meshes() -> None:
+    from conftest import check_mesh
+
+    pts, quads = _grid()
+    check_mesh(pts, quads, area=1.0, holes=0, all_quad=True, distance=lambda p: np.minimum.reduce(
+        [p[:, 0], 1 - p[:, 0], p[:, 1], 1 - p[:, 1]]))
+    flipped = quads.copy()
+    flipped[4] = flipped[4][::-1]
+    broken = {
+        "clockwise": (pts, flipped),
+        "degenerate": (pts, np.vstack([quads[:-1], [[quads[-1][0], quads[-1][0], quads[-1][2], quads[-1][3]]]])),
+        "unused node": (np.vstack([pts, [[0.5, 0.5]]]), quads),
+        "hole": (pts, np.delete(quads, 4, axis=0)),
+        "overlap": (pts, np.vstack([quads, quads[:1]])),
+    }
+    for what, (p, q) in broken.items():
+        with pytest.raises(AssertionError):
+            check_mesh(p, q, holes=0)
+        assert what
+    # Hanging node: split the middle cell's right neighbour into two quads with a mid node.
+    p2 = np.vstack([pts, [[2 / 3, 0.5], [1.0, 0.5]]])
+    n = len(pts)
+    q2 = [q for k, q in enumerate(quads.tolist()) if k != 5]
+    a, b, c, d = quads[5]
+    q2 += [[a, b, n + 1, n], [n, n + 1, c, d]]
+    with pytest.raises(AssertionError, match="hanging"):
+        check_mesh(p2, np.array(q2))
+    # Off the curve, wrong area.
+    with pytest.raises(AssertionError, match="off the true curve"):
+        check_mesh(pts * 1.01, quads, distance=lambda p: np.minimum.reduce(
+            [np.abs(p[:, 0]), np.abs(1 - p[:, 0]), np.abs(p[:, 1]), np.abs(1 - p[:, 1])]))
+    with pytest.raises(AssertionError, match="area"):
+        check_mesh(pts * 1.01, quads, area=1.0)
