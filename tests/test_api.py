@@ -367,3 +367,35 @@ def test_progress_hook_that_raises_stops_the_run() -> None:
 
     with pytest.raises((KeyboardInterrupt, RuntimeError)):
         squarepack.mesh(squarepack.Case(SQUARE, size=0.05, direction=0), progress=hook)
+
+
+# ---------------------------------------------------------------------------------------------
+# The typed stubs cover the compiled module exactly.
+
+
+def test_core_stubs_match_the_compiled_module() -> None:
+    import ast
+
+    from squarepack import _core
+
+    root = Path(squarepack.__file__).parent
+    stub = root / "_core.pyi"
+    if not stub.exists():
+        pytest.skip("_core.pyi not installed next to the package")
+    assert (root / "py.typed").exists()
+    tree = ast.parse(stub.read_text())
+    stubbed: dict[str, set[str]] = {"": set()}
+    for node in tree.body:
+        if isinstance(node, ast.ClassDef):
+            stubbed[""].add(node.name)
+            stubbed[node.name] = {n.name for n in node.body if isinstance(n, ast.FunctionDef)}
+        elif isinstance(node, ast.FunctionDef):
+            stubbed[""].add(node.name)
+        elif isinstance(node, ast.AnnAssign):
+            stubbed[""].add(node.target.id)
+    public = {n for n in dir(_core) if not n.startswith("_")} | {"__version__"}
+    aliases = {"FloatArray", "IndexArray", "BoolArray", "ProgressCallback"}  # stub-only names
+    assert public == stubbed[""] - aliases, public ^ (stubbed[""] - aliases)
+    for cls in ("CoreCase", "Prepared", "MeshResult"):
+        real = {n for n in dir(getattr(_core, cls)) if not n.startswith("_")}
+        assert real == stubbed[cls], (cls, real ^ stubbed[cls])

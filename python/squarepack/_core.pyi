@@ -1,0 +1,154 @@
+"""Typed stubs for `squarepack._core`, the compiled binding (crates/squarepack-py/src/lib.rs).
+
+Arrays in are 1-D float64 and must be C-contiguous; arrays out are new numpy arrays.
+Use the Python layer (`squarepack.Case`, `squarepack.mesh`, `squarepack.prepare`) unless you
+need a stage's raw output.
+"""
+
+from typing import Callable, Optional
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class InputError(ValueError):
+    """The input is wrong; the message names the place."""
+
+class MeshError(RuntimeError):
+    """No valid mesh could be made."""
+
+FloatArray = npt.NDArray[np.float64]
+IndexArray = npt.NDArray[np.int64]
+BoolArray = npt.NDArray[np.bool_]
+
+#: ``progress(stage, iteration, max_iterations, cells, residual)``; return False to stop.
+ProgressCallback = Callable[[str, int, int, int, float], Optional[bool]]
+
+class CoreCase:
+    """A case as the core reads it (immutable)."""
+
+    @staticmethod
+    def from_json(text: str, source: str) -> CoreCase:
+        """Read a `squarepack-case/1` document; `source` names it in error messages.
+
+        Raises InputError."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def description(self) -> str: ...
+    @property
+    def mesh(self) -> str:
+        """``"all-quad"`` or ``"quad-dominant"``."""
+    def size_file(self) -> Optional[tuple[str, str]]:
+        """``(path, array)`` when the size comes from a mesh file, else None."""
+    def direction_file(self) -> Optional[tuple[str, str]]:
+        """``(path, array)`` when the direction comes from a mesh file, else None."""
+    def field_grid(self, h: float) -> tuple[float, float, float, int, int]:
+        """A grid over the domain with spacing near `h`: ``(x0, y0, h, nx, ny)``.
+
+        Raises InputError if `h` is not finite and > 0 or the domain is invalid."""
+    def with_size_grid(self, x0: float, y0: float, h: float, values: FloatArray) -> CoreCase:
+        """This case with d given as values of shape (ny, nx) on the grid (x0, y0, h)."""
+    def with_direction_grid(self, x0: float, y0: float, h: float, values: FloatArray) -> CoreCase:
+        """This case with the cross angle (radians) of shape (ny, nx) on the grid (x0, y0, h)."""
+
+class Prepared:
+    """The validated domain and fields of a case (no mesh yet)."""
+
+    @property
+    def estimated_elements(self) -> float:
+        """∫ dA / d² over the domain: about the number of elements of the output mesh."""
+    @property
+    def size_range(self) -> tuple[float, float]:
+        """(min d, max d) over the domain."""
+    @property
+    def area(self) -> float:
+        """Exact area of the domain."""
+    @property
+    def kind(self) -> str:
+        """The mesh kind that will be made: ``"all-quad"`` or ``"quad-dominant"``."""
+    @property
+    def bbox(self) -> tuple[list[float], list[float]]:
+        """``([xmin, ymin], [xmax, ymax])``."""
+    @property
+    def loop_names(self) -> list[str]:
+        """``["outer", "hole_1", ...]``: the names of the boundary groups in output files."""
+    def size_at(self, x: FloatArray, y: FloatArray) -> FloatArray: ...
+    def angle_at(self, x: FloatArray, y: FloatArray) -> FloatArray:
+        """Cross angle (radians, in (−π/4, π/4]) at the points."""
+    def contains(self, x: FloatArray, y: FloatArray) -> BoolArray: ...
+    def polylines(self, tolerance: float) -> list[FloatArray]:
+        """Each loop as a closed (n, 2) polyline within `tolerance` of the true curves."""
+    def quality(self, points: FloatArray, quads: IndexArray, triangles: IndexArray) -> str:
+        """The quality report (JSON text) of any mesh against this case.
+
+        points (n, 2 or 3), quads (m, 4), triangles (k, 3); C-contiguous."""
+
+class MeshResult:
+    """Every stage of one run, as arrays (immutable)."""
+
+    @property
+    def kind(self) -> str: ...
+    @property
+    def points(self) -> FloatArray:
+        """(n, 2) node coordinates."""
+    @property
+    def quads(self) -> IndexArray:
+        """(m, 4) node indices, counter-clockwise."""
+    @property
+    def triangles(self) -> IndexArray:
+        """(k, 3) node indices, counter-clockwise (empty for all-quad)."""
+    @property
+    def node_loop(self) -> IndexArray:
+        """(n,) loop index of each node, −1 inside."""
+    @property
+    def node_arclength(self) -> FloatArray:
+        """(n,) arc length along its loop of each boundary node, NaN inside."""
+    @property
+    def loop_names(self) -> list[str]: ...
+    @property
+    def cell_centres(self) -> FloatArray:
+        """(c, 2) packed cell centres (steps 1–4): the nodes that were triangulated."""
+    @property
+    def cell_sides(self) -> FloatArray:
+        """(c,) side length of each cell."""
+    @property
+    def cell_angles(self) -> FloatArray:
+        """(c,) angle of each cell (radians)."""
+    @property
+    def cell_is_boundary(self) -> BoolArray:
+        """(c,) whether the cell sits on the boundary."""
+    @property
+    def delaunay_triangles(self) -> IndexArray:
+        """(t, 3) step 5: the constrained Delaunay triangles over the cell centres."""
+    @property
+    def quad_dominant(self) -> tuple[IndexArray, IndexArray]:
+        """Step 6: (quads (q, 4), triangles (t, 3)) over the cell centres."""
+    @property
+    def report_json(self) -> str:
+        """The quality report as JSON text."""
+    @property
+    def packing_json(self) -> str:
+        """Packing statistics (iterations, convergence, cell counts, history) as JSON text."""
+    @property
+    def timings(self) -> list[tuple[str, float]]:
+        """Seconds per stage, in pipeline order."""
+    def polylines(self, tolerance: float) -> list[FloatArray]: ...
+    def size_at(self, x: FloatArray, y: FloatArray) -> FloatArray: ...
+    def angle_at(self, x: FloatArray, y: FloatArray) -> FloatArray: ...
+
+def prepare(case: CoreCase, params: Optional[str] = None) -> Prepared:
+    """Validate a case and build its fields. `params`: the JSON of core `Params`.
+
+    Raises InputError (also when the element estimate passes `max_elements`)."""
+
+def generate(
+    case: CoreCase,
+    params: Optional[str] = None,
+    progress: Optional[ProgressCallback] = None,
+    check: bool = True,
+) -> MeshResult:
+    """Run the whole pipeline. `check`: raise MeshError if the mesh fails the validity check.
+
+    Raises InputError, MeshError, or KeyboardInterrupt (Ctrl-C or the callback returned False)."""
