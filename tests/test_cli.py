@@ -240,3 +240,17 @@ def test_ctrl_c_stops_the_cli_cleanly(tmp_path: Path) -> None:
     assert p.returncode == 130, err
     assert "Traceback" not in err and "panicked" not in err
     assert err.strip().splitlines() == ["squarepack: interrupted"]
+
+
+def test_example_script_runs(tmp_path: Path) -> None:
+    script = Path(__file__).parents[1] / "examples" / "mesh_in_python.py"
+    env = dict(os.environ)
+    env.pop("PYTHONPATH", None)
+    p = subprocess.run([sys.executable, str(script), str(tmp_path)], capture_output=True, text=True,
+                       env=env, stdin=subprocess.DEVNULL, timeout=600)
+    assert p.returncode == 0, p.stderr
+    assert "valid True" in p.stdout
+    for name in ("plate_hole.vtu", "plate_hole.msh", "turning.msh"):
+        assert (tmp_path / name).is_file()
+    m = meshio.read(tmp_path / "turning.msh")
+    check_mesh(m.points, np.concatenate([c.data for c in m.cells if c.type == "quad"]), holes=1, all_quad=True)
