@@ -503,16 +503,6 @@ def run_cli(*args: str, env: Optional[dict] = None, cwd: Optional[Path] = None, 
     return Run(p.returncode, p.stdout, p.stderr)
 
 
-#: Known bug in crates/ (reported, not ours to fix): the conjugate-gradient solve of the
-#: direction field (fields/direction.rs, `dot` = `par_iter().sum()`) reduces in an order that
-#: depends on rayon's work splitting, so the cross field, and from it every node, moves by
-#: ~1e-16 between runs and thread counts. Cases whose field needs no solve are unaffected.
-REPRODUCIBILITY_BUG = (
-    "fields/direction.rs: the CG dot product uses rayon's par_iter().sum(), whose order depends "
-    "on the thread count and work stealing: node coordinates differ by ~4e-16 between runs"
-)
-
-
 def pictures_available() -> bool:
     try:
         import squarepack.pictures  # noqa: F401

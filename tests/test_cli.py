@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import squarepack
-from conftest import REPRODUCIBILITY_BUG, check_mesh, example_case, pictures_available, reference_for, run_cli
+from conftest import check_mesh, example_case, pictures_available, reference_for, run_cli
 
 #: The report keys issue 5 names.
 REPORT_KEYS = {
@@ -156,7 +156,6 @@ def test_quad_dominant_option_and_quiet(tmp_path: Path) -> None:
     assert len(m.points) == r["nodes"]
 
 
-@pytest.mark.xfail(strict=False, reason=REPRODUCIBILITY_BUG)
 def test_msh_version_22_and_seed_give_reproducible_files(tmp_path: Path) -> None:
     case = example_case("plate_hole")
     for k in (1, 2, 3):

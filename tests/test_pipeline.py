@@ -23,7 +23,6 @@ import squarepack
 from conftest import (
     EXACT_AREAS,
     check_result,
-    REPRODUCIBILITY_BUG,
     example_case,
     reference_for,
     shared_case_params,
@@ -67,7 +66,7 @@ def test_quad_dominant_mesh_is_valid_with_few_triangles(path: Path) -> None:
     s = check_result(result, geometry)
     share = s.triangles / (s.quads + s.triangles)
     if share > 0.10:
-        pytest.xfail(f"issue 4 target: {s.triangles} triangles of {s.quads + s.triangles} elements ({share:.1%} > 10%)")
+        pytest.xfail(f"issue 4 target, default (greedy) merge: {s.triangles} triangles of {s.quads + s.triangles} elements ({share:.1%} > 10%)")
     assert share <= 0.10
 
 
@@ -173,15 +172,12 @@ def _digest_in_subprocess(path: Path, kind: str, threads: int | None) -> str:
     return p.stdout.strip()
 
 
-THREADS_XFAIL = pytest.mark.xfail(strict=False, reason=REPRODUCIBILITY_BUG)
-
-
 @pytest.mark.parametrize(
     "name,kind",
     [
-        pytest.param("plate_hole", "all-quad", marks=THREADS_XFAIL),
+        ("plate_hole", "all-quad"),  # "boundary": the CG solve
         ("vortex", "quad-dominant"),  # vector_expr: no solve
-        pytest.param("lbracket", "all-quad", marks=THREADS_XFAIL),
+        ("lbracket", "all-quad"),
         ("square_aligned", "all-quad"),
     ],
 )
@@ -197,7 +193,7 @@ def test_mesh_does_not_depend_on_the_thread_count(name: str, kind: str) -> None:
 
 @pytest.mark.parametrize(
     "name",
-    [pytest.param("plate_hole", marks=THREADS_XFAIL), "square_aligned", "vortex"],
+    ["plate_hole", "square_aligned", "vortex"],
 )
 def test_same_seed_same_mesh_in_fresh_processes(name: str) -> None:
     """Four fresh interpreters, default thread pool: one mesh, byte for byte."""

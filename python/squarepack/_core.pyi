@@ -148,7 +148,11 @@ def generate(
     params: Optional[str] = None,
     progress: Optional[ProgressCallback] = None,
     check: bool = True,
+    warm_start: Optional[FloatArray] = None,
 ) -> MeshResult:
     """Run the whole pipeline. `check`: raise MeshError if the mesh fails the validity check.
+
+    `warm_start`: (n, 2) face-cell centres of a previous packing to start the dynamics from
+    (paper §4.3), e.g. ``result.cell_centres[~result.cell_is_boundary]``.
 
     Raises InputError, MeshError, or KeyboardInterrupt (Ctrl-C or the callback returned False)."""
