@@ -278,9 +278,13 @@ pub fn smooth_interior(mesh: &mut Mesh, iterations: usize) {
         el_of[el_start[i]..el_start[i + 1]]
             .iter()
             .map(|&e| {
+                // On the stack: this runs for every node of every sweep.
                 let el = elems[e as usize];
-                let poly: Vec<Point> = el.iter().map(|&v| pts[v as usize]).collect();
-                min_corner_sine(&poly)
+                let mut poly = [[0.0; 2]; 4];
+                for (k, &v) in el.iter().enumerate() {
+                    poly[k] = pts[v as usize];
+                }
+                min_corner_sine(&poly[..el.len()])
             })
             .fold(f64::INFINITY, f64::min)
     };
