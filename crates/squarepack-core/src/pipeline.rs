@@ -166,10 +166,12 @@ fn run(
             )
         }
     };
+    lap("split", &mut timings);
     if params.smoothing_iterations > 0 {
+        progress.stage("smooth");
         smooth_interior(&mut mesh, params.smoothing_iterations);
     }
-    lap("split", &mut timings);
+    lap("smooth", &mut timings);
 
     progress.stage("quality");
     let report = quality_of(&mesh, &domain, &fields);

@@ -42,7 +42,8 @@ pub fn min_corner_sine(poly: &[Point]) -> f64 {
         .map(|i| {
             let (p, c, q) = (poly[(i + n - 1) % n], poly[i], poly[(i + 1) % n]);
             let (a, b) = (sub(q, c), sub(p, c));
-            let s = a[0].hypot(a[1]) * b[0].hypot(b[1]);
+            // One sqrt, no hypot: this is the inner loop of the smoothing.
+            let s = ((a[0] * a[0] + a[1] * a[1]) * (b[0] * b[0] + b[1] * b[1])).sqrt();
             if s > 0.0 {
                 cross(a, b) / s
             } else {
@@ -274,7 +275,8 @@ pub fn smooth_interior(mesh: &mut Mesh, iterations: usize) {
     let movable: Vec<bool> = (0..n)
         .map(|i| mesh.boundary.get(i).is_some_and(Option::is_none))
         .collect();
-    let local_quality = |pts: &[Point], i: usize| {
+    // The worst corner sine of node i's elements, with i at `at` if given.
+    let local_quality = |pts: &[Point], i: usize, at: Option<Point>| {
         el_of[el_start[i]..el_start[i + 1]]
             .iter()
             .map(|&e| {
@@ -282,28 +284,76 @@ pub fn smooth_interior(mesh: &mut Mesh, iterations: usize) {
                 let el = elems[e as usize];
                 let mut poly = [[0.0; 2]; 4];
                 for (k, &v) in el.iter().enumerate() {
-                    poly[k] = pts[v as usize];
+                    poly[k] = match at {
+                        Some(p) if v as usize == i => p,
+                        _ => pts[v as usize],
+                    };
                 }
                 min_corner_sine(&poly[..el.len()])
             })
             .fold(f64::INFINITY, f64::min)
     };
+    // Nodes of one colour share no element, so a colour's moves are independent: each colour
+    // is a parallel step, and the colours in order make one Gauss–Seidel sweep whose result does
+    // not depend on the number of threads.
+    let colours = colour_nodes(n, &movable, &el_start, &el_of, &elems);
     let pts = &mut mesh.points;
     for _ in 0..iterations {
-        for i in 0..n {
-            let nbs = &nb[nb_start[i]..nb_start[i + 1]];
-            if !movable[i] || nbs.is_empty() {
-                continue;
-            }
-            let before = local_quality(pts, i);
-            let old = pts[i];
-            pts[i] = mean(nbs.iter().map(|&j| pts[j as usize]));
-            let after = local_quality(pts, i);
-            if !(after >= before && after > 0.0) {
-                pts[i] = old;
+        for colour in &colours {
+            let moves: Vec<(usize, Point)> = colour
+                .par_iter()
+                .filter_map(|&i| {
+                    let i = i as usize;
+                    let nbs = &nb[nb_start[i]..nb_start[i + 1]];
+                    if nbs.is_empty() {
+                        return None;
+                    }
+                    let before = local_quality(pts, i, None);
+                    let candidate = mean(nbs.iter().map(|&j| pts[j as usize]));
+                    let after = local_quality(pts, i, Some(candidate));
+                    (after >= before && after > 0.0).then_some((i, candidate))
+                })
+                .collect();
+            for (i, p) in moves {
+                pts[i] = p;
             }
         }
     }
+}
+
+/// Greedy colouring of the movable nodes: no two nodes of one colour share an element.
+fn colour_nodes(
+    n: usize,
+    movable: &[bool],
+    el_start: &[usize],
+    el_of: &[u32],
+    elems: &[&[u32]],
+) -> Vec<Vec<u32>> {
+    let mut colour = vec![u32::MAX; n];
+    let mut classes: Vec<Vec<u32>> = Vec::new();
+    let mut used: Vec<u32> = Vec::new();
+    for i in 0..n {
+        if !movable[i] {
+            continue;
+        }
+        used.clear();
+        for &e in &el_of[el_start[i]..el_start[i + 1]] {
+            for &v in elems[e as usize] {
+                if colour[v as usize] != u32::MAX {
+                    used.push(colour[v as usize]);
+                }
+            }
+        }
+        let c = (0..)
+            .find(|c| !used.contains(c))
+            .expect("a free colour exists");
+        colour[i] = c;
+        if classes.len() <= c as usize {
+            classes.push(Vec::new());
+        }
+        classes[c as usize].push(i as u32);
+    }
+    classes
 }
 
 /// Compressed rows of (row, value) pairs, values sorted and deduplicated within a row.
