@@ -195,7 +195,7 @@ def _check(args: argparse.Namespace) -> int:
 
     case = load_case(args.case)
     prep = prepare(case)
-    points, quads, triangles = read_mesh(args.mesh_file)
+    points, quads, triangles = _read_mesh_file(args.mesh_file, read_mesh)
     report = json.loads(
         prep.quality(
             np.ascontiguousarray(points[:, :2], dtype=float),
@@ -206,7 +206,27 @@ def _check(args: argparse.Namespace) -> int:
     if args.report:
         _write_json(args.report, {"case": case.name, "mesh_file": args.mesh_file, **report})
     print(format_report(case.name, "mesh file", report, [], None))
-    return 0
+    # An invalid mesh is a finding, not a crash: exit 1 so scripts notice it.
+    return 0 if report.get("valid") else EXIT_MESH_ERROR
+
+
+def _read_mesh_file(path: str, read_mesh: Any) -> Any:
+    """read_mesh with meshio's own chatter silenced and every failure as one InputError."""
+    import contextlib
+    import io
+
+    sink = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
+            return read_mesh(path)
+    except SystemExit:
+        raise InputError(f"{path}: meshio cannot read this mesh file") from None
+    except (OSError, ValueError, KeyError, IndexError, TypeError) as e:
+        msg = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise InputError(f"{path}: cannot read the mesh file: {msg}") from None
+    except Exception as e:  # meshio raises its own ReadError and others
+        msg = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise InputError(f"{path}: cannot read the mesh file: {msg}") from None
 
 
 def _report_document(name: str, result: Any) -> dict:

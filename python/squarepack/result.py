@@ -40,9 +40,49 @@ def _params_json(
     return json.dumps(params)
 
 
-def prepare(case: Case, max_elements: float = 20e6) -> "_core.Prepared":
+def prepare(case: Case, max_elements: float = 20e6) -> "Prepared":
     """Validate the case and build its fields (the method's Figure 1a), without meshing."""
-    return _core.prepare(case._core, _params_json(max_elements=max_elements))
+    return Prepared(_core.prepare(case._core, _params_json(max_elements=max_elements)))
+
+
+def _xy(x: Any, y: Any) -> tuple[np.ndarray, np.ndarray]:
+    x = np.ascontiguousarray(np.asarray(x, dtype=float).ravel())
+    y = np.ascontiguousarray(np.asarray(y, dtype=float).ravel())
+    return x, y
+
+
+class Prepared:
+    """A case's validated domain and fields: queries take any array-like x and y."""
+
+    def __init__(self, core: "_core.Prepared") -> None:
+        self._core = core
+
+    estimated_elements = property(lambda self: self._core.estimated_elements)
+    size_range = property(lambda self: self._core.size_range)
+    area = property(lambda self: self._core.area)
+    kind = property(lambda self: self._core.kind)
+    bbox = property(lambda self: self._core.bbox)
+    loop_names = property(lambda self: self._core.loop_names)
+
+    def size_at(self, x: Any, y: Any) -> np.ndarray:
+        return self._core.size_at(*_xy(x, y))
+
+    def angle_at(self, x: Any, y: Any) -> np.ndarray:
+        """Cross angle in radians, in (−π/4, π/4]."""
+        return self._core.angle_at(*_xy(x, y))
+
+    def contains(self, x: Any, y: Any) -> np.ndarray:
+        return self._core.contains(*_xy(x, y))
+
+    def polylines(self, tolerance: float) -> list[np.ndarray]:
+        return self._core.polylines(float(tolerance))
+
+    def quality(self, points: Any, quads: Any, triangles: Any) -> str:
+        """The quality report (JSON text) of any mesh against this case."""
+        p = np.ascontiguousarray(np.asarray(points, dtype=float)[:, :2])
+        q = np.ascontiguousarray(np.asarray(quads, dtype=np.int64).reshape(-1, 4))
+        t = np.ascontiguousarray(np.asarray(triangles, dtype=np.int64).reshape(-1, 3))
+        return self._core.quality(p, q, t)
 
 
 def mesh(

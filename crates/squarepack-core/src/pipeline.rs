@@ -106,9 +106,16 @@ fn run(
 ) -> Result<MeshResult> {
     let mut timings = Vec::new();
     let mut clock = Instant::now();
+    // Each stage ends here: its time is recorded and a cancellation asked for meanwhile (Ctrl-C,
+    // a progress hook returning false) stops the run before the next one.
     let mut lap = |name: &'static str, timings: &mut Vec<(&'static str, f64)>| {
         timings.push((name, clock.elapsed().as_secs_f64()));
         clock = Instant::now();
+        if progress.cancelled() {
+            Err(Error::Cancelled)
+        } else {
+            Ok(())
+        }
     };
     progress.stage("fields");
     let Prepared {
@@ -116,7 +123,7 @@ fn run(
         fields,
         kind,
     } = prepare(case, params)?;
-    lap("fields", &mut timings);
+    lap("fields", &mut timings)?;
 
     progress.stage("packing");
     let (mut packing, packing_stats) = pack(
@@ -129,11 +136,11 @@ fn run(
         progress,
     )?;
     drop_nodes_outside_chords(&mut packing);
-    lap("packing", &mut timings);
+    lap("packing", &mut timings)?;
 
     progress.stage("triangulate");
     let triangulation = triangulate(&packing.points, &packing.loops)?;
-    lap("triangulate", &mut timings);
+    lap("triangulate", &mut timings)?;
 
     progress.stage("merge");
     let angle = |p: Point| fields.angle_at(p);
@@ -143,7 +150,7 @@ fn run(
         &angle,
         params.merge.resolve(kind),
     );
-    lap("merge", &mut timings);
+    lap("merge", &mut timings)?;
 
     let mut mesh = match kind {
         MeshKind::QuadDominant => Mesh {
@@ -166,16 +173,16 @@ fn run(
             )
         }
     };
-    lap("split", &mut timings);
+    lap("split", &mut timings)?;
     if params.smoothing_iterations > 0 {
         progress.stage("smooth");
         smooth_interior(&mut mesh, params.smoothing_iterations);
     }
-    lap("smooth", &mut timings);
+    lap("smooth", &mut timings)?;
 
     progress.stage("quality");
     let report = quality_of(&mesh, &domain, &fields);
-    lap("quality", &mut timings);
+    lap("quality", &mut timings)?;
     Ok(MeshResult {
         kind,
         domain,

@@ -39,6 +39,8 @@ pub const SIZE_RANGE: (f64, f64) = (0.7, 1.4);
 pub const BOUNDARY_TOL_REL: f64 = 1e-6;
 /// Largest relative area error of a valid mesh.
 pub const AREA_TOL_REL: f64 = 1e-3;
+/// The chordal area allowance is an estimate: this much room above it.
+pub const CHORD_ALLOWANCE_FACTOR: f64 = 1.5;
 /// Examples named per kind of problem in `QualityReport::problems`.
 const EXAMPLES: usize = 3;
 
@@ -337,7 +339,24 @@ pub fn report(
     r.hanging_nodes = hanging_nodes.len();
 
     let boundary_ok = r.boundary_distance_max <= BOUNDARY_TOL_REL * reference.scale;
-    let area_ok = r.area_error <= AREA_TOL_REL;
+    // A straight boundary edge cuts the area between its chord and a curved boundary (about
+    // 2/3 · length · sagitta, the sagitta read as the distance of the edge's midpoint from the
+    // true boundary): a coarse mesh of a circle differs from π r² by that much, and is not
+    // invalid for it. On polygons the allowance is zero.
+    let chord_allowance: f64 = topo
+        .edges
+        .iter()
+        .filter(|e| e.uses() == 1)
+        .filter_map(|e| {
+            let (p, q) = (points.get(e.a as usize)?, points.get(e.b as usize)?);
+            let mid = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
+            let sagitta = (reference.boundary_distance)(mid);
+            Some(2.0 / 3.0 * (q[0] - p[0]).hypot(q[1] - p[1]) * sagitta)
+        })
+        .sum();
+    let area_tolerance =
+        AREA_TOL_REL + CHORD_ALLOWANCE_FACTOR * chord_allowance / reference.area.abs().max(1e-300);
+    let area_ok = r.area_error <= area_tolerance;
     r.valid = r.inverted == 0
         && r.degenerate == 0
         && r.nonconvex == 0
@@ -428,8 +447,8 @@ pub fn report(
     }
     if !area_ok {
         p.push(format!(
-            "area {:.9} differs from the domain's {:.9} by {:.3e} (relative)",
-            r.area, reference.area, r.area_error
+            "area {:.9} differs from the domain's {:.9} by {:.3e} (relative; allowed {:.3e} with the chords of curved boundaries)",
+            r.area, reference.area, r.area_error, area_tolerance
         ));
     }
     if r.holes != reference.holes {
