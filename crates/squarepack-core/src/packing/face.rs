@@ -8,7 +8,7 @@ use super::neighbours::CellGrid;
 use crate::error::{Error, Result};
 use crate::geometry::Domain;
 use crate::mesh::Point;
-use crate::params::{Integrator, PackingParams};
+use crate::params::{ForceKind, Integrator, PackingParams};
 use crate::progress::Progress;
 use rayon::prelude::*;
 
@@ -34,8 +34,10 @@ const INSERT_BOUNDARY_GAP: f64 = 0.75;
 /// Face cells may not come closer to the boundary than this many spacings; closer ones are put
 /// back inside (overlap with the boundary cells is then resolved by population control).
 const MIN_BOUNDARY_GAP: f64 = 0.4;
-/// The dynamics settle for this many iterations before population control first acts.
-const WARMUP_ITERATIONS: usize = 20;
+/// The dynamics settle for this many iterations before population control first acts ...
+pub const WARMUP_ITERATIONS: usize = 20;
+/// ... or this many when they start from a previous packing, already near equilibrium.
+pub const WARM_WARMUP_ITERATIONS: usize = 5;
 /// Iterations between two population-control rounds.
 const POPULATION_INTERVAL: usize = 15;
 /// Population control acts only near equilibrium: mean movement below this fraction of s ...
@@ -78,7 +80,7 @@ pub struct Fieldview<'a> {
 
 impl Fieldview<'_> {
     #[inline]
-    fn state(&self, x: Point) -> CellState {
+    pub(crate) fn state(&self, x: Point) -> CellState {
         CellState {
             x,
             side: (self.spacing)(x),
@@ -87,60 +89,16 @@ impl Fieldview<'_> {
     }
 }
 
-/// A tiny deterministic generator (SplitMix64): the only randomness is the initial jitter.
-pub(crate) struct SplitMix64(u64);
-impl SplitMix64 {
-    pub(crate) fn new(seed: u64) -> Self {
-        SplitMix64(seed ^ 0x9E37_79B9_7F4A_7C15)
+/// The force the parameters ask for.
+pub fn force_model(params: &PackingParams) -> ForceModel {
+    match params.force {
+        ForceKind::LpNorm => ForceModel::LpNorm {
+            p: params.norm_exponent,
+        },
+        ForceKind::Corners => ForceModel::Corners {
+            weight: super::force::CORNER_WEIGHT,
+        },
     }
-    pub(crate) fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
-/// The initial face population (paper §4.3): a quadtree refined until each leaf is no larger
-/// than the spacing at its centre; leaves are visited in quadtree (Morton) order and the
-/// fractional count (leaf area / s²) is carried from leaf to leaf, so the total and the local
-/// density both match ∫ dA / s² over the face.
-pub fn initial_face_cells(domain: &Domain, fields: &Fieldview, seed: u64) -> Vec<Point> {
-    let (lo, hi) = domain.bbox();
-    let root = (hi[0] - lo[0]).max(hi[1] - lo[1]);
-    let mut rng = SplitMix64::new(seed);
-    let mut out = Vec::new();
-    let mut carry = 0.5;
-    let mut stack = vec![(lo[0], lo[1], root)];
-    while let Some((x0, y0, l)) = stack.pop() {
-        let c = [x0 + 0.5 * l, y0 + 0.5 * l];
-        let s = (fields.spacing)(c);
-        let dist = domain.distance_to_boundary(c);
-        let inside = domain.contains(c);
-        if !inside && dist > 0.75 * l {
-            continue; // the whole square is outside
-        }
-        if l > s {
-            // Children pushed in reverse so they pop in Morton order.
-            let h = 0.5 * l;
-            for (dx, dy) in [(1.0, 1.0), (0.0, 1.0), (1.0, 0.0), (0.0, 0.0)] {
-                stack.push((x0 + dx * h, y0 + dy * h, h));
-            }
-            continue;
-        }
-        if !inside || dist <= 0.5 * s {
-            continue; // the boundary cells cover this band
-        }
-        carry += (l / s) * (l / s);
-        while carry >= 1.0 {
-            carry -= 1.0;
-            let j = [rng.next_f64() - 0.5, rng.next_f64() - 0.5];
-            let p = [c[0] + 0.5 * l * j[0], c[1] + 0.5 * l * j[1]];
-            out.push(if domain.contains(p) { p } else { c });
-        }
-    }
-    out
 }
 
 /// Run the dynamics of the face cells among the fixed boundary cells until equilibrium.
@@ -150,6 +108,7 @@ pub fn relax_face_cells(
     fixed: &[Point],
     mut free: Vec<Point>,
     params: &PackingParams,
+    warmup: usize,
     progress: &dyn Progress,
 ) -> Result<(Vec<Point>, PackingStats)> {
     let model = ForceModel::LpNorm {
@@ -184,7 +143,10 @@ pub fn relax_face_cells(
         let grid = CellGrid::build(&positions, bucket);
         let nfixed = fixed.len();
 
-        if !settled && it >= WARMUP_ITERATIONS && it >= last_round + POPULATION_INTERVAL {
+        if !settled
+            && it >= warmup
+            && (stats.population_rounds == 0 || it >= last_round + POPULATION_INTERVAL)
+        {
             let waited = it >= last_round + POPULATION_PATIENCE * POPULATION_INTERVAL;
             if residual < POPULATION_RESIDUAL || waited {
                 let changed = control_population(
