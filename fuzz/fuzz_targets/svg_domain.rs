@@ -40,5 +40,9 @@ fuzz_target!(|data: &[u8]| {
     let _ = d.contains(c);
     let _ = d.distance_to_boundary(c);
     let _ = d.closest_boundary(c);
-    let _ = d.polylines(0.0);
+    let diag = (hi[0] - lo[0]).hypot(hi[1] - lo[1]);
+    let _ = d.polylines(1e-3 * diag);
+    for p in [lo, hi, [lo[0], hi[1]]] {
+        let _ = (d.contains(p), d.closest_boundary(p));
+    }
 });

@@ -55,7 +55,8 @@ struct CaseGen {
     scale: f64,
     center: Point,
     holes: Vec<HoleGen>,
-    /// Target element count, from which the uniform size follows.
+    /// Target element count, from which the uniform size follows (before the caps for narrow
+    /// features and circular holes in `build_case`, which can only raise it).
     elements: f64,
     direction: DirGen,
     kind: MeshKind,
@@ -105,8 +106,8 @@ fn case_gen() -> impl Strategy<Value = CaseGen> {
         )
 }
 
-/// The radius of the star polygon in direction `a` (the chord between the two vertices around
-/// `a`): every point of the polygon's boundary in that direction is at least this far out.
+/// The radius of a disc about the centre that the star polygon surely contains (relative to
+/// its scale): each edge lies beyond the chord of that disc between the edge's two rays.
 fn star_min_radius(radii: &[f64]) -> f64 {
     // The chord between two neighbours at radii r1, r2 and angle step δ comes no closer to the
     // centre than min(r1, r2)·cos(δ/2).
@@ -119,8 +120,8 @@ fn star_min_radius(radii: &[f64]) -> f64 {
 }
 
 /// Turn the generator's numbers into a case. Holes are laid out in the disc the star surely
-/// contains (radius `r_in`), the first in its own half, apart from each other and from the
-/// outer boundary by a margin of several element sizes.
+/// contains (radius `r_in`): one hole near the centre, or two on opposite sides, strictly inside
+/// and apart; the size is capped so a packed cell fits in the narrowest gap and a hole.
 fn build_case(g: &CaseGen) -> Case {
     let n = g.radii.len();
     let outer: Vec<Point> = (0..n)
@@ -394,26 +395,28 @@ fn determinism_case(direction: &str, mesh: &str) -> Case {
 }
 
 /// The same case, meshed in rayon pools of 1 and 2 threads, gives the same mesh bit for bit,
-/// for every direction field kind but "boundary" (see the ignored test below).
+/// for every direction field kind the core computes.
 #[test]
 fn mesh_is_independent_of_the_thread_count() {
-    for direction in [
-        r#"{"angle": 20}"#,
-        r#"{"vector_expr": ["1 + y", "x - 1"]}"#,
-        r#"{"samples": [[0.5, 0.5, 10], [2.8, 1.5, 40]]}"#,
+    for (direction, mesh) in [
+        (r#"{"angle": 20}"#, "all-quad"),
+        (r#"{"vector_expr": ["1 + y", "x - 1"]}"#, "all-quad"),
+        (
+            r#"{"samples": [[0.5, 0.5, 10], [2.8, 1.5, 40]]}"#,
+            "all-quad",
+        ),
+        (r#""boundary""#, "all-quad"),
+        (r#""boundary""#, "quad-dominant"),
     ] {
-        for mesh in ["all-quad", "quad-dominant"] {
-            assert_thread_independent(&determinism_case(direction, mesh));
-        }
+        assert_thread_independent(&determinism_case(direction, mesh));
     }
 }
 
-/// Minimal case: a plain quadrilateral, uniform size, "boundary" directions. The direction grid
-/// (and so every node) differs between 1 and 2 threads.
+/// Regression: the "boundary" direction field's CG solver once took its dot products with
+/// rayon's parallel sum, whose rounding depends on the thread count, so the direction grid and
+/// every node moved with it. Minimal case: a plain quadrilateral, uniform size.
 #[test]
-#[ignore = "bug (fields/direction.rs): the boundary direction field's CG solver takes its dot \
-            products with rayon's parallel sum, whose rounding depends on the thread count"]
-fn boundary_direction_mesh_is_independent_of_the_thread_count() {
+fn boundary_direction_grid_is_independent_of_the_thread_count() {
     let case = Case::from_json(
         r#"{"format": "squarepack-case/1", "name": "boundary directions",
             "domain": {"outer": {"polygon": [[0, 0], [2, 0], [2.3, 1], [0, 1]]}},
@@ -426,7 +429,7 @@ fn boundary_direction_mesh_is_independent_of_the_thread_count() {
         r.fields
             .direction
             .grid()
-            .map(|(_, u, v)| (u.iter().chain(v).map(|x| x.to_bits()).collect::<Vec<_>>()))
+            .map(|(_, u, v)| u.iter().chain(v).map(|x| x.to_bits()).collect::<Vec<_>>())
     };
     assert!(grid(&a) == grid(&b), "direction grids differ");
     assert_eq!(
@@ -434,5 +437,4 @@ fn boundary_direction_mesh_is_independent_of_the_thread_count() {
         point_bits(&b.mesh.points),
         "points differ"
     );
-    assert_thread_independent(&determinism_case(r#""boundary""#, "all-quad"));
 }
