@@ -28,6 +28,12 @@ const CHORD_REL: f64 = 1e-5;
 const TOUCH_REL: f64 = 4.0 * CHORD_REL;
 /// |area| below this fraction of extent² is no area.
 const ZERO_AREA_REL: f64 = 1e-12;
+/// A loop whose extent is below this fraction of its coordinates' magnitude is finer than the
+/// coordinates can resolve: its chord error (CHORD_REL of the extent) would be below one ulp of
+/// the coordinates, so the indexing polyline degenerates (a circle of radius 1e-300 centred at
+/// x = 6 flattens to points that all round to x = 6). 1e-9 keeps the chord error about 40
+/// ulps above round-off, and still admits e.g. a 1 mm feature at 1000 km from the origin.
+const MIN_EXTENT_REL: f64 = 1e-9;
 /// A point this close (relative to the diagonal) to the boundary is on it: not strictly inside.
 const ON_BOUNDARY_REL: f64 = 1e-12;
 /// Most candidate chords refined on the exact curves per nearest-point query: beyond this the
@@ -195,6 +201,16 @@ impl Domain {
             if !area.is_finite() || !size.is_finite() {
                 return Err(Error::input(format!(
                     "{label}: coordinates are too large to be finite"
+                )));
+            }
+            let magnitude = pts
+                .iter()
+                .fold(0.0f64, |m, p| m.max(p[0].abs()).max(p[1].abs()));
+            if size < MIN_EXTENT_REL * magnitude {
+                return Err(Error::input(format!(
+                    "{label} is too small for its coordinates: {size:.3e} across at coordinates \
+                     of size {magnitude:.3e}, finer than double precision can resolve \
+                     (move the domain nearer the origin or scale it up)"
                 )));
             }
             if area.abs() <= ZERO_AREA_REL * size * size {

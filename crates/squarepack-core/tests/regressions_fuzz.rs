@@ -1,0 +1,76 @@
+//! Findings of the fuzz targets in fuzz/ (see fuzz/README.md), one test per bug, named after it.
+
+use std::time::Instant;
+
+use squarepack_core::case::{DomainSpec, LoopSpec};
+use squarepack_core::geometry::Domain;
+use squarepack_core::{Case, Error};
+
+fn build(outer: LoopSpec, holes: Vec<LoopSpec>) -> (Result<Domain, Error>, f64) {
+    let t = Instant::now();
+    let r = Domain::build(&DomainSpec { outer, holes });
+    (r, t.elapsed().as_secs_f64())
+}
+
+fn input_message(r: Result<Domain, Error>) -> String {
+    match r {
+        Err(Error::Input(m)) => m,
+        Err(e) => panic!("not an input error: {e:?}"),
+        Ok(d) => panic!("built a domain of area {}", d.area()),
+    }
+}
+
+/// fuzz target `domain`: a circle whose radius is below the precision of its centre's
+/// coordinates (radius 1.28e-308 at x = -6.125) took ~0.4 s per build, its polyline collapsing
+/// to one point, and was refused as "intersects itself". Now it is refused at once, saying why.
+#[test]
+fn tiny_circle_far_from_origin_is_refused_at_once() {
+    for radius in [1.284197900759527e-308, 1e-300, 1e-20, 1e-12] {
+        let (r, secs) = build(
+            LoopSpec::Circle {
+                center: [-6.125, 0.0],
+                radius,
+            },
+            vec![],
+        );
+        let m = input_message(r);
+        assert!(
+            m.starts_with("outer loop is too small for its coordinates"),
+            "{radius}: {m}"
+        );
+        assert!(secs < 0.05, "{radius}: {secs} s");
+    }
+    // The same through the case reader, as a hole, and as a polygon.
+    let (r, _) = build(
+        LoopSpec::Polygon(vec![[0.0, 0.0], [10.0, 0.0], [0.0, 10.0]]),
+        vec![LoopSpec::Polygon(vec![
+            [3.0, 3.0],
+            [3.0 + 1e-12, 3.0],
+            [3.0, 3.0 + 1e-12],
+        ])],
+    );
+    assert!(input_message(r).starts_with("hole 1 is too small for its coordinates"));
+    let case = r#"{"format": "squarepack-case/1",
+        "domain": {"outer": {"circle": {"center": [-6.125, 0], "radius": 1e-300}}},
+        "size": 1e-302, "direction": {"angle": 0}}"#;
+    let case = Case::from_json(case, "tiny.json").unwrap();
+    let m = input_message(Domain::build(&case.domain));
+    assert!(m.contains("too small for its coordinates"), "{m}");
+}
+
+/// The limit is relative: the same small shapes near the origin, or a 1 mm feature at 1000 km
+/// from it, still build.
+#[test]
+fn small_loops_that_double_precision_resolves_still_build() {
+    for (center, radius) in [
+        ([0.0, 0.0], 1e-150),
+        ([1e6, 1e6], 1e-3),
+        ([-6.125, 0.0], 1e-6),
+    ] {
+        let (r, _) = build(LoopSpec::Circle { center, radius }, vec![]);
+        let d = r.unwrap_or_else(|e| panic!("{center:?} {radius}: {e}"));
+        let exact = std::f64::consts::PI * radius * radius;
+        // Far from the origin the area terms cancel to ~1e-8 relative; the shape is still sound.
+        assert!(((d.area() - exact) / exact).abs() < 1e-6, "{}", d.area());
+    }
+}
