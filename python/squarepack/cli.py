@@ -65,8 +65,10 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--mesh", choices=["all-quad", "quad-dominant"], help="override the case's mesh kind")
     m.add_argument("--msh-version", choices=["4.1", "2.2"], default="4.1", help="Gmsh file version for .msh")
     m.add_argument("--seed", type=int, default=0, help="seed of the initial jitter (default 0)")
-    m.add_argument("--merge", choices=["greedy", "matching"], default="greedy",
-                   help="triangle-pair selection: the paper's greedy queue (default) or greedy plus augmenting paths (fewer triangles, worse alignment)")
+    m.add_argument("--merge", choices=["auto", "greedy", "matching"], default="auto",
+                   help="triangle-pair selection: the paper's greedy queue, or greedy plus augmenting "
+                        "paths (fewer triangles, worse alignment); auto (default): matching for "
+                        "quad-dominant output, greedy for all-quad")
     m.add_argument("--max-iterations", type=int, help="cap on packing iterations")
     m.add_argument("--smoothing", type=int, default=10, metavar="N",
                    help="Laplacian smoothing sweeps after the split (default 10; 0 gives the paper's raw mesh)")
@@ -76,6 +78,9 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--stages", metavar="FILE", help="draw the method's stages side by side")
     m.add_argument("--plot-quality", metavar="FILE", help="colour elements by a quality measure")
     m.add_argument("--quality-measure", choices=["scaled_jacobian", "alignment"], default="scaled_jacobian")
+    m.add_argument("--from", dest="warm_from", metavar="PREV.npz",
+                   help="warm start: begin the packing from a packing saved by --save-packing")
+    m.add_argument("--save-packing", metavar="OUT.npz", help="save the packing, for a later --from")
     m.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no table")
 
     f = sub.add_parser("fields", help="show a case's size and direction fields",
@@ -122,6 +127,11 @@ def _mesh(args: argparse.Namespace) -> int:
     from . import load_case, mesh
 
     case = load_case(args.case)
+    warm = None
+    if args.warm_from:
+        from .remesh import load_packing
+
+        warm = load_packing(args.warm_from)
     bar = ProgressBar(not args.quiet)
     try:
         result = mesh(
@@ -133,9 +143,14 @@ def _mesh(args: argparse.Namespace) -> int:
             max_iterations=args.max_iterations,
             smoothing=args.smoothing,
             progress=bar,
+            warm_start=warm,
         )
     finally:
         bar.close()
+    if args.save_packing:
+        from .remesh import save_packing
+
+        save_packing(result, args.save_packing)
     for out in args.output:
         fmt = "gmsh22" if out.endswith(".msh") and args.msh_version == "2.2" else None
         result.write(out, fmt)
@@ -152,7 +167,8 @@ def _mesh(args: argparse.Namespace) -> int:
             pictures.quality_picture(result, args.plot_quality, args.quality_measure)
     if not args.quiet:
         print(format_report(case.name, result.kind, result.report, result.timings, result.packing))
-        for out in args.output + [a for a in (args.report, args.plot, args.stages, args.plot_quality) if a]:
+        written = (args.report, args.plot, args.stages, args.plot_quality, args.save_packing)
+        for out in args.output + [a for a in written if a]:
             print(f"wrote {out}")
     return 0
 

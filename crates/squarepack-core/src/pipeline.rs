@@ -137,7 +137,12 @@ fn run(
 
     progress.stage("merge");
     let angle = |p: Point| fields.angle_at(p);
-    let quad_dominant = merge_triangles(&packing.points, &triangulation, &angle, params.merge);
+    let quad_dominant = merge_triangles(
+        &packing.points,
+        &triangulation,
+        &angle,
+        params.merge.resolve(kind),
+    );
     lap("merge", &mut timings);
 
     let mut mesh = match kind {
@@ -161,10 +166,12 @@ fn run(
             )
         }
     };
+    lap("split", &mut timings);
     if params.smoothing_iterations > 0 {
+        progress.stage("smooth");
         smooth_interior(&mut mesh, params.smoothing_iterations);
     }
-    lap("split", &mut timings);
+    lap("smooth", &mut timings);
 
     progress.stage("quality");
     let report = quality_of(&mesh, &domain, &fields);
