@@ -90,12 +90,6 @@ def test_shapely_holes_and_extra_holes_add_up() -> None:
     assert s.area == pytest.approx(poly.area - math.pi * 0.04, rel=2e-3)
 
 
-@pytest.mark.xfail(
-    strict=False,
-    reason="pipeline validity check (quality area_error ≤ 1e-3) compares with the exact curved "
-    "area: a coarse mesh of a curved domain (~20 edges on a circle) has a chord area error of "
-    "~0.2% and is refused as MeshError although every element is valid",
-)
 def test_coarse_mesh_of_a_curved_domain_is_not_refused() -> None:
     case = squarepack.Case([[0, 0], [2, 0], [2, 1], [0, 1]],
                            holes=[{"circle": {"center": [0.6, 0.5], "radius": 0.25}}],
@@ -224,11 +218,6 @@ def test_prepared_queries() -> None:
         prep.size_at(np.zeros(2), np.zeros(3))
 
 
-@pytest.mark.xfail(
-    strict=False,
-    reason="squarepack.prepare returns the raw _core.Prepared, whose size_at/angle_at/contains need "
-    "C-contiguous float64 arrays: a strided view or a list raises TypeError ('not contiguous')",
-)
 def test_prepared_queries_take_any_array_like() -> None:
     prep = squarepack.prepare(squarepack.Case(SQUARE, size=0.1, direction=10))
     x = np.linspace(0.1, 0.9, 9)
@@ -337,16 +326,9 @@ def test_progress_hook_sees_every_stage() -> None:
     assert all(c[1] <= c[2] and c[3] > 0 and c[4] >= 0 for c in it)
 
 
-LATE_STOP = pytest.mark.xfail(
-    strict=False,
-    reason="pipeline.rs checks progress.cancelled() only inside the packing loop: a False from the "
-    "hook at triangulate/merge/split/quality is ignored and a result is returned",
-)
-
-
 @pytest.mark.parametrize(
     "stop_at",
-    ["fields", "packing", *(pytest.param(s, marks=LATE_STOP) for s in ("triangulate", "merge", "split", "quality"))],
+    ["fields", "packing", "triangulate", "merge", "split", "quality"],
 )
 def test_progress_returning_false_raises_keyboard_interrupt(stop_at: str) -> None:
     seen: list[str] = []
@@ -357,8 +339,7 @@ def test_progress_returning_false_raises_keyboard_interrupt(stop_at: str) -> Non
 
     with pytest.raises(KeyboardInterrupt):
         squarepack.mesh(squarepack.load_case(example_case("plate_hole")), progress=hook)
-    assert stop_at in seen
-    assert "quality" not in seen, "the run went on after the hook said stop"
+    assert seen[-1] == stop_at, f"the run went on after the hook said stop: {seen}"
 
 
 def test_progress_hook_that_raises_stops_the_run() -> None:

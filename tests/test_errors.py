@@ -283,11 +283,6 @@ def test_error_types() -> None:
     assert not issubclass(squarepack.MeshError, ValueError)
 
 
-@pytest.mark.xfail(
-    strict=False,
-    reason="cli.py _check / io.read_mesh: meshio's ReadError is not caught: an unknown extension "
-    "gives a Python traceback (exit 1), a corrupt .msh a multi-line meshio message with exit 1",
-)
 def test_check_refuses_a_bad_mesh_file(tmp_path: Path) -> None:
     case = Path(__file__).parents[1] / "examples" / "cases" / "plate_hole.json"
     bad = tmp_path / "mesh.msh"
