@@ -89,6 +89,17 @@ fn to_points(x: &[f64], y: &[f64]) -> PyResult<Vec<[f64; 2]>> {
     Ok(x.iter().zip(y).map(|(a, b)| [*a, *b]).collect())
 }
 
+/// `f` at every point (x[k], y[k]).
+fn query<'py, T: numpy::Element>(
+    py: Python<'py>,
+    x: PyReadonlyArray1<f64>,
+    y: PyReadonlyArray1<f64>,
+    f: impl Fn([f64; 2]) -> T,
+) -> PyResult<Bound<'py, PyArray1<T>>> {
+    let pts = to_points(x.as_slice()?, y.as_slice()?)?;
+    Ok(PyArray1::from_vec(py, pts.into_iter().map(f).collect()))
+}
+
 /// A case as the core reads it.
 #[pyclass(name = "CoreCase", module = "squarepack._core", frozen)]
 #[derive(Clone)]
@@ -230,11 +241,7 @@ impl PyPrepared {
         x: PyReadonlyArray1<f64>,
         y: PyReadonlyArray1<f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let pts = to_points(x.as_slice()?, y.as_slice()?)?;
-        Ok(PyArray1::from_vec(
-            py,
-            pts.iter().map(|&p| self.inner.fields.size_at(p)).collect(),
-        ))
+        query(py, x, y, |p| self.inner.fields.size_at(p))
     }
     /// Cross angle (radians, in (−π/4, π/4]) at the points.
     fn angle_at<'py>(
@@ -243,11 +250,7 @@ impl PyPrepared {
         x: PyReadonlyArray1<f64>,
         y: PyReadonlyArray1<f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let pts = to_points(x.as_slice()?, y.as_slice()?)?;
-        Ok(PyArray1::from_vec(
-            py,
-            pts.iter().map(|&p| self.inner.fields.angle_at(p)).collect(),
-        ))
+        query(py, x, y, |p| self.inner.fields.angle_at(p))
     }
     fn contains<'py>(
         &self,
@@ -255,11 +258,7 @@ impl PyPrepared {
         x: PyReadonlyArray1<f64>,
         y: PyReadonlyArray1<f64>,
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
-        let pts = to_points(x.as_slice()?, y.as_slice()?)?;
-        Ok(PyArray1::from_vec(
-            py,
-            pts.iter().map(|&p| self.inner.domain.contains(p)).collect(),
-        ))
+        query(py, x, y, |p| self.inner.domain.contains(p))
     }
     /// Each loop as a closed polyline within `tolerance` of the true curves.
     fn polylines<'py>(&self, py: Python<'py>, tolerance: f64) -> Vec<Bound<'py, PyArray2<f64>>> {
@@ -561,23 +560,16 @@ impl PyResult_ {
         x: PyReadonlyArray1<f64>,
         y: PyReadonlyArray1<f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let pts = to_points(x.as_slice()?, y.as_slice()?)?;
-        Ok(PyArray1::from_vec(
-            py,
-            pts.iter().map(|&p| self.inner.fields.size_at(p)).collect(),
-        ))
+        query(py, x, y, |p| self.inner.fields.size_at(p))
     }
+    /// Cross angle (radians, in (−π/4, π/4]) at the points.
     fn angle_at<'py>(
         &self,
         py: Python<'py>,
         x: PyReadonlyArray1<f64>,
         y: PyReadonlyArray1<f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let pts = to_points(x.as_slice()?, y.as_slice()?)?;
-        Ok(PyArray1::from_vec(
-            py,
-            pts.iter().map(|&p| self.inner.fields.angle_at(p)).collect(),
-        ))
+        query(py, x, y, |p| self.inner.fields.angle_at(p))
     }
 }
 
