@@ -1,0 +1,45 @@
+"""The Rust quality module, through the binding, against the independent numpy reference in
+quality_ref.py, on real meshes of the shared cases (issue 5: every figure agrees with an
+independent computation)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import squarepack
+import quality_ref as ref
+
+SHARED = Path(__file__).resolve().parents[1] / ".." / "shared" / "cases"
+CASES = ["plate_hole", "vortex", "graded_square", "square_rot30"]
+
+
+@pytest.mark.parametrize("name", CASES)
+@pytest.mark.parametrize("kind", ["all-quad", "quad-dominant"])
+def test_rust_report_agrees_with_the_numpy_reference(name: str, kind: str) -> None:
+    path = SHARED / f"{name}.json"
+    if not path.exists():
+        pytest.skip(f"shared case {path} not found")
+    case = squarepack.load_case(path)
+    result = squarepack.mesh(case, mesh=kind)
+    prep = squarepack.prepare(case)
+    p, q, t = result.points, result.quads, result.triangles
+    rust = json.loads(prep.quality(p, q, t))
+    # The binding's report of the run and the report of the same arrays agree.
+    assert rust["eps_t"] == result.report["eps_t"] and rust["valid"] == result.report["valid"]
+
+    def cross(m: np.ndarray) -> np.ndarray:
+        return prep.angle_at(m[:, 0], m[:, 1])
+
+    def size(m: np.ndarray) -> np.ndarray:
+        return prep.size_at(m[:, 0], m[:, 1])
+
+    assert rust["eps_t"] == pytest.approx(ref.eps_t(p, q, t), abs=1e-12)
+    assert rust["eps_g"] == pytest.approx(ref.eps_g(p, q), abs=1e-12)
+    for key, value in ref.alignment(p, q, t, cross).items():
+        assert rust[key] == pytest.approx(value, abs=1e-9), key
+    for key, value in ref.size_ratios(p, q, t, size).items():
+        assert rust[key] == pytest.approx(value, abs=1e-9), key
