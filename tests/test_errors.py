@@ -253,12 +253,8 @@ def _limit_message(path: Path, limit: float) -> str:
         (dict(outer=SQUARE, size=lambda x, y: -1.0 + 0 * x), ["positive", "> 0"]),
         (dict(outer=SQUARE, size=lambda x, y: 1 / 0), ["callable failed", "zerodivision"]),
         (dict(outer=SQUARE, direction=lambda x, y: np.where(x > 0.5, np.nan, 0.0)), ["non-finite"]),
-        pytest.param(
-            dict(outer=SQUARE, direction=lambda x, y: (0 * x, 0 * y)),
-            ["vanish"],
-            marks=xfail("case.py _sample_direction: a callable returning a zero vector becomes "
-                        "angle arctan2(0, 0) = 0 silently instead of being refused as vanishing"),
-        ),
+        (dict(outer=SQUARE, direction=lambda x, y: (0 * x, 0 * y)), ["vanish"]),
+        (dict(outer=SQUARE, direction=lambda x, y: (np.maximum(x - 0.5, 0), 0 * y)), ["vanish"]),
     ],
 )
 def test_bad_case_in_code_is_refused(kwargs: dict, words: list) -> None:

@@ -226,6 +226,34 @@ def _sample_size(core: "_core.CoreCase", fn: Callable[..., Any]) -> "_core.CoreC
     return core.with_size_grid(grid[0], grid[1], grid[2], v)
 
 
+#: As the core does for vector expressions: a vector shorter than this fraction of the largest
+#: vanishes, and more than this many vanishing grid nodes inside the domain make a region.
+VANISHING_FRACTION = 1e-9
+VANISHING_REGION_NODES = 4
+
+
+def _refuse_vanishing(core: "_core.CoreCase", grid: tuple, magnitude: np.ndarray) -> None:
+    """A vector callable that vanishes over a region of the domain defines no direction there."""
+    x0, y0, h, nx, ny = grid
+    if not np.all(np.isfinite(magnitude)):
+        return  # the non-finite check below names it
+    small = magnitude <= VANISHING_FRACTION * float(magnitude.max(initial=0.0))
+    if small.sum() <= VANISHING_REGION_NODES:
+        return
+    jj, ii = np.nonzero(small)
+    xs, ys = x0 + h * ii, y0 + h * jj
+    # Only vanishing inside the domain counts: ask the core's domain (a constant direction is
+    # enough to build it).
+    probe = _core.prepare(core.with_direction_grid(x0, y0, h, np.zeros((ny, nx))), None)
+    inside = np.asarray(probe.contains(np.ascontiguousarray(xs, float), np.ascontiguousarray(ys, float)))
+    if inside.sum() > VANISHING_REGION_NODES:
+        k = int(np.argmax(inside))
+        raise InputError(
+            f"direction field: the callable's vector vanishes over a region around "
+            f"({xs[k]:.6f}, {ys[k]:.6f}) ({int(inside.sum())} grid nodes), where no direction is defined"
+        )
+
+
 def _sample_direction(core: "_core.CoreCase", fn: Callable[..., Any]) -> "_core.CoreCase":
     grid = core.field_grid(_domain_extent(core) / 400)
     out = _evaluate(fn, grid, "direction")
@@ -233,6 +261,7 @@ def _sample_direction(core: "_core.CoreCase", fn: Callable[..., Any]) -> "_core.
     if isinstance(out, tuple) and len(out) == 2:
         vx = _as_grid_values(out[0], shape, "direction")
         vy = _as_grid_values(out[1], shape, "direction")
+        _refuse_vanishing(core, grid, np.hypot(vx, vy))
         angle = np.arctan2(vy, vx)
     else:
         angle = np.radians(_as_grid_values(out, shape, "direction"))
