@@ -58,11 +58,8 @@ def test_all_quad_mesh_is_valid(path: Path) -> None:
     assert len(result.loop_names) == geometry.holes + 1
 
 
-# Issue 4's target is at most 10% triangles. square_rot30 misses it (measured 12.1%): a lattice
-# turned by 30° cannot meet the axis-aligned boundary rows side by side, and the wedges between
-# them stay triangles (method README, "where defects are inherent"). Its limit records today's
-# figure, so a regression still fails.
-TRIANGLE_SHARE_LIMIT = {"square_rot30": 0.13}
+# Issue 4's target: at most 10% triangles on every shared case.
+TRIANGLE_SHARE_LIMIT = 0.10
 
 
 @pytest.mark.parametrize("path", CASES)
@@ -72,7 +69,7 @@ def test_quad_dominant_mesh_is_valid_with_few_triangles(path: Path) -> None:
     assert result.kind == "quad-dominant"
     s = check_result(result, geometry)
     share = s.triangles / (s.quads + s.triangles)
-    assert share <= TRIANGLE_SHARE_LIMIT.get(path.stem, 0.10), f"{s.triangles} triangles ({share:.1%})"
+    assert share <= TRIANGLE_SHARE_LIMIT, f"{s.triangles} triangles ({share:.1%})"
 
 
 @pytest.mark.parametrize("path", CASES)

@@ -25,17 +25,35 @@ pub struct BoundaryCells {
     pub loops: Vec<Vec<u32>>,
 }
 
+/// Where the cross meets the boundary at an angle δ (to its nearest arm), the rows of a lattice
+/// turned by δ cross the boundary s / cos δ apart: edge cells that far apart put one boundary
+/// node on each row, so the cells next to the boundary make parallelograms instead of the
+/// triangular wedges that cells s apart leave (measured, quad-dominant: square_rot30 12.1% →
+/// 8.9% triangles, vortex 12.0% → 7.9%; all-quad square_rot30 ε_t 0.124 → 0.106, interior
+/// alignment 4.7° → 3.7°). δ ≤ 45°, so boundary edges grow by at most √2.
+fn crossing_cosine(tangent: Point, cross_angle: f64) -> f64 {
+    let delta =
+        crate::packing::metrics::arm_deviation_deg(tangent[1].atan2(tangent[0]), cross_angle);
+    delta.to_radians().cos()
+}
+
 /// Vertex cells on the corners (step 1) and edge cells along the chains (step 2), at the packing
-/// spacing `spacing(p)`.
+/// spacing `spacing(p)` stretched by where the cross `angle(p)` crosses the boundary.
 pub fn pack_boundary_cells(
     domain: &Domain,
     spacing: &(dyn Fn(Point) -> f64 + Sync),
+    angle: &(dyn Fn(Point) -> f64 + Sync),
 ) -> Result<BoundaryCells> {
     let mut out = BoundaryCells::default();
     for (loop_id, lp) in domain.loops.iter().enumerate() {
         let length = lp.length();
         let corners = lp.corners();
-        let at = |u: f64| spacing(lp.point_at(u.rem_euclid(length)));
+        let at = |u: f64| {
+            let s = u.rem_euclid(length);
+            let p = lp.point_at(s);
+            let t = lp.tangent_at(s);
+            spacing(p) / crossing_cosine(t, angle(p))
+        };
         let mut positions: Vec<f64> = Vec::new();
         if corners.is_empty() {
             let chain = Chain::new(0.0, length, &at);

@@ -55,7 +55,7 @@ pub fn pack(
         spacing: &spacing,
         angle: &angle,
     };
-    let boundary = pack_boundary_cells(domain, &spacing)?;
+    let boundary = pack_boundary_cells(domain, &spacing, &angle)?;
     let seeding_started = std::time::Instant::now();
     let (initial, warmup) = match (warm_start, params.seeding) {
         (Some(previous), _) => (
