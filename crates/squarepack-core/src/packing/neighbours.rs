@@ -67,6 +67,7 @@ impl CellGrid {
     /// superset of the points within `radius`, visited in a fixed order.
     #[inline]
     pub fn for_each_near(&self, p: Point, radius: f64, mut f: impl FnMut(u32)) {
+        // The bucket range [a, b] along one axis; empty (a > b) when the disc misses the grid.
         let span = |x: f64, o: f64, n: usize| {
             let a = ((x - radius - o) * self.inv_bucket).floor().max(0.0) as usize;
             let b = ((x + radius - o) * self.inv_bucket).floor();
@@ -77,14 +78,12 @@ impl CellGrid {
         };
         let (i0, i1) = span(p[0], self.origin[0], self.nx);
         let (j0, j1) = span(p[1], self.origin[1], self.ny);
-        for j in j0..=j1.min(self.ny - 1) {
-            if j < j0 {
-                continue;
-            }
+        if i0 > i1 {
+            return;
+        }
+        for j in j0..=j1 {
+            // Buckets i0..=i1 of one row are contiguous in `items`.
             let row = j * self.nx;
-            if i0 > i1 {
-                continue;
-            }
             let (a, b) = (
                 self.start[row + i0] as usize,
                 self.start[row + i1 + 1] as usize,
