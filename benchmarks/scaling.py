@@ -30,7 +30,7 @@ import gmsh_cases as G  # noqa: E402
 
 SIZES = [0.02, 0.01, 0.005, 0.002]
 LARGEST = [0.001]
-STAGES = ["fields", "packing", "triangulate", "merge", "split", "quality"]
+STAGES = ["fields", "packing", "triangulate", "merge", "split", "smooth", "quality"]
 
 
 def unit_square_doc(d: float) -> dict:
