@@ -44,42 +44,33 @@ fn packed(case: &Case, margin: f64) -> (Packing, LatticeStats) {
     (packing, stats)
 }
 
-#[test]
-fn square_aligned_packs_a_square_lattice() {
-    let Some(case) = shared_case("square_aligned") else {
+/// At least 95% of interior nodes with four neighbours at s(1 ± 0.1) within 5° of the cross.
+fn assert_square_lattice(name: &str, max_mean_deviation_deg: f64) {
+    let Some(case) = shared_case(name) else {
         return;
     };
     let (_, s) = packed(&case, INTERIOR_MARGIN);
     assert!(s.judged > 20, "{s:?}");
     assert!(
         s.regular_share >= 0.95,
-        "regular share {:.3}",
+        "{name}: regular share {:.3}",
         s.regular_share
     );
     assert!(
-        s.mean_deviation_deg < 1.0,
-        "deviation {:.2}°",
+        s.mean_deviation_deg < max_mean_deviation_deg,
+        "{name}: deviation {:.2}°",
         s.mean_deviation_deg
     );
 }
 
 #[test]
+fn square_aligned_packs_a_square_lattice() {
+    assert_square_lattice("square_aligned", 1.0);
+}
+
+#[test]
 fn square_rot30_packs_a_lattice_turned_by_30_degrees() {
-    let Some(case) = shared_case("square_rot30") else {
-        return;
-    };
-    let (_, s) = packed(&case, INTERIOR_MARGIN);
-    assert!(s.judged > 20, "{s:?}");
-    assert!(
-        s.regular_share >= 0.95,
-        "regular share {:.3}",
-        s.regular_share
-    );
-    assert!(
-        s.mean_deviation_deg < 2.0,
-        "deviation {:.2}°",
-        s.mean_deviation_deg
-    );
+    assert_square_lattice("square_rot30", 2.0);
 }
 
 #[test]
