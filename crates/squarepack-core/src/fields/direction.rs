@@ -21,6 +21,9 @@ const VANISHING_REGION_NODES: usize = 4;
 const BOUNDARY_BAND: f64 = 1.0;
 /// Conjugate-gradient stop: residual over right-hand side.
 const CG_TOLERANCE: f64 = 1e-5;
+/// Grids smaller than this solve the Laplace equation on one thread (measured: plate_hole's
+/// fields, a 6,000-node solve, 37 → 23 ms, median of 30).
+const PARALLEL_SOLVE_MIN_NODES: usize = 50_000;
 /// Length of the pieces a dot product is cut into (fixed, for reproducible sums).
 const DOT_CHUNK: usize = 4096;
 /// Most samples the thin-plate spline solves densely.
@@ -224,6 +227,22 @@ fn laplace_fill(
     grid: &Grid,
     fixed: &[Option<(f64, f64)>],
     pick: impl Fn(&(f64, f64)) -> f64 + Sync,
+    start: Option<&[f64]>,
+) -> Vec<f64> {
+    // A small solve is all overhead when each of its hundreds of iterations fans out to the
+    // thread pool: run it on one thread (the sums are chunked, so the result is the same).
+    if grid.len() < PARALLEL_SOLVE_MIN_NODES {
+        if let Ok(pool) = rayon::ThreadPoolBuilder::new().num_threads(1).build() {
+            return pool.install(|| laplace_solve(grid, fixed, &pick, start));
+        }
+    }
+    laplace_solve(grid, fixed, &pick, start)
+}
+
+fn laplace_solve(
+    grid: &Grid,
+    fixed: &[Option<(f64, f64)>],
+    pick: &(impl Fn(&(f64, f64)) -> f64 + Sync),
     start: Option<&[f64]>,
 ) -> Vec<f64> {
     let (nx, ny) = (grid.nx, grid.ny);
