@@ -33,15 +33,7 @@ fn main() {
                 continue;
             }
         };
-        let td = t.elapsed().as_secs_f64();
-        let _size = squarepack_core::fields::SizeField::build(&domain, &case.size).unwrap();
-        let ts = t.elapsed().as_secs_f64();
         let fields = Fields::build(&domain, &case.size, &case.direction).unwrap();
-        eprintln!(
-            "domain {td:.3}s size {:.3}s both {:.3}s",
-            ts - td,
-            t.elapsed().as_secs_f64() - ts
-        );
         let tf = t.elapsed().as_secs_f64();
         let t = Instant::now();
         let (packing, stats) = pack(

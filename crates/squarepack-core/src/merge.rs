@@ -144,6 +144,8 @@ fn pair_scores(
 /// first, ties by half-edge id so the result is reproducible), each merged when both triangles
 /// are still free. [`MergeMode::Matching`] starts from that and adds augmenting paths (see
 /// [`augment`]) that each make one more quad; it is a heuristic, not a proven optimum.
+/// [`MergeMode::Auto`] depends on the output kind (`MergeMode::resolve`); passed here
+/// unresolved it runs the greedy queue.
 pub fn merge_triangles(
     points: &[Point],
     tri: &Triangulation,

@@ -68,7 +68,7 @@ pub fn generate_from(
     warm_start: Option<&[Point]>,
     progress: &dyn Progress,
 ) -> Result<MeshResult> {
-    let result = run(case, params, warm_start, progress)?;
+    let result = generate_unchecked(case, params, warm_start, progress)?;
     if !result.report.valid {
         return Err(Error::mesh(format!(
             "the {} mesh failed the validity check: {}",
@@ -79,26 +79,9 @@ pub fn generate_from(
     Ok(result)
 }
 
-/// The pipeline without the final verdict (for diagnosing a bad mesh).
+/// The pipeline without the final verdict (for diagnosing a bad mesh), from an optional warm
+/// start (the face cells of a previous packing).
 pub fn generate_unchecked(
-    case: &Case,
-    params: &Params,
-    progress: &dyn Progress,
-) -> Result<MeshResult> {
-    run(case, params, None, progress)
-}
-
-/// [`generate_unchecked`] with a warm start.
-pub fn generate_unchecked_from(
-    case: &Case,
-    params: &Params,
-    warm_start: Option<&[Point]>,
-    progress: &dyn Progress,
-) -> Result<MeshResult> {
-    run(case, params, warm_start, progress)
-}
-
-fn run(
     case: &Case,
     params: &Params,
     warm_start: Option<&[Point]>,

@@ -413,7 +413,7 @@ fn generate(
             if check {
                 pipeline::generate_from(&case, &params, warm.as_deref(), &hook)
             } else {
-                pipeline::generate_unchecked_from(&case, &params, warm.as_deref(), &hook)
+                pipeline::generate_unchecked(&case, &params, warm.as_deref(), &hook)
             }
         })
     })?;
