@@ -381,6 +381,33 @@ mod geometry {
     }
 
     #[test]
+    fn contains_lattice_agrees_with_contains_node_by_node() {
+        // Grids whose rows and columns run exactly along straight edges and through corners,
+        // and turned, offset ones, on every curve kind.
+        let domains = [
+            plate_hole(),
+            lbracket(),
+            airfoil_channel(),
+            domain(unit_square(), vec![]),
+        ];
+        for d in &domains {
+            let (lo, hi) = d.bbox();
+            for (h, shift) in [(0.05, 0.0), (0.1, 0.0), (0.0371, 0.013), (0.25, -0.5)] {
+                let origin = [lo[0] - 2.0 * h + shift, lo[1] - 2.0 * h + shift];
+                let nx = ((hi[0] - lo[0]) / h) as usize + 5;
+                let ny = ((hi[1] - lo[1]) / h) as usize + 5;
+                let mask = d.contains_lattice(origin, h, nx, ny);
+                for j in 0..ny {
+                    for i in 0..nx {
+                        let p = [origin[0] + i as f64 * h, origin[1] + j as f64 * h];
+                        assert_eq!(mask[j * nx + i], d.contains(p), "node {p:?}, h {h}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
     fn domain_is_send_and_sync() {
         fn check<T: Send + Sync + Clone>() {}
         check::<Domain>();

@@ -330,6 +330,47 @@ impl Domain {
             l_in || l_out
         }
     }
+    /// [`contains`](Self::contains) at the nodes origin + (i·h, j·h), i < nx, j < ny, row by
+    /// row (index j·nx + i): one scanline per row instead of a tree walk per node, and the exact
+    /// test only for nodes near the polyline. The same answer as `contains` node by node (the
+    /// crossings are computed by the same arithmetic), in a fraction of the time (a background
+    /// grid's mask was a third of a size field's build).
+    pub fn contains_lattice(&self, origin: Point, h: f64, nx: usize, ny: usize) -> Vec<bool> {
+        use rayon::prelude::*;
+        let margin = 4.0 * self.chord;
+        (0..ny)
+            .into_par_iter()
+            .flat_map_iter(|j| {
+                let y = origin[1] + j as f64 * h;
+                let (xs, near) = self.index.row(y, margin);
+                let (mut after, mut next_near) = (0, 0);
+                let mut open: Vec<(f64, f64)> = Vec::new();
+                (0..nx).map(move |i| {
+                    let p = [origin[0] + i as f64 * h, y];
+                    // Crossings strictly right of p, as `crossings` counts them.
+                    while after < xs.len() && xs[after] <= p[0] {
+                        after += 1;
+                    }
+                    while next_near < near.len() && near[next_near].0 <= p[0] {
+                        open.push(near[next_near]);
+                        next_near += 1;
+                    }
+                    open.retain(|iv| iv.1 >= p[0]);
+                    if !open.is_empty() || !p[0].is_finite() || !y.is_finite() {
+                        self.contains(p)
+                    } else {
+                        (xs.len() - after) % 2 == 1
+                    }
+                })
+            })
+            .collect()
+    }
+    /// Whether the boundary may come within `r` of `p`: never false when it does (a cheap
+    /// box-tree test on the indexing polyline, which stays within a chord error of the curves),
+    /// so callers skip the exact query only where it cannot matter.
+    pub fn maybe_within(&self, p: Point, r: f64) -> bool {
+        self.index.any_within(p, r + 2.0 * self.chord)
+    }
     /// Distance from `p` to the nearest boundary point (any loop).
     pub fn distance_to_boundary(&self, p: Point) -> f64 {
         self.nearest(p).map_or(f64::INFINITY, |n| n.distance)
@@ -363,9 +404,9 @@ impl Domain {
         }
         // A curve point lies within one chord error of its chord, so the true nearest point is
         // on a chord at most two chord errors farther than the nearest chord.
-        let cands = self.index.nearest(p, 2.0 * self.chord);
+        let cands = self.index.nearest::<MAX_REFINE>(p, 2.0 * self.chord);
         let mut best: Option<Nearest> = None;
-        for &(k, _) in cands.iter().take(MAX_REFINE) {
+        for &(k, _) in cands.as_slice() {
             let s = &self.index.segs[k];
             let c = &self.loops[s.loop_id as usize].curves[s.curve as usize];
             let (_, u) = crate::geometry::vec2::point_segment(p, s.a, s.b);

@@ -90,7 +90,7 @@ fn seg_box(s: &Seg) -> (Point, Point) {
 fn box_dist(p: Point, lo: Point, hi: Point) -> f64 {
     let dx = (lo[0] - p[0]).max(p[0] - hi[0]).max(0.0);
     let dy = (lo[1] - p[1]).max(p[1] - hi[1]).max(0.0);
-    dx.hypot(dy)
+    (dx * dx + dy * dy).sqrt()
 }
 
 impl SegIndex {
@@ -103,15 +103,18 @@ impl SegIndex {
         SegIndex { segs, nodes }
     }
 
-    /// Segments within `slack` of the nearest one to `p`, as (segment index, distance), nearest
-    /// first.
-    pub fn nearest(&self, p: Point, slack: f64) -> Vec<(usize, f64)> {
-        let mut out: Vec<(usize, f64)> = Vec::new();
+    /// The (at most `N`) segments nearest to `p` among those within `slack` of the nearest one,
+    /// as (segment index, distance), nearest first (ties in tree order).
+    pub fn nearest<const N: usize>(&self, p: Point, slack: f64) -> Nearest<N> {
+        let mut out = Nearest {
+            items: [(0, f64::INFINITY); N],
+            len: 0,
+        };
         if self.nodes.is_empty() {
             return out;
         }
         let mut best = f64::INFINITY;
-        let mut stack = vec![0u32];
+        let mut stack = Stack::new();
         while let Some(i) = stack.pop() {
             let n = &self.nodes[i as usize];
             if box_dist(p, n.lo, n.hi) > best + slack {
@@ -122,7 +125,7 @@ impl SegIndex {
                     let s = &self.segs[k];
                     let d = point_segment(p, s.a, s.b).0;
                     if d <= best + slack {
-                        out.push((k, d));
+                        out.insert(k, d);
                         best = best.min(d);
                     }
                 }
@@ -131,14 +134,18 @@ impl SegIndex {
                 let (l, r) = (n.first, n.count);
                 let (nl, nr) = (&self.nodes[l as usize], &self.nodes[r as usize]);
                 if box_dist(p, nl.lo, nl.hi) < box_dist(p, nr.lo, nr.hi) {
-                    stack.extend([r, l]);
+                    stack.push(r);
+                    stack.push(l);
                 } else {
-                    stack.extend([l, r]);
+                    stack.push(l);
+                    stack.push(r);
                 }
             }
         }
-        out.retain(|&(_, d)| d <= best + slack);
-        out.sort_by(|a, b| a.1.total_cmp(&b.1));
+        out.len = out.items[..out.len]
+            .iter()
+            .take_while(|&&(_, d)| d <= best + slack)
+            .count();
         out
     }
 
@@ -176,12 +183,36 @@ impl SegIndex {
         count
     }
 
+    /// Where the horizontal line at height `y` crosses the segments, by the rule of
+    /// [`crossings`](Self::crossings) (half-open in y, the same arithmetic), sorted by x; and the
+    /// x-extents, widened by `margin`, of the segments that come within `margin` of the line.
+    pub fn row(&self, y: f64, margin: f64) -> (Vec<f64>, Vec<(f64, f64)>) {
+        let mut xs = Vec::new();
+        let mut near = Vec::new();
+        self.visit_box(
+            [f64::NEG_INFINITY, y - margin],
+            [f64::INFINITY, y + margin],
+            |k| {
+                let s = &self.segs[k];
+                if (s.a[1] > y) != (s.b[1] > y) {
+                    let d = sub(s.b, s.a);
+                    xs.push(s.a[0] + d[0] * (y - s.a[1]) / d[1]);
+                }
+                near.push((s.a[0].min(s.b[0]) - margin, s.a[0].max(s.b[0]) + margin));
+                true
+            },
+        );
+        xs.sort_by(f64::total_cmp);
+        near.sort_by(|a, b| a.0.total_cmp(&b.0));
+        (xs, near)
+    }
+
     /// Calls `f` on every segment whose box meets [lo, hi] until `f` returns false.
     pub fn visit_box(&self, lo: Point, hi: Point, mut f: impl FnMut(usize) -> bool) {
         if self.nodes.is_empty() {
             return;
         }
-        let mut stack = vec![0u32];
+        let mut stack = Stack::new();
         while let Some(i) = stack.pop() {
             let n = &self.nodes[i as usize];
             if n.lo[0] > hi[0] || n.hi[0] < lo[0] || n.lo[1] > hi[1] || n.hi[1] < lo[1] {
@@ -195,9 +226,60 @@ impl SegIndex {
                     }
                 }
             } else {
-                stack.extend([n.first, n.count]);
+                stack.push(n.first);
+                stack.push(n.count);
             }
         }
+    }
+}
+
+/// The nearest segments of one query, kept sorted in place: a query allocates nothing (the
+/// packing asks hundreds of thousands of them; their vectors were a tenth of a field build).
+pub struct Nearest<const N: usize> {
+    items: [(usize, f64); N],
+    len: usize,
+}
+
+impl<const N: usize> Nearest<N> {
+    fn insert(&mut self, k: usize, d: f64) {
+        // After the equal ones, so ties keep the order they were found in.
+        let at = self.items[..self.len].partition_point(|&(_, e)| e <= d);
+        if at == N {
+            return;
+        }
+        let end = self.len.min(N - 1);
+        self.items.copy_within(at..end, at + 1);
+        self.items[at] = (k, d);
+        self.len = (self.len + 1).min(N);
+    }
+    pub fn as_slice(&self) -> &[(usize, f64)] {
+        &self.items[..self.len]
+    }
+}
+
+/// The tree walk's stack, on the stack: the tree is balanced (median splits), so a walk never
+/// holds more than its depth plus one nodes, at most 65 for any index that fits in memory.
+struct Stack {
+    items: [u32; 72],
+    len: usize,
+}
+
+impl Stack {
+    fn new() -> Stack {
+        Stack {
+            items: [0; 72],
+            len: 1,
+        }
+    }
+    #[inline]
+    fn push(&mut self, i: u32) {
+        self.items[self.len] = i;
+        self.len += 1;
+    }
+    #[inline]
+    fn pop(&mut self) -> Option<u32> {
+        self.len = self.len.checked_sub(1)?;
+        Some(self.items[self.len])
     }
 }
 

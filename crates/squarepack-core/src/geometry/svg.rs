@@ -232,6 +232,11 @@ impl State {
             return Err(Error::input("SVG path is empty"));
         }
         let extent = dist(self.lo, self.hi);
+        if !extent.is_finite() {
+            return Err(Error::input(
+                "SVG path coordinates are too large to compute with",
+            ));
+        }
         if !self.closed && dist(self.cur, self.start) > CLOSE_REL * extent {
             {
                 return Err(Error::input(format!(

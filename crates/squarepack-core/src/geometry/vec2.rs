@@ -22,9 +22,12 @@ pub fn dot(a: Point, b: Point) -> f64 {
 pub fn cross(a: Point, b: Point) -> f64 {
     a[0] * b[1] - a[1] * b[0]
 }
+/// √(x² + y²) directly: `hypot` guards against overflow and underflow that domain coordinates
+/// (validated finite, squared finite) cannot reach, and it was a fifth of a field build's
+/// profile (plate_hole's direction field).
 #[inline]
 pub fn norm(a: Point) -> f64 {
-    a[0].hypot(a[1])
+    dot(a, a).sqrt()
 }
 #[inline]
 pub fn dist(a: Point, b: Point) -> f64 {
