@@ -3,7 +3,7 @@
 //! for a cross), interpolated bilinearly and read back as θ = arg / 4.
 
 use super::{
-    extend_from_known, grid_over, inside_mask, Grid, MAX_DIRECTION_GRID_NODES, NODES_PER_SIZE,
+    extend_from_known, grid_over, inside_mask, Grid, MAX_DIRECTION_GRID_NODES, NODES_PER_SPACING,
 };
 use crate::case::DirectionSpec;
 use crate::error::{Error, Result};
@@ -19,13 +19,11 @@ const VANISHING_REGION_NODES: usize = 4;
 /// Grid nodes closer to the boundary than this many spacings take the boundary tangent as a
 /// fixed value of the "boundary" field.
 const BOUNDARY_BAND: f64 = 1.0;
-/// Conjugate-gradient stop: residual over right-hand side.
-const CG_TOLERANCE: f64 = 1e-5;
-/// Grids smaller than this solve the Laplace equation on one thread (measured: plate_hole's
-/// fields, a 6,000-node solve, 37 → 23 ms, median of 30).
-const PARALLEL_SOLVE_MIN_NODES: usize = 50_000;
-/// Length of the pieces a dot product is cut into (fixed, for reproducible sums).
-const DOT_CHUNK: usize = 4096;
+/// Grid nodes outside the domain and farther than this many grid spacings from the boundary
+/// are solved for with the inside ones instead of each asking for its nearest boundary point:
+/// a lookup inside the domain reads only nodes within √2 spacings of it, so their values
+/// never reach the packing.
+const OUTSIDE_FIXED: f64 = 2.0;
 /// Most samples the thin-plate spline solves densely.
 const MAX_SPLINE_SAMPLES: usize = 3000;
 
@@ -65,8 +63,9 @@ impl CrossField {
         }
     }
 
+    /// Build the cross field of `spec` on a grid of spacing d_min / 2 (see [`NODES_PER_SPACING`]).
     pub fn build(domain: &Domain, spec: &DirectionSpec, d_min: f64) -> Result<CrossField> {
-        let grid = || grid_over(domain, d_min / NODES_PER_SIZE, MAX_DIRECTION_GRID_NODES);
+        let grid = || grid_over(domain, d_min / NODES_PER_SPACING, MAX_DIRECTION_GRID_NODES);
         match spec {
             DirectionSpec::Angle(deg) => {
                 if !deg.is_finite() {
@@ -181,14 +180,28 @@ fn boundary_solve(domain: &Domain, grid: Grid) -> (Vec<f64>, Vec<f64>) {
         .into_par_iter()
         .map(|k| {
             let p = grid.node(k % grid.nx, k / grid.nx);
-            if inside[k] && domain.distance_to_boundary(p) > band {
+            let reach = if inside[k] {
+                band
+            } else {
+                OUTSIDE_FIXED * grid.h
+            };
+            if !domain.maybe_within(p, reach) {
                 return None;
             }
-            let t = domain.closest_boundary(p).tangent;
-            let a = 4.0 * t[1].atan2(t[0]);
-            Some((a.cos(), a.sin()))
+            let b = domain.closest_boundary(p);
+            if inside[k] && b.distance > band {
+                return None;
+            }
+            // (cos 4α, sin 4α) of the tangent's angle α, as the fourth power of the unit
+            // tangent taken as a complex number.
+            let n = b.tangent[0].hypot(b.tangent[1]).max(1e-300);
+            let (x, y) = (b.tangent[0] / n, b.tangent[1] / n);
+            let (x2, y2) = (x * x - y * y, 2.0 * x * y);
+            Some((x2 * x2 - y2 * y2, 2.0 * x2 * y2))
         })
         .collect();
+    // A solve started from the previous field of a slightly moved domain took as many
+    // iterations (plate_hole, hole moved by 0.05: 19 and 19), so only the cascade guesses.
     let start = if grid.len() > CASCADE_MIN_NODES {
         let coarse = Grid {
             origin: grid.origin,
@@ -207,149 +220,11 @@ fn boundary_solve(domain: &Domain, grid: Grid) -> (Vec<f64>, Vec<f64>) {
     } else {
         None
     };
-    let c = laplace_fill(
+    super::laplace::solve_pair(
         &grid,
         &fixed,
-        |v| v.0,
-        start.as_ref().map(|s| s.0.as_slice()),
-    );
-    let s = laplace_fill(
-        &grid,
-        &fixed,
-        |v| v.1,
-        start.as_ref().map(|s| s.1.as_slice()),
-    );
-    (c, s)
-}
-
-/// Solve the 5-point Laplace equation for the nodes without a fixed value, matrix-free CG.
-fn laplace_fill(
-    grid: &Grid,
-    fixed: &[Option<(f64, f64)>],
-    pick: impl Fn(&(f64, f64)) -> f64 + Sync,
-    start: Option<&[f64]>,
-) -> Vec<f64> {
-    // A small solve is all overhead when each of its hundreds of iterations fans out to the
-    // thread pool: run it on one thread (the sums are chunked, so the result is the same).
-    if grid.len() < PARALLEL_SOLVE_MIN_NODES {
-        if let Ok(pool) = rayon::ThreadPoolBuilder::new().num_threads(1).build() {
-            return pool.install(|| laplace_solve(grid, fixed, &pick, start));
-        }
-    }
-    laplace_solve(grid, fixed, &pick, start)
-}
-
-fn laplace_solve(
-    grid: &Grid,
-    fixed: &[Option<(f64, f64)>],
-    pick: &(impl Fn(&(f64, f64)) -> f64 + Sync),
-    start: Option<&[f64]>,
-) -> Vec<f64> {
-    let (nx, ny) = (grid.nx, grid.ny);
-    let unknown: Vec<usize> = (0..grid.len()).filter(|&k| fixed[k].is_none()).collect();
-    let mut index = vec![usize::MAX; grid.len()];
-    for (u, &k) in unknown.iter().enumerate() {
-        index[k] = u;
-    }
-    let neighbours = |k: usize| {
-        let (i, j) = (k % nx, k / nx);
-        [
-            (i > 0).then(|| k - 1),
-            (i + 1 < nx).then(|| k + 1),
-            (j > 0).then(|| k - nx),
-            (j + 1 < ny).then(|| k + nx),
-        ]
-    };
-    // b: the fixed neighbours' values; A: 4 on the diagonal (edge of the grid: its degree).
-    let b: Vec<f64> = unknown
-        .par_iter()
-        .map(|&k| {
-            neighbours(k)
-                .iter()
-                .flatten()
-                .filter_map(|&q| fixed[q].as_ref().map(&pick))
-                .sum()
-        })
-        .collect();
-    // The operator as a table: each unknown's degree and its unknown neighbours (u32::MAX: none
-    // or fixed), so one CG iteration is a tight loop.
-    let table: Vec<(f64, [u32; 4])> = unknown
-        .par_iter()
-        .map(|&k| {
-            let nb = neighbours(k);
-            let deg = nb.iter().flatten().count() as f64;
-            (
-                deg,
-                nb.map(|q| {
-                    q.map_or(u32::MAX, |q| {
-                        if index[q] == usize::MAX {
-                            u32::MAX
-                        } else {
-                            index[q] as u32
-                        }
-                    })
-                }),
-            )
-        })
-        .collect();
-    let apply = |x: &[f64], out: &mut [f64]| {
-        out.par_iter_mut()
-            .zip(&table)
-            .enumerate()
-            .for_each(|(u, (o, (deg, nb)))| {
-                let mut acc = deg * x[u];
-                for &q in nb {
-                    if q != u32::MAX {
-                        acc -= x[q as usize];
-                    }
-                }
-                *o = acc;
-            })
-    };
-    let n = unknown.len();
-    let mut x: Vec<f64> = match start {
-        Some(v) => unknown.iter().map(|&k| v[k]).collect(),
-        None => vec![0.0; n],
-    };
-    let mut r = vec![0.0; n];
-    apply(&x, &mut r);
-    r.par_iter_mut().zip(&b).for_each(|(r, b)| *r = b - *r);
-    let mut p = r.clone();
-    let mut ap = vec![0.0; n];
-    // Fixed chunks summed in order: the result must not depend on the number of threads.
-    let dot = |a: &[f64], b: &[f64]| {
-        a.par_chunks(DOT_CHUNK)
-            .zip(b.par_chunks(DOT_CHUNK))
-            .map(|(x, y)| x.iter().zip(y).map(|(x, y)| x * y).sum::<f64>())
-            .collect::<Vec<f64>>()
-            .iter()
-            .sum::<f64>()
-    };
-    let bnorm = dot(&b, &b).sqrt().max(1e-300);
-    let mut rr = dot(&r, &r);
-    for _ in 0..(4 * (nx + ny) + 100) {
-        if rr.sqrt() <= CG_TOLERANCE * bnorm {
-            break;
-        }
-        apply(&p, &mut ap);
-        let alpha = rr / dot(&p, &ap);
-        x.par_iter_mut().zip(&p).for_each(|(x, p)| *x += alpha * p);
-        r.par_iter_mut().zip(&ap).for_each(|(r, a)| *r -= alpha * a);
-        let rr_new = dot(&r, &r);
-        let beta = rr_new / rr;
-        rr = rr_new;
-        p.par_iter_mut()
-            .zip(&r)
-            .for_each(|(p, r)| *p = r + beta * *p);
-    }
-    let mut out: Vec<f64> = fixed
-        .iter()
-        .map(|f| f.as_ref().map(&pick).unwrap_or(0.0))
-        .collect();
-    for (u, &k) in unknown.iter().enumerate() {
-        out[k] = x[u];
-    }
-    out
+        start.as_ref().map(|(c, s)| (c.as_slice(), s.as_slice())),
+    )
 }
 
 /// A vector field: only its direction counts. Isolated zeros are filled from their neighbours;

@@ -5,6 +5,7 @@
 
 pub mod direction;
 pub mod grid;
+mod laplace;
 pub mod size;
 
 pub use direction::CrossField;
@@ -19,8 +20,14 @@ use crate::mesh::Point;
 /// Most nodes of one background grid: the grid resolves the smallest size, but never costs
 /// more than a few tens of MB.
 pub const MAX_GRID_NODES: usize = 4_000_000;
-/// Grid nodes per smallest target size d_min (paper §4.1: "fine enough for the smallest d").
-pub const NODES_PER_SIZE: f64 = 2.0;
+/// Grid nodes per smallest packing spacing s_min = spacing factor · d_min (paper §4.1: "fine
+/// enough for the smallest d", the node spacing of its packing). All-quad output packs at 2·d,
+/// so its size grid is half as fine as a quad-dominant mesh's: a quarter of the nodes, and on
+/// the shared cases ε_t, ε_g and alignment within run-to-run noise (graded_square's fields
+/// 1.3 → 0.4 ms). The direction grid stays at d_min / 2 for both kinds: coarsened the same
+/// way, lbracket's smallest scaled Jacobian fell from 0.67 to 0.50 and annulus's from 0.73 to
+/// 0.59 (small holes, tight arcs).
+pub const NODES_PER_SPACING: f64 = 2.0;
 /// The direction field is smooth away from the boundary; it needs fewer nodes than the size.
 pub const MAX_DIRECTION_GRID_NODES: usize = 80_000;
 
@@ -32,9 +39,19 @@ pub struct Fields {
 }
 
 impl Fields {
-    /// Sample both specs onto grids over `domain`.
+    /// Sample both specs onto grids over `domain`, fine enough for a packing at d (the
+    /// quad-dominant spacing).
     pub fn build(domain: &Domain, size: &SizeSpec, direction: &DirectionSpec) -> Result<Fields> {
-        let size = SizeField::build(domain, size)?;
+        Self::build_for(domain, size, direction, 1.0)
+    }
+    /// [`build`](Self::build) for a packing at `spacing_factor`·d.
+    pub fn build_for(
+        domain: &Domain,
+        size: &SizeSpec,
+        direction: &DirectionSpec,
+        spacing_factor: f64,
+    ) -> Result<Fields> {
+        let size = SizeField::build(domain, size, spacing_factor)?;
         let direction = CrossField::build(domain, direction, size.min())?;
         Ok(Fields { size, direction })
     }
@@ -70,11 +87,7 @@ pub fn grid_over(domain: &Domain, h: f64, max_nodes: usize) -> Grid {
 
 /// Nodes of `grid` that lie inside the domain.
 pub fn inside_mask(domain: &Domain, grid: &Grid) -> Vec<bool> {
-    use rayon::prelude::*;
-    (0..grid.len())
-        .into_par_iter()
-        .map(|k| domain.contains(grid.node(k % grid.nx, k / grid.nx)))
-        .collect()
+    domain.contains_lattice(grid.origin, grid.h, grid.nx, grid.ny)
 }
 
 /// Give every node that is not `known` the mean of its known neighbours, front by front, so

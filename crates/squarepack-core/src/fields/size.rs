@@ -1,7 +1,7 @@
 //! The node-spacing field d(x): the target edge length of the output mesh.
 
 use super::{
-    extend_from_known, grid_over, inside_mask, GridValues, MAX_GRID_NODES, NODES_PER_SIZE,
+    extend_from_known, grid_over, inside_mask, GridValues, MAX_GRID_NODES, NODES_PER_SPACING,
 };
 use crate::case::SizeSpec;
 use crate::error::{Error, Result};
@@ -10,8 +10,12 @@ use crate::mesh::Point;
 use rayon::prelude::*;
 
 /// Nodes across the bounding box of the probe that finds the smallest size of an expression
-/// before the real grid is chosen.
-const PROBE_NODES: usize = 257;
+/// before the real grid is chosen. Coarse on purpose: the real grid is checked against it
+/// (`PROBE_MISS`), and a 257-node probe was two thirds of graded_square's field build.
+const PROBE_NODES: usize = 65;
+/// When the real grid finds a size below this fraction of the probe's smallest (a narrow dip
+/// the probe stepped over), the grid is rebuilt for the smaller size, once.
+const PROBE_MISS: f64 = 0.9;
 
 #[derive(Clone, Debug)]
 pub struct SizeField {
@@ -25,7 +29,10 @@ pub struct SizeField {
 }
 
 impl SizeField {
-    pub fn build(domain: &Domain, spec: &SizeSpec) -> Result<SizeField> {
+    /// Sample `spec` on a grid fine enough for a packing at `spacing_factor`·d (see
+    /// [`NODES_PER_SPACING`]).
+    pub fn build(domain: &Domain, spec: &SizeSpec, spacing_factor: f64) -> Result<SizeField> {
+        let step = spacing_factor / NODES_PER_SPACING;
         match spec {
             SizeSpec::Constant(d) => {
                 if !(d.is_finite() && *d > 0.0) {
@@ -41,11 +48,11 @@ impl SizeField {
             }
             SizeSpec::Expr(e) => {
                 let f = |p: Point| e.eval(p[0], p[1]);
-                Self::sample(domain, &f, &format!("size expression '{}'", e.source()))
+                Self::sample(domain, &f, step, &format!("size expression '{}'", e.source()))
             }
             SizeSpec::Grid(g) => {
                 let f = |p: Point| g.at(p);
-                Self::sample(domain, &f, "size grid")
+                Self::sample(domain, &f, step, "size grid")
             }
             SizeSpec::Samples { .. } => Err(Error::input(
                 "size field: scattered samples are not supported yet (use an expression or a callable)",
@@ -56,18 +63,32 @@ impl SizeField {
         }
     }
 
-    /// Sample `f` on a grid fine enough for its smallest value inside the domain.
-    fn sample(domain: &Domain, f: &(dyn Fn(Point) -> f64 + Sync), what: &str) -> Result<SizeField> {
+    /// Sample `f` on a grid of spacing `step` times its smallest value inside the domain.
+    fn sample(
+        domain: &Domain,
+        f: &(dyn Fn(Point) -> f64 + Sync),
+        step: f64,
+        what: &str,
+    ) -> Result<SizeField> {
         let (lo, hi) = domain.bbox();
         let probe_h = (hi[0] - lo[0]).max(hi[1] - lo[1]) / (PROBE_NODES - 1) as f64;
         let probe = grid_over(domain, probe_h, PROBE_NODES * PROBE_NODES * 2);
         let probe_inside = inside_mask(domain, &probe);
         let probe_values = sample_on(&probe, f);
         let (probe_min, _) = checked_range(&probe, &probe_values, &probe_inside, what)?;
-        let grid = grid_over(domain, probe_min / NODES_PER_SIZE, MAX_GRID_NODES);
-        let inside = inside_mask(domain, &grid);
+        let mut grid = grid_over(domain, probe_min * step, MAX_GRID_NODES);
+        let mut inside = inside_mask(domain, &grid);
         let mut values = sample_on(&grid, f);
-        let (min, max) = checked_range(&grid, &values, &inside, what)?;
+        let (mut min, mut max) = checked_range(&grid, &values, &inside, what)?;
+        if min < PROBE_MISS * probe_min {
+            let finer = grid_over(domain, min * step, MAX_GRID_NODES);
+            if finer.h < grid.h {
+                grid = finer;
+                inside = inside_mask(domain, &grid);
+                values = sample_on(&grid, f);
+                (min, max) = checked_range(&grid, &values, &inside, what)?;
+            }
+        }
         // Outside the domain the expression may be anything (even NaN); lookups near the
         // boundary blend outside nodes, so they take the values of their inside neighbours.
         let mut known: Vec<bool> = (0..grid.len())
@@ -77,11 +98,7 @@ impl SizeField {
             })
             .collect();
         extend_from_known(&grid, &mut values, &mut known);
-        let cell = grid.h * grid.h;
-        let estimated_elements = (0..grid.len())
-            .filter(|&k| inside[k])
-            .map(|k| cell / (values[k] * values[k]))
-            .sum();
+        let estimated_elements = integral_of_inverse_square(domain, &grid, &values);
         Ok(SizeField {
             values: Some(GridValues { grid, values }),
             constant: 0.0,
@@ -110,6 +127,27 @@ impl SizeField {
     pub fn grid(&self) -> Option<&GridValues> {
         self.values.as_ref()
     }
+}
+
+/// ∫ dA / d² over the domain by the midpoint rule on the grid's cells (a cell counts when its
+/// centre is inside): summing node values instead lost the half cells along the boundary, 5%
+/// of the count on a unit square with d = 0.02 + 0.08·x at the all-quad grid spacing.
+fn integral_of_inverse_square(domain: &Domain, grid: &super::Grid, values: &[f64]) -> f64 {
+    let h = grid.h;
+    let centre = [grid.origin[0] + 0.5 * h, grid.origin[1] + 0.5 * h];
+    let (cx, cy) = (grid.nx - 1, grid.ny - 1);
+    let inside = domain.contains_lattice(centre, h, cx, cy);
+    (0..cx * cy)
+        .filter(|&k| inside[k])
+        .map(|k| {
+            let (i, j) = (k % cx, k / cx);
+            let n = j * grid.nx + i;
+            // The bilinear value at the centre: the mean of the cell's four nodes.
+            let d =
+                0.25 * (values[n] + values[n + 1] + values[n + grid.nx] + values[n + grid.nx + 1]);
+            h * h / (d * d)
+        })
+        .sum()
 }
 
 fn near_inside(grid: &super::Grid, inside: &[bool], k: usize) -> bool {
