@@ -149,10 +149,13 @@ def generate(
     progress: Optional[ProgressCallback] = None,
     check: bool = True,
     warm_start: Optional[FloatArray] = None,
+    warm_sides: Optional[FloatArray] = None,
 ) -> MeshResult:
     """Run the whole pipeline. `check`: raise MeshError if the mesh fails the validity check.
 
     `warm_start`: (n, 2) face-cell centres of a previous packing to start the dynamics from
-    (paper §4.3), e.g. ``result.cell_centres[~result.cell_is_boundary]``.
+    (paper §4.3), e.g. ``result.cell_centres[~result.cell_is_boundary]``; `warm_sides`: (n,)
+    the spacing each was packed at (``result.cell_sides`` of the same cells), so that a changed
+    size field is seen.
 
     Raises InputError, MeshError, or KeyboardInterrupt (Ctrl-C or the callback returned False)."""

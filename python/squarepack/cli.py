@@ -127,11 +127,11 @@ def _mesh(args: argparse.Namespace) -> int:
     from . import load_case, mesh
 
     case = load_case(args.case)
-    warm = None
+    warm = sides = None
     if args.warm_from:
-        from .remesh import load_packing
+        from .remesh import warm_cells
 
-        warm = load_packing(args.warm_from)
+        warm, sides = warm_cells(args.warm_from)
     bar = ProgressBar(not args.quiet)
     try:
         result = mesh(
@@ -144,6 +144,7 @@ def _mesh(args: argparse.Namespace) -> int:
             smoothing=args.smoothing,
             progress=bar,
             warm_start=warm,
+            warm_sides=sides,
         )
     finally:
         bar.close()

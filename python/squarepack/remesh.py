@@ -35,21 +35,34 @@ PackingLike = Union[Result, np.ndarray, str, os.PathLike, None]
 def face_cells(previous: PackingLike) -> Optional[np.ndarray]:
     """The (n, 2) face-cell centres of a previous packing: a Result, a packing file or an array
     (None stays None: no warm start)."""
+    return warm_cells(previous)[0]
+
+
+def warm_cells(previous: PackingLike) -> tuple[Optional[np.ndarray], Optional[np.ndarray]]:
+    """The face-cell centres (n, 2) of a previous packing and the spacing (n,) each was packed
+    at, when known (a Result or a packing file; a bare array has none)."""
     if previous is None:
-        return None
+        return None, None
     if isinstance(previous, Result):
         core = previous._core
-        return np.ascontiguousarray(
-            np.asarray(core.cell_centres)[~np.asarray(core.cell_is_boundary, bool)]
+        face = ~np.asarray(core.cell_is_boundary, bool)
+        return (
+            np.ascontiguousarray(np.asarray(core.cell_centres)[face]),
+            np.ascontiguousarray(np.asarray(core.cell_sides, float)[face]),
         )
     if isinstance(previous, (str, os.PathLike)):
-        return load_packing(previous)
+        d = read_packing(previous)
+        face = ~d["is_boundary"]
+        return (
+            np.ascontiguousarray(d["centres"][face]),
+            np.ascontiguousarray(d["sides"][face]),
+        )
     pts = np.asarray(previous, dtype=float)
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise InputError(
             f"a warm start must be an (n, 2) array of cell centres, got shape {pts.shape}"
         )
-    return np.ascontiguousarray(pts)
+    return np.ascontiguousarray(pts), None
 
 
 def remesh(
@@ -76,18 +89,27 @@ def remesh(
     every cell too big, population control then inserts cells round by round, and the warm
     start may take longer than a fresh lattice seeding.
     """
-    if "warm_start" in mesh_kwargs:
+    if "warm_start" in mesh_kwargs or "warm_sides" in mesh_kwargs:
         raise TypeError("remesh() takes the warm start from `previous`, not from warm_start=")
-    warm = face_cells(previous)
-    if tolerance is None:
-        return mesh(new_case, warm_start=warm, **mesh_kwargs)
-    if not (isinstance(tolerance, (int, float)) and tolerance > 0 and np.isfinite(tolerance)):
-        raise InputError(f"tolerance must be a number > 0, got {tolerance!r}")
     progress = mesh_kwargs.pop("progress", None)
     check = mesh_kwargs.pop("check", True)
     params = json.loads(_params_json(**mesh_kwargs))
-    params.setdefault("packing", {})["tolerance"] = float(tolerance)
-    return Result(_core.generate(new_case._core, json.dumps(params), progress, check, warm))
+    if tolerance is not None:
+        if not (
+            isinstance(tolerance, (int, float)) and tolerance > 0 and np.isfinite(tolerance)
+        ):
+            raise InputError(f"tolerance must be a number > 0, got {tolerance!r}")
+        params.setdefault("packing", {})["tolerance"] = float(tolerance)
+    if isinstance(previous, Result):
+        # The whole previous run: the core reuses its fields where the case left them as they
+        # were, and reads its cells and their sides itself.
+        core = _core.generate(
+            new_case._core, json.dumps(params), progress, check, previous=previous._core
+        )
+    else:
+        warm, sides = warm_cells(previous)
+        core = _core.generate(new_case._core, json.dumps(params), progress, check, warm, sides)
+    return Result(core)
 
 
 def save_packing(result: Result, path: Union[str, os.PathLike]) -> None:

@@ -98,6 +98,7 @@ def mesh(
     progress: Optional[ProgressHook] = None,
     check: bool = True,
     warm_start: Optional[np.ndarray] = None,
+    warm_sides: Optional[np.ndarray] = None,
 ) -> "Result":
     """Mesh a case.
 
@@ -107,10 +108,13 @@ def mesh(
         returning ``False`` stops the run (so does Ctrl-C), raising KeyboardInterrupt.
     check: raise MeshError if the final mesh fails the validity check (default).
     warm_start: (n, 2) face-cell centres of a previous packing to start the dynamics from.
+    warm_sides: (n,) the spacing each of those cells was packed at; with it a changed size
+        field is seen and the previous cells are scaled to it before the dynamics.
     """
     params = _params_json(mesh, seed, max_elements, merge, max_iterations, smoothing, integrator)
     warm = None if warm_start is None else np.ascontiguousarray(warm_start, dtype=float)
-    return Result(_core.generate(case._core, params, progress, check, warm))
+    sides = None if warm_sides is None else np.ascontiguousarray(warm_sides, dtype=float)
+    return Result(_core.generate(case._core, params, progress, check, warm, sides))
 
 
 class Result:

@@ -3,11 +3,11 @@
 
 use crate::case::Case;
 use crate::error::{Error, Result};
-use crate::fields::Fields;
+use crate::fields::{CrossField, Fields, SizeField};
 use crate::geometry::Domain;
 use crate::merge::{merge_triangles, QuadDominant};
 use crate::mesh::{Mesh, Point};
-use crate::packing::{pack, Packing, PackingStats};
+use crate::packing::{pack, Packing, PackingStats, WarmStart};
 use crate::params::{MeshKind, Params};
 use crate::progress::Progress;
 use crate::quality::{report, QualityReport, Reference};
@@ -24,6 +24,8 @@ pub struct Prepared {
 
 /// Every stage of one run.
 pub struct MeshResult {
+    /// The case it meshed (a warm start compares the next case with it).
+    pub case: Case,
     pub kind: MeshKind,
     pub domain: Domain,
     pub fields: Fields,
@@ -38,10 +40,54 @@ pub struct MeshResult {
     pub timings: Vec<(&'static str, f64)>,
 }
 
+/// Where a warm start comes from.
+#[derive(Clone, Copy)]
+pub enum Warm<'a> {
+    /// A previous run in memory: its face cells and their sides start the packing, and its
+    /// domain and fields are reused where the new case leaves them unchanged.
+    Result(&'a MeshResult),
+    /// Only cells (a packing file, an array of centres).
+    Cells(WarmStart<'a>),
+}
+
+impl<'a> Warm<'a> {
+    fn previous(self) -> Option<&'a MeshResult> {
+        match self {
+            Warm::Result(r) => Some(r),
+            Warm::Cells(_) => None,
+        }
+    }
+}
+
 /// Build the domain and fields and refuse a case that would pass `params.max_elements`.
 pub fn prepare(case: &Case, params: &Params) -> Result<Prepared> {
-    let domain = Domain::build(&case.domain)?;
-    let fields = Fields::build(&domain, &case.size, &case.direction)?;
+    prepare_from(case, params, None)
+}
+
+/// [`prepare`], reusing a previous run's domain and fields where `case` has the same specs.
+fn prepare_from(case: &Case, params: &Params, previous: Option<&MeshResult>) -> Result<Prepared> {
+    let same_domain = previous.filter(|p| p.case.domain == case.domain);
+    let domain = match same_domain {
+        Some(p) => p.domain.clone(),
+        None => Domain::build(&case.domain)?,
+    };
+    let kind = params.mesh.unwrap_or(case.mesh);
+    let factor = kind.spacing_factor();
+    // The size grid's resolution follows the packing spacing, so a field is only the same when
+    // its spec, the domain and the mesh kind are.
+    let same_grids = same_domain.filter(|p| p.kind == kind);
+    let size = match same_grids.filter(|p| p.case.size == case.size) {
+        Some(p) => p.fields.size.clone(),
+        None => SizeField::build(&domain, &case.size, factor)?,
+    };
+    // The direction grid's follows the smallest size (of either kind).
+    let direction = match same_domain
+        .filter(|p| p.case.direction == case.direction && p.fields.size.min() == size.min())
+    {
+        Some(p) => p.fields.direction.clone(),
+        None => CrossField::build(&domain, &case.direction, size.min())?,
+    };
+    let fields = Fields { size, direction };
     let estimate = fields.size.estimated_elements();
     if estimate > params.max_elements {
         return Err(Error::input(format!(
@@ -52,7 +98,7 @@ pub fn prepare(case: &Case, params: &Params) -> Result<Prepared> {
     Ok(Prepared {
         domain,
         fields,
-        kind: params.mesh.unwrap_or(case.mesh),
+        kind,
     })
 }
 
@@ -65,7 +111,7 @@ pub fn generate(case: &Case, params: &Params, progress: &dyn Progress) -> Result
 pub fn generate_from(
     case: &Case,
     params: &Params,
-    warm_start: Option<&[Point]>,
+    warm_start: Option<Warm>,
     progress: &dyn Progress,
 ) -> Result<MeshResult> {
     let result = generate_unchecked(case, params, warm_start, progress)?;
@@ -84,7 +130,7 @@ pub fn generate_from(
 pub fn generate_unchecked(
     case: &Case,
     params: &Params,
-    warm_start: Option<&[Point]>,
+    warm_start: Option<Warm>,
     progress: &dyn Progress,
 ) -> Result<MeshResult> {
     let mut timings = Vec::new();
@@ -101,12 +147,27 @@ pub fn generate_unchecked(
         }
     };
     progress.stage("fields");
+    let previous = warm_start.and_then(Warm::previous);
     let Prepared {
         domain,
         fields,
         kind,
-    } = prepare(case, params)?;
+    } = prepare_from(case, params, previous)?;
     lap("fields", &mut timings)?;
+    let face_cells: Option<(Vec<Point>, Vec<f64>)> = previous.map(|p| {
+        (0..p.packing.points.len())
+            .filter(|&i| p.packing.boundary[i].is_none())
+            .map(|i| (p.packing.points[i], p.packing.side[i]))
+            .unzip()
+    });
+    let cells = match (warm_start, &face_cells) {
+        (Some(Warm::Cells(w)), _) => Some(w),
+        (_, Some((cells, sides))) => Some(WarmStart {
+            cells,
+            sides: Some(sides),
+        }),
+        _ => None,
+    };
 
     progress.stage("packing");
     let (mut packing, packing_stats) = pack(
@@ -115,7 +176,7 @@ pub fn generate_unchecked(
         kind.spacing_factor(),
         &params.packing,
         params.seed,
-        warm_start,
+        cells,
         progress,
     )?;
     drop_nodes_outside_chords(&mut packing);
@@ -167,6 +228,7 @@ pub fn generate_unchecked(
     let report = quality_of(&mesh, &domain, &fields);
     lap("quality", &mut timings)?;
     Ok(MeshResult {
+        case: case.clone(),
         kind,
         domain,
         fields,

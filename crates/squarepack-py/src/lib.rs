@@ -8,7 +8,8 @@ use pyo3::prelude::*;
 use squarepack_core::case::{DirectionSpec, SizeSpec};
 use squarepack_core::fields::{grid_over, Grid, GridValues, MAX_GRID_NODES};
 use squarepack_core::geometry::Domain;
-use squarepack_core::pipeline::{self, MeshResult, Prepared};
+use squarepack_core::packing::WarmStart;
+use squarepack_core::pipeline::{self, MeshResult, Prepared, Warm};
 use squarepack_core::progress::Progress;
 use squarepack_core::{Case, Error, Mesh, Params};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -387,9 +388,12 @@ fn prepare(py: Python<'_>, case: &PyCase, params: Option<&str>) -> PyResult<PyPr
         .map(|inner| PyPrepared { inner })
 }
 
-/// Run the whole pipeline; `warm_start` (n, 2) are face cells of a previous packing.
+/// Run the whole pipeline; `warm_start` (n, 2) are face cells of a previous packing and
+/// `warm_sides` (n,) the spacing each was packed at; or `previous`, a whole previous result
+/// (its cells, and its fields where the case left them unchanged).
 #[pyfunction]
-#[pyo3(signature = (case, params=None, progress=None, check=true, warm_start=None))]
+#[pyo3(signature = (case, params=None, progress=None, check=true, warm_start=None, warm_sides=None, previous=None))]
+#[allow(clippy::too_many_arguments)]
 fn generate(
     py: Python<'_>,
     case: &PyCase,
@@ -397,12 +401,32 @@ fn generate(
     progress: Option<Py<PyAny>>,
     check: bool,
     warm_start: Option<PyReadonlyArray2<f64>>,
+    warm_sides: Option<PyReadonlyArray1<f64>>,
+    previous: Option<Py<PyResult_>>,
 ) -> PyResult<PyResult_> {
+    if previous.is_some() && warm_start.is_some() {
+        return Err(InputError::new_err(
+            "give either previous (a result) or warm_start (cells), not both",
+        ));
+    }
     let params = params_from(params)?;
     let case = case.inner.clone();
     let warm = match warm_start {
         None => None,
         Some(a) => Some(warm_points(a)?),
+    };
+    let sides = match (&warm, warm_sides) {
+        (_, None) => None,
+        (None, Some(_)) => return Err(InputError::new_err("warm_sides given without warm_start")),
+        (Some(cells), Some(s)) => Some(warm_side_values(s, cells.len())?),
+    };
+    let warm = match (&previous, warm.as_deref()) {
+        (Some(p), _) => Some(Warm::Result(&p.get().inner)),
+        (None, Some(cells)) => Some(Warm::Cells(WarmStart {
+            cells,
+            sides: sides.as_deref(),
+        })),
+        (None, None) => None,
     };
     let hook = PyProgress {
         callback: progress,
@@ -411,13 +435,27 @@ fn generate(
     let result = py.detach(|| {
         guarded(|| {
             if check {
-                pipeline::generate_from(&case, &params, warm.as_deref(), &hook)
+                pipeline::generate_from(&case, &params, warm, &hook)
             } else {
-                pipeline::generate_unchecked(&case, &params, warm.as_deref(), &hook)
+                pipeline::generate_unchecked(&case, &params, warm, &hook)
             }
         })
     })?;
     Ok(PyResult_ { inner: result })
+}
+
+fn warm_side_values(a: PyReadonlyArray1<f64>, n: usize) -> PyResult<Vec<f64>> {
+    let sides: Vec<f64> = a.as_array().iter().copied().collect();
+    if sides.len() != n {
+        return Err(InputError::new_err(format!(
+            "warm_sides has {} values for {n} warm_start cells",
+            sides.len()
+        )));
+    }
+    if sides.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+        return Err(InputError::new_err("warm_sides must be finite and > 0"));
+    }
+    Ok(sides)
 }
 
 fn warm_points(a: PyReadonlyArray2<f64>) -> PyResult<Vec<[f64; 2]>> {

@@ -33,7 +33,7 @@ pub struct DomainSpec {
 }
 
 /// A scalar field: the target edge length d(x) of the output mesh.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum SizeSpec {
     Constant(f64),
     Expr(Expr),
@@ -53,7 +53,7 @@ pub enum SizeSpec {
 }
 
 /// The desired mesh directionality, a cross (v and its 90° turns are the same).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum DirectionSpec {
     /// From the boundary tangents, smoothed inside.
     Boundary,

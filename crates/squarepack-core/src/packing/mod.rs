@@ -23,10 +23,12 @@ pub mod force;
 pub mod metrics;
 pub mod neighbours;
 pub mod seed;
+pub mod warm;
 
 pub use boundary::{pack_boundary_cells, BoundaryCells};
 pub use face::{relax_face_cells, Fieldview, PackingStats};
 pub use seed::{grow_lattice, seed_lattice, seed_quadtree};
+pub use warm::WarmStart;
 
 use crate::error::Result;
 use crate::fields::Fields;
@@ -38,15 +40,15 @@ use crate::progress::Progress;
 /// return their centres as nodes, boundary nodes first, loop by loop.
 ///
 /// `warm_start`: face cells of a previous packing (paper §4.3: after a small change of the
-/// domain, d or v, a few iterations from the previous cells replace a packing from scratch).
-/// Those outside the new face are dropped; the boundary is always packed anew.
+/// domain, d or v, a few iterations from the previous cells replace a packing from scratch);
+/// see [`warm`]. The boundary is always packed anew.
 pub fn pack(
     domain: &Domain,
     fields: &Fields,
     spacing_factor: f64,
     params: &PackingParams,
     seed: u64,
-    warm_start: Option<&[Point]>,
+    warm_start: Option<WarmStart>,
     progress: &dyn Progress,
 ) -> Result<(Packing, PackingStats)> {
     let spacing = |p: Point| spacing_factor * fields.size_at(p);
@@ -59,13 +61,14 @@ pub fn pack(
     let seeding_started = std::time::Instant::now();
     let (initial, warmup) = match (warm_start, params.seeding) {
         (Some(previous), _) => (
-            previous
-                .iter()
-                .copied()
-                .filter(|&p| {
-                    domain.contains(p) && domain.distance_to_boundary(p) > 0.5 * spacing(p)
-                })
-                .collect(),
+            warm::warm_population(
+                domain,
+                &view,
+                &boundary.points,
+                previous,
+                &face::force_model(params),
+                seed,
+            ),
             face::WARM_WARMUP_ITERATIONS,
         ),
         (None, Seeding::Lattice) => (
