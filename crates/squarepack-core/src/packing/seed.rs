@@ -76,17 +76,19 @@ pub fn seed_lattice(
     model: &ForceModel,
     seed: u64,
 ) -> Vec<Point> {
-    grow_lattice(domain, fields, fixed, &[], model, seed)
+    grow_lattice(domain, fields, fixed, &[], model, SEED_RATIO, seed)
 }
 
 /// [`seed_lattice`] grown from `kept` cells (a warm start's survivors) instead of one point, so
 /// only the gaps a changed domain or field opened get new cells; without the quadtree fill.
+/// A position is taken when no cell is closer than `ratio` of the stable distance.
 pub fn grow_lattice(
     domain: &Domain,
     fields: &Fieldview,
     fixed: &[Point],
     kept: &[Point],
     model: &ForceModel,
+    ratio: f64,
     seed: u64,
 ) -> Vec<Point> {
     let fixed_states: Vec<CellState> = fixed.iter().map(|&x| fields.state(x)).collect();
@@ -99,13 +101,18 @@ pub fn grow_lattice(
     } else {
         None
     };
-    let bucket = fixed_states
+    // Buckets between the smallest and the largest cell (their geometric mean): sized by the
+    // smallest, a graded field's largest cells searched 49 × 49 buckets per test (graded_square,
+    // sides 0.02–0.25); sized by the largest, its smallest would share a bucket with a hundred.
+    let (lo, hi) = fixed_states
         .iter()
         .map(|c| c.side)
         .chain(start.map(|p| (fields.spacing)(p)))
-        .chain(kept.iter().take(1).map(|&p| (fields.spacing)(p)))
-        .fold(f64::INFINITY, f64::min)
-        .max(1e-12);
+        .chain(kept.iter().map(|&p| (fields.spacing)(p)))
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), s| {
+            (lo.min(s), hi.max(s))
+        });
+    let bucket = (lo * hi).sqrt().max(1e-12);
     let mut occ = Occupancy::new(bucket);
     for c in fixed_states {
         occ.insert(c);
@@ -113,7 +120,7 @@ pub fn grow_lattice(
     let first = occ.cells.len();
     // The cheap test first: most offered positions of a growing lattice are taken already.
     let admissible = |c: &CellState, occ: &Occupancy| {
-        !occ.crowded(c, model, SEED_RATIO)
+        !occ.crowded(c, model, ratio)
             && domain.contains(c.x)
             && domain.distance_to_boundary(c.x) >= SEED_BOUNDARY_GAP * c.side
     };
