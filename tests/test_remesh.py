@@ -66,6 +66,37 @@ def test_remesh_from_a_file_equals_remesh_from_the_result(
     assert a.report["valid"] and a.packing["iterations"] < 60
 
 
+@pytest.mark.parametrize("kind", ["all-quad", "quad-dominant"])
+def test_reused_fields_are_the_fields_a_fresh_build_gives(kind: str, tmp_path: Path) -> None:
+    # From a Result the core reuses the domain and fields the case left unchanged; from a file
+    # it builds them anew. Both must mesh alike, also when the mesh kind (and so the size
+    # grid's resolution) changed.
+    case = squarepack.load_case(CASES / "graded_square.json")
+    previous = squarepack.mesh(case)
+    path = tmp_path / "g.npz"
+    squarepack.save_packing(previous, path)
+    a = squarepack.remesh(previous, case, mesh=kind)
+    b = squarepack.remesh(path, case, mesh=kind)
+    np.testing.assert_array_equal(a.points, b.points)
+    np.testing.assert_array_equal(a.quads, b.quads)
+    assert a.report["valid"]
+
+
+def test_a_size_change_is_seen_and_the_cells_follow_it(tmp_path: Path) -> None:
+    # d × 0.9: the previous cells are carried to the new spacing before the dynamics, so the
+    # warm run needs far fewer iterations than meshing from scratch and ends with as many cells.
+    previous = squarepack.mesh(squarepack.load_case(CASES / "graded_square.json"))
+    case = _changed("graded_square", tmp_path)
+    cold = squarepack.mesh(case)
+    warm = squarepack.remesh(previous, case)
+    assert warm.packing["iterations"] < 0.5 * cold.packing["iterations"]
+    assert warm.packing["final_cells"] == pytest.approx(cold.packing["final_cells"], rel=0.08)
+    # Without the sides (a bare array of centres) the change cannot be seen: more iterations.
+    bare = squarepack.remesh(squarepack.face_cells(previous), case)
+    assert bare.report["valid"]
+    assert warm.packing["iterations"] < bare.packing["iterations"]
+
+
 def _changed(name: str, tmp: Path) -> squarepack.Case:
     doc = copy.deepcopy(_doc(name))
     if name == "plate_hole":
