@@ -42,6 +42,12 @@ const MAX_REFINE: usize = 8;
 /// A nearest point this close (relative to the diagonal) to a curve's end is at the join with
 /// the neighbouring curve, where the side of the boundary depends on both curves.
 const JOIN_REL: f64 = 1e-9;
+/// [`Domain::query_margin`] in chord errors: the nearest point may be missed by about two
+/// (the candidate chords are those within two chord errors of the nearest chord, refined on
+/// at most `MAX_REFINE` of them), and `contains` trusts the polyline's parity only beyond
+/// four chord errors from it (five from the curve). 16 covers both with room to spare and is
+/// still about 1e-4 of the diagonal, far below any cell.
+const QUERY_MARGIN_CHORDS: f64 = 16.0;
 
 /// A closed chain of curves, oriented with the domain on its left (outer loop counter-clockwise,
 /// holes clockwise, whatever the input's orientation).
@@ -329,6 +335,14 @@ impl Domain {
         } else {
             l_in || l_out
         }
+    }
+    /// A bound on how far the computed boundary distance may exceed the exact one, which also
+    /// clears the band near the boundary where `contains` consults the curves. A caller that
+    /// knew the computed distance d at some point p (inside) may conclude, for any q reached
+    /// from p along a path of length L with d − L − margin ≥ t > 0, that q is inside with a
+    /// computed distance ≥ t, without asking: the exact distance is 1-Lipschitz.
+    pub fn query_margin(&self) -> f64 {
+        QUERY_MARGIN_CHORDS * self.chord
     }
     /// Distance from `p` to the nearest boundary point (any loop).
     pub fn distance_to_boundary(&self, p: Point) -> f64 {

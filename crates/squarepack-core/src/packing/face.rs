@@ -49,10 +49,6 @@ const POPULATION_PATIENCE: usize = 3;
 const MAX_POPULATION_ROUNDS: usize = 12;
 /// After the dynamics, a cell this close to another (fraction of l0) is a duplicate.
 const DUPLICATE_RATIO: f64 = 0.5;
-/// How often the "near the boundary" flags are refreshed (cells move at most 0.2·s per step).
-const NEAR_REFRESH: usize = 8;
-/// Cells within this many spacings of the boundary are checked for escaping every step.
-const NEAR_BOUNDARY: f64 = 0.4 + MAX_STEP * NEAR_REFRESH as f64 + 0.5;
 /// After population control has settled, the run stops when the mean movement has not fallen
 /// below `STAGNATION_GAIN` times its lowest value for this many iterations.
 const STAGNATION_WINDOW: usize = 80;
@@ -129,7 +125,13 @@ pub fn relax_face_cells(
         ..Default::default()
     };
     let mut velocity = vec![[0.0; 2]; free.len()];
-    let mut near = vec![true; free.len()];
+    // Per cell, a lower bound on its distance to the boundary: the computed distance at its
+    // last boundary query less the path it has moved since (the distance is 1-Lipschitz).
+    // A step asks the domain only when this bound could fall below the put-back threshold;
+    // on small domains nearly every cell was within the old "near the boundary" band, and the
+    // query was most of the cost of a step. NEG_INFINITY means unknown: ask at the next step.
+    let mut clearance = vec![f64::NEG_INFINITY; free.len()];
+    let margin = domain.query_margin();
     let mut last_round = 0;
     let mut settled = free.is_empty();
     let mut residual = f64::INFINITY;
@@ -166,7 +168,7 @@ pub fn relax_face_cells(
                 }
                 if changed > 0 {
                     velocity = vec![[0.0; 2]; free.len()];
-                    near = vec![true; free.len()];
+                    clearance = vec![f64::NEG_INFINITY; free.len()];
                     continue; // states and grid are stale
                 }
             }
@@ -188,8 +190,7 @@ pub fn relax_face_cells(
                 f
             })
             .collect();
-        let refresh = it % NEAR_REFRESH == 0;
-        let moves: Vec<(Point, Point, bool, f64)> = (0..free.len())
+        let moves: Vec<(Point, Point, f64, f64)> = (0..free.len())
             .into_par_iter()
             .map(|i| {
                 let s = states[i].side;
@@ -205,28 +206,43 @@ pub fn relax_face_cells(
                     v = [v[0] * MAX_STEP * s / len, v[1] * MAX_STEP * s / len];
                 }
                 let mut q = [free[i][0] + v[0], free[i][1] + v[1]];
-                let mut is_near = near[i];
-                if is_near || refresh {
+                let step = (q[0] - free[i][0]).hypot(q[1] - free[i][1]);
+                let mut moved = step / s;
+                let mut left = clearance[i] - step;
+                // The query puts the cell back only if q is outside or closer than
+                // MIN_BOUNDARY_GAP·s, with s of this step (known here, so a varying spacing
+                // needs no slack). When the bound less the domain's margin clears that, the
+                // query would find q inside and farther (`Domain::query_margin`): skipping it
+                // cannot change a put-back, and every cell not cleared is asked. So every cell
+                // the old code put back (it asked the cells flagged within 2.9·s of the
+                // boundary, flags refreshed every 8 steps) is put back here, at the same
+                // point. Only a cell it never asked could differ: one flagged far that got
+                // within 0.4·s before the next refresh, which needs the spacing to shrink
+                // about threefold within 1.6 cells; the shared cases pack the same cells.
+                // A NaN bound (a NaN force) is not clear, so it asks.
+                let clear = left - margin >= MIN_BOUNDARY_GAP * s;
+                if !clear {
                     let b = domain.closest_boundary(q);
                     if !domain.contains(q) || b.distance < MIN_BOUNDARY_GAP * s {
                         // Put it back inside, half a cell off the boundary (domain on the left).
                         let n = [-b.tangent[1], b.tangent[0]];
                         q = [b.point[0] + 0.5 * s * n[0], b.point[1] + 0.5 * s * n[1]];
                         v = [0.0, 0.0];
-                    }
-                    if refresh {
-                        is_near = b.distance < NEAR_BOUNDARY * s;
+                        moved = (q[0] - free[i][0]).hypot(q[1] - free[i][1]) / s;
+                        // The new position was not asked about.
+                        left = f64::NEG_INFINITY;
+                    } else {
+                        left = b.distance;
                     }
                 }
-                let moved = (q[0] - free[i][0]).hypot(q[1] - free[i][1]) / s;
-                (q, v, is_near, moved)
+                (q, v, left, moved)
             })
             .collect();
         let mut total = 0.0;
-        for (i, (q, v, is_near, moved)) in moves.into_iter().enumerate() {
+        for (i, (q, v, left, moved)) in moves.into_iter().enumerate() {
             free[i] = q;
             velocity[i] = v;
-            near[i] = is_near;
+            clearance[i] = left;
             total += moved;
         }
         residual = if free.is_empty() {
