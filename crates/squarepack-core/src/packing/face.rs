@@ -339,10 +339,9 @@ fn control_population(
         })
         .filter_map(|q| {
             let c = fields.state(q);
-            if !domain.contains(q) || domain.distance_to_boundary(q) < INSERT_BOUNDARY_GAP * c.side
-            {
-                return None;
-            }
+            // The neighbour test first: in a packed lattice most side-by-side positions hold a
+            // cell, and it is far cheaper than the two boundary queries (the same conditions,
+            // so the same candidates).
             let mut free_here = true;
             grid.for_each_near(q, SEARCH_RADIUS * c.side, |j| {
                 if free_here
@@ -352,7 +351,13 @@ fn control_population(
                     free_here = false;
                 }
             });
-            free_here.then_some(c)
+            if !free_here
+                || !domain.contains(q)
+                || domain.distance_to_boundary(q) < INSERT_BOUNDARY_GAP * c.side
+            {
+                return None;
+            }
+            Some(c)
         })
         .collect();
     // Candidates may crowd each other: accept them one by one, in a fixed order, checking each
