@@ -90,8 +90,25 @@ fn seg_box(s: &Seg) -> (Point, Point) {
 fn box_dist(p: Point, lo: Point, hi: Point) -> f64 {
     let dx = (lo[0] - p[0]).max(p[0] - hi[0]).max(0.0);
     let dy = (lo[1] - p[1]).max(p[1] - hi[1]).max(0.0);
-    dx.hypot(dy)
+    // hypot(x, 0) is |x| exactly (C Annex F), so a point level with the box along one axis
+    // gets the same value without the call: box_dist's hypot was 11% of the samples of a whole
+    // plate_hole run (perf), and most boxes a query meets are level with it along x or y.
+    // With the cached distances below: plate_hole seeding 13.3 → 9.7 ms, same answers.
+    if dx == 0.0 {
+        dy
+    } else if dy == 0.0 {
+        dx
+    } else {
+        dx.hypot(dy)
+    }
 }
+
+/// Traversal stack capacity: deeper than the tree of any boundary (a million segments are 18
+/// levels deep), so a query does not grow the stack by reallocation.
+const STACK_CAPACITY: usize = 32;
+/// Room for the candidates of a typical nearest-point query (those pushed while the bound
+/// tightens), so it allocates once.
+const CANDIDATE_CAPACITY: usize = 16;
 
 impl SegIndex {
     pub fn new(mut segs: Vec<Seg>) -> SegIndex {
@@ -106,15 +123,17 @@ impl SegIndex {
     /// Segments within `slack` of the nearest one to `p`, as (segment index, distance), nearest
     /// first.
     pub fn nearest(&self, p: Point, slack: f64) -> Vec<(usize, f64)> {
-        let mut out: Vec<(usize, f64)> = Vec::new();
+        let mut out: Vec<(usize, f64)> = Vec::with_capacity(CANDIDATE_CAPACITY);
         if self.nodes.is_empty() {
             return out;
         }
         let mut best = f64::INFINITY;
-        let mut stack = vec![0u32];
-        while let Some(i) = stack.pop() {
+        // Each node with its box distance, worked out once when it is pushed.
+        let mut stack: Vec<(u32, f64)> = Vec::with_capacity(STACK_CAPACITY);
+        stack.push((0, box_dist(p, self.nodes[0].lo, self.nodes[0].hi)));
+        while let Some((i, d)) = stack.pop() {
             let n = &self.nodes[i as usize];
-            if box_dist(p, n.lo, n.hi) > best + slack {
+            if d > best + slack {
                 continue;
             }
             if n.leaf {
@@ -130,10 +149,11 @@ impl SegIndex {
                 // Nearer child last, so it is popped first and tightens the bound early.
                 let (l, r) = (n.first, n.count);
                 let (nl, nr) = (&self.nodes[l as usize], &self.nodes[r as usize]);
-                if box_dist(p, nl.lo, nl.hi) < box_dist(p, nr.lo, nr.hi) {
-                    stack.extend([r, l]);
+                let (dl, dr) = (box_dist(p, nl.lo, nl.hi), box_dist(p, nr.lo, nr.hi));
+                if dl < dr {
+                    stack.extend([(r, dr), (l, dl)]);
                 } else {
-                    stack.extend([l, r]);
+                    stack.extend([(l, dl), (r, dr)]);
                 }
             }
         }
@@ -181,7 +201,8 @@ impl SegIndex {
         if self.nodes.is_empty() {
             return;
         }
-        let mut stack = vec![0u32];
+        let mut stack = Vec::with_capacity(STACK_CAPACITY);
+        stack.push(0u32);
         while let Some(i) = stack.pop() {
             let n = &self.nodes[i as usize];
             if n.lo[0] > hi[0] || n.hi[0] < lo[0] || n.lo[1] > hi[1] || n.hi[1] < lo[1] {
