@@ -124,6 +124,13 @@ pub fn relax_face_cells(
         boundary_cells: fixed.len(),
         ..Default::default()
     };
+    let nfixed = fixed.len();
+    // The states of the fixed cells, then those of the free cells (refilled every iteration),
+    // and their centres: buffers kept across iterations. The free cells' states come from the
+    // previous iteration's step, except at the start and after population control.
+    let mut all: Vec<CellState> = fixed_states;
+    let mut positions: Vec<Point> = Vec::with_capacity(nfixed + free.len());
+    let mut states_known = false;
     let mut velocity = vec![[0.0; 2]; free.len()];
     // Per cell, a lower bound on its distance to the boundary: the computed distance at its
     // last boundary query less the path it has moved since (the distance is 1-Lipschitz).
@@ -145,12 +152,15 @@ pub fn relax_face_cells(
         if progress.cancelled() {
             return Err(Error::Cancelled);
         }
-        let states: Vec<CellState> = free.par_iter().map(|&x| fields.state(x)).collect();
-        let all: Vec<CellState> = fixed_states.iter().chain(states.iter()).copied().collect();
-        let positions: Vec<Point> = all.iter().map(|c| c.x).collect();
+        if !states_known {
+            all.truncate(nfixed);
+            all.par_extend(free.par_iter().map(|&x| fields.state(x)));
+        }
+        let states = &all[nfixed..];
+        positions.clear();
+        positions.extend(all.iter().map(|c| c.x));
         let bucket = mean_side(&all);
         let grid = CellGrid::build(&positions, bucket);
-        let nfixed = fixed.len();
 
         if !settled
             && it >= warmup
@@ -169,82 +179,88 @@ pub fn relax_face_cells(
                 if changed > 0 {
                     velocity = vec![[0.0; 2]; free.len()];
                     clearance = vec![f64::NEG_INFINITY; free.len()];
+                    states_known = false;
                     continue; // states and grid are stale
                 }
             }
         }
 
-        let force: Vec<Point> = (0..free.len())
-            .into_par_iter()
-            .map(|i| {
-                let a = &states[i];
-                let me = (nfixed + i) as u32;
-                let mut f = [0.0, 0.0];
-                grid.for_each_near(a.x, SEARCH_RADIUS * a.side, |j| {
-                    if j != me {
-                        let g = model.on(a, &all[j as usize]);
-                        f[0] += g[0];
-                        f[1] += g[1];
-                    }
-                });
-                f
-            })
-            .collect();
-        let moves: Vec<(Point, Point, f64, f64)> = (0..free.len())
-            .into_par_iter()
-            .map(|i| {
-                let s = states[i].side;
-                let mut v = [STEP * s * force[i][0], STEP * s * force[i][1]];
-                if params.integrator == Integrator::SecondOrder {
-                    v = [
-                        MOMENTUM * velocity[i][0] + v[0],
-                        MOMENTUM * velocity[i][1] + v[1],
-                    ];
+        // One cell's step: the force on it, then its move. Each reads only the states of
+        // this iteration, so the cells are independent and any order or thread count gives
+        // the same numbers.
+        let step = |i: usize| -> (Point, Point, f64, f64, CellState) {
+            let a = &states[i];
+            let me = (nfixed + i) as u32;
+            let mut force = [0.0, 0.0];
+            grid.for_each_near(a.x, SEARCH_RADIUS * a.side, |j| {
+                if j != me {
+                    let g = model.on(a, &all[j as usize]);
+                    force[0] += g[0];
+                    force[1] += g[1];
                 }
-                let len = v[0].hypot(v[1]);
-                if len > MAX_STEP * s {
-                    v = [v[0] * MAX_STEP * s / len, v[1] * MAX_STEP * s / len];
+            });
+            let s = a.side;
+            let mut v = [STEP * s * force[0], STEP * s * force[1]];
+            if params.integrator == Integrator::SecondOrder {
+                v = [
+                    MOMENTUM * velocity[i][0] + v[0],
+                    MOMENTUM * velocity[i][1] + v[1],
+                ];
+            }
+            let len = v[0].hypot(v[1]);
+            if len > MAX_STEP * s {
+                v = [v[0] * MAX_STEP * s / len, v[1] * MAX_STEP * s / len];
+            }
+            let mut q = [free[i][0] + v[0], free[i][1] + v[1]];
+            let step = (q[0] - free[i][0]).hypot(q[1] - free[i][1]);
+            let mut moved = step / s;
+            let mut left = clearance[i] - step;
+            // The query puts the cell back only if q is outside or closer than
+            // MIN_BOUNDARY_GAP·s, with s of this step (known here, so a varying spacing
+            // needs no slack). When the bound less the domain's margin clears that, the
+            // query would find q inside and farther (`Domain::query_margin`): skipping it
+            // cannot change a put-back, and every cell not cleared is asked. So every cell
+            // the old code put back (it asked the cells flagged within 2.9·s of the
+            // boundary, flags refreshed every 8 steps) is put back here, at the same
+            // point. Only a cell it never asked could differ: one flagged far that got
+            // within 0.4·s before the next refresh, which needs the spacing to shrink
+            // about threefold within 1.6 cells; the shared cases pack the same cells.
+            // A NaN bound (a NaN force) is not clear, so it asks.
+            let clear = left - margin >= MIN_BOUNDARY_GAP * s;
+            if !clear {
+                let b = domain.closest_boundary(q);
+                if !domain.contains(q) || b.distance < MIN_BOUNDARY_GAP * s {
+                    // Put it back inside, half a cell off the boundary (domain on the left).
+                    let n = [-b.tangent[1], b.tangent[0]];
+                    q = [b.point[0] + 0.5 * s * n[0], b.point[1] + 0.5 * s * n[1]];
+                    v = [0.0, 0.0];
+                    moved = (q[0] - free[i][0]).hypot(q[1] - free[i][1]) / s;
+                    // The new position was not asked about.
+                    left = f64::NEG_INFINITY;
+                } else {
+                    left = b.distance;
                 }
-                let mut q = [free[i][0] + v[0], free[i][1] + v[1]];
-                let step = (q[0] - free[i][0]).hypot(q[1] - free[i][1]);
-                let mut moved = step / s;
-                let mut left = clearance[i] - step;
-                // The query puts the cell back only if q is outside or closer than
-                // MIN_BOUNDARY_GAP·s, with s of this step (known here, so a varying spacing
-                // needs no slack). When the bound less the domain's margin clears that, the
-                // query would find q inside and farther (`Domain::query_margin`): skipping it
-                // cannot change a put-back, and every cell not cleared is asked. So every cell
-                // the old code put back (it asked the cells flagged within 2.9·s of the
-                // boundary, flags refreshed every 8 steps) is put back here, at the same
-                // point. Only a cell it never asked could differ: one flagged far that got
-                // within 0.4·s before the next refresh, which needs the spacing to shrink
-                // about threefold within 1.6 cells; the shared cases pack the same cells.
-                // A NaN bound (a NaN force) is not clear, so it asks.
-                let clear = left - margin >= MIN_BOUNDARY_GAP * s;
-                if !clear {
-                    let b = domain.closest_boundary(q);
-                    if !domain.contains(q) || b.distance < MIN_BOUNDARY_GAP * s {
-                        // Put it back inside, half a cell off the boundary (domain on the left).
-                        let n = [-b.tangent[1], b.tangent[0]];
-                        q = [b.point[0] + 0.5 * s * n[0], b.point[1] + 0.5 * s * n[1]];
-                        v = [0.0, 0.0];
-                        moved = (q[0] - free[i][0]).hypot(q[1] - free[i][1]) / s;
-                        // The new position was not asked about.
-                        left = f64::NEG_INFINITY;
-                    } else {
-                        left = b.distance;
-                    }
-                }
-                (q, v, left, moved)
-            })
-            .collect();
+            }
+            // The state at the new position, for the next iteration: computed here, the
+            // states cost no fan-out of their own.
+            (q, v, left, moved, fields.state(q))
+        };
+        // One fan-out per iteration, even for a few dozen cells: one thread was slower on
+        // every small case measured with the second core free (graded_square, 47 cells:
+        // dynamics 5.1 → 6.3 ms; plate_hole, 233: 16.2 → 28.1 ms), and faster only when the
+        // machine was loaded.
+        let moves: Vec<(Point, Point, f64, f64, CellState)> =
+            (0..free.len()).into_par_iter().map(step).collect();
         let mut total = 0.0;
-        for (i, (q, v, left, moved)) in moves.into_iter().enumerate() {
+        all.truncate(nfixed);
+        for (i, (q, v, left, moved, state)) in moves.into_iter().enumerate() {
             free[i] = q;
             velocity[i] = v;
             clearance[i] = left;
+            all.push(state);
             total += moved;
         }
+        states_known = true;
         residual = if free.is_empty() {
             0.0
         } else {
