@@ -46,7 +46,7 @@ const JOIN_REL: f64 = 1e-9;
 /// (the candidate chords are those within two chord errors of the nearest chord, refined on
 /// at most `MAX_REFINE` of them), and `contains` trusts the polyline's parity only beyond
 /// four chord errors from it (five from the curve). 16 covers both with room to spare and is
-/// still about 1e-4 of the diagonal, far below any cell.
+/// still 1.6e-4 of the diagonal, far below any cell (a plate_hole cell is about 0.04 of it).
 const QUERY_MARGIN_CHORDS: f64 = 16.0;
 
 /// A closed chain of curves, oriented with the domain on its left (outer loop counter-clockwise,
