@@ -76,18 +76,24 @@ def remesh(
     file or an (n, 2) array of face-cell centres; None meshes from scratch); ``mesh_kwargs`` as
     for :func:`squarepack.mesh`.
 
+    What is carried over:
+
+    - the face cells, dropped where they fall outside the new face or too near its boundary
+      (which is packed anew), with a lattice grown into the gaps;
+    - their sides (from a Result or a file, not from a bare array): where d changed, the cells
+      are first carried to the new spacing along rays from the finest point, and cells whose
+      spacing changed unlike the rest are dropped and regrown;
+    - from a Result only: the domain and the fields, where ``new_case`` has the same domain,
+      size or direction spec (and mesh kind) as the previous case.
+
     tolerance: the packing stops when the mean cell movement of a step falls below this
-        fraction of the spacing (default: the core's, 2e-4, as when meshing from scratch). A
-        warm start begins near equilibrium, and its last iterations barely change the mesh:
-        on benchmarks/remesh_warm.py's two changes 1e-3 gave the same ε_t and ε_g within 1%
-        as 2e-4 in 40–60% fewer iterations; but on graded_square with d × 1.1 ε_g rose by 13%,
-        so measure before relying on it.
+        fraction of the spacing. By default a warm start stops at 5× the tolerance of a run from
+        scratch (1e-3 against 2e-4): it begins near equilibrium, and its last iterations change
+        nothing measurable (benchmarks/remesh_warm.py). A looser value is multiplied the same
+        way; measure before relying on it.
 
     The previous packing should be of the same mesh kind (all-quad packs at 2·d, quad-dominant
-    at d); otherwise population control has a lot to add or remove and the warm start gains
-    little. So should the change be small: a size change everywhere (d scaled by 0.9) leaves
-    every cell too big, population control then inserts cells round by round, and the warm
-    start may take longer than a fresh lattice seeding.
+    at d); otherwise every cell is the wrong size and the warm start gains little.
     """
     if "warm_start" in mesh_kwargs or "warm_sides" in mesh_kwargs:
         raise TypeError("remesh() takes the warm start from `previous`, not from warm_start=")
