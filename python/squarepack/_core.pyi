@@ -150,12 +150,16 @@ def generate(
     check: bool = True,
     warm_start: Optional[FloatArray] = None,
     warm_sides: Optional[FloatArray] = None,
+    previous: Optional[MeshResult] = None,
+    warm_angles: Optional[FloatArray] = None,
 ) -> MeshResult:
     """Run the whole pipeline. `check`: raise MeshError if the mesh fails the validity check.
 
     `warm_start`: (n, 2) face-cell centres of a previous packing to start the dynamics from
-    (paper §4.3), e.g. ``result.cell_centres[~result.cell_is_boundary]``; `warm_sides`: (n,)
-    the spacing each was packed at (``result.cell_sides`` of the same cells), so that a changed
-    size field is seen.
+    (paper §4.3), e.g. ``result.cell_centres[~result.cell_is_boundary]``; `warm_sides` and
+    `warm_angles`: (n,) the spacing and cross angle each was packed at (``cell_sides`` and
+    ``cell_angles`` of the same cells), so that a changed size or direction field is seen.
+    `previous`: a whole previous result instead of `warm_start` (its cells, sides and angles,
+    and its domain and fields where the case leaves them unchanged).
 
     Raises InputError, MeshError, or KeyboardInterrupt (Ctrl-C or the callback returned False)."""

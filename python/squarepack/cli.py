@@ -127,11 +127,11 @@ def _mesh(args: argparse.Namespace) -> int:
     from . import load_case, mesh
 
     case = load_case(args.case)
-    warm = sides = None
+    warm = sides = angles = None
     if args.warm_from:
         from .remesh import warm_cells
 
-        warm, sides = warm_cells(args.warm_from)
+        warm, sides, angles = warm_cells(args.warm_from)
     bar = ProgressBar(not args.quiet)
     try:
         result = mesh(
@@ -145,6 +145,7 @@ def _mesh(args: argparse.Namespace) -> int:
             progress=bar,
             warm_start=warm,
             warm_sides=sides,
+            warm_angles=angles,
         )
     finally:
         bar.close()

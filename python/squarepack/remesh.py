@@ -38,31 +38,33 @@ def face_cells(previous: PackingLike) -> Optional[np.ndarray]:
     return warm_cells(previous)[0]
 
 
-def warm_cells(previous: PackingLike) -> tuple[Optional[np.ndarray], Optional[np.ndarray]]:
-    """The face-cell centres (n, 2) of a previous packing and the spacing (n,) each was packed
-    at, when known (a Result or a packing file; a bare array has none)."""
+WarmCells = tuple[Optional[np.ndarray], Optional[np.ndarray], Optional[np.ndarray]]
+
+
+def warm_cells(previous: PackingLike) -> WarmCells:
+    """The face-cell centres (n, 2) of a previous packing, and the spacing (n,) and cross angle
+    (n,) each was packed at when known (a Result or a packing file; a bare array has neither)."""
     if previous is None:
-        return None, None
+        return None, None, None
     if isinstance(previous, Result):
         core = previous._core
-        face = ~np.asarray(core.cell_is_boundary, bool)
-        return (
-            np.ascontiguousarray(np.asarray(core.cell_centres)[face]),
-            np.ascontiguousarray(np.asarray(core.cell_sides, float)[face]),
-        )
-    if isinstance(previous, (str, os.PathLike)):
-        d = read_packing(previous)
-        face = ~d["is_boundary"]
-        return (
-            np.ascontiguousarray(d["centres"][face]),
-            np.ascontiguousarray(d["sides"][face]),
-        )
-    pts = np.asarray(previous, dtype=float)
-    if pts.ndim != 2 or pts.shape[1] != 2:
-        raise InputError(
-            f"a warm start must be an (n, 2) array of cell centres, got shape {pts.shape}"
-        )
-    return np.ascontiguousarray(pts), None
+        data = {
+            "centres": np.asarray(core.cell_centres, float),
+            "sides": np.asarray(core.cell_sides, float),
+            "angles": np.asarray(core.cell_angles, float),
+            "is_boundary": np.asarray(core.cell_is_boundary, bool),
+        }
+    elif isinstance(previous, (str, os.PathLike)):
+        data = read_packing(previous)
+    else:
+        pts = np.asarray(previous, dtype=float)
+        if pts.ndim != 2 or pts.shape[1] != 2:
+            raise InputError(
+                f"a warm start must be an (n, 2) array of cell centres, got shape {pts.shape}"
+            )
+        return np.ascontiguousarray(pts), None, None
+    face = ~data["is_boundary"]
+    return tuple(np.ascontiguousarray(data[k][face]) for k in ("centres", "sides", "angles"))
 
 
 def remesh(
@@ -80,9 +82,10 @@ def remesh(
 
     - the face cells, dropped where they fall outside the new face or too near its boundary
       (which is packed anew), with a lattice grown into the gaps;
-    - their sides (from a Result or a file, not from a bare array): where d changed, the cells
-      are first carried to the new spacing along rays from the finest point, and cells whose
-      spacing changed unlike the rest are dropped and regrown;
+    - their sides and cross angles (from a Result or a file, not from a bare array): where d
+      or v changed, the cells are first carried to the new spacing along rays from the finest
+      point and turned with the cross, and cells whose spacing or cross changed unlike the rest
+      are dropped and regrown;
     - from a Result only: the domain and the fields, where ``new_case`` has the same domain,
       size or direction spec (and mesh kind) as the previous case.
 
@@ -95,7 +98,7 @@ def remesh(
     The previous packing should be of the same mesh kind (all-quad packs at 2·d, quad-dominant
     at d); otherwise every cell is the wrong size and the warm start gains little.
     """
-    if "warm_start" in mesh_kwargs or "warm_sides" in mesh_kwargs:
+    if {"warm_start", "warm_sides", "warm_angles"} & mesh_kwargs.keys():
         raise TypeError("remesh() takes the warm start from `previous`, not from warm_start=")
     progress = mesh_kwargs.pop("progress", None)
     check = mesh_kwargs.pop("check", True)
@@ -113,8 +116,16 @@ def remesh(
             new_case._core, json.dumps(params), progress, check, previous=previous._core
         )
     else:
-        warm, sides = warm_cells(previous)
-        core = _core.generate(new_case._core, json.dumps(params), progress, check, warm, sides)
+        warm, sides, angles = warm_cells(previous)
+        core = _core.generate(
+            new_case._core,
+            json.dumps(params),
+            progress,
+            check,
+            warm,
+            sides,
+            warm_angles=angles,
+        )
     return Result(core)
 
 

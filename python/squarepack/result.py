@@ -99,6 +99,7 @@ def mesh(
     check: bool = True,
     warm_start: Optional[np.ndarray] = None,
     warm_sides: Optional[np.ndarray] = None,
+    warm_angles: Optional[np.ndarray] = None,
 ) -> "Result":
     """Mesh a case.
 
@@ -108,13 +109,26 @@ def mesh(
         returning ``False`` stops the run (so does Ctrl-C), raising KeyboardInterrupt.
     check: raise MeshError if the final mesh fails the validity check (default).
     warm_start: (n, 2) face-cell centres of a previous packing to start the dynamics from.
-    warm_sides: (n,) the spacing each of those cells was packed at; with it a changed size
-        field is seen and the previous cells are scaled to it before the dynamics.
+    warm_sides, warm_angles: (n,) the spacing and the cross angle (radians) each of those
+        cells was packed at; with them a changed size or direction field is seen and the
+        previous cells are carried to it before the dynamics (see :func:`squarepack.remesh`).
     """
     params = _params_json(mesh, seed, max_elements, merge, max_iterations, smoothing, integrator)
     warm = None if warm_start is None else np.ascontiguousarray(warm_start, dtype=float)
-    sides = None if warm_sides is None else np.ascontiguousarray(warm_sides, dtype=float)
-    return Result(_core.generate(case._core, params, progress, check, warm, sides))
+    def per_cell(a: Optional[np.ndarray]) -> Optional[np.ndarray]:
+        return None if a is None else np.ascontiguousarray(a, dtype=float)
+
+    return Result(
+        _core.generate(
+            case._core,
+            params,
+            progress,
+            check,
+            warm,
+            per_cell(warm_sides),
+            warm_angles=per_cell(warm_angles),
+        )
+    )
 
 
 class Result:

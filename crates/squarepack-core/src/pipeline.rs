@@ -43,8 +43,8 @@ pub struct MeshResult {
 /// Where a warm start comes from.
 #[derive(Clone, Copy)]
 pub enum Warm<'a> {
-    /// A previous run in memory: its face cells and their sides start the packing, and its
-    /// domain and fields are reused where the new case leaves them unchanged.
+    /// A previous run in memory: its face cells, with their sides and crosses, start the
+    /// packing, and its domain and fields are reused where the new case leaves them unchanged.
     Result(&'a MeshResult),
     /// Only cells (a packing file, an array of centres).
     Cells(WarmStart<'a>),
@@ -154,17 +154,20 @@ pub fn generate_unchecked(
         kind,
     } = prepare_from(case, params, previous)?;
     lap("fields", &mut timings)?;
-    let face_cells: Option<(Vec<Point>, Vec<f64>)> = previous.map(|p| {
-        (0..p.packing.points.len())
+    let face_cells = previous.map(|p| {
+        let face: Vec<usize> = (0..p.packing.points.len())
             .filter(|&i| p.packing.boundary[i].is_none())
-            .map(|i| (p.packing.points[i], p.packing.side[i]))
-            .unzip()
+            .collect();
+        let pick = |v: &[f64]| face.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+        let points: Vec<Point> = face.iter().map(|&i| p.packing.points[i]).collect();
+        (points, pick(&p.packing.side), pick(&p.packing.angle))
     });
     let cells = match (warm_start, &face_cells) {
         (Some(Warm::Cells(w)), _) => Some(w),
-        (_, Some((cells, sides))) => Some(WarmStart {
+        (_, Some((cells, sides, angles))) => Some(WarmStart {
             cells,
             sides: Some(sides),
+            angles: Some(angles),
         }),
         _ => None,
     };

@@ -388,11 +388,12 @@ fn prepare(py: Python<'_>, case: &PyCase, params: Option<&str>) -> PyResult<PyPr
         .map(|inner| PyPrepared { inner })
 }
 
-/// Run the whole pipeline; `warm_start` (n, 2) are face cells of a previous packing and
-/// `warm_sides` (n,) the spacing each was packed at; or `previous`, a whole previous result
-/// (its cells, and its fields where the case left them unchanged).
+/// Run the whole pipeline; `warm_start` (n, 2) are face cells of a previous packing,
+/// `warm_sides` (n,) the spacing and `warm_angles` (n,) the cross angle each was packed at; or
+/// `previous`, a whole previous result (its cells, and its fields where the case left them
+/// unchanged).
 #[pyfunction]
-#[pyo3(signature = (case, params=None, progress=None, check=true, warm_start=None, warm_sides=None, previous=None))]
+#[pyo3(signature = (case, params=None, progress=None, check=true, warm_start=None, warm_sides=None, previous=None, warm_angles=None))]
 #[allow(clippy::too_many_arguments)]
 fn generate(
     py: Python<'_>,
@@ -403,6 +404,7 @@ fn generate(
     warm_start: Option<PyReadonlyArray2<f64>>,
     warm_sides: Option<PyReadonlyArray1<f64>>,
     previous: Option<Py<PyResult_>>,
+    warm_angles: Option<PyReadonlyArray1<f64>>,
 ) -> PyResult<PyResult_> {
     if previous.is_some() && warm_start.is_some() {
         return Err(InputError::new_err(
@@ -415,16 +417,21 @@ fn generate(
         None => None,
         Some(a) => Some(warm_points(a)?),
     };
-    let sides = match (&warm, warm_sides) {
-        (_, None) => None,
-        (None, Some(_)) => return Err(InputError::new_err("warm_sides given without warm_start")),
-        (Some(cells), Some(s)) => Some(warm_side_values(s, cells.len())?),
+    let per_cell = |a: Option<PyReadonlyArray1<f64>>, what: &str, positive: bool| match (&warm, a) {
+        (_, None) => Ok(None),
+        (None, Some(_)) => Err(InputError::new_err(format!(
+            "{what} given without warm_start"
+        ))),
+        (Some(cells), Some(a)) => warm_cell_values(a, cells.len(), what, positive).map(Some),
     };
+    let sides = per_cell(warm_sides, "warm_sides", true)?;
+    let angles = per_cell(warm_angles, "warm_angles", false)?;
     let warm = match (&previous, warm.as_deref()) {
         (Some(p), _) => Some(Warm::Result(&p.get().inner)),
         (None, Some(cells)) => Some(Warm::Cells(WarmStart {
             cells,
             sides: sides.as_deref(),
+            angles: angles.as_deref(),
         })),
         (None, None) => None,
     };
@@ -444,18 +451,27 @@ fn generate(
     Ok(PyResult_ { inner: result })
 }
 
-fn warm_side_values(a: PyReadonlyArray1<f64>, n: usize) -> PyResult<Vec<f64>> {
-    let sides: Vec<f64> = a.as_array().iter().copied().collect();
-    if sides.len() != n {
+fn warm_cell_values(
+    a: PyReadonlyArray1<f64>,
+    n: usize,
+    what: &str,
+    positive: bool,
+) -> PyResult<Vec<f64>> {
+    let values: Vec<f64> = a.as_array().iter().copied().collect();
+    if values.len() != n {
         return Err(InputError::new_err(format!(
-            "warm_sides has {} values for {n} warm_start cells",
-            sides.len()
+            "{what} has {} values for {n} warm_start cells",
+            values.len()
         )));
     }
-    if sides.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
-        return Err(InputError::new_err("warm_sides must be finite and > 0"));
+    if values
+        .iter()
+        .any(|v| !v.is_finite() || (positive && *v <= 0.0))
+    {
+        let need = if positive { "finite and > 0" } else { "finite" };
+        return Err(InputError::new_err(format!("{what} must be {need}")));
     }
-    Ok(sides)
+    Ok(values)
 }
 
 fn warm_points(a: PyReadonlyArray2<f64>) -> PyResult<Vec<[f64; 2]>> {

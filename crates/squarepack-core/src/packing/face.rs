@@ -35,11 +35,17 @@ const INSERT_BOUNDARY_GAP: f64 = 0.75;
 /// back inside (overlap with the boundary cells is then resolved by population control).
 const MIN_BOUNDARY_GAP: f64 = 0.4;
 /// The dynamics settle for this many iterations before population control first acts ...
-pub const WARMUP_ITERATIONS: usize = 20;
+const WARMUP_ITERATIONS: usize = 20;
 /// ... or this many when they start from a previous packing, already near equilibrium.
-pub const WARM_WARMUP_ITERATIONS: usize = 5;
-/// Iterations between two population-control rounds.
+const WARM_WARMUP_ITERATIONS: usize = 5;
+/// Iterations between two population-control rounds ...
 const POPULATION_INTERVAL: usize = 15;
+/// ... or this many from a previous packing, whose few new cells settle within a few steps.
+/// With `WARM_TOLERANCE_FACTOR`, measured on nine small changes of the shared cases (a hole
+/// moved, d × 0.9/0.95/1.1, the cross turned by 5°; see benchmarks/RESULTS.md): warm
+/// iterations 36 → 18 (plate_hole, hole moved), 44 → 31 (graded_square, d × 0.9), 300 → 17
+/// from scratch on partial_directions, ε_t and ε_g as at 15 and 5×.
+const WARM_POPULATION_INTERVAL: usize = 5;
 /// Population control acts only near equilibrium: mean movement below this fraction of s ...
 const POPULATION_RESIDUAL: f64 = 0.01;
 /// ... or after this many intervals without reaching it.
@@ -55,8 +61,8 @@ const STAGNATION_WINDOW: usize = 80;
 const STAGNATION_GAIN: f64 = 0.9;
 /// A warm start begins near equilibrium: its last iterations change nothing measurable, so it
 /// stops at this multiple of the tolerance (measured on plate_hole with the hole moved by 0.05:
-/// ε_t and ε_g unchanged, 91 → 36 iterations).
-const WARM_TOLERANCE_FACTOR: f64 = 5.0;
+/// ε_t and ε_g unchanged, 91 → 36 iterations at 5×, 36 → 18 at 10× with the shorter interval).
+const WARM_TOLERANCE_FACTOR: f64 = 10.0;
 /// Progress is reported every this many iterations.
 const REPORT_EVERY: usize = 5;
 
@@ -79,6 +85,30 @@ pub struct PackingStats {
     /// Wall-clock seconds of the seeding and of the dynamics.
     pub seconds_seeding: f64,
     pub seconds_dynamics: f64,
+}
+
+/// Where the face cells came from, which sets how soon population control acts and when the
+/// dynamics stop.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Start {
+    /// A fresh seeding (lattice or quadtree): the dynamics settle first.
+    Fresh,
+    /// A previous packing carried to the new case: near equilibrium from the first step.
+    Warm,
+}
+
+impl Start {
+    /// (warm-up iterations, iterations between population rounds, tolerance factor).
+    fn schedule(self) -> (usize, usize, f64) {
+        match self {
+            Start::Fresh => (WARMUP_ITERATIONS, POPULATION_INTERVAL, 1.0),
+            Start::Warm => (
+                WARM_WARMUP_ITERATIONS,
+                WARM_POPULATION_INTERVAL,
+                WARM_TOLERANCE_FACTOR,
+            ),
+        }
+    }
 }
 
 /// The fields the dynamics read: spacing s(p) and cross angle θ(p).
@@ -113,7 +143,7 @@ pub fn relax_face_cells(
     fixed: &[Point],
     mut free: Vec<Point>,
     params: &PackingParams,
-    warmup: usize,
+    start: Start,
     progress: &dyn Progress,
 ) -> Result<(Vec<Point>, PackingStats)> {
     let started = std::time::Instant::now();
@@ -143,11 +173,8 @@ pub fn relax_face_cells(
     let mut settled = free.is_empty();
     let mut residual = f64::INFINITY;
     let (mut best_residual, mut best_at) = (f64::INFINITY, 0);
-    let tolerance = if warmup == WARM_WARMUP_ITERATIONS {
-        WARM_TOLERANCE_FACTOR * params.tolerance
-    } else {
-        params.tolerance
-    };
+    let (warmup, interval, tolerance_factor) = start.schedule();
+    let tolerance = tolerance_factor * params.tolerance;
     for it in 0..params.max_iterations {
         if progress.cancelled() {
             return Err(Error::Cancelled);
@@ -162,14 +189,20 @@ pub fn relax_face_cells(
         let bucket = mean_side(&all);
         let grid = CellGrid::build(&positions, bucket);
 
-        if !settled
-            && it >= warmup
-            && (stats.population_rounds == 0 || it >= last_round + POPULATION_INTERVAL)
+        if !settled && it >= warmup && (stats.population_rounds == 0 || it >= last_round + interval)
         {
-            let waited = it >= last_round + POPULATION_PATIENCE * POPULATION_INTERVAL;
+            let waited = it >= last_round + POPULATION_PATIENCE * interval;
             if residual < POPULATION_RESIDUAL || waited {
                 let changed = control_population(
-                    domain, fields, &model, &all, nfixed, &grid, &mut free, &mut stats,
+                    domain,
+                    fields,
+                    &model,
+                    &all,
+                    nfixed,
+                    &grid,
+                    &mut free,
+                    &mut clearance,
+                    &mut stats,
                 );
                 last_round = it;
                 stats.population_rounds += 1;
@@ -178,7 +211,6 @@ pub fn relax_face_cells(
                 }
                 if changed > 0 {
                     velocity = vec![[0.0; 2]; free.len()];
-                    clearance = vec![f64::NEG_INFINITY; free.len()];
                     states_known = false;
                     continue; // states and grid are stale
                 }
@@ -317,6 +349,7 @@ fn control_population(
     nfixed: usize,
     grid: &CellGrid,
     free: &mut Vec<Point>,
+    clearance: &mut Vec<f64>,
     stats: &mut PackingStats,
 ) -> usize {
     // Overlaps: the partners closer than DELETE_RATIO, found in parallel, resolved in index
@@ -327,7 +360,7 @@ fn control_population(
             let a = &all[i];
             let mut partners = Vec::new();
             grid.for_each_near(a.x, SEARCH_RADIUS * a.side, |j| {
-                if j as usize != i && model.ratio(a, &all[j as usize]) < DELETE_RATIO {
+                if j as usize != i && model.closer_than(a, &all[j as usize], DELETE_RATIO) {
                     partners.push(j);
                 }
             });
@@ -362,7 +395,7 @@ fn control_population(
             grid.for_each_near(q, SEARCH_RADIUS * c.side, |j| {
                 if free_here
                     && alive[j as usize]
-                    && model.ratio(&c, &all[j as usize]) < INSERT_RATIO
+                    && model.closer_than(&c, &all[j as usize], INSERT_RATIO)
                 {
                     free_here = false;
                 }
@@ -394,7 +427,7 @@ fn control_population(
             (kj - reach..=kj + reach).all(|b| {
                 taken.get(&(a, b)).is_none_or(|ids| {
                     ids.iter()
-                        .all(|&k| model.ratio(&c, &accepted[k]) >= INSERT_RATIO)
+                        .all(|&k| !model.closer_than(&c, &accepted[k], INSERT_RATIO))
                 })
             })
         });
@@ -404,12 +437,14 @@ fn control_population(
         }
     }
     let inserted = accepted.len();
-    let mut next: Vec<Point> = (0..free.len())
-        .filter(|&k| alive[nfixed + k])
-        .map(|k| free[k])
-        .collect();
+    let survivors = || (0..free.len()).filter(|&k| alive[nfixed + k]);
+    let mut next: Vec<Point> = survivors().map(|k| free[k]).collect();
     next.extend(accepted.iter().map(|c| c.x));
+    // The survivors have not moved: their clearance bounds still hold; new cells have none.
+    let mut bounds: Vec<f64> = survivors().map(|k| clearance[k]).collect();
+    bounds.resize(next.len(), f64::NEG_INFINITY);
     *free = next;
+    *clearance = bounds;
     stats.inserted += inserted;
     stats.deleted += deleted;
     inserted + deleted
@@ -437,7 +472,7 @@ fn remove_duplicates(
         grid.for_each_near(a.x, a.side, |j| {
             if j as usize != i
                 && alive[j as usize]
-                && model.ratio(a, &all[j as usize]) < DUPLICATE_RATIO
+                && model.closer_than(a, &all[j as usize], DUPLICATE_RATIO)
             {
                 dup = true;
             }

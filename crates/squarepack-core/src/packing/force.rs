@@ -106,6 +106,27 @@ impl ForceModel {
             ForceModel::Corners { weight } => corner_force(a, b, weight),
         }
     }
+    /// Whether [`ratio`](Self::ratio)(a, b) < w, rejecting most pairs by their Euclidean
+    /// distance first: an L^p norm (p ≥ 2) is at least the Euclidean one over 2^{1/2 − 1/p},
+    /// so a pair that far apart cannot be closer than w, and the pair frame is never built
+    /// (population control asks this of every cell's neighbours and four candidate places).
+    #[inline]
+    pub fn closer_than(&self, a: &CellState, b: &CellState, w: f64) -> bool {
+        let r = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
+        let stretch = match *self {
+            // 2^{3/8}, the default exponent's, without powf.
+            ForceModel::LpNorm { p: 8.0 } => 1.296_839_554_651_009_6,
+            ForceModel::LpNorm { p } if p >= 2.0 => 2f64.powf(0.5 - 1.0 / p),
+            ForceModel::LpNorm { .. } => f64::INFINITY,
+            ForceModel::Corners { .. } => 1.0,
+        };
+        // A hair wider than the bound, so rounding can never reject a pair `ratio` accepts.
+        let reach = (1.0 + 1e-9) * w * stretch * 0.5 * (a.side + b.side);
+        if r[0] * r[0] + r[1] * r[1] >= reach * reach {
+            return false;
+        }
+        self.ratio(a, b) < w
+    }
     /// The pair distance in units of the stable distance (w of eq. 1) under this model.
     #[inline]
     pub fn ratio(&self, a: &CellState, b: &CellState) -> f64 {

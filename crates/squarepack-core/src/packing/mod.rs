@@ -59,7 +59,7 @@ pub fn pack(
     };
     let boundary = pack_boundary_cells(domain, &spacing, &angle)?;
     let seeding_started = std::time::Instant::now();
-    let (initial, warmup) = match (warm_start, params.seeding) {
+    let (initial, start) = match (warm_start, params.seeding) {
         (Some(previous), _) => (
             warm::warm_population(
                 domain,
@@ -69,7 +69,7 @@ pub fn pack(
                 &face::force_model(params),
                 seed,
             ),
-            face::WARM_WARMUP_ITERATIONS,
+            face::Start::Warm,
         ),
         (None, Seeding::Lattice) => (
             seed_lattice(
@@ -79,9 +79,9 @@ pub fn pack(
                 &face::force_model(params),
                 seed,
             ),
-            face::WARMUP_ITERATIONS,
+            face::Start::Fresh,
         ),
-        (None, Seeding::Quadtree) => (seed_quadtree(domain, &view, seed), face::WARMUP_ITERATIONS),
+        (None, Seeding::Quadtree) => (seed_quadtree(domain, &view, seed), face::Start::Fresh),
     };
     let seconds_seeding = seeding_started.elapsed().as_secs_f64();
     let (free, mut stats) = relax_face_cells(
@@ -90,7 +90,7 @@ pub fn pack(
         &boundary.points,
         initial,
         params,
-        warmup,
+        start,
         progress,
     )?;
     stats.seconds_seeding = seconds_seeding;

@@ -55,7 +55,7 @@ impl Occupancy {
                 if let Some(ids) = self.index.get(&(a, b)) {
                     if ids
                         .iter()
-                        .any(|&i| model.ratio(c, &self.cells[i as usize]) < ratio)
+                        .any(|&i| model.closer_than(c, &self.cells[i as usize], ratio))
                     {
                         return true;
                     }

@@ -5,22 +5,27 @@
 //! A moved boundary only invalidates the cells near it; the survivors keep their places and a
 //! lattice grown from them fills the gaps. A changed d leaves every cell the wrong size, which
 //! population control could only fix gap by gap, round after round (measured on graded_square
-//! with d × 0.9: 14 cells added over 4 rounds, 85 iterations). Instead the previous cells are
-//! first moved towards the finest point so that the lattice has the new spacing at once (see
-//! [`rescaled`]) and only the band this leaves along the boundary is grown.
+//! with d × 0.9: 14 cells added over 4 rounds, 85 iterations); a turned v leaves the lattice
+//! turned against the new cross, which the dynamics undo only slowly (square_rot30 turned
+//! from 30° to 35°: ε_g +63% against a packing from scratch). Instead the previous cells are
+//! first carried to the new spacing and the new cross at once (see [`carried`]), and only the
+//! band this leaves along the boundary is grown.
 
 use super::face::Fieldview;
 use super::force::ForceModel;
 use super::seed::grow_lattice;
+use crate::fields::direction::fold_angle;
 use crate::geometry::Domain;
 use crate::mesh::Point;
 
 /// The previous packing's face cells and, when known, their sides (the spacing they were
-/// packed at): without sides a size change cannot be seen, and the cells are taken as they are.
+/// packed at) and cross angles: without them a changed d or v cannot be seen, and the cells
+/// are taken as they are.
 #[derive(Clone, Copy, Debug)]
 pub struct WarmStart<'a> {
     pub cells: &'a [Point],
     pub sides: Option<&'a [f64]>,
+    pub angles: Option<&'a [f64]>,
 }
 
 /// Below this median relative change of the spacing the previous cells are not moved: the
@@ -29,6 +34,12 @@ const SIZE_CHANGE_THRESHOLD: f64 = 0.02;
 /// A cell whose spacing changed by more than this fraction relative to the median change is
 /// dropped and the lattice regrown there (a local refinement or coarsening).
 const LOCAL_CHANGE: f64 = 0.1;
+/// Below this median turn of the cross (radians, 1°) the cells are not turned.
+const TURN_THRESHOLD: f64 = 1.0 * std::f64::consts::PI / 180.0;
+/// A cell whose cross turned by more than this (radians, 15°) against the median turn is
+/// dropped and the lattice regrown there. At 5° the cells round plate_hole's moved hole, whose
+/// boundary cross turned with it, were regrown: ε_t +16%; the dynamics turn them better.
+const LOCAL_TURN: f64 = 15.0 * std::f64::consts::PI / 180.0;
 /// The lattice grows from the kept cells only where population control would insert a cell
 /// (its insertion threshold): with the seeding's looser 0.8 it put 5 cells into the gaps of an
 /// equilibrium packing of graded_square, and 30 iterations went into absorbing them.
@@ -42,8 +53,8 @@ const RAY_STEPS: usize = 16;
 /// row of good cells to the lattice grown in their place (+16%/+12%).
 const KEEP_BOUNDARY_GAP: f64 = 0.5;
 
-/// The initial face population from a previous packing: mapped to a changed spacing, cut to
-/// the new face, and the gaps grown over by the lattice.
+/// The initial face population from a previous packing: carried to a changed spacing and
+/// cross, cut to the new face, and the gaps grown over by the lattice.
 pub fn warm_population(
     domain: &Domain,
     fields: &Fieldview,
@@ -52,11 +63,7 @@ pub fn warm_population(
     model: &ForceModel,
     seed: u64,
 ) -> Vec<Point> {
-    let mut cells = warm.cells.to_vec();
-    if let Some(sides) = warm.sides.filter(|s| s.len() == cells.len()) {
-        cells = rescaled(fields, fixed, &cells, sides);
-    }
-    let kept: Vec<Point> = cells
+    let kept: Vec<Point> = carried(fields, fixed, warm)
         .into_iter()
         .filter(|&p| {
             domain.contains(p)
@@ -66,49 +73,82 @@ pub fn warm_population(
     grow_lattice(domain, fields, fixed, &kept, model, GROW_RATIO, seed)
 }
 
-/// The previous cells moved to where a packing at the new spacing wants them, and without those
-/// whose spacing changed unlike the rest.
+/// The previous cells moved to where a packing at the new spacing and cross wants them, and
+/// without those whose spacing or cross changed unlike the rest.
 ///
-/// The ratio m of new to old spacing (the median over the cells) is the change everywhere;
-/// when it is more than `SIZE_CHANGE_THRESHOLD`, each cell moves along the ray from the finest
-/// cell c (face or boundary) so that the lattice there has the new spacing: at distance t along the ray its image
-/// ρ(t) grows as dρ/dt = m · s(c + ρe) / s(c + te) (s the new spacing), the spacing the old
-/// lattice had at t scaled by m and carried to where the cell lands. A uniform d is scaled
-/// about c; a d graded away from c (graded_square, d × 0.9) keeps its rows, where scaling by m
-/// put the far corner's cells 1.5 rows out. Cells whose own ratio differs from m by more than
-/// `LOCAL_CHANGE` are dropped: the lattice is grown into their place at the new size.
-fn rescaled(fields: &Fieldview, fixed: &[Point], cells: &[Point], sides: &[f64]) -> Vec<Point> {
-    let new: Vec<f64> = cells.iter().map(|&p| (fields.spacing)(p)).collect();
-    let ratio: Vec<f64> = new.iter().zip(sides).map(|(n, old)| n / old).collect();
-    let mut sorted: Vec<f64> = ratio.iter().copied().filter(|r| r.is_finite()).collect();
-    if sorted.is_empty() {
-        return cells.to_vec();
-    }
-    sorted.sort_by(f64::total_cmp);
-    let m = sorted[sorted.len() / 2];
-    let local = |k: usize| (ratio[k] / m - 1.0).abs() <= LOCAL_CHANGE;
-    if (m - 1.0).abs() < SIZE_CHANGE_THRESHOLD {
-        return (0..cells.len())
-            .filter(|&k| local(k))
-            .map(|k| cells[k])
-            .collect();
-    }
-    // The finest point may be a boundary cell (graded_square's is its corner).
-    let Some(c) = cells
-        .iter()
-        .chain(fixed)
-        .copied()
-        .min_by(|&a, &b| (fields.spacing)(a).total_cmp(&(fields.spacing)(b)))
-    else {
-        return Vec::new();
+/// The ratio m of new to old spacing and the turn φ of new to old cross (medians over the
+/// cells) are the change everywhere. Beyond `SIZE_CHANGE_THRESHOLD`, each cell moves along the
+/// ray from the finest cell c (boundary cells first: a corner keeps its rows on both edges)
+/// so that the lattice has the new spacing there: at distance t along the ray its image ρ(t)
+/// grows as dρ/dt = m · s(c + ρe) / s(c + te) (s the new spacing), the spacing the old lattice
+/// had at t scaled by m and carried to where the cell lands. A uniform d is scaled about c; a
+/// d graded away from c (graded_square, d × 0.9) keeps its rows, where scaling by m put the far
+/// corner's cells 1.5 rows out. Beyond `TURN_THRESHOLD`, the cells are then turned by φ about
+/// c. Cells whose own ratio or turn differs from the median by more than `LOCAL_CHANGE` or
+/// `LOCAL_TURN` are dropped: the lattice is grown into their place.
+fn carried(fields: &Fieldview, fixed: &[Point], warm: WarmStart) -> Vec<Point> {
+    let cells = warm.cells;
+    let n = cells.len();
+    let ratio: Option<Vec<f64>> = warm.sides.filter(|s| s.len() == n).map(|sides| {
+        (0..n)
+            .map(|k| (fields.spacing)(cells[k]) / sides[k])
+            .collect()
+    });
+    let turn: Option<Vec<f64>> = warm.angles.filter(|a| a.len() == n).map(|angles| {
+        (0..n)
+            .map(|k| fold_angle((fields.angle)(cells[k]) - angles[k]))
+            .collect()
+    });
+    let m = ratio.as_deref().and_then(median).unwrap_or(1.0);
+    let phi = turn.as_deref().and_then(median).unwrap_or(0.0);
+    let keep = |k: usize| {
+        ratio
+            .as_ref()
+            .is_none_or(|r| (r[k] / m - 1.0).abs() <= LOCAL_CHANGE)
+            && turn
+                .as_ref()
+                .is_none_or(|t| fold_angle(t[k] - phi).abs() <= LOCAL_TURN)
     };
-    (0..cells.len())
-        .filter(|&k| local(k))
-        .map(|k| along_ray(fields, c, cells[k], m))
+    let scale = (m - 1.0).abs() >= SIZE_CHANGE_THRESHOLD;
+    let rotate = phi.abs() >= TURN_THRESHOLD;
+    // The finest point may be a boundary cell (graded_square's is its corner).
+    let centre = fixed
+        .iter()
+        .chain(cells)
+        .copied()
+        .min_by(|&a, &b| (fields.spacing)(a).total_cmp(&(fields.spacing)(b)));
+    let Some(c) = centre.filter(|_| scale || rotate) else {
+        return (0..n).filter(|&k| keep(k)).map(|k| cells[k]).collect();
+    };
+    let (sin, cos) = if rotate { phi.sin_cos() } else { (0.0, 1.0) };
+    (0..n)
+        .filter(|&k| keep(k))
+        .map(|k| {
+            let p = if scale {
+                along_ray(fields, c, cells[k], m)
+            } else {
+                cells[k]
+            };
+            let d = [p[0] - c[0], p[1] - c[1]];
+            [
+                c[0] + cos * d[0] - sin * d[1],
+                c[1] + sin * d[0] + cos * d[1],
+            ]
+        })
         .collect()
 }
 
-/// Where the cell at x lands: ρ(|x − c|) of [`rescaled`]'s ray equation, by Heun's method.
+/// The median of the finite values, if any.
+fn median(values: &[f64]) -> Option<f64> {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    Some(v[v.len() / 2])
+}
+
+/// Where the cell at x lands: ρ(|x − c|) of [`carried`]'s ray equation, by Heun's method.
 fn along_ray(fields: &Fieldview, c: Point, x: Point, m: f64) -> Point {
     let d = [x[0] - c[0], x[1] - c[1]];
     let t_end = d[0].hypot(d[1]);
