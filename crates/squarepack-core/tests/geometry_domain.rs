@@ -381,6 +381,47 @@ mod geometry {
     }
 
     #[test]
+    fn closest_on_circles_and_arcs_matches_brute_force() {
+        // Circle holes and lbracket's fillet arc take the closed-form projection; turned and
+        // elliptical arcs (SVG) the Newton path.
+        let ellipse = domain(
+            LoopSpec::Svg("M 0 0 L 2 0 A 1 0.5 30 0 1 0 0 Z".into()),
+            vec![],
+        );
+        for d in [lbracket(), plate_hole(), ellipse] {
+            let samples: Vec<(usize, [f64; 2])> = d
+                .loops
+                .iter()
+                .enumerate()
+                .flat_map(|(k, lp)| {
+                    let n = 200_000;
+                    (0..n).map(move |i| (k, lp.point_at(lp.length() * i as f64 / n as f64)))
+                })
+                .collect();
+            let (lo, hi) = d.bbox();
+            for i in 0..60 {
+                // Off the bounding box's edges, which lie on the boundary, where the samples'
+                // spacing (not the projection) would set the error.
+                let u = 0.013 + 0.974 * (i as f64 * 0.618_034).fract();
+                let v = 0.013 + 0.974 * (i as f64 * 0.414_214 + 0.1).fract();
+                let p = [lo[0] + u * (hi[0] - lo[0]), lo[1] + v * (hi[1] - lo[1])];
+                let b = d.closest_boundary(p);
+                let brute = samples
+                    .iter()
+                    .map(|(_, q)| (q[0] - p[0]).hypot(q[1] - p[1]))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    b.distance <= brute + 1e-12 && brute - b.distance < 1e-6,
+                    "{p:?}: {} vs {brute}",
+                    b.distance
+                );
+                let q = d.point_at(b.pos);
+                assert!((q[0] - b.point[0]).hypot(q[1] - b.point[1]) < 1e-9, "{p:?}");
+            }
+        }
+    }
+
+    #[test]
     fn contains_lattice_agrees_with_contains_node_by_node() {
         // Grids whose rows and columns run exactly along straight edges and through corners,
         // and turned, offset ones, on every curve kind.

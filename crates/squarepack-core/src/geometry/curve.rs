@@ -399,6 +399,20 @@ impl Curve {
     /// concave towards p. Returns (t, distance), never worse than the start.
     pub fn refine_closest(&self, p: Point, t0: f64, lo: f64, hi: f64) -> (f64, f64) {
         let (lo, hi) = (lo.clamp(0.0, 1.0), hi.clamp(0.0, 1.0));
+        if let Some(t) = self.circle_closest(p, t0) {
+            // The angle of p from the centre, clamped to the piece: distance to a circle
+            // point grows with the angle away from p's, so this is the exact answer.
+            let t = t.clamp(lo, hi);
+            let best = (t, dist(p, self.point(t)));
+            return [lo, hi].iter().fold(best, |b, &c| {
+                let d = dist(p, self.point(c));
+                if d < b.1 {
+                    (c, d)
+                } else {
+                    b
+                }
+            });
+        }
         let mut t = t0.clamp(lo, hi);
         for _ in 0..NEWTON_ITERS {
             let r = sub(self.point(t), p);
@@ -432,6 +446,39 @@ impl Curve {
             }
         }
         best
+    }
+
+    /// On a circular arc, the parameter (unclamped, on the turn nearest `t0`) where the ray
+    /// from the centre through p meets it: the nearest point, in closed form instead of
+    /// Newton's twelve steps of three sines and cosines (a tenth of a plate_hole field build).
+    /// `None` for any other curve, or p at the centre.
+    fn circle_closest(&self, p: Point, t0: f64) -> Option<f64> {
+        let CurveShape::Arc {
+            center,
+            radii,
+            rotation,
+            start,
+            sweep,
+        } = &self.shape
+        else {
+            return None;
+        };
+        let r = radii[0].abs().max(radii[1].abs());
+        if (radii[0] - radii[1]).abs() > CIRCLE_REL_TOL * r || *sweep == 0.0 {
+            return None;
+        }
+        let (s, c) = rotation.sin_cos();
+        let d = sub(p, *center);
+        let local = [c * d[0] + s * d[1], -s * d[0] + c * d[1]];
+        if local[0] == 0.0 && local[1] == 0.0 {
+            return None;
+        }
+        // phi = start + t·sweep with (r0 cos phi, r1 sin phi) along `local`.
+        let phi = (local[1] * radii[0]).atan2(local[0] * radii[1]);
+        let near = start + t0 * sweep;
+        let turn = std::f64::consts::TAU;
+        let phi = phi + ((near - phi) / turn).round() * turn;
+        Some((phi - start) / sweep)
     }
 
     /// The same curve run backwards.
