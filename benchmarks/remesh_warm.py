@@ -124,15 +124,7 @@ def wide(cases_dir: str, repeats: int) -> str:
     ]
     with tempfile.TemporaryDirectory() as tmp:
         for name, change, what in WIDE:
-            with open(os.path.join(cases_dir, f"{name}.json"), encoding="utf-8") as f:
-                doc = json.load(f)
-            path = os.path.join(tmp, f"{name}_changed.json")
-            with open(path, "w", encoding="utf-8") as f:
-                json.dump(change(doc), f)
-            previous = squarepack.mesh(
-                squarepack.load_case(os.path.join(cases_dir, f"{name}.json"))
-            )
-            case = squarepack.load_case(path)
+            previous, case = _previous_and_changed(cases_dir, tmp, name, change)
             t = {"cold": [], "warm": []}
             last = {}
             for _ in range(repeats):
@@ -149,6 +141,18 @@ def wide(cases_dir: str, repeats: int) -> str:
     return "\n".join(lines)
 
 
+def _previous_and_changed(cases_dir: str, tmp: str, name: str, change):
+    """The shared case meshed from scratch (the warm start) and the changed case, loaded from
+    a file written next to nothing else so that relative paths behave."""
+    with open(os.path.join(cases_dir, f"{name}.json"), encoding="utf-8") as f:
+        doc = json.load(f)
+    path = os.path.join(tmp, f"{name}_changed.json")
+    with open(path, "w", encoding="utf-8") as f:
+        json.dump(change(doc), f)
+    previous = squarepack.mesh(squarepack.load_case(os.path.join(cases_dir, f"{name}.json")))
+    return previous, squarepack.load_case(path)
+
+
 def _timed(fn):
     t = time.perf_counter()
     r = fn()
@@ -159,15 +163,7 @@ def run(cases_dir: str, repeats: int) -> list[dict]:
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for name, change, what in CHANGES:
-            with open(os.path.join(cases_dir, f"{name}.json"), encoding="utf-8") as f:
-                doc = json.load(f)
-            path = os.path.join(tmp, f"{name}_changed.json")
-            with open(path, "w", encoding="utf-8") as f:
-                json.dump(change(doc), f)
-            previous = squarepack.mesh(
-                squarepack.load_case(os.path.join(cases_dir, f"{name}.json"))
-            )
-            case = squarepack.load_case(path)
+            previous, case = _previous_and_changed(cases_dir, tmp, name, change)
             # (previous, tolerance) of each run; None: from scratch / the core's default.
             runs = {
                 "cold": (None, None),

@@ -191,15 +191,18 @@ fn pcg(rows: &[Row], b: &[[f64; 2]], mut x: Vec<[f64; 2]>, max_iterations: usize
         if !active[0] && !active[1] {
             break;
         }
+        // num / den per active component (0: a converged component stays as it is).
+        let quotient = |num: [f64; 2], den: [f64; 2]| {
+            [0, 1].map(|c| {
+                if active[c] && den[c] > 0.0 {
+                    num[c] / den[c]
+                } else {
+                    0.0
+                }
+            })
+        };
         apply(rows, &p, &mut ap);
-        let pap = dot(&p, &ap);
-        let alpha = [0, 1].map(|c| {
-            if active[c] && pap[c] > 0.0 {
-                rz[c] / pap[c]
-            } else {
-                0.0
-            }
-        });
+        let alpha = quotient(rz, dot(&p, &ap));
         for u in 0..n {
             for c in 0..2 {
                 x[u][c] += alpha[c] * p[u][c];
@@ -209,13 +212,7 @@ fn pcg(rows: &[Row], b: &[[f64; 2]], mut x: Vec<[f64; 2]>, max_iterations: usize
         precondition(rows, &inv, &r, &mut z);
         let rz_new = dot(&r, &z);
         rr = dot(&r, &r);
-        let beta = [0, 1].map(|c| {
-            if active[c] && rz[c] > 0.0 {
-                rz_new[c] / rz[c]
-            } else {
-                0.0
-            }
-        });
+        let beta = quotient(rz_new, rz);
         for u in 0..n {
             for c in 0..2 {
                 p[u][c] = z[u][c] + beta[c] * p[u][c];
