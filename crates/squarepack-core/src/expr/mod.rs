@@ -60,6 +60,9 @@ impl Op {
     fn apply1(self, a: f64) -> f64 {
         match self {
             Op::Neg => -a,
+            // x^2 as one multiply (what powi(2) computes, without its out-of-line call: the
+            // call was a tenth of graded_square's size-field sampling).
+            Op::Powi(2) => a * a,
             Op::Powi(n) => a.powi(n),
             Op::Sqrt => a.sqrt(),
             Op::Exp => a.exp(),
