@@ -90,10 +90,10 @@ def remesh(
       size or direction spec (and mesh kind) as the previous case.
 
     tolerance: the packing stops when the mean cell movement of a step falls below this
-        fraction of the spacing. By default a warm start stops at 5× the tolerance of a run from
-        scratch (1e-3 against 2e-4): it begins near equilibrium, and its last iterations change
-        nothing measurable (benchmarks/remesh_warm.py). A looser value is multiplied the same
-        way; measure before relying on it.
+        fraction of the spacing. By default a warm start stops at 10× the tolerance of a run
+        from scratch (2e-3 against 2e-4): it begins near equilibrium, and its last iterations
+        change nothing measurable (benchmarks/remesh_warm.py --wide). A value given here is
+        multiplied the same way; measure before relying on it.
 
     The previous packing should be of the same mesh kind (all-quad packs at 2·d, quad-dominant
     at d); otherwise every cell is the wrong size and the warm start gains little.
@@ -110,8 +110,8 @@ def remesh(
             raise InputError(f"tolerance must be a number > 0, got {tolerance!r}")
         params.setdefault("packing", {})["tolerance"] = float(tolerance)
     if isinstance(previous, Result):
-        # The whole previous run: the core reuses its fields where the case left them as they
-        # were, and reads its cells and their sides itself.
+        # The whole previous run: the core reuses its domain and fields where the case left
+        # them as they were, and reads its cells, their sides and angles itself.
         core = _core.generate(
             new_case._core, json.dumps(params), progress, check, previous=previous._core
         )
