@@ -1,7 +1,6 @@
 //! Pack one case and print how square the packing is: `cargo run --release --example pack_case -- CASE.json`.
-use squarepack_core::fields::Fields;
-use squarepack_core::geometry::Domain;
 use squarepack_core::packing::{metrics::lattice_stats, pack};
+use squarepack_core::pipeline::{prepare, Prepared};
 use squarepack_core::progress::Silent;
 use squarepack_core::{Case, Params};
 use std::time::Instant;
@@ -26,20 +25,24 @@ fn main() {
     for path in paths {
         let case = Case::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
         let t = Instant::now();
-        let domain = match Domain::build(&case.domain) {
-            Ok(d) => d,
+        // The fields as the pipeline builds them (size grid at the packing spacing).
+        let Prepared {
+            domain,
+            fields,
+            kind,
+        } = match prepare(&case, &params) {
+            Ok(p) => p,
             Err(e) => {
                 println!("{:<20} {e}", case.name);
                 continue;
             }
         };
-        let fields = Fields::build(&domain, &case.size, &case.direction).unwrap();
         let tf = t.elapsed().as_secs_f64();
         let t = Instant::now();
         let (packing, stats) = pack(
             &domain,
             &fields,
-            case.mesh.spacing_factor(),
+            kind.spacing_factor(),
             &params.packing,
             params.seed,
             None,

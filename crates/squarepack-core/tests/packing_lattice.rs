@@ -4,10 +4,9 @@
 //! is where a turned lattice meets the axis-aligned boundary cells, and there the misfit is
 //! inherent (method README, "where defects are inherent").
 
-use squarepack_core::fields::Fields;
-use squarepack_core::geometry::Domain;
 use squarepack_core::packing::metrics::{lattice_stats, LatticeStats};
 use squarepack_core::packing::{pack, Packing};
+use squarepack_core::pipeline::{prepare, Prepared};
 use squarepack_core::progress::Silent;
 use squarepack_core::{Case, Params};
 use std::path::PathBuf;
@@ -24,14 +23,18 @@ fn shared_case(name: &str) -> Option<Case> {
     Some(Case::from_file(&path).expect("shared case reads"))
 }
 
+/// The packing the pipeline makes of `case` (its fields as `prepare` builds them).
 fn packed(case: &Case, margin: f64) -> (Packing, LatticeStats) {
-    let domain = Domain::build(&case.domain).unwrap();
-    let fields = Fields::build(&domain, &case.size, &case.direction).unwrap();
     let params = Params::default();
+    let Prepared {
+        domain,
+        fields,
+        kind,
+    } = prepare(case, &params).unwrap();
     let (packing, _) = pack(
         &domain,
         &fields,
-        case.mesh.spacing_factor(),
+        kind.spacing_factor(),
         &params.packing,
         params.seed,
         None,

@@ -40,18 +40,9 @@ pub struct Fields {
 
 impl Fields {
     /// Sample both specs onto grids over `domain`, fine enough for a packing at d (the
-    /// quad-dominant spacing).
+    /// quad-dominant spacing; `pipeline::prepare` builds them for the case's mesh kind).
     pub fn build(domain: &Domain, size: &SizeSpec, direction: &DirectionSpec) -> Result<Fields> {
-        Self::build_for(domain, size, direction, 1.0)
-    }
-    /// [`build`](Self::build) for a packing at `spacing_factor`·d.
-    pub fn build_for(
-        domain: &Domain,
-        size: &SizeSpec,
-        direction: &DirectionSpec,
-        spacing_factor: f64,
-    ) -> Result<Fields> {
-        let size = SizeField::build(domain, size, spacing_factor)?;
+        let size = SizeField::build(domain, size, 1.0)?;
         let direction = CrossField::build(domain, direction, size.min())?;
         Ok(Fields { size, direction })
     }

@@ -115,8 +115,9 @@ fn carried(fields: &Fieldview, fixed: &[Point], warm: WarmStart) -> Vec<Point> {
     let centre = fixed
         .iter()
         .chain(cells)
-        .copied()
-        .min_by(|&a, &b| (fields.spacing)(a).total_cmp(&(fields.spacing)(b)));
+        .map(|&p| ((fields.spacing)(p), p))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, p)| p);
     let Some(c) = centre.filter(|_| scale || rotate) else {
         return (0..n).filter(|&k| keep(k)).map(|k| cells[k]).collect();
     };
