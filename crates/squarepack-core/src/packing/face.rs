@@ -4,7 +4,7 @@
 //! The boundary cells are fixed and keep the face cells inside.
 
 use super::force::{CellState, ForceModel};
-use super::neighbours::CellGrid;
+use super::neighbours::{BucketMap, CellGrid};
 use crate::error::{Error, Result};
 use crate::geometry::Domain;
 use crate::mesh::Point;
@@ -354,12 +354,18 @@ fn control_population(
 ) -> usize {
     // Overlaps: the partners closer than DELETE_RATIO, found in parallel, resolved in index
     // order so the result is the same on any number of threads.
+    // A too-close cell is never farther than `ForceModel::reach` with the largest side: the
+    // searches need no wider radius than that (nor than SEARCH_RADIUS, which the dynamics use),
+    // and find the same cells in a quarter of the buckets on a uniform field.
+    let max_side = all.iter().map(|c| c.side).fold(0.0, f64::max);
+    let radius =
+        |side: f64, ratio: f64| (SEARCH_RADIUS * side).min(model.reach(side, max_side, ratio));
     let crowded: Vec<Vec<u32>> = (nfixed..all.len())
         .into_par_iter()
         .map(|i| {
             let a = &all[i];
             let mut partners = Vec::new();
-            grid.for_each_near(a.x, SEARCH_RADIUS * a.side, |j| {
+            grid.for_each_near(a.x, radius(a.side, DELETE_RATIO), |j| {
                 if j as usize != i && model.closer_than(a, &all[j as usize], DELETE_RATIO) {
                     partners.push(j);
                 }
@@ -392,7 +398,7 @@ fn control_population(
             // cell, and it is far cheaper than the two boundary queries (the same conditions,
             // so the same candidates).
             let mut free_here = true;
-            grid.for_each_near(q, SEARCH_RADIUS * c.side, |j| {
+            grid.for_each_near(q, radius(c.side, INSERT_RATIO), |j| {
                 if free_here
                     && alive[j as usize]
                     && model.closer_than(&c, &all[j as usize], INSERT_RATIO)
@@ -418,11 +424,16 @@ fn control_population(
             (p[1] / bucket).floor() as i64,
         )
     };
-    let mut taken: std::collections::HashMap<(i64, i64), Vec<usize>> = Default::default();
+    let mut taken: BucketMap<Vec<usize>> = Default::default();
     let mut accepted: Vec<CellState> = Vec::new();
+    let max_candidate = candidates.iter().map(|c| c.side).fold(0.0, f64::max);
     for c in candidates {
         let (ki, kj) = key(c.x);
-        let reach = (SEARCH_RADIUS * c.side / bucket).ceil() as i64;
+        // As in the searches above, with the largest candidate's side (a bucket k rows off
+        // holds only points more than k − 1 buckets away).
+        let reach = ((SEARCH_RADIUS * c.side).min(model.reach(c.side, max_candidate, INSERT_RATIO))
+            / bucket)
+            .ceil() as i64;
         let clear = (ki - reach..=ki + reach).all(|a| {
             (kj - reach..=kj + reach).all(|b| {
                 taken.get(&(a, b)).is_none_or(|ids| {

@@ -107,12 +107,23 @@ impl ForceModel {
         }
     }
     /// Whether [`ratio`](Self::ratio)(a, b) < w, rejecting most pairs by their Euclidean
-    /// distance first: an L^p norm (p ≥ 2) is at least the Euclidean one over 2^{1/2 − 1/p},
-    /// so a pair that far apart cannot be closer than w, and the pair frame is never built
+    /// distance first (see [`reach`](Self::reach)): the pair frame is then never built
     /// (population control asks this of every cell's neighbours and four candidate places).
     #[inline]
     pub fn closer_than(&self, a: &CellState, b: &CellState, w: f64) -> bool {
         let r = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
+        let reach = self.reach(a.side, b.side, w);
+        if r[0] * r[0] + r[1] * r[1] >= reach * reach {
+            return false;
+        }
+        self.ratio(a, b) < w
+    }
+    /// The Euclidean distance at and beyond which two cells of sides `sa` and `sb` are never
+    /// [`closer_than`](Self::closer_than) w: an L^p norm (p ≥ 2) is at least the Euclidean one
+    /// over 2^{1/2 − 1/p}. A neighbour search for `closer_than` needs no wider radius than this
+    /// with `sb` the largest side around.
+    #[inline]
+    pub fn reach(&self, sa: f64, sb: f64, w: f64) -> f64 {
         let stretch = match *self {
             // 2^{3/8}, the default exponent's, without powf.
             ForceModel::LpNorm { p: 8.0 } => 1.296_839_554_651_009_6,
@@ -121,11 +132,7 @@ impl ForceModel {
             ForceModel::Corners { .. } => 1.0,
         };
         // A hair wider than the bound, so rounding can never reject a pair `ratio` accepts.
-        let reach = (1.0 + 1e-9) * w * stretch * 0.5 * (a.side + b.side);
-        if r[0] * r[0] + r[1] * r[1] >= reach * reach {
-            return false;
-        }
-        self.ratio(a, b) < w
+        (1.0 + 1e-9) * w * stretch * 0.5 * (sa + sb)
     }
     /// The pair distance in units of the stable distance (w of eq. 1) under this model.
     #[inline]

@@ -2,6 +2,40 @@
 //! iteration, so one step of the packing is O(n).
 
 use crate::mesh::Point;
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// Cells by integer bucket, for the searches whose population grows as they go (seeding,
+/// accepting insertions). Only looked up, never iterated, so the hash order cannot reach a
+/// result.
+pub(crate) type BucketMap<V> = HashMap<(i64, i64), V, BuildHasherDefault<BucketHasher>>;
+
+/// A multiply-rotate hash (FxHash's) for bucket keys: the standard SipHash, built to resist
+/// chosen keys, was a tenth of a warm plate_hole run's seeding (profile), and bucket keys are
+/// not chosen by anybody.
+#[derive(Default)]
+pub(crate) struct BucketHasher(u64);
+
+impl Hasher for BucketHasher {
+    #[inline]
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+    #[inline]
+    fn write_i64(&mut self, v: i64) {
+        self.write_u64(v as u64);
+    }
+    #[inline]
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+    #[inline]
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
 
 pub struct CellGrid {
     origin: Point,

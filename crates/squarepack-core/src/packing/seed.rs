@@ -4,9 +4,10 @@
 
 use super::face::Fieldview;
 use super::force::{mean_cross, CellState, ForceModel};
+use super::neighbours::BucketMap;
 use crate::geometry::Domain;
 use crate::mesh::Point;
-use std::collections::{HashMap, VecDeque};
+use std::collections::VecDeque;
 
 /// A seed is refused when an existing cell is closer than this fraction of the stable distance
 /// (the deletion threshold of population control, so no seed is born to be deleted).
@@ -20,7 +21,9 @@ const DEEPEST_POINT_SAMPLES: usize = 96;
 struct Occupancy {
     bucket: f64,
     cells: Vec<CellState>,
-    index: HashMap<(i64, i64), Vec<u32>>,
+    index: BucketMap<Vec<u32>>,
+    /// The largest side inserted: with it a test knows how far a too-close cell can be.
+    max_side: f64,
 }
 
 impl Occupancy {
@@ -28,7 +31,8 @@ impl Occupancy {
         Occupancy {
             bucket,
             cells: Vec::new(),
-            index: HashMap::new(),
+            index: BucketMap::default(),
+            max_side: 0.0,
         }
     }
     fn key(&self, p: Point) -> (i64, i64) {
@@ -43,13 +47,21 @@ impl Occupancy {
             .entry(k)
             .or_default()
             .push(self.cells.len() as u32);
+        self.max_side = self.max_side.max(c.side);
         self.cells.push(c);
         self.cells.len() - 1
     }
     /// Is some cell within `ratio` (in the force model's metric) of `c`?
     fn crowded(&self, c: &CellState, model: &ForceModel, ratio: f64) -> bool {
         let (ki, kj) = self.key(c.x);
-        let reach = (2.0 * c.side / self.bucket).ceil() as i64;
+        // Buckets up to 2 sides away, and no farther than a cell could be and still be too
+        // close (`ForceModel::reach`): a bucket k rows off holds only points more than k − 1
+        // buckets away, so the narrower search finds every cell the wider one would accept.
+        // graded_square's largest cells searched 15 × 15 buckets, now 9 × 9 (a uniform
+        // field's 5 × 5 stay).
+        let wide = (2.0 * c.side / self.bucket).ceil();
+        let near = (model.reach(c.side, self.max_side, ratio) / self.bucket).ceil();
+        let reach = wide.min(near) as i64;
         for a in ki - reach..=ki + reach {
             for b in kj - reach..=kj + reach {
                 if let Some(ids) = self.index.get(&(a, b)) {
