@@ -41,6 +41,9 @@ pub fn min_corner_sine(poly: &[Point]) -> f64 {
     if n == 0 {
         return f64::INFINITY;
     }
+    if let Ok(quad) = <&[Point; 4]>::try_from(poly) {
+        return min_corner_sine_quad(quad);
+    }
     let norm2 = |v: Point| v[0] * v[0] + v[1] * v[1];
     // Walked round once, each side's squared length carried to the next corner: |p − c|² is
     // |c − p|² bit for bit, so the values are those of measuring both sides at every corner,
@@ -59,6 +62,39 @@ pub fn min_corner_sine(poly: &[Point]) -> f64 {
         into = out;
     }
     worst
+}
+
+/// [`min_corner_sine`] of a quad, unrolled: the same operations in the same order, so the same
+/// bits, without the index arithmetic and loop of the general polygon (the smoothing evaluates
+/// this for every element of every node of every sweep; a warm plate_hole run spent 18% of its
+/// instructions smoothing).
+#[inline]
+fn min_corner_sine_quad(p: &[Point; 4]) -> f64 {
+    let norm2 = |v: Point| v[0] * v[0] + v[1] * v[1];
+    // Sides p0→p1, p1→p2, p2→p3, p3→p0 and their squared lengths.
+    let e = [
+        sub(p[1], p[0]),
+        sub(p[2], p[1]),
+        sub(p[3], p[2]),
+        sub(p[0], p[3]),
+    ];
+    let l = [norm2(e[0]), norm2(e[1]), norm2(e[2]), norm2(e[3])];
+    // Corner i: a = p[i+1] − p[i] (side i), b = p[i−1] − p[i] (minus side i−1).
+    let corner = |i: usize, j: usize| {
+        let a = e[i];
+        let b = sub(p[j], p[i]);
+        let s = (l[i] * norm2(b)).sqrt();
+        if s > 0.0 {
+            cross(a, b) / s
+        } else {
+            -1.0
+        }
+    };
+    f64::INFINITY
+        .min(corner(0, 3))
+        .min(corner(1, 0))
+        .min(corner(2, 1))
+        .min(corner(3, 2))
 }
 
 /// Element `e` of the quad-dominant mesh: quads first, then triangles.

@@ -132,9 +132,10 @@ pub fn grow_lattice(
     let first = occ.cells.len();
     // The cheap test first: most offered positions of a growing lattice are taken already.
     let admissible = |c: &CellState, occ: &Occupancy| {
+        let gap = SEED_BOUNDARY_GAP * c.side;
         !occ.crowded(c, model, ratio)
             && domain.contains(c.x)
-            && domain.distance_to_boundary(c.x) >= SEED_BOUNDARY_GAP * c.side
+            && (!domain.maybe_within(c.x, gap) || domain.distance_to_boundary(c.x) >= gap)
     };
     let mut queue = VecDeque::new();
     for &p in kept {
