@@ -43,5 +43,8 @@ fn main() {
     for (k, (name, _)) in r.timings.iter().enumerate() {
         print!(" {name} {:.3}", med(k));
     }
-    println!(" | iterations {}", r.packing_stats.iterations);
+    println!(
+        " | iterations {} eps_t {:.4} eps_g {:.4}",
+        r.packing_stats.iterations, r.report.eps_t, r.report.eps_g
+    );
 }

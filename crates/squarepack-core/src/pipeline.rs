@@ -182,7 +182,7 @@ pub fn generate_unchecked(
         cells,
         progress,
     )?;
-    drop_nodes_outside_chords(&mut packing);
+    drop_nodes_outside_chords(&mut packing, &domain);
     lap("packing", &mut timings)?;
 
     progress.stage("triangulate");
@@ -264,7 +264,28 @@ pub fn quality_of(mesh: &Mesh, domain: &Domain, fields: &Fields) -> QualityRepor
 
 /// A face node can end outside the polygon of boundary chords where the boundary bulges
 /// (between a chord and its arc); the triangulation could not keep it, so it goes.
-fn drop_nodes_outside_chords(packing: &mut Packing) {
+///
+/// Only a node near the boundary can be there: the region between a chord and its arc lies in
+/// the convex hull of the arc, within half the arc's length of the arc's midpoint. So only
+/// nodes the box tree puts within half the longest boundary gap get the polygon test, which
+/// costs a pass over every chord: testing all nodes was 80–100 ms of the unit square at
+/// d = 0.002 (63k nodes, 2000 chords) and grows as nodes × chords. A node farther out is
+/// inside the polygon exactly when it is inside the domain, which the packing keeps every face
+/// cell (the dynamics put a cell that leaves it back inside).
+fn drop_nodes_outside_chords(packing: &mut Packing, domain: &Domain) {
+    let reach = 0.5
+        * packing
+            .loops
+            .iter()
+            .zip(&domain.loops)
+            .flat_map(|(ids, lp)| {
+                let pos = |k: usize| packing.boundary[ids[k] as usize].map_or(0.0, |b| b.s);
+                (0..ids.len()).map(move |k| {
+                    let next = if k + 1 == ids.len() { 0 } else { k + 1 };
+                    (pos(next) - pos(k)).rem_euclid(lp.length())
+                })
+            })
+            .fold(0.0, f64::max);
     let polygons: Vec<Vec<Point>> = packing
         .loops
         .iter()
@@ -286,7 +307,10 @@ fn drop_nodes_outside_chords(packing: &mut Packing) {
         crossings % 2 == 1
     };
     let keep: Vec<bool> = (0..packing.points.len())
-        .map(|i| packing.boundary[i].is_some() || inside(packing.points[i]))
+        .map(|i| {
+            let p = packing.points[i];
+            packing.boundary[i].is_some() || !domain.maybe_within(p, reach) || inside(p)
+        })
         .collect();
     if keep.iter().all(|&k| k) {
         return;
