@@ -91,6 +91,16 @@ impl CrossField {
         }
     }
 
+    /// The "boundary" field with its Laplace solve stopped at `tolerance` (relative residual)
+    /// instead of the built-in one: a tight solve is the reference the looser one is measured
+    /// against (examples/bench_fields).
+    #[doc(hidden)]
+    pub fn boundary_with_tolerance(domain: &Domain, d_min: f64, tolerance: f64) -> CrossField {
+        let grid = grid_over(domain, d_min / NODES_PER_SPACING, MAX_DIRECTION_GRID_NODES);
+        let (c, s) = boundary_solve(domain, grid, tolerance);
+        finish(grid, c, s)
+    }
+
     /// Angle of the cross at p, radians, in (−π/4, π/4].
     #[inline]
     pub fn angle_at(&self, p: Point) -> f64 {
@@ -166,14 +176,14 @@ fn finish(grid: Grid, mut c: Vec<f64>, mut s: Vec<f64>) -> CrossField {
 /// extension of (cos 4θ, sin 4θ) inside — the paper's relaxation, solved by CG started from the
 /// solution on a grid twice as coarse (so the iterations only remove the fine-scale error).
 fn from_boundary(domain: &Domain, grid: Grid) -> CrossField {
-    let (c, s) = boundary_solve(domain, grid);
+    let (c, s) = boundary_solve(domain, grid, super::laplace::CG_TOLERANCE);
     finish(grid, c, s)
 }
 
 /// Below this many nodes the Laplace solve starts from zero instead of a coarser solution.
 const CASCADE_MIN_NODES: usize = 20_000;
 
-fn boundary_solve(domain: &Domain, grid: Grid) -> (Vec<f64>, Vec<f64>) {
+fn boundary_solve(domain: &Domain, grid: Grid, tolerance: f64) -> (Vec<f64>, Vec<f64>) {
     let inside = inside_mask(domain, &grid);
     let band = BOUNDARY_BAND * grid.h;
     let fixed: Vec<Option<(f64, f64)>> = (0..grid.len())
@@ -209,7 +219,7 @@ fn boundary_solve(domain: &Domain, grid: Grid) -> (Vec<f64>, Vec<f64>) {
             nx: grid.nx.div_ceil(2) + 1,
             ny: grid.ny.div_ceil(2) + 1,
         };
-        let (cc, cs) = boundary_solve(domain, coarse);
+        let (cc, cs) = boundary_solve(domain, coarse, tolerance);
         let guess = |v: &[f64]| -> Vec<f64> {
             (0..grid.len())
                 .into_par_iter()
@@ -224,6 +234,7 @@ fn boundary_solve(domain: &Domain, grid: Grid) -> (Vec<f64>, Vec<f64>) {
         &grid,
         &fixed,
         start.as_ref().map(|(c, s)| (c.as_slice(), s.as_slice())),
+        tolerance,
     )
 }
 

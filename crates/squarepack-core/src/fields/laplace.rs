@@ -12,7 +12,7 @@
 use super::Grid;
 
 /// Stop: residual over right-hand side, per component.
-const CG_TOLERANCE: f64 = 1e-5;
+pub(super) const CG_TOLERANCE: f64 = 1e-5;
 /// Relaxation of the modification (1: MIC(0), 0: IC(0)): slightly below 1 keeps the pivots
 /// away from zero where the fixed nodes cut the grid into thin strips.
 const MIC_RELAXATION: f64 = 0.97;
@@ -34,11 +34,13 @@ const SOUTH: usize = 2;
 const NORTH: usize = 3;
 
 /// Solve for both components. `fixed[k]`: the values of node k if it is fixed; `start`: an
-/// initial guess at every node (a coarser solution, a previous field), or zero.
+/// initial guess at every node (a coarser solution, a previous field), or zero; `tolerance`:
+/// the stop, residual over right-hand side.
 pub fn solve_pair(
     grid: &Grid,
     fixed: &[Option<(f64, f64)>],
     start: Option<(&[f64], &[f64])>,
+    tolerance: f64,
 ) -> (Vec<f64>, Vec<f64>) {
     let (nx, ny) = (grid.nx, grid.ny);
     let unknown: Vec<usize> = (0..grid.len()).filter(|&k| fixed[k].is_none()).collect();
@@ -76,7 +78,7 @@ pub fn solve_pair(
         Some((c, s)) => unknown.iter().map(|&k| [c[k], s[k]]).collect(),
         None => vec![[0.0, 0.0]; unknown.len()],
     };
-    let x = pcg(&rows, &b, x, (4 * (nx + ny) + 100).max(100));
+    let x = pcg(&rows, &b, x, tolerance, (4 * (nx + ny) + 100).max(100));
     let mut c: Vec<f64> = fixed.iter().map(|f| f.map_or(0.0, |v| v.0)).collect();
     let mut s: Vec<f64> = fixed.iter().map(|f| f.map_or(0.0, |v| v.1)).collect();
     for (u, &k) in unknown.iter().enumerate() {
@@ -167,7 +169,13 @@ fn dot(a: &[[f64; 2]], b: &[[f64; 2]]) -> [f64; 2] {
 }
 
 /// Two independent preconditioned CG runs in one loop (component 0 and 1 of every vector).
-fn pcg(rows: &[Row], b: &[[f64; 2]], mut x: Vec<[f64; 2]>, max_iterations: usize) -> Vec<[f64; 2]> {
+fn pcg(
+    rows: &[Row],
+    b: &[[f64; 2]],
+    mut x: Vec<[f64; 2]>,
+    tolerance: f64,
+    max_iterations: usize,
+) -> Vec<[f64; 2]> {
     let n = rows.len();
     if n == 0 {
         return x;
@@ -179,7 +187,7 @@ fn pcg(rows: &[Row], b: &[[f64; 2]], mut x: Vec<[f64; 2]>, max_iterations: usize
         *r = [b[0] - r[0], b[1] - r[1]];
     }
     let bb = dot(b, b);
-    let limit = [0, 1].map(|c| (CG_TOLERANCE * CG_TOLERANCE * bb[c]).max(1e-300));
+    let limit = [0, 1].map(|c| (tolerance * tolerance * bb[c]).max(1e-300));
     let mut z = vec![[0.0, 0.0]; n];
     precondition(rows, &inv, &r, &mut z);
     let mut p = z.clone();
