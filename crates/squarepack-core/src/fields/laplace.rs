@@ -11,8 +11,11 @@
 
 use super::Grid;
 
-/// Stop: residual over right-hand side, per component.
-pub(super) const CG_TOLERANCE: f64 = 1e-5;
+/// Stop: residual over right-hand side, per component. Largest angle error on the grid nodes
+/// inside the domain against a 1e-12 solve (examples/bench_fields): plate_hole 0.021°, annulus
+/// 0.010°, lbracket 0.039°, airfoil_channel 0.18°; 1e-3 was too loose (0.46°, 0.8°, and 14.7°
+/// near airfoil_channel's singular points).
+pub(super) const CG_TOLERANCE: f64 = 1e-4;
 /// Relaxation of the modification (1: MIC(0), 0: IC(0)): slightly below 1 keeps the pivots
 /// away from zero where the fixed nodes cut the grid into thin strips.
 const MIC_RELAXATION: f64 = 0.97;
