@@ -22,19 +22,36 @@ const MIC_RELAXATION: f64 = 0.97;
 /// A pivot below this fraction of its diagonal falls back to the unmodified IC(0) pivot.
 const MIN_PIVOT_FRACTION: f64 = 0.1;
 
-const NONE: u32 = u32::MAX;
+/// Rows of the grid whose triangular-solve chains are interleaved (see [`wavefront`]).
+const WAVE_ROWS: usize = 4;
 
-/// One unknown of the system: its diagonal (the node's grid degree) and its unknown
-/// neighbours, west, east, south, north (`NONE`: absent or fixed).
-#[derive(Clone, Copy)]
-struct Row {
-    diag: f64,
-    nb: [u32; 4],
+/// Two values per node, the two components side by side.
+type Pair = [f64; 2];
+
+/// The system on the grid with a ring of padding nodes: node (i, j) of the grid is
+/// (j + 1)·`w` + i + 1. Every vector holds zeros at the padding and at fixed nodes, and the
+/// per-node factors below are zero there too, so a stencil loop needs no test for a missing or
+/// fixed neighbour: it reads a zero.
+struct System {
+    /// Padded row length, nx + 2.
+    w: usize,
+    nx: usize,
+    ny: usize,
+    /// The node's grid degree (the matrix diagonal) at unknowns.
+    diag: Vec<f64>,
+    /// 1 at unknowns.
+    unknown: Vec<f64>,
+    /// 1 / pivot of the MIC(0) factor at unknowns.
+    inv: Vec<f64>,
 }
-const WEST: usize = 0;
-const EAST: usize = 1;
-const SOUTH: usize = 2;
-const NORTH: usize = 3;
+
+impl System {
+    /// Padded index of the first node of grid row j.
+    #[inline]
+    fn row(&self, j: usize) -> usize {
+        (j + 1) * self.w + 1
+    }
+}
 
 /// Solve for both components. `fixed[k]`: the values of node k if it is fixed; `start`: an
 /// initial guess at every node (a coarser solution, a previous field), or zero; `tolerance`:
@@ -46,74 +63,102 @@ pub fn solve_pair(
     tolerance: f64,
 ) -> (Vec<f64>, Vec<f64>) {
     let (nx, ny) = (grid.nx, grid.ny);
-    let unknown: Vec<usize> = (0..grid.len()).filter(|&k| fixed[k].is_none()).collect();
-    let mut index = vec![NONE; grid.len()];
-    for (u, &k) in unknown.iter().enumerate() {
-        index[k] = u as u32;
-    }
-    let grid_nb = |k: usize| {
-        let (i, j) = (k % nx, k / nx);
-        [
-            (i > 0).then(|| k - 1),
-            (i + 1 < nx).then(|| k + 1),
-            (j > 0).then(|| k - nx),
-            (j + 1 < ny).then(|| k + nx),
-        ]
-    };
-    let mut rows = Vec::with_capacity(unknown.len());
-    let mut b = Vec::with_capacity(unknown.len());
-    for &k in &unknown {
-        let nb = grid_nb(k);
-        let mut rhs = [0.0, 0.0];
-        for q in nb.iter().flatten() {
-            if let Some((c, s)) = fixed[*q] {
-                rhs[0] += c;
-                rhs[1] += s;
-            }
+    let w = nx + 2;
+    let len = w * (ny + 2);
+    let pad = |k: usize| (k / nx + 1) * w + k % nx + 1;
+    let mut unknown = vec![0.0; len];
+    let mut diag = vec![0.0; len];
+    let mut b = vec![[0.0; 2]; len];
+    let mut x = vec![[0.0; 2]; len];
+    let mut values = vec![[0.0; 2]; len];
+    for (k, f) in fixed.iter().enumerate() {
+        if let Some((c, s)) = *f {
+            values[pad(k)] = [c, s];
+        } else {
+            unknown[pad(k)] = 1.0;
         }
-        rows.push(Row {
-            diag: nb.iter().flatten().count() as f64,
-            nb: nb.map(|q| q.map_or(NONE, |q| index[q])),
-        });
-        b.push(rhs);
     }
-    let x = match start {
-        Some((c, s)) => unknown.iter().map(|&k| [c[k], s[k]]).collect(),
-        None => vec![[0.0, 0.0]; unknown.len()],
+    for (k, f) in fixed.iter().enumerate() {
+        if f.is_some() {
+            continue;
+        }
+        let (i, j, q) = (k % nx, k / nx, pad(k));
+        diag[q] = [i > 0, i + 1 < nx, j > 0, j + 1 < ny]
+            .iter()
+            .filter(|&&e| e)
+            .count() as f64;
+        // The fixed neighbours' values move to the right-hand side (the padding holds zeros).
+        for n in [q - 1, q + 1, q - w, q + w] {
+            b[q] = [b[q][0] + values[n][0], b[q][1] + values[n][1]];
+        }
+        if let Some((c, s)) = start {
+            x[q] = [c[k], s[k]];
+        }
+    }
+    let inv = mic_pivots(w, &unknown, &diag)
+        .iter()
+        .map(|&d| if d == 0.0 { 0.0 } else { 1.0 / d })
+        .collect();
+    let system = System {
+        w,
+        nx,
+        ny,
+        diag,
+        unknown,
+        inv,
     };
-    let x = pcg(&rows, &b, x, tolerance, (4 * (nx + ny) + 100).max(100));
-    let mut c: Vec<f64> = fixed.iter().map(|f| f.map_or(0.0, |v| v.0)).collect();
-    let mut s: Vec<f64> = fixed.iter().map(|f| f.map_or(0.0, |v| v.1)).collect();
-    for (u, &k) in unknown.iter().enumerate() {
-        c[k] = x[u][0];
-        s[k] = x[u][1];
+    if unknown_count(&system) > 0 {
+        pcg(
+            &system,
+            &b,
+            &mut x,
+            tolerance,
+            (4 * (nx + ny) + 100).max(100),
+        );
+    }
+    let mut c = vec![0.0; grid.len()];
+    let mut s = vec![0.0; grid.len()];
+    for k in 0..grid.len() {
+        let q = pad(k);
+        let v = if fixed[k].is_some() { values[q] } else { x[q] };
+        c[k] = v[0];
+        s[k] = v[1];
     }
     (c, s)
 }
 
-/// The pivots of the MIC(0) factor L·D⁻¹·Lᵀ, in the unknowns' (row-major) order, where a
-/// node's west and south neighbours come before it.
-fn mic_pivots(rows: &[Row]) -> Vec<f64> {
-    let mut d = vec![0.0; rows.len()];
-    for (u, row) in rows.iter().enumerate() {
-        let (mut ic, mut fill) = (row.diag, 0.0);
+fn unknown_count(system: &System) -> usize {
+    system.unknown.iter().filter(|&&u| u != 0.0).count()
+}
+
+/// The pivots of the MIC(0) factor L·D⁻¹·Lᵀ in the grid's row-major order, where a node's west
+/// and south neighbours come before it (0 at fixed and padding nodes).
+fn mic_pivots(w: usize, unknown: &[f64], diag: &[f64]) -> Vec<f64> {
+    let mut d = vec![0.0; unknown.len()];
+    let is_unknown = |q: usize| unknown[q] != 0.0;
+    for k in 0..unknown.len() {
+        if !is_unknown(k) {
+            continue;
+        }
+        let (mut ic, mut fill) = (diag[k], 0.0);
         // Each earlier neighbour's coupling −1 removes 1/d from the pivot (IC(0)); the fill-in
         // IC(0) drops (to that neighbour's other later neighbour) is put back on the diagonal
         // (the modification), so the factor keeps the matrix's row sums.
-        if let Some(w) = earlier(row.nb[WEST]) {
-            ic -= 1.0 / d[w];
-            if rows[w].nb[NORTH] != NONE {
-                fill += 1.0 / d[w];
+        let (west, south) = (k - 1, k - w);
+        if is_unknown(west) {
+            ic -= 1.0 / d[west];
+            if is_unknown(west + w) {
+                fill += 1.0 / d[west];
             }
         }
-        if let Some(s) = earlier(row.nb[SOUTH]) {
-            ic -= 1.0 / d[s];
-            if rows[s].nb[EAST] != NONE {
-                fill += 1.0 / d[s];
+        if is_unknown(south) {
+            ic -= 1.0 / d[south];
+            if is_unknown(south + 1) {
+                fill += 1.0 / d[south];
             }
         }
         let mic = ic - MIC_RELAXATION * fill;
-        d[u] = if mic > MIN_PIVOT_FRACTION * row.diag {
+        d[k] = if mic > MIN_PIVOT_FRACTION * diag[k] {
             mic
         } else {
             ic
@@ -122,88 +167,264 @@ fn mic_pivots(rows: &[Row]) -> Vec<f64> {
     d
 }
 
-#[inline]
-fn earlier(q: u32) -> Option<usize> {
-    (q != NONE).then_some(q as usize)
+/// One node's work in a sweep; `acc` is the partial sum of the node's row of the block.
+trait Visit {
+    fn visit(&mut self, k: usize, acc: &mut Pair);
 }
 
-/// z = M⁻¹ r for M = (D − L) D⁻¹ (D − Lᵀ), L the strictly lower couplings (all −1); `inv`
-/// holds 1/D (each step waits for the previous one, so a multiply, not a division).
-fn precondition(rows: &[Row], inv: &[f64], r: &[[f64; 2]], z: &mut [[f64; 2]]) {
-    for u in 0..rows.len() {
-        let mut y = r[u];
-        for q in [rows[u].nb[WEST], rows[u].nb[SOUTH]] {
-            if q != NONE {
-                y[0] += z[q as usize][0];
-                y[1] += z[q as usize][1];
-            }
+/// Visit the grid rows `j0..j0 + K`, each from west to east, row j + 1 one node behind row j:
+/// a node is visited after its west and south neighbours, as in row-major order, but the K
+/// rows' chains are independent at every step, so a recurrence along the rows (the triangular
+/// solves) keeps K chains in flight instead of waiting on one. `backward`: mirrored (east to
+/// west, from row j0 + K − 1 down, after the east and north neighbours).
+#[inline(always)]
+fn wavefront<const K: usize, V: Visit>(
+    sys: &System,
+    j0: usize,
+    backward: bool,
+    v: &mut V,
+    acc: &mut [Pair; K],
+) {
+    let nx = sys.nx;
+    let rows: [usize; K] = std::array::from_fn(|r| {
+        if backward {
+            sys.row(j0 + K - 1 - r) + nx - 1
+        } else {
+            sys.row(j0 + r)
         }
-        z[u] = [y[0] * inv[u], y[1] * inv[u]];
+    });
+    let lead = (K - 1).min(nx + K - 1);
+    for t in 0..lead {
+        step::<K, V, true>(nx, &rows, backward, t, v, acc);
     }
-    for u in (0..rows.len()).rev() {
-        let mut t = [0.0, 0.0];
-        for q in [rows[u].nb[EAST], rows[u].nb[NORTH]] {
-            if q != NONE {
-                t[0] += z[q as usize][0];
-                t[1] += z[q as usize][1];
-            }
-        }
-        z[u] = [z[u][0] + t[0] * inv[u], z[u][1] + t[1] * inv[u]];
+    for t in lead..nx {
+        step::<K, V, false>(nx, &rows, backward, t, v, acc);
     }
-}
-
-fn apply(rows: &[Row], x: &[[f64; 2]], out: &mut [[f64; 2]]) {
-    for (u, row) in rows.iter().enumerate() {
-        let mut acc = [row.diag * x[u][0], row.diag * x[u][1]];
-        for &q in &row.nb {
-            if q != NONE {
-                acc[0] -= x[q as usize][0];
-                acc[1] -= x[q as usize][1];
-            }
-        }
-        out[u] = acc;
+    for t in nx.max(lead)..nx + K - 1 {
+        step::<K, V, true>(nx, &rows, backward, t, v, acc);
     }
 }
 
-fn dot(a: &[[f64; 2]], b: &[[f64; 2]]) -> [f64; 2] {
-    a.iter().zip(b).fold([0.0, 0.0], |acc, (x, y)| {
-        [acc[0] + x[0] * y[0], acc[1] + x[1] * y[1]]
-    })
+/// Step t of a wavefront: node t − r of every row r of the block (`CHECKED`: if it exists).
+#[inline(always)]
+fn step<const K: usize, V: Visit, const CHECKED: bool>(
+    nx: usize,
+    rows: &[usize; K],
+    backward: bool,
+    t: usize,
+    v: &mut V,
+    acc: &mut [Pair; K],
+) {
+    for r in 0..K {
+        if CHECKED && !(t >= r && t - r < nx) {
+            continue;
+        }
+        let k = if backward {
+            rows[r] - (t - r)
+        } else {
+            rows[r] + (t - r)
+        };
+        v.visit(k, &mut acc[r]);
+    }
+}
+
+/// Run `wavefront` over all rows, in blocks of `WAVE_ROWS` (forward: bottom up, backward: top
+/// down), the leftover rows one by one; returns the sum of `visit`'s partial sums (one
+/// accumulator per interleaved row keeps the additions off one serial chain).
+fn sweep<V: Visit>(sys: &System, backward: bool, v: &mut V) -> Pair {
+    let blocks = sys.ny / WAVE_ROWS;
+    let mut acc = [[0.0; 2]; WAVE_ROWS];
+    let mut single = [[0.0; 2]];
+    if !backward {
+        for b in 0..blocks {
+            wavefront::<WAVE_ROWS, V>(sys, b * WAVE_ROWS, false, v, &mut acc);
+        }
+        for j in blocks * WAVE_ROWS..sys.ny {
+            wavefront::<1, V>(sys, j, false, v, &mut single);
+        }
+    } else {
+        for j in (blocks * WAVE_ROWS..sys.ny).rev() {
+            wavefront::<1, V>(sys, j, true, v, &mut single);
+        }
+        for b in (0..blocks).rev() {
+            wavefront::<WAVE_ROWS, V>(sys, b * WAVE_ROWS, true, v, &mut acc);
+        }
+    }
+    add(total(&acc), single[0])
+}
+
+#[inline(always)]
+fn add(a: Pair, b: Pair) -> Pair {
+    [a[0] + b[0], a[1] + b[1]]
+}
+#[inline(always)]
+fn sub(a: Pair, b: Pair) -> Pair {
+    [a[0] - b[0], a[1] - b[1]]
+}
+#[inline(always)]
+fn mul(a: Pair, b: Pair) -> Pair {
+    [a[0] * b[0], a[1] * b[1]]
+}
+#[inline(always)]
+fn scale(a: Pair, f: f64) -> Pair {
+    [a[0] * f, a[1] * f]
+}
+
+fn total(parts: &[Pair]) -> Pair {
+    parts.iter().fold([0.0; 2], |a, &p| add(a, p))
+}
+
+/// The CG update of x and r by α, then the forward solve of z = M⁻¹ r for
+/// M = (D − L) D⁻¹ (D − Lᵀ), L the strictly lower couplings (all −1); sums rᵀr.
+struct Forward<'a> {
+    w: usize,
+    inv: &'a [f64],
+    alpha: Pair,
+    p: &'a [Pair],
+    ap: &'a [Pair],
+    x: &'a mut [Pair],
+    r: &'a mut [Pair],
+    z: &'a mut [Pair],
+}
+
+impl Visit for Forward<'_> {
+    #[inline(always)]
+    fn visit(&mut self, k: usize, acc: &mut Pair) {
+        self.x[k] = add(self.x[k], mul(self.alpha, self.p[k]));
+        let r = sub(self.r[k], mul(self.alpha, self.ap[k]));
+        self.r[k] = r;
+        *acc = add(*acc, mul(r, r));
+        self.z[k] = scale(add(add(r, self.z[k - 1]), self.z[k - self.w]), self.inv[k]);
+    }
+}
+
+/// The backward solve of M⁻¹ on z in place; sums rᵀz.
+struct Backward<'a> {
+    w: usize,
+    inv: &'a [f64],
+    r: &'a [Pair],
+    z: &'a mut [Pair],
+}
+
+impl Visit for Backward<'_> {
+    #[inline(always)]
+    fn visit(&mut self, k: usize, acc: &mut Pair) {
+        let z = add(
+            self.z[k],
+            scale(add(self.z[k + 1], self.z[k + self.w]), self.inv[k]),
+        );
+        self.z[k] = z;
+        *acc = add(*acc, mul(self.r[k], z));
+    }
+}
+
+/// p = z + β p, then ap = A p; returns pᵀAp. Row j + 1 of p is updated before row j of ap
+/// reads it.
+fn direction_and_apply(
+    sys: &System,
+    beta: Pair,
+    z: &[Pair],
+    p: &mut [Pair],
+    ap: &mut [Pair],
+) -> Pair {
+    let (w, nx) = (sys.w, sys.nx);
+    let update = |p: &mut [Pair], j: usize| {
+        let k0 = sys.row(j);
+        for (p, z) in p[k0..k0 + nx].iter_mut().zip(&z[k0..k0 + nx]) {
+            *p = add(*z, mul(beta, *p));
+        }
+    };
+    let (mut even, mut odd) = ([0.0; 2], [0.0; 2]);
+    update(p, 0);
+    for j in 0..sys.ny {
+        if j + 1 < sys.ny {
+            update(p, j + 1);
+        }
+        let k0 = sys.row(j);
+        let centre = &p[k0 - 1..k0 + nx + 1];
+        let south = &p[k0 - w..k0 - w + nx];
+        let north = &p[k0 + w..k0 + w + nx];
+        let diag = &sys.diag[k0..k0 + nx];
+        let unknown = &sys.unknown[k0..k0 + nx];
+        let out = &mut ap[k0..k0 + nx];
+        let node = |i: usize| {
+            let neighbours = add(add(centre[i], centre[i + 2]), add(south[i], north[i]));
+            scale(sub(scale(centre[i + 1], diag[i]), neighbours), unknown[i])
+        };
+        let mut i = 0;
+        while i + 1 < nx {
+            let (a, b) = (node(i), node(i + 1));
+            out[i] = a;
+            out[i + 1] = b;
+            even = add(even, mul(centre[i + 1], a));
+            odd = add(odd, mul(centre[i + 2], b));
+            i += 2;
+        }
+        if i < nx {
+            let a = node(i);
+            out[i] = a;
+            even = add(even, mul(centre[i + 1], a));
+        }
+    }
+    add(even, odd)
+}
+
+fn forward(
+    sys: &System,
+    alpha: Pair,
+    p: &[Pair],
+    ap: &[Pair],
+    x: &mut [Pair],
+    r: &mut [Pair],
+    z: &mut [Pair],
+) -> Pair {
+    let (w, inv) = (sys.w, &sys.inv[..]);
+    let mut v = Forward {
+        w,
+        inv,
+        alpha,
+        p,
+        ap,
+        x,
+        r,
+        z,
+    };
+    sweep(sys, false, &mut v)
+}
+
+fn backward(sys: &System, r: &[Pair], z: &mut [Pair]) -> Pair {
+    let (w, inv) = (sys.w, &sys.inv[..]);
+    sweep(sys, true, &mut Backward { w, inv, r, z })
 }
 
 /// Two independent preconditioned CG runs in one loop (component 0 and 1 of every vector).
-fn pcg(
-    rows: &[Row],
-    b: &[[f64; 2]],
-    mut x: Vec<[f64; 2]>,
-    tolerance: f64,
-    max_iterations: usize,
-) -> Vec<[f64; 2]> {
-    let n = rows.len();
-    if n == 0 {
-        return x;
+fn pcg(sys: &System, b: &[Pair], x: &mut [Pair], tolerance: f64, max_iterations: usize) {
+    let n = b.len();
+    let zero = [0.0; 2];
+    // r = b − A x (the direction step with z = 0, β = 1 applies A to x), z = M⁻¹ r (a zero
+    // CG step).
+    let mut ap = vec![zero; n];
+    let mut r = b.to_vec();
+    let mut z = vec![zero; n];
+    let mut p = x.to_vec();
+    direction_and_apply(sys, [1.0; 2], &vec![zero; n], &mut p, &mut ap);
+    for k in 0..n {
+        r[k] = sub(r[k], ap[k]);
+        ap[k] = zero;
     }
-    let inv: Vec<f64> = mic_pivots(rows).iter().map(|d| 1.0 / d).collect();
-    let mut r = vec![[0.0, 0.0]; n];
-    apply(rows, &x, &mut r);
-    for (r, b) in r.iter_mut().zip(b) {
-        *r = [b[0] - r[0], b[1] - r[1]];
-    }
-    let bb = dot(b, b);
+    let mut p = vec![zero; n];
+    let bb = total(&b.iter().map(|v| mul(*v, *v)).collect::<Vec<_>>());
     let limit = [0, 1].map(|c| (tolerance * tolerance * bb[c]).max(1e-300));
-    let mut z = vec![[0.0, 0.0]; n];
-    precondition(rows, &inv, &r, &mut z);
-    let mut p = z.clone();
-    let mut ap = vec![[0.0, 0.0]; n];
-    let mut rz = dot(&r, &z);
-    let mut rr = dot(&r, &r);
+    let mut rr = forward(sys, zero, &p, &ap, x, &mut r, &mut z);
+    let mut rz = backward(sys, &r, &mut z);
+    let mut beta = zero;
     for _ in 0..max_iterations {
         let active = [rr[0] > limit[0], rr[1] > limit[1]];
         if !active[0] && !active[1] {
             break;
         }
         // num / den per active component (0: a converged component stays as it is).
-        let quotient = |num: [f64; 2], den: [f64; 2]| {
+        let quotient = |num: Pair, den: Pair| {
             [0, 1].map(|c| {
                 if active[c] && den[c] > 0.0 {
                     num[c] / den[c]
@@ -212,27 +433,14 @@ fn pcg(
                 }
             })
         };
-        apply(rows, &p, &mut ap);
-        let alpha = quotient(rz, dot(&p, &ap));
-        for u in 0..n {
-            for c in 0..2 {
-                x[u][c] += alpha[c] * p[u][c];
-                r[u][c] -= alpha[c] * ap[u][c];
-            }
-        }
-        precondition(rows, &inv, &r, &mut z);
-        let rz_new = dot(&r, &z);
-        rr = dot(&r, &r);
-        let beta = quotient(rz_new, rz);
-        for u in 0..n {
-            for c in 0..2 {
-                p[u][c] = z[u][c] + beta[c] * p[u][c];
-            }
-        }
+        let pap = direction_and_apply(sys, beta, &z, &mut p, &mut ap);
+        let alpha = quotient(rz, pap);
+        rr = forward(sys, alpha, &p, &ap, x, &mut r, &mut z);
+        let rz_new = backward(sys, &r, &mut z);
+        beta = quotient(rz_new, rz);
         rz = rz_new;
         if alpha == [0.0, 0.0] {
             break; // both components stalled (pᵀAp ≤ 0 cannot happen for this matrix)
         }
     }
-    x
 }
