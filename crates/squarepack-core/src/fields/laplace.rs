@@ -167,16 +167,21 @@ fn mic_pivots(w: usize, unknown: &[f64], diag: &[f64]) -> Vec<f64> {
     d
 }
 
-/// One node's work in a sweep; `acc` is the partial sum of the node's row of the block.
+/// One node's work in a triangular sweep: z at node k from its value `along` the row (west in
+/// the forward sweep, east in the backward one) and `across` it (south, north); `acc`: the
+/// partial sum of the node's row of the block.
 trait Visit {
-    fn visit(&mut self, k: usize, acc: &mut Pair);
+    fn visit(&mut self, k: usize, along: Pair, across: Pair, acc: &mut Pair) -> Pair;
+    /// The across neighbour's z from memory (for the first row of a block).
+    fn across(&self, k: usize) -> Pair;
 }
 
 /// Visit the grid rows `j0..j0 + K`, each from west to east, row j + 1 one node behind row j:
 /// a node is visited after its west and south neighbours, as in row-major order, but the K
-/// rows' chains are independent at every step, so a recurrence along the rows (the triangular
-/// solves) keeps K chains in flight instead of waiting on one. `backward`: mirrored (east to
-/// west, from row j0 + K − 1 down, after the east and north neighbours).
+/// rows' chains are independent at every step, so the recurrence along the rows keeps K chains
+/// in flight instead of waiting on one; the neighbours' values are passed on in registers.
+/// `backward`: mirrored (east to west, from row j0 + K − 1 down, after the east and north
+/// neighbours).
 #[inline(always)]
 fn wavefront<const K: usize, V: Visit>(
     sys: &System,
@@ -193,19 +198,23 @@ fn wavefront<const K: usize, V: Visit>(
             sys.row(j0 + r)
         }
     });
+    // The latest z of each row (0: the padding before its first node).
+    let mut last = [[0.0; 2]; K];
     let lead = (K - 1).min(nx + K - 1);
     for t in 0..lead {
-        step::<K, V, true>(nx, &rows, backward, t, v, acc);
+        step::<K, V, true>(nx, &rows, backward, t, v, &mut last, acc);
     }
     for t in lead..nx {
-        step::<K, V, false>(nx, &rows, backward, t, v, acc);
+        step::<K, V, false>(nx, &rows, backward, t, v, &mut last, acc);
     }
     for t in nx.max(lead)..nx + K - 1 {
-        step::<K, V, true>(nx, &rows, backward, t, v, acc);
+        step::<K, V, true>(nx, &rows, backward, t, v, &mut last, acc);
     }
 }
 
 /// Step t of a wavefront: node t − r of every row r of the block (`CHECKED`: if it exists).
+/// The rows go last to first, so row r still finds row r − 1's previous node, its across
+/// neighbour, in `last`.
 #[inline(always)]
 fn step<const K: usize, V: Visit, const CHECKED: bool>(
     nx: usize,
@@ -213,9 +222,10 @@ fn step<const K: usize, V: Visit, const CHECKED: bool>(
     backward: bool,
     t: usize,
     v: &mut V,
+    last: &mut [Pair; K],
     acc: &mut [Pair; K],
 ) {
-    for r in 0..K {
+    for r in (0..K).rev() {
         if CHECKED && !(t >= r && t - r < nx) {
             continue;
         }
@@ -224,7 +234,8 @@ fn step<const K: usize, V: Visit, const CHECKED: bool>(
         } else {
             rows[r] + (t - r)
         };
-        v.visit(k, &mut acc[r]);
+        let across = if r == 0 { v.across(k) } else { last[r - 1] };
+        last[r] = v.visit(k, last[r], across, &mut acc[r]);
     }
 }
 
@@ -274,27 +285,30 @@ fn total(parts: &[Pair]) -> Pair {
     parts.iter().fold([0.0; 2], |a, &p| add(a, p))
 }
 
-/// The CG update of x and r by α, then the forward solve of z = M⁻¹ r for
-/// M = (D − L) D⁻¹ (D − Lᵀ), L the strictly lower couplings (all −1); sums rᵀr.
+/// The CG update of r by α, then the forward solve of z = M⁻¹ r for M = (D − L) D⁻¹ (D − Lᵀ),
+/// L the strictly lower couplings (all −1); sums rᵀr.
 struct Forward<'a> {
     w: usize,
     inv: &'a [f64],
     alpha: Pair,
-    p: &'a [Pair],
     ap: &'a [Pair],
-    x: &'a mut [Pair],
     r: &'a mut [Pair],
     z: &'a mut [Pair],
 }
 
 impl Visit for Forward<'_> {
     #[inline(always)]
-    fn visit(&mut self, k: usize, acc: &mut Pair) {
-        self.x[k] = add(self.x[k], mul(self.alpha, self.p[k]));
+    fn visit(&mut self, k: usize, west: Pair, south: Pair, acc: &mut Pair) -> Pair {
         let r = sub(self.r[k], mul(self.alpha, self.ap[k]));
         self.r[k] = r;
         *acc = add(*acc, mul(r, r));
-        self.z[k] = scale(add(add(r, self.z[k - 1]), self.z[k - self.w]), self.inv[k]);
+        let z = scale(add(add(r, west), south), self.inv[k]);
+        self.z[k] = z;
+        z
+    }
+    #[inline(always)]
+    fn across(&self, k: usize) -> Pair {
+        self.z[k - self.w]
     }
 }
 
@@ -308,37 +322,44 @@ struct Backward<'a> {
 
 impl Visit for Backward<'_> {
     #[inline(always)]
-    fn visit(&mut self, k: usize, acc: &mut Pair) {
-        let z = add(
-            self.z[k],
-            scale(add(self.z[k + 1], self.z[k + self.w]), self.inv[k]),
-        );
+    fn visit(&mut self, k: usize, east: Pair, north: Pair, acc: &mut Pair) -> Pair {
+        let z = add(self.z[k], scale(add(east, north), self.inv[k]));
         self.z[k] = z;
         *acc = add(*acc, mul(self.r[k], z));
+        z
+    }
+    #[inline(always)]
+    fn across(&self, k: usize) -> Pair {
+        self.z[k + self.w]
     }
 }
 
-/// p = z + β p, then ap = A p; returns pᵀAp. Row j + 1 of p is updated before row j of ap
-/// reads it.
+/// x = x + α p (the previous step's update of x, deferred to here, where it streams), p = z +
+/// β p, then ap = A p; returns pᵀAp. Row j + 1 of p is updated before row j of ap reads it.
+#[allow(clippy::too_many_arguments)]
 fn direction_and_apply(
     sys: &System,
+    alpha: Pair,
     beta: Pair,
     z: &[Pair],
+    x: &mut [Pair],
     p: &mut [Pair],
     ap: &mut [Pair],
 ) -> Pair {
     let (w, nx) = (sys.w, sys.nx);
-    let update = |p: &mut [Pair], j: usize| {
+    let update = |x: &mut [Pair], p: &mut [Pair], j: usize| {
         let k0 = sys.row(j);
-        for (p, z) in p[k0..k0 + nx].iter_mut().zip(&z[k0..k0 + nx]) {
+        let rows = x[k0..k0 + nx].iter_mut().zip(&mut p[k0..k0 + nx]);
+        for ((x, p), z) in rows.zip(&z[k0..k0 + nx]) {
+            *x = add(*x, mul(alpha, *p));
             *p = add(*z, mul(beta, *p));
         }
     };
     let (mut even, mut odd) = ([0.0; 2], [0.0; 2]);
-    update(p, 0);
+    update(x, p, 0);
     for j in 0..sys.ny {
         if j + 1 < sys.ny {
-            update(p, j + 1);
+            update(x, p, j + 1);
         }
         let k0 = sys.row(j);
         let centre = &p[k0 - 1..k0 + nx + 1];
@@ -369,27 +390,20 @@ fn direction_and_apply(
     add(even, odd)
 }
 
-fn forward(
-    sys: &System,
-    alpha: Pair,
-    p: &[Pair],
-    ap: &[Pair],
-    x: &mut [Pair],
-    r: &mut [Pair],
-    z: &mut [Pair],
-) -> Pair {
+fn forward(sys: &System, alpha: Pair, ap: &[Pair], r: &mut [Pair], z: &mut [Pair]) -> Pair {
     let (w, inv) = (sys.w, &sys.inv[..]);
-    let mut v = Forward {
-        w,
-        inv,
-        alpha,
-        p,
-        ap,
-        x,
-        r,
-        z,
-    };
-    sweep(sys, false, &mut v)
+    sweep(
+        sys,
+        false,
+        &mut Forward {
+            w,
+            inv,
+            alpha,
+            ap,
+            r,
+            z,
+        },
+    )
 }
 
 fn backward(sys: &System, r: &[Pair], z: &mut [Pair]) -> Pair {
@@ -401,23 +415,18 @@ fn backward(sys: &System, r: &[Pair], z: &mut [Pair]) -> Pair {
 fn pcg(sys: &System, b: &[Pair], x: &mut [Pair], tolerance: f64, max_iterations: usize) {
     let n = b.len();
     let zero = [0.0; 2];
-    // r = b − A x (the direction step with z = 0, β = 1 applies A to x), z = M⁻¹ r (a zero
-    // CG step).
     let mut ap = vec![zero; n];
-    let mut r = b.to_vec();
     let mut z = vec![zero; n];
+    // r = b − A x: the direction step with z = 0, β = 1 sets p = x.
     let mut p = x.to_vec();
-    direction_and_apply(sys, [1.0; 2], &vec![zero; n], &mut p, &mut ap);
-    for k in 0..n {
-        r[k] = sub(r[k], ap[k]);
-        ap[k] = zero;
-    }
-    let mut p = vec![zero; n];
-    let bb = total(&b.iter().map(|v| mul(*v, *v)).collect::<Vec<_>>());
+    direction_and_apply(sys, zero, [1.0; 2], &z, x, &mut p, &mut ap);
+    let mut r: Vec<Pair> = b.iter().zip(&ap).map(|(&b, &a)| sub(b, a)).collect();
+    p.fill(zero);
+    let bb = b.iter().fold(zero, |acc, &v| add(acc, mul(v, v)));
     let limit = [0, 1].map(|c| (tolerance * tolerance * bb[c]).max(1e-300));
-    let mut rr = forward(sys, zero, &p, &ap, x, &mut r, &mut z);
+    let mut rr = forward(sys, zero, &ap, &mut r, &mut z);
     let mut rz = backward(sys, &r, &mut z);
-    let mut beta = zero;
+    let (mut alpha, mut beta) = (zero, zero);
     for _ in 0..max_iterations {
         let active = [rr[0] > limit[0], rr[1] > limit[1]];
         if !active[0] && !active[1] {
@@ -433,14 +442,18 @@ fn pcg(sys: &System, b: &[Pair], x: &mut [Pair], tolerance: f64, max_iterations:
                 }
             })
         };
-        let pap = direction_and_apply(sys, beta, &z, &mut p, &mut ap);
-        let alpha = quotient(rz, pap);
-        rr = forward(sys, alpha, &p, &ap, x, &mut r, &mut z);
+        let pap = direction_and_apply(sys, alpha, beta, &z, x, &mut p, &mut ap);
+        alpha = quotient(rz, pap);
+        rr = forward(sys, alpha, &ap, &mut r, &mut z);
         let rz_new = backward(sys, &r, &mut z);
         beta = quotient(rz_new, rz);
         rz = rz_new;
         if alpha == [0.0, 0.0] {
             break; // both components stalled (pᵀAp ≤ 0 cannot happen for this matrix)
         }
+    }
+    // The last step's update of x.
+    for (x, p) in x.iter_mut().zip(&p) {
+        *x = add(*x, mul(alpha, *p));
     }
 }
