@@ -449,6 +449,35 @@ mod geometry {
     }
 
     #[test]
+    fn maybe_within_lattice_agrees_with_maybe_within_node_by_node() {
+        let domains = [
+            plate_hole(),
+            lbracket(),
+            airfoil_channel(),
+            domain(unit_square(), vec![]),
+        ];
+        for d in &domains {
+            let (lo, hi) = d.bbox();
+            for (h, shift) in [(0.02, 0.0), (0.05, 0.0), (0.0371, 0.013), (0.25, -0.5)] {
+                let origin = [lo[0] - 2.0 * h + shift, lo[1] - 2.0 * h + shift];
+                let nx = ((hi[0] - lo[0]) / h) as usize + 5;
+                let ny = ((hi[1] - lo[1]) / h) as usize + 5;
+                // Two radii, as the cross field asks: one band inside, a wider one outside.
+                let inside = d.contains_lattice(origin, h, nx, ny);
+                let r = |k: usize| if inside[k] { h } else { 2.0 * h };
+                let near = d.maybe_within_lattice(origin, h, (nx, ny), 2.0 * h, r);
+                for j in 0..ny {
+                    for i in 0..nx {
+                        let k = j * nx + i;
+                        let p = [origin[0] + i as f64 * h, origin[1] + j as f64 * h];
+                        assert_eq!(near[k], d.maybe_within(p, r(k)), "node {p:?}, h {h}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
     fn domain_is_send_and_sync() {
         fn check<T: Send + Sync + Clone>() {}
         check::<Domain>();

@@ -186,18 +186,21 @@ const CASCADE_MIN_NODES: usize = 20_000;
 fn boundary_solve(domain: &Domain, grid: Grid, tolerance: f64) -> (Vec<f64>, Vec<f64>) {
     let inside = inside_mask(domain, &grid);
     let band = BOUNDARY_BAND * grid.h;
+    let outside = OUTSIDE_FIXED * grid.h;
+    let near = domain.maybe_within_lattice(
+        grid.origin,
+        grid.h,
+        (grid.nx, grid.ny),
+        band.max(outside),
+        |k| if inside[k] { band } else { outside },
+    );
     let fixed: Vec<Option<(f64, f64)>> = (0..grid.len())
         .into_par_iter()
         .map(|k| {
-            let p = grid.node(k % grid.nx, k / grid.nx);
-            let reach = if inside[k] {
-                band
-            } else {
-                OUTSIDE_FIXED * grid.h
-            };
-            if !domain.maybe_within(p, reach) {
+            if !near[k] {
                 return None;
             }
+            let p = grid.node(k % grid.nx, k / grid.nx);
             let b = domain.closest_boundary(p);
             if inside[k] && b.distance > band {
                 return None;

@@ -377,6 +377,51 @@ impl Domain {
     pub fn maybe_within(&self, p: Point, r: f64) -> bool {
         self.index.any_within(p, r + 2.0 * self.chord)
     }
+    /// [`maybe_within`](Self::maybe_within) at the nodes origin + (i·h, j·h), i < nx, j < ny
+    /// (index j·nx + i), node k with radius `r(k)` ≤ `r_max`: the same test against the same
+    /// chords (the nearest chord's distance, within r(k) + 2 chord errors), but each chord visits
+    /// the few nodes near it instead of every node walking the tree; most nodes of a background
+    /// grid are far from the boundary (the per-node walks were a sixth of plate_hole's cross
+    /// field build).
+    pub fn maybe_within_lattice(
+        &self,
+        origin: Point,
+        h: f64,
+        (nx, ny): (usize, usize),
+        r_max: f64,
+        r: impl Fn(usize) -> f64,
+    ) -> Vec<bool> {
+        let reach = r_max + 2.0 * self.chord;
+        let mut nearest = vec![f64::INFINITY; nx * ny];
+        // A node range one node wider than the chord's box grown by `reach` on each side, so
+        // rounding in the node positions cannot leave out a node the tree walk would find.
+        let span = |lo: f64, hi: f64, o: f64, n: usize| {
+            let first = ((lo - reach - o) / h).floor() - 1.0;
+            let last = ((hi + reach - o) / h).ceil() + 1.0;
+            let top = n as f64 - 1.0;
+            if !(first <= top && last >= 0.0) {
+                return 0..0;
+            }
+            first.max(0.0) as usize..last.min(top) as usize + 1
+        };
+        for s in &self.index.segs {
+            let xs = span(s.a[0].min(s.b[0]), s.a[0].max(s.b[0]), origin[0], nx);
+            for j in span(s.a[1].min(s.b[1]), s.a[1].max(s.b[1]), origin[1], ny) {
+                let y = origin[1] + j as f64 * h;
+                for i in xs.clone() {
+                    let p = [origin[0] + i as f64 * h, y];
+                    let d = crate::geometry::vec2::point_segment(p, s.a, s.b).0;
+                    let k = j * nx + i;
+                    nearest[k] = nearest[k].min(d);
+                }
+            }
+        }
+        nearest
+            .iter()
+            .enumerate()
+            .map(|(k, &d)| d <= r(k) + 2.0 * self.chord)
+            .collect()
+    }
     /// A bound on how far the computed boundary distance may exceed the exact one, which also
     /// clears the band near the boundary where `contains` consults the curves. A caller that
     /// knew the computed distance d at some point p (inside) may conclude, for any q reached
