@@ -22,7 +22,9 @@ const BOUNDARY_BAND: f64 = 1.0;
 /// Grid nodes outside the domain and farther than this many grid spacings from the boundary
 /// are solved for with the inside ones instead of each asking for its nearest boundary point:
 /// a lookup inside the domain reads only nodes within √2 spacings of it, so their values
-/// never reach the packing.
+/// never reach the packing. Not cut to 1.5 (√2 and a little): the outside band would then be a
+/// third cheaper, but a lookup only 0.09 spacings outside the domain would already blend in
+/// solved rather than boundary values; 2 keeps that true up to 0.6 spacings out.
 const OUTSIDE_FIXED: f64 = 2.0;
 /// Most samples the thin-plate spline solves densely.
 const MAX_SPLINE_SAMPLES: usize = 3000;

@@ -7,7 +7,10 @@
 //! two components, MIC(0)-CG takes 19 (the field build 11 → 3.5 ms). Both components share the matrix
 //! and its factor and run in one loop, each stopping on its own. Serial on purpose: the
 //! direction grid is capped at `MAX_DIRECTION_GRID_NODES` (80,000), the triangular solves are
-//! sequential by nature, and a serial sum is the same on any number of threads.
+//! sequential by nature, and a serial sum is the same on any number of threads. Stored on the
+//! padded grid and swept four rows at a time (see [`wavefront`]), an iteration costs about
+//! 5 ns per grid node on plate_hole, against 18 ns per unknown as a row list with neighbour
+//! indices.
 
 use super::Grid;
 
