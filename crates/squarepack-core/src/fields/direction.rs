@@ -22,7 +22,9 @@ const BOUNDARY_BAND: f64 = 1.0;
 /// Grid nodes outside the domain and farther than this many grid spacings from the boundary
 /// are solved for with the inside ones instead of each asking for its nearest boundary point:
 /// a lookup inside the domain reads only nodes within √2 spacings of it, so their values
-/// never reach the packing.
+/// never reach the packing. Not cut to 1.5 (√2 and a little): the outside band would then be a
+/// third cheaper, but a lookup only 0.09 spacings outside the domain would already blend in
+/// solved rather than boundary values; 2 keeps that true up to 0.6 spacings out.
 const OUTSIDE_FIXED: f64 = 2.0;
 /// Most samples the thin-plate spline solves densely.
 const MAX_SPLINE_SAMPLES: usize = 3000;
@@ -89,6 +91,16 @@ impl CrossField {
                 "direction field: file '{path}' must be read by the Python layer (squarepack.load_case)"
             ))),
         }
+    }
+
+    /// The "boundary" field with its Laplace solve stopped at `tolerance` (relative residual)
+    /// instead of the built-in one: a tight solve is the reference the looser one is measured
+    /// against (examples/bench_fields).
+    #[doc(hidden)]
+    pub fn boundary_with_tolerance(domain: &Domain, d_min: f64, tolerance: f64) -> CrossField {
+        let grid = grid_over(domain, d_min / NODES_PER_SPACING, MAX_DIRECTION_GRID_NODES);
+        let (c, s) = boundary_solve(domain, grid, tolerance);
+        finish(grid, c, s)
     }
 
     /// Angle of the cross at p, radians, in (−π/4, π/4].
@@ -166,28 +178,31 @@ fn finish(grid: Grid, mut c: Vec<f64>, mut s: Vec<f64>) -> CrossField {
 /// extension of (cos 4θ, sin 4θ) inside — the paper's relaxation, solved by CG started from the
 /// solution on a grid twice as coarse (so the iterations only remove the fine-scale error).
 fn from_boundary(domain: &Domain, grid: Grid) -> CrossField {
-    let (c, s) = boundary_solve(domain, grid);
+    let (c, s) = boundary_solve(domain, grid, super::laplace::CG_TOLERANCE);
     finish(grid, c, s)
 }
 
 /// Below this many nodes the Laplace solve starts from zero instead of a coarser solution.
 const CASCADE_MIN_NODES: usize = 20_000;
 
-fn boundary_solve(domain: &Domain, grid: Grid) -> (Vec<f64>, Vec<f64>) {
+fn boundary_solve(domain: &Domain, grid: Grid, tolerance: f64) -> (Vec<f64>, Vec<f64>) {
     let inside = inside_mask(domain, &grid);
     let band = BOUNDARY_BAND * grid.h;
+    let outside = OUTSIDE_FIXED * grid.h;
+    let near = domain.maybe_within_lattice(
+        grid.origin,
+        grid.h,
+        (grid.nx, grid.ny),
+        band.max(outside),
+        |k| if inside[k] { band } else { outside },
+    );
     let fixed: Vec<Option<(f64, f64)>> = (0..grid.len())
         .into_par_iter()
         .map(|k| {
-            let p = grid.node(k % grid.nx, k / grid.nx);
-            let reach = if inside[k] {
-                band
-            } else {
-                OUTSIDE_FIXED * grid.h
-            };
-            if !domain.maybe_within(p, reach) {
+            if !near[k] {
                 return None;
             }
+            let p = grid.node(k % grid.nx, k / grid.nx);
             let b = domain.closest_boundary(p);
             if inside[k] && b.distance > band {
                 return None;
@@ -209,7 +224,7 @@ fn boundary_solve(domain: &Domain, grid: Grid) -> (Vec<f64>, Vec<f64>) {
             nx: grid.nx.div_ceil(2) + 1,
             ny: grid.ny.div_ceil(2) + 1,
         };
-        let (cc, cs) = boundary_solve(domain, coarse);
+        let (cc, cs) = boundary_solve(domain, coarse, tolerance);
         let guess = |v: &[f64]| -> Vec<f64> {
             (0..grid.len())
                 .into_par_iter()
@@ -224,6 +239,7 @@ fn boundary_solve(domain: &Domain, grid: Grid) -> (Vec<f64>, Vec<f64>) {
         &grid,
         &fixed,
         start.as_ref().map(|(c, s)| (c.as_slice(), s.as_slice())),
+        tolerance,
     )
 }
 
