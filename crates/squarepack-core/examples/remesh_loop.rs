@@ -16,12 +16,24 @@ fn main() {
     let mut stages: Vec<Vec<f64>> = vec![];
     for _ in 0..n {
         let t = Instant::now();
-        let r = generate_from(&new, &params, warm.then_some(Warm::Result(&previous)), &Silent).unwrap();
+        let r = generate_from(
+            &new,
+            &params,
+            warm.then_some(Warm::Result(&previous)),
+            &Silent,
+        )
+        .unwrap();
         times.push(t.elapsed().as_secs_f64());
         stages.push(r.timings.iter().map(|s| s.1).collect());
     }
     times.sort_by(f64::total_cmp);
-    let r = generate_from(&new, &params, warm.then_some(Warm::Result(&previous)), &Silent).unwrap();
+    let r = generate_from(
+        &new,
+        &params,
+        warm.then_some(Warm::Result(&previous)),
+        &Silent,
+    )
+    .unwrap();
     let med = |k: usize| {
         let mut v: Vec<f64> = stages.iter().map(|s| s[k]).collect();
         v.sort_by(f64::total_cmp);
