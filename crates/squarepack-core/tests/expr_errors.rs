@@ -167,6 +167,25 @@ proptest! {
     }
 
     #[test]
+    fn batch_evaluation_matches_eval_on_random_expressions(
+        s in well_formed(),
+        pts in proptest::collection::vec((-10.0f64..10.0, -10.0f64..10.0), 1..150),
+    ) {
+        let e = Expr::parse(&s).map_err(|e| TestCaseError::fail(format!("{s:?}: {e}")))?;
+        let (xs, ys): (Vec<f64>, Vec<f64>) = pts.into_iter().unzip();
+        let mut out = vec![0.0; xs.len()];
+        e.eval_many(&xs, &ys, &mut out);
+        for k in 0..xs.len() {
+            let v = e.eval(xs[k], ys[k]);
+            // Identical bits; a NaN's payload may differ (operands of + and * commute).
+            prop_assert!(
+                v.to_bits() == out[k].to_bits() || (v.is_nan() && out[k].is_nan()),
+                "{:?} at ({}, {}): eval {} vs eval_many {}", s, xs[k], ys[k], v, out[k]
+            );
+        }
+    }
+
+    #[test]
     fn well_formed_expressions_parse_and_evaluate(
         s in well_formed(),
         x in -10.0f64..10.0,

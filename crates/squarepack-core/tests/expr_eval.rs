@@ -144,6 +144,106 @@ fn eval_many_matches_eval() {
     assert!(out.iter().all(|&v| v == 0.25));
 }
 
+/// Same bits, or NaN on both sides: the payload of a NaN is not part of the contract (the
+/// compiler may commute the operands of `+` or `*`, which picks which NaN survives).
+fn same(a: f64, b: f64) -> bool {
+    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+}
+
+/// The batch interpreter behind `eval_many` and `eval_row` against `eval`, bit for bit: every
+/// instruction, integer and real powers, signed zeros through min/max, IEEE specials, and
+/// lengths around the block size.
+#[test]
+fn batch_evaluation_matches_eval_bit_for_bit() {
+    let sources = [
+        "0.012 + 0.08*sqrt(x^2 + y^2)",
+        "0.9*(0.012 + 0.08*sqrt(x^2 + y^2))",
+        "min(0.12, 0.008 + 0.15*sqrt(max(0, max(-x, x - 1))^2 + y^2))",
+        "x^3 - y^5 + x^-2 + y^0 + x^1 + (x*y)^7 + x^-7",
+        "x^2.5 + abs(y)^0.3 + 2^x + x^y",
+        "exp(x) + log(y) - sqrt(x - y)",
+        "sin(3*x) * cos(2*y) + tan(x*y)",
+        "atan2(y, x) + atan2(-x, y) + atan2(0, x)",
+        "min(x, -x) + max(y, -y) + min(x, y) - max(x, y)",
+        "min(0*x, -0*x)",
+        "max(-0*y, 0*y)",
+        "-x",
+        "-(x*y) / (x - y)",
+        "1/x + 1/y",
+        "x",
+        "y",
+        "pi",
+        "0.25",
+        "0.01 + 0.04*abs(sin(3*x))*exp(-y) + 0.002*atan2(y, x+2)^2",
+        "((((x+1)*(y+2)+3)*(x-4)+5)*(y-6)+7)/(x*x+y*y+1)",
+    ];
+    let specials = [
+        0.0,
+        -0.0,
+        1.0,
+        -1.0,
+        0.5,
+        -2.75,
+        1e-310,
+        -1e-310,
+        1e300,
+        -1e300,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NAN,
+        std::f64::consts::PI,
+    ];
+    let mut xs = vec![];
+    let mut ys = vec![];
+    for &a in &specials {
+        for &b in &specials {
+            xs.push(a);
+            ys.push(b);
+        }
+    }
+    for k in 0..1000 {
+        xs.push(-3.0 + k as f64 * 0.0071);
+        ys.push(2.0 - k as f64 * 0.0043);
+    }
+    for src in sources {
+        let e = Expr::parse(src).unwrap();
+        for n in [0, 1, 63, 64, 65, 129, xs.len()] {
+            let mut out = vec![f64::NAN; n];
+            e.eval_many(&xs[..n], &ys[..n], &mut out);
+            for k in 0..n {
+                let want = e.eval(xs[k], ys[k]);
+                assert!(
+                    same(out[k], want),
+                    "{src:?} at ({}, {}): eval_many {} ({:#x}), eval {want} ({:#x})",
+                    xs[k],
+                    ys[k],
+                    out[k],
+                    out[k].to_bits(),
+                    want.to_bits()
+                );
+            }
+        }
+        for (origin, h, nx) in [
+            ([-0.024, 0.37], 0.0123, 87),
+            ([0.0, -0.0], 1.0, 1),
+            ([-1e-3, 1e3], 1e-5, 64),
+        ] {
+            for (first, n) in [(0, 1), (0, 64), (5, 87), (100, 300), (3 * nx + 2, 129)] {
+                let mut out = vec![f64::NAN; n];
+                e.eval_lattice(origin, h, nx, first, &mut out);
+                for (m, &v) in out.iter().enumerate() {
+                    let (i, j) = ((first + m) % nx, (first + m) / nx);
+                    let want = e.eval(origin[0] + i as f64 * h, origin[1] + j as f64 * h);
+                    assert!(
+                        same(v, want),
+                        "{src:?} lattice node ({i}, {j}): {v} vs {want}"
+                    );
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn deep_but_legal_nesting_evaluates() {
     let depth = 60;

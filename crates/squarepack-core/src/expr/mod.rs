@@ -154,7 +154,7 @@ impl Expr {
     }
 
     /// `out[i] = eval(xs[i], ys[i])`, in parallel: the fields module samples whole background
-    /// grids at once.
+    /// grids at once. Bit for bit what `eval` gives, point by point.
     ///
     /// # Panics
     /// If the three slices differ in length (a caller bug, not an input error).
@@ -176,10 +176,40 @@ impl Expr {
             .zip(xs.par_chunks(CHUNK))
             .zip(ys.par_chunks(CHUNK))
             .for_each(|((o, xs), ys)| {
-                for ((o, &x), &y) in o.iter_mut().zip(xs).zip(ys) {
-                    *o = self.eval(x, y);
-                }
+                self.eval_blocks(o, |start, xl, yl| {
+                    let n = (xs.len() - start).min(LANES);
+                    xl[..n].copy_from_slice(&xs[start..start + n]);
+                    yl[..n].copy_from_slice(&ys[start..start + n]);
+                });
             });
+    }
+
+    /// `out[m] = eval` at node `first + m` of the lattice with `nx` nodes a row and node (i, j)
+    /// at `origin + (i·h, j·h)` (the layout and rounding of [`Grid::node`]), on the calling
+    /// thread; bit for bit what `eval` gives. Whole rows or not: blocks run across row ends.
+    ///
+    /// [`Grid::node`]: crate::fields::Grid::node
+    pub fn eval_lattice(&self, origin: [f64; 2], h: f64, nx: usize, first: usize, out: &mut [f64]) {
+        if nx == 0 {
+            return;
+        }
+        // One row's x values, computed once and copied: filling a block costs less than a
+        // conversion and a multiply per lane.
+        let row: Vec<f64> = (0..nx).map(|i| origin[0] + i as f64 * h).collect();
+        let (mut i, mut j) = (first % nx, first / nx);
+        self.eval_blocks(out, |_, xl, yl| {
+            let mut l = 0;
+            while l < LANES {
+                let n = (nx - i).min(LANES - l);
+                xl[l..l + n].copy_from_slice(&row[i..i + n]);
+                yl[l..l + n].fill(origin[1] + j as f64 * h);
+                l += n;
+                i += n;
+                if i == nx {
+                    (i, j) = (0, j + 1);
+                }
+            }
+        });
     }
 
     /// The value if the expression does not depend on x or y (after constant folding), so
@@ -240,6 +270,100 @@ impl Expr {
             }
         }
         st[0]
+    }
+
+    /// Fill `out` block by block: `coords(start, xs, ys)` writes the coordinates of points
+    /// `start..start + LANES` (lanes past the end of `out` may hold anything; their values are
+    /// dropped).
+    #[inline(always)]
+    fn eval_blocks(&self, out: &mut [f64], mut coords: impl FnMut(usize, &mut Lanes, &mut Lanes)) {
+        if let Some(c) = self.constant_value() {
+            out.fill(c);
+            return;
+        }
+        let (mut xs, mut ys) = ([0.0; LANES], [0.0; LANES]);
+        let mut stack = vec![[0.0; LANES]; self.stack];
+        for (b, o) in out.chunks_mut(LANES).enumerate() {
+            coords(b * LANES, &mut xs, &mut ys);
+            self.run_block(&mut stack, &xs, &ys);
+            o.copy_from_slice(&stack[0][..o.len()]);
+        }
+    }
+
+    /// `run` over a block of points: each instruction is decoded once and applied lane by
+    /// lane with the very operation `run` applies (`apply1`/`apply2` for everything but the
+    /// four arithmetic operators, which `run` also writes inline), so every lane gets `eval`'s
+    /// bits; the result is left in `st[0]`.
+    fn run_block(&self, st: &mut [Lanes], x: &Lanes, y: &Lanes) {
+        let mut sp = 0usize;
+        for &op in &self.program {
+            match op {
+                Op::Const(c) => {
+                    st[sp] = [c; LANES];
+                    sp += 1;
+                }
+                Op::X => {
+                    st[sp] = *x;
+                    sp += 1;
+                }
+                Op::Y => {
+                    st[sp] = *y;
+                    sp += 1;
+                }
+                Op::Add | Op::Sub | Op::Mul | Op::Div | Op::Pow | Op::Atan2 | Op::Min | Op::Max => {
+                    sp -= 1;
+                    let (lo, hi) = st.split_at_mut(sp);
+                    let (a, b) = (&mut lo[sp - 1], &hi[0]);
+                    match op {
+                        Op::Add => lanes2(a, b, |a, b| a + b),
+                        Op::Sub => lanes2(a, b, |a, b| a - b),
+                        Op::Mul => lanes2(a, b, |a, b| a * b),
+                        Op::Div => lanes2(a, b, |a, b| a / b),
+                        Op::Pow => lanes2(a, b, |a, b| Op::Pow.apply2(a, b)),
+                        Op::Atan2 => lanes2(a, b, |a, b| Op::Atan2.apply2(a, b)),
+                        Op::Min => lanes2(a, b, |a, b| Op::Min.apply2(a, b)),
+                        _ => lanes2(a, b, |a, b| Op::Max.apply2(a, b)),
+                    }
+                }
+                _ => {
+                    let a = &mut st[sp - 1];
+                    match op {
+                        Op::Neg => lanes1(a, |a| Op::Neg.apply1(a)),
+                        Op::Powi(2) => lanes1(a, |a| Op::Powi(2).apply1(a)),
+                        Op::Powi(n) => lanes1(a, |a| a.powi(n)),
+                        Op::Sqrt => lanes1(a, |a| Op::Sqrt.apply1(a)),
+                        Op::Exp => lanes1(a, |a| Op::Exp.apply1(a)),
+                        Op::Log => lanes1(a, |a| Op::Log.apply1(a)),
+                        Op::Sin => lanes1(a, |a| Op::Sin.apply1(a)),
+                        Op::Cos => lanes1(a, |a| Op::Cos.apply1(a)),
+                        Op::Tan => lanes1(a, |a| Op::Tan.apply1(a)),
+                        Op::Abs => lanes1(a, |a| Op::Abs.apply1(a)),
+                        _ => lanes1(a, |a| op.apply1(a)),
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Points per block of the batch interpreter, so decoding an instruction is paid once per
+/// block and the lane loops vectorise. On an 87×87 lattice, against `eval` point by point:
+/// graded_square's size 24 → 2.6 ns a point, airfoil_channel's 44 → 4.9, a sin·exp·atan2 one
+/// 68 → 29 (the libm calls stay); 32 lanes measured the same, 16 slower on the first two.
+const LANES: usize = 64;
+type Lanes = [f64; LANES];
+
+#[inline(always)]
+fn lanes1(a: &mut Lanes, f: impl Fn(f64) -> f64) {
+    for v in a.iter_mut() {
+        *v = f(*v);
+    }
+}
+
+#[inline(always)]
+fn lanes2(a: &mut Lanes, b: &Lanes, f: impl Fn(f64, f64) -> f64) {
+    for (v, &w) in a.iter_mut().zip(b) {
+        *v = f(*v, w);
     }
 }
 
