@@ -1,10 +1,11 @@
 //! The node-spacing field d(x): the target edge length of the output mesh.
 
 use super::{
-    extend_from_known, grid_over, inside_mask, GridValues, MAX_GRID_NODES, NODES_PER_SPACING,
+    extend_from_known, grid_over, inside_mask, Grid, GridValues, MAX_GRID_NODES, NODES_PER_SPACING,
 };
 use crate::case::SizeSpec;
 use crate::error::{Error, Result};
+use crate::expr::Expr;
 use crate::geometry::Domain;
 use crate::mesh::Point;
 use rayon::prelude::*;
@@ -16,6 +17,10 @@ const PROBE_NODES: usize = 65;
 /// When the real grid finds a size below this fraction of the probe's smallest (a narrow dip
 /// the probe stepped over), the grid is rebuilt for the smaller size, once.
 const PROBE_MISS: f64 = 0.9;
+/// Grid nodes per parallel task when sampling an expression: about 10 µs of work at
+/// graded_square's 2.6 ns a node. Serial and 1024 measured the same on graded_square
+/// (0.37–0.39 ms a build, within noise); chunks let airfoil_channel's 99k nodes use both cores.
+const EXPR_CHUNK: usize = 4096;
 
 #[derive(Clone, Debug)]
 pub struct SizeField {
@@ -47,11 +52,11 @@ impl SizeField {
                 })
             }
             SizeSpec::Expr(e) => {
-                let f = |p: Point| e.eval(p[0], p[1]);
+                let f = |grid: &Grid| sample_expr(grid, e);
                 Self::sample(domain, &f, step, &format!("size expression '{}'", e.source()))
             }
             SizeSpec::Grid(g) => {
-                let f = |p: Point| g.at(p);
+                let f = |grid: &Grid| sample_on(grid, &|p| g.at(p));
                 Self::sample(domain, &f, step, "size grid")
             }
             SizeSpec::Samples { .. } => Err(Error::input(
@@ -63,10 +68,11 @@ impl SizeField {
         }
     }
 
-    /// Sample `f` on a grid of spacing `step` times its smallest value inside the domain.
+    /// Sample a field on a grid of spacing `step` times its smallest value inside the domain;
+    /// `f` gives the field's values at the nodes of a grid.
     fn sample(
         domain: &Domain,
-        f: &(dyn Fn(Point) -> f64 + Sync),
+        f: &(dyn Fn(&Grid) -> Vec<f64> + Sync),
         step: f64,
         what: &str,
     ) -> Result<SizeField> {
@@ -74,18 +80,18 @@ impl SizeField {
         let probe_h = (hi[0] - lo[0]).max(hi[1] - lo[1]) / (PROBE_NODES - 1) as f64;
         let probe = grid_over(domain, probe_h, PROBE_NODES * PROBE_NODES * 2);
         let probe_inside = inside_mask(domain, &probe);
-        let probe_values = sample_on(&probe, f);
+        let probe_values = f(&probe);
         let (probe_min, _) = checked_range(&probe, &probe_values, &probe_inside, what)?;
         let mut grid = grid_over(domain, probe_min * step, MAX_GRID_NODES);
         let mut inside = inside_mask(domain, &grid);
-        let mut values = sample_on(&grid, f);
+        let mut values = f(&grid);
         let (mut min, mut max) = checked_range(&grid, &values, &inside, what)?;
         if min < PROBE_MISS * probe_min {
             let finer = grid_over(domain, min * step, MAX_GRID_NODES);
             if finer.h < grid.h {
                 grid = finer;
                 inside = inside_mask(domain, &grid);
-                values = sample_on(&grid, f);
+                values = f(&grid);
                 (min, max) = checked_range(&grid, &values, &inside, what)?;
             }
         }
@@ -132,7 +138,7 @@ impl SizeField {
 /// ∫ dA / d² over the domain by the midpoint rule on the grid's cells (a cell counts when its
 /// centre is inside): summing node values instead lost the half cells along the boundary, 5%
 /// of the count on a unit square with d = 0.02 + 0.08·x at the all-quad grid spacing.
-fn integral_of_inverse_square(domain: &Domain, grid: &super::Grid, values: &[f64]) -> f64 {
+fn integral_of_inverse_square(domain: &Domain, grid: &Grid, values: &[f64]) -> f64 {
     let h = grid.h;
     let centre = [grid.origin[0] + 0.5 * h, grid.origin[1] + 0.5 * h];
     let (cx, cy) = (grid.nx - 1, grid.ny - 1);
@@ -150,7 +156,7 @@ fn integral_of_inverse_square(domain: &Domain, grid: &super::Grid, values: &[f64
         .sum()
 }
 
-fn near_inside(grid: &super::Grid, inside: &[bool], k: usize) -> bool {
+fn near_inside(grid: &Grid, inside: &[bool], k: usize) -> bool {
     let (i, j) = (k % grid.nx, k / grid.nx);
     let lo_i = i.saturating_sub(1);
     let lo_j = j.saturating_sub(1);
@@ -158,7 +164,18 @@ fn near_inside(grid: &super::Grid, inside: &[bool], k: usize) -> bool {
         .any(|b| (lo_i..=(i + 1).min(grid.nx - 1)).any(|a| inside[b * grid.nx + a]))
 }
 
-fn sample_on(grid: &super::Grid, f: &(dyn Fn(Point) -> f64 + Sync)) -> Vec<f64> {
+/// An expression at the nodes of `grid`, by the batch interpreter: the same values as
+/// `Expr::eval` node by node, several times faster.
+fn sample_expr(grid: &Grid, e: &Expr) -> Vec<f64> {
+    let mut values = vec![0.0; grid.len()];
+    values
+        .par_chunks_mut(EXPR_CHUNK)
+        .enumerate()
+        .for_each(|(c, out)| e.eval_lattice(grid.origin, grid.h, grid.nx, c * EXPR_CHUNK, out));
+    values
+}
+
+fn sample_on(grid: &Grid, f: &(dyn Fn(Point) -> f64 + Sync)) -> Vec<f64> {
     (0..grid.len())
         .into_par_iter()
         .map(|k| f(grid.node(k % grid.nx, k / grid.nx)))
@@ -167,12 +184,7 @@ fn sample_on(grid: &super::Grid, f: &(dyn Fn(Point) -> f64 + Sync)) -> Vec<f64> 
 
 /// Smallest and largest value at the grid nodes inside the domain; an error naming the first
 /// place where it is not a finite positive number.
-fn checked_range(
-    grid: &super::Grid,
-    values: &[f64],
-    inside: &[bool],
-    what: &str,
-) -> Result<(f64, f64)> {
+fn checked_range(grid: &Grid, values: &[f64], inside: &[bool], what: &str) -> Result<(f64, f64)> {
     if let Some(k) =
         (0..grid.len()).find(|&k| inside[k] && !(values[k].is_finite() && values[k] > 0.0))
     {
