@@ -85,36 +85,127 @@ pub fn inside_mask(domain: &Domain, grid: &Grid) -> Vec<bool> {
 /// that bilinear lookups just inside the boundary never blend in a value from outside.
 pub fn extend_from_known(grid: &Grid, values: &mut [f64], known: &mut [bool]) {
     let (nx, ny) = (grid.nx, grid.ny);
-    let mut front: Vec<usize> = (0..grid.len()).filter(|&k| !known[k]).collect();
-    while !front.is_empty() {
-        let mut next = Vec::new();
-        let mut filled = Vec::new();
-        for &k in &front {
-            let (i, j) = (k % nx, k / nx);
-            let (mut sum, mut n) = (0.0, 0);
-            for (di, dj) in [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)] {
+    let neighbours = |k: usize| {
+        let (i, j) = (k % nx, k / nx);
+        [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)]
+            .into_iter()
+            .filter_map(move |(di, dj)| {
                 let (a, b) = (i as i64 + di, j as i64 + dj);
-                if a >= 0 && b >= 0 && (a as usize) < nx && (b as usize) < ny {
-                    let q = b as usize * nx + a as usize;
-                    if known[q] {
-                        sum += values[q];
-                        n += 1;
-                    }
+                (a >= 0 && b >= 0 && (a as usize) < nx && (b as usize) < ny)
+                    .then(|| b as usize * nx + a as usize)
+            })
+    };
+    // Only nodes next to a known one can be filled in a round, and after the first round those
+    // are the unknown neighbours of the nodes just filled: rescanning every unknown node each
+    // round was quadratic in the outside region, 60% of lbracket's size-field build.
+    let mut queued = known.to_vec();
+    let mut front: Vec<usize> = (0..grid.len())
+        .filter(|&k| !known[k] && neighbours(k).any(|q| known[q]))
+        .collect();
+    for &k in &front {
+        queued[k] = true;
+    }
+    let mut filled = Vec::new();
+    while !front.is_empty() {
+        // Means over the neighbours known before the round, in a fixed neighbour order.
+        filled.clear();
+        filled.extend(front.iter().map(|&k| {
+            let (mut sum, mut n) = (0.0, 0);
+            for q in neighbours(k) {
+                if known[q] {
+                    sum += values[q];
+                    n += 1;
                 }
             }
-            if n > 0 {
-                filled.push((k, sum / n as f64));
-            } else {
-                next.push(k);
-            }
-        }
-        if filled.is_empty() {
-            break; // nothing known at all: leave the values as they are
-        }
-        for (k, v) in filled {
+            (k, sum / n as f64)
+        }));
+        front.clear();
+        for &(k, v) in &filled {
             values[k] = v;
             known[k] = true;
+            for q in neighbours(k) {
+                if !queued[q] {
+                    queued[q] = true;
+                    front.push(q);
+                }
+            }
         }
-        front = next;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The round-by-round rescan `extend_from_known` replaced: every unknown node, every round.
+    fn extend_by_rescan(grid: &Grid, values: &mut [f64], known: &mut [bool]) {
+        let (nx, ny) = (grid.nx, grid.ny);
+        let mut front: Vec<usize> = (0..grid.len()).filter(|&k| !known[k]).collect();
+        while !front.is_empty() {
+            let mut next = Vec::new();
+            let mut filled = Vec::new();
+            for &k in &front {
+                let (i, j) = (k % nx, k / nx);
+                let (mut sum, mut n) = (0.0, 0);
+                for (di, dj) in [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)] {
+                    let (a, b) = (i as i64 + di, j as i64 + dj);
+                    if a >= 0 && b >= 0 && (a as usize) < nx && (b as usize) < ny {
+                        let q = b as usize * nx + a as usize;
+                        if known[q] {
+                            sum += values[q];
+                            n += 1;
+                        }
+                    }
+                }
+                if n > 0 {
+                    filled.push((k, sum / n as f64));
+                } else {
+                    next.push(k);
+                }
+            }
+            if filled.is_empty() {
+                break;
+            }
+            for (k, v) in filled {
+                values[k] = v;
+                known[k] = true;
+            }
+            front = next;
+        }
+    }
+
+    #[test]
+    fn extend_from_known_gives_the_rescan_values_bit_for_bit() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for case in 0..300 {
+            let (nx, ny) = (1 + (next() % 40) as usize, 1 + (next() % 40) as usize);
+            let grid = Grid {
+                origin: [0.0, 0.0],
+                h: 1.0,
+                nx,
+                ny,
+            };
+            // Sparse to dense known sets, some empty, some with walled-off unknown pockets.
+            let density = next() % 100;
+            let known: Vec<bool> = (0..grid.len()).map(|_| next() % 100 < density).collect();
+            let values: Vec<f64> = (0..grid.len())
+                .map(|_| (next() % 1_000_000) as f64 * 1e-4 + 0.01)
+                .collect();
+            let (mut va, mut ka) = (values.clone(), known.clone());
+            let (mut vb, mut kb) = (values, known);
+            extend_from_known(&grid, &mut va, &mut ka);
+            extend_by_rescan(&grid, &mut vb, &mut kb);
+            assert_eq!(ka, kb, "case {case}: {nx}×{ny}, density {density}");
+            assert!(
+                va.iter().zip(&vb).all(|(a, b)| a.to_bits() == b.to_bits()),
+                "case {case}: {nx}×{ny}, density {density}"
+            );
+        }
     }
 }
