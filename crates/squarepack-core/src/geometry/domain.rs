@@ -344,32 +344,36 @@ impl Domain {
     pub fn contains_lattice(&self, origin: Point, h: f64, nx: usize, ny: usize) -> Vec<bool> {
         use rayon::prelude::*;
         let margin = 4.0 * self.chord;
-        (0..ny)
-            .into_par_iter()
-            .flat_map_iter(|j| {
-                let y = origin[1] + j as f64 * h;
-                let (xs, near) = self.index.row(y, margin);
-                let (mut after, mut next_near) = (0, 0);
-                let mut open: Vec<(f64, f64)> = Vec::new();
-                (0..nx).map(move |i| {
-                    let p = [origin[0] + i as f64 * h, y];
-                    // Crossings strictly right of p, as `crossings` counts them.
-                    while after < xs.len() && xs[after] <= p[0] {
-                        after += 1;
-                    }
-                    while next_near < near.len() && near[next_near].0 <= p[0] {
-                        open.push(near[next_near]);
-                        next_near += 1;
-                    }
-                    open.retain(|iv| iv.1 >= p[0]);
-                    if !open.is_empty() || !p[0].is_finite() || !y.is_finite() {
-                        self.contains(p)
-                    } else {
-                        (xs.len() - after) % 2 == 1
-                    }
-                })
-            })
-            .collect()
+        let mut mask = vec![false; nx * ny];
+        if nx == 0 {
+            return mask;
+        }
+        // Rows written in place: collecting a flat_map of per-node closures cost more than
+        // the scanline itself (a fifth of graded_square's size-field build).
+        mask.par_chunks_mut(nx).enumerate().for_each(|(j, row)| {
+            let y = origin[1] + j as f64 * h;
+            let (xs, near) = self.index.row(y, margin);
+            let (mut after, mut next_near) = (0, 0);
+            let mut open: Vec<(f64, f64)> = Vec::new();
+            for (i, m) in row.iter_mut().enumerate() {
+                let p = [origin[0] + i as f64 * h, y];
+                // Crossings strictly right of p, as `crossings` counts them.
+                while after < xs.len() && xs[after] <= p[0] {
+                    after += 1;
+                }
+                while next_near < near.len() && near[next_near].0 <= p[0] {
+                    open.push(near[next_near]);
+                    next_near += 1;
+                }
+                open.retain(|iv| iv.1 >= p[0]);
+                *m = if !open.is_empty() || !p[0].is_finite() || !y.is_finite() {
+                    self.contains(p)
+                } else {
+                    (xs.len() - after) % 2 == 1
+                };
+            }
+        });
+        mask
     }
     /// Whether the boundary may come within `r` of `p`: never false when it does (a cheap
     /// box-tree test on the indexing polyline, which stays within a chord error of the curves),
