@@ -185,20 +185,25 @@ fn sample_on(grid: &Grid, f: &(dyn Fn(Point) -> f64 + Sync)) -> Vec<f64> {
 /// Smallest and largest value at the grid nodes inside the domain; an error naming the first
 /// place where it is not a finite positive number.
 fn checked_range(grid: &Grid, values: &[f64], inside: &[bool], what: &str) -> Result<(f64, f64)> {
-    if let Some(k) =
-        (0..grid.len()).find(|&k| inside[k] && !(values[k].is_finite() && values[k] > 0.0))
+    // One pass: a `find` then a fold of `filter`ed nodes was 8% of graded_square's build.
+    // Over finite positive values `<` and `>` pick what `f64::min`/`max` pick.
+    let (mut min, mut max) = (f64::INFINITY, 0.0f64);
+    for (k, (&v, _)) in values
+        .iter()
+        .zip(inside)
+        .enumerate()
+        .filter(|(_, (_, &i))| i)
     {
-        let p = grid.node(k % grid.nx, k / grid.nx);
-        return Err(Error::input(format!(
-            "size field: {what} is {} at ({:.6}, {:.6}) inside the domain; it must be finite and > 0",
-            values[k], p[0], p[1]
-        )));
+        if !(v.is_finite() && v > 0.0) {
+            let p = grid.node(k % grid.nx, k / grid.nx);
+            return Err(Error::input(format!(
+                "size field: {what} is {v} at ({:.6}, {:.6}) inside the domain; it must be finite and > 0",
+                p[0], p[1]
+            )));
+        }
+        min = if v < min { v } else { min };
+        max = if v > max { v } else { max };
     }
-    let (min, max) = (0..grid.len())
-        .filter(|&k| inside[k])
-        .fold((f64::INFINITY, 0.0f64), |(a, b), k| {
-            (a.min(values[k]), b.max(values[k]))
-        });
     if !min.is_finite() {
         return Err(Error::input(format!(
             "size field: {what}: no grid node falls inside the domain"
