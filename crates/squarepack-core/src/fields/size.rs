@@ -79,19 +79,25 @@ impl SizeField {
         let (lo, hi) = domain.bbox();
         let probe_h = (hi[0] - lo[0]).max(hi[1] - lo[1]) / (PROBE_NODES - 1) as f64;
         let probe = grid_over(domain, probe_h, PROBE_NODES * PROBE_NODES * 2);
-        let probe_inside = inside_mask(domain, &probe);
-        let probe_values = f(&probe);
+        let (probe_inside, probe_values) =
+            rayon::join(|| inside_mask(domain, &probe), || f(&probe));
         let (probe_min, _) = checked_range(&probe, &probe_values, &probe_inside, what)?;
         let mut grid = grid_over(domain, probe_min * step, MAX_GRID_NODES);
-        let mut inside = inside_mask(domain, &grid);
-        let mut values = f(&grid);
+        // The cell centres' mask for the estimate depends on the grid alone: computing it with
+        // the nodes' saves a fork-join, and is wasted only when the grid is rebuilt (rarely).
+        let ((mut inside, mut values), mut centres) = rayon::join(
+            || rayon::join(|| inside_mask(domain, &grid), || f(&grid)),
+            || centre_mask(domain, &grid),
+        );
         let (mut min, mut max) = checked_range(&grid, &values, &inside, what)?;
         if min < PROBE_MISS * probe_min {
             let finer = grid_over(domain, min * step, MAX_GRID_NODES);
             if finer.h < grid.h {
                 grid = finer;
-                inside = inside_mask(domain, &grid);
-                values = f(&grid);
+                ((inside, values), centres) = rayon::join(
+                    || rayon::join(|| inside_mask(domain, &grid), || f(&grid)),
+                    || centre_mask(domain, &grid),
+                );
                 (min, max) = checked_range(&grid, &values, &inside, what)?;
             }
         }
@@ -104,7 +110,7 @@ impl SizeField {
             })
             .collect();
         extend_from_known(&grid, &mut values, &mut known);
-        let estimated_elements = integral_of_inverse_square(domain, &grid, &values);
+        let estimated_elements = integral_of_inverse_square(&grid, &values, &centres);
         Ok(SizeField {
             values: Some(GridValues { grid, values }),
             constant: 0.0,
@@ -138,11 +144,9 @@ impl SizeField {
 /// ∫ dA / d² over the domain by the midpoint rule on the grid's cells (a cell counts when its
 /// centre is inside): summing node values instead lost the half cells along the boundary, 5%
 /// of the count on a unit square with d = 0.02 + 0.08·x at the all-quad grid spacing.
-fn integral_of_inverse_square(domain: &Domain, grid: &Grid, values: &[f64]) -> f64 {
+fn integral_of_inverse_square(grid: &Grid, values: &[f64], inside: &[bool]) -> f64 {
     let h = grid.h;
-    let centre = [grid.origin[0] + 0.5 * h, grid.origin[1] + 0.5 * h];
     let (cx, cy) = (grid.nx - 1, grid.ny - 1);
-    let inside = domain.contains_lattice(centre, h, cx, cy);
     (0..cx * cy)
         .filter(|&k| inside[k])
         .map(|k| {
@@ -154,6 +158,13 @@ fn integral_of_inverse_square(domain: &Domain, grid: &Grid, values: &[f64]) -> f
             h * h / (d * d)
         })
         .sum()
+}
+
+/// Which cells of `grid` have their centre inside the domain, cell (i, j) at index j·(nx−1) + i.
+fn centre_mask(domain: &Domain, grid: &Grid) -> Vec<bool> {
+    let h = grid.h;
+    let centre = [grid.origin[0] + 0.5 * h, grid.origin[1] + 0.5 * h];
+    domain.contains_lattice(centre, h, grid.nx - 1, grid.ny - 1)
 }
 
 fn near_inside(grid: &Grid, inside: &[bool], k: usize) -> bool {
