@@ -3,7 +3,8 @@
 //! for a cross), interpolated bilinearly and read back as θ = arg / 4.
 
 use super::{
-    extend_from_known, grid_over, inside_mask, Grid, MAX_DIRECTION_GRID_NODES, NODES_PER_SPACING,
+    extend_from_known, grid_over, inside_mask, sample_expr, Grid, MAX_DIRECTION_GRID_NODES,
+    NODES_PER_SPACING,
 };
 use crate::case::DirectionSpec;
 use crate::error::{Error, Result};
@@ -76,8 +77,10 @@ impl CrossField {
             DirectionSpec::Boundary => Ok(from_boundary(domain, grid())),
             DirectionSpec::VectorExpr(ex, ey) => {
                 let g = grid();
-                let f = |p: Point| [ex.eval(p[0], p[1]), ey.eval(p[0], p[1])];
-                from_vectors(domain, g, &f, &format!("vector_expr ['{}', '{}']", ex.source(), ey.source()))
+                // Both components by the batch interpreter: eval's values, node by node.
+                let (vx, vy) = rayon::join(|| sample_expr(&g, ex), || sample_expr(&g, ey));
+                let v = vx.into_iter().zip(vy).map(|(x, y)| [x, y]).collect();
+                from_vectors(domain, g, v, &format!("vector_expr ['{}', '{}']", ex.source(), ey.source()))
             }
             DirectionSpec::Samples(samples) => from_samples(domain, grid(), samples),
             DirectionSpec::Grid(values) => {
@@ -229,17 +232,8 @@ fn boundary_solve(domain: &Domain, grid: Grid) -> (Vec<f64>, Vec<f64>) {
 
 /// A vector field: only its direction counts. Isolated zeros are filled from their neighbours;
 /// a region where it vanishes is refused.
-fn from_vectors(
-    domain: &Domain,
-    grid: Grid,
-    f: &(dyn Fn(Point) -> [f64; 2] + Sync),
-    what: &str,
-) -> Result<CrossField> {
+fn from_vectors(domain: &Domain, grid: Grid, v: Vec<[f64; 2]>, what: &str) -> Result<CrossField> {
     let inside = inside_mask(domain, &grid);
-    let v: Vec<[f64; 2]> = (0..grid.len())
-        .into_par_iter()
-        .map(|k| f(grid.node(k % grid.nx, k / grid.nx)))
-        .collect();
     if let Some(k) =
         (0..grid.len()).find(|&k| inside[k] && !(v[k][0].is_finite() && v[k][1].is_finite()))
     {

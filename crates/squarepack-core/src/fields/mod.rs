@@ -14,8 +14,10 @@ pub use size::SizeField;
 
 use crate::case::{DirectionSpec, SizeSpec};
 use crate::error::Result;
+use crate::expr::Expr;
 use crate::geometry::Domain;
 use crate::mesh::Point;
+use rayon::prelude::*;
 
 /// Most nodes of one background grid: the grid resolves the smallest size, but never costs
 /// more than a few tens of MB.
@@ -30,6 +32,10 @@ pub const MAX_GRID_NODES: usize = 4_000_000;
 pub const NODES_PER_SPACING: f64 = 2.0;
 /// The direction field is smooth away from the boundary; it needs fewer nodes than the size.
 pub const MAX_DIRECTION_GRID_NODES: usize = 80_000;
+/// Grid nodes per parallel task when sampling an expression: about 10 µs of work at
+/// graded_square's 2.6 ns a node. Serial and 1024 measured the same on graded_square
+/// (0.37–0.39 ms a build, within noise); chunks let airfoil_channel's 99k nodes use both cores.
+const EXPR_CHUNK: usize = 4096;
 
 /// Both fields of one case.
 #[derive(Clone, Debug)]
@@ -74,6 +80,17 @@ pub fn grid_over(domain: &Domain, h: f64, max_nodes: usize) -> Grid {
         nx,
         ny,
     }
+}
+
+/// An expression at the nodes of `grid`, by the batch interpreter: the same values as
+/// `Expr::eval` node by node, several times faster.
+pub(crate) fn sample_expr(grid: &Grid, e: &Expr) -> Vec<f64> {
+    let mut values = vec![0.0; grid.len()];
+    values
+        .par_chunks_mut(EXPR_CHUNK)
+        .enumerate()
+        .for_each(|(c, out)| e.eval_lattice(grid.origin, grid.h, grid.nx, c * EXPR_CHUNK, out));
+    values
 }
 
 /// Nodes of `grid` that lie inside the domain.

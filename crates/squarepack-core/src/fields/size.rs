@@ -1,11 +1,11 @@
 //! The node-spacing field d(x): the target edge length of the output mesh.
 
 use super::{
-    extend_from_known, grid_over, inside_mask, Grid, GridValues, MAX_GRID_NODES, NODES_PER_SPACING,
+    extend_from_known, grid_over, inside_mask, sample_expr, Grid, GridValues, MAX_GRID_NODES,
+    NODES_PER_SPACING,
 };
 use crate::case::SizeSpec;
 use crate::error::{Error, Result};
-use crate::expr::Expr;
 use crate::geometry::Domain;
 use crate::mesh::Point;
 use rayon::prelude::*;
@@ -17,10 +17,6 @@ const PROBE_NODES: usize = 65;
 /// When the real grid finds a size below this fraction of the probe's smallest (a narrow dip
 /// the probe stepped over), the grid is rebuilt for the smaller size, once.
 const PROBE_MISS: f64 = 0.9;
-/// Grid nodes per parallel task when sampling an expression: about 10 µs of work at
-/// graded_square's 2.6 ns a node. Serial and 1024 measured the same on graded_square
-/// (0.37–0.39 ms a build, within noise); chunks let airfoil_channel's 99k nodes use both cores.
-const EXPR_CHUNK: usize = 4096;
 
 #[derive(Clone, Debug)]
 pub struct SizeField {
@@ -173,17 +169,6 @@ fn near_inside(grid: &Grid, inside: &[bool], k: usize) -> bool {
     let lo_j = j.saturating_sub(1);
     (lo_j..=(j + 1).min(grid.ny - 1))
         .any(|b| (lo_i..=(i + 1).min(grid.nx - 1)).any(|a| inside[b * grid.nx + a]))
-}
-
-/// An expression at the nodes of `grid`, by the batch interpreter: the same values as
-/// `Expr::eval` node by node, several times faster.
-fn sample_expr(grid: &Grid, e: &Expr) -> Vec<f64> {
-    let mut values = vec![0.0; grid.len()];
-    values
-        .par_chunks_mut(EXPR_CHUNK)
-        .enumerate()
-        .for_each(|(c, out)| e.eval_lattice(grid.origin, grid.h, grid.nx, c * EXPR_CHUNK, out));
-    values
 }
 
 fn sample_on(grid: &Grid, f: &(dyn Fn(Point) -> f64 + Sync)) -> Vec<f64> {
