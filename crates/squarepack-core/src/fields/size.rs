@@ -1,7 +1,8 @@
 //! The node-spacing field d(x): the target edge length of the output mesh.
 
 use super::{
-    extend_from_known, grid_over, inside_mask, GridValues, MAX_GRID_NODES, NODES_PER_SPACING,
+    extend_from_known, grid_over, inside_mask, sample_expr, Grid, GridValues, MAX_GRID_NODES,
+    NODES_PER_SPACING,
 };
 use crate::case::SizeSpec;
 use crate::error::{Error, Result};
@@ -47,11 +48,11 @@ impl SizeField {
                 })
             }
             SizeSpec::Expr(e) => {
-                let f = |p: Point| e.eval(p[0], p[1]);
+                let f = |grid: &Grid| sample_expr(grid, e);
                 Self::sample(domain, &f, step, &format!("size expression '{}'", e.source()))
             }
             SizeSpec::Grid(g) => {
-                let f = |p: Point| g.at(p);
+                let f = |grid: &Grid| sample_on(grid, &|p| g.at(p));
                 Self::sample(domain, &f, step, "size grid")
             }
             SizeSpec::Samples { .. } => Err(Error::input(
@@ -63,29 +64,36 @@ impl SizeField {
         }
     }
 
-    /// Sample `f` on a grid of spacing `step` times its smallest value inside the domain.
+    /// Sample a field on a grid of spacing `step` times its smallest value inside the domain;
+    /// `f` gives the field's values at the nodes of a grid.
     fn sample(
         domain: &Domain,
-        f: &(dyn Fn(Point) -> f64 + Sync),
+        f: &(dyn Fn(&Grid) -> Vec<f64> + Sync),
         step: f64,
         what: &str,
     ) -> Result<SizeField> {
         let (lo, hi) = domain.bbox();
         let probe_h = (hi[0] - lo[0]).max(hi[1] - lo[1]) / (PROBE_NODES - 1) as f64;
         let probe = grid_over(domain, probe_h, PROBE_NODES * PROBE_NODES * 2);
-        let probe_inside = inside_mask(domain, &probe);
-        let probe_values = sample_on(&probe, f);
+        let (probe_inside, probe_values) =
+            rayon::join(|| inside_mask(domain, &probe), || f(&probe));
         let (probe_min, _) = checked_range(&probe, &probe_values, &probe_inside, what)?;
         let mut grid = grid_over(domain, probe_min * step, MAX_GRID_NODES);
-        let mut inside = inside_mask(domain, &grid);
-        let mut values = sample_on(&grid, f);
+        // The cell centres' mask for the estimate depends on the grid alone: computing it with
+        // the nodes' saves a fork-join, and is wasted only when the grid is rebuilt (rarely).
+        let ((mut inside, mut values), mut centres) = rayon::join(
+            || rayon::join(|| inside_mask(domain, &grid), || f(&grid)),
+            || centre_mask(domain, &grid),
+        );
         let (mut min, mut max) = checked_range(&grid, &values, &inside, what)?;
         if min < PROBE_MISS * probe_min {
             let finer = grid_over(domain, min * step, MAX_GRID_NODES);
             if finer.h < grid.h {
                 grid = finer;
-                inside = inside_mask(domain, &grid);
-                values = sample_on(&grid, f);
+                ((inside, values), centres) = rayon::join(
+                    || rayon::join(|| inside_mask(domain, &grid), || f(&grid)),
+                    || centre_mask(domain, &grid),
+                );
                 (min, max) = checked_range(&grid, &values, &inside, what)?;
             }
         }
@@ -98,7 +106,7 @@ impl SizeField {
             })
             .collect();
         extend_from_known(&grid, &mut values, &mut known);
-        let estimated_elements = integral_of_inverse_square(domain, &grid, &values);
+        let estimated_elements = integral_of_inverse_square(&grid, &values, &centres);
         Ok(SizeField {
             values: Some(GridValues { grid, values }),
             constant: 0.0,
@@ -132,11 +140,9 @@ impl SizeField {
 /// ∫ dA / d² over the domain by the midpoint rule on the grid's cells (a cell counts when its
 /// centre is inside): summing node values instead lost the half cells along the boundary, 5%
 /// of the count on a unit square with d = 0.02 + 0.08·x at the all-quad grid spacing.
-fn integral_of_inverse_square(domain: &Domain, grid: &super::Grid, values: &[f64]) -> f64 {
+fn integral_of_inverse_square(grid: &Grid, values: &[f64], inside: &[bool]) -> f64 {
     let h = grid.h;
-    let centre = [grid.origin[0] + 0.5 * h, grid.origin[1] + 0.5 * h];
     let (cx, cy) = (grid.nx - 1, grid.ny - 1);
-    let inside = domain.contains_lattice(centre, h, cx, cy);
     (0..cx * cy)
         .filter(|&k| inside[k])
         .map(|k| {
@@ -150,7 +156,14 @@ fn integral_of_inverse_square(domain: &Domain, grid: &super::Grid, values: &[f64
         .sum()
 }
 
-fn near_inside(grid: &super::Grid, inside: &[bool], k: usize) -> bool {
+/// Which cells of `grid` have their centre inside the domain, cell (i, j) at index j·(nx−1) + i.
+fn centre_mask(domain: &Domain, grid: &Grid) -> Vec<bool> {
+    let h = grid.h;
+    let centre = [grid.origin[0] + 0.5 * h, grid.origin[1] + 0.5 * h];
+    domain.contains_lattice(centre, h, grid.nx - 1, grid.ny - 1)
+}
+
+fn near_inside(grid: &Grid, inside: &[bool], k: usize) -> bool {
     let (i, j) = (k % grid.nx, k / grid.nx);
     let lo_i = i.saturating_sub(1);
     let lo_j = j.saturating_sub(1);
@@ -158,7 +171,7 @@ fn near_inside(grid: &super::Grid, inside: &[bool], k: usize) -> bool {
         .any(|b| (lo_i..=(i + 1).min(grid.nx - 1)).any(|a| inside[b * grid.nx + a]))
 }
 
-fn sample_on(grid: &super::Grid, f: &(dyn Fn(Point) -> f64 + Sync)) -> Vec<f64> {
+fn sample_on(grid: &Grid, f: &(dyn Fn(Point) -> f64 + Sync)) -> Vec<f64> {
     (0..grid.len())
         .into_par_iter()
         .map(|k| f(grid.node(k % grid.nx, k / grid.nx)))
@@ -167,26 +180,26 @@ fn sample_on(grid: &super::Grid, f: &(dyn Fn(Point) -> f64 + Sync)) -> Vec<f64> 
 
 /// Smallest and largest value at the grid nodes inside the domain; an error naming the first
 /// place where it is not a finite positive number.
-fn checked_range(
-    grid: &super::Grid,
-    values: &[f64],
-    inside: &[bool],
-    what: &str,
-) -> Result<(f64, f64)> {
-    if let Some(k) =
-        (0..grid.len()).find(|&k| inside[k] && !(values[k].is_finite() && values[k] > 0.0))
+fn checked_range(grid: &Grid, values: &[f64], inside: &[bool], what: &str) -> Result<(f64, f64)> {
+    // One pass: a `find` then a fold of `filter`ed nodes was 8% of graded_square's build.
+    // Over finite positive values `<` and `>` pick what `f64::min`/`max` pick.
+    let (mut min, mut max) = (f64::INFINITY, 0.0f64);
+    for (k, (&v, _)) in values
+        .iter()
+        .zip(inside)
+        .enumerate()
+        .filter(|(_, (_, &i))| i)
     {
-        let p = grid.node(k % grid.nx, k / grid.nx);
-        return Err(Error::input(format!(
-            "size field: {what} is {} at ({:.6}, {:.6}) inside the domain; it must be finite and > 0",
-            values[k], p[0], p[1]
-        )));
+        if !(v.is_finite() && v > 0.0) {
+            let p = grid.node(k % grid.nx, k / grid.nx);
+            return Err(Error::input(format!(
+                "size field: {what} is {v} at ({:.6}, {:.6}) inside the domain; it must be finite and > 0",
+                p[0], p[1]
+            )));
+        }
+        min = if v < min { v } else { min };
+        max = if v > max { v } else { max };
     }
-    let (min, max) = (0..grid.len())
-        .filter(|&k| inside[k])
-        .fold((f64::INFINITY, 0.0f64), |(a, b), k| {
-            (a.min(values[k]), b.max(values[k]))
-        });
     if !min.is_finite() {
         return Err(Error::input(format!(
             "size field: {what}: no grid node falls inside the domain"
