@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 from typing import Any, Callable, Optional
 
@@ -141,9 +142,19 @@ class Result:
         self.triangles: np.ndarray = core.triangles
         self.node_loop: np.ndarray = core.node_loop
         self.loop_names: list[str] = core.loop_names
-        self.report: dict[str, Any] = json.loads(core.report_json)
-        self.packing: dict[str, Any] = json.loads(core.packing_json)
         self.timings: list[tuple[str, float]] = core.timings
+
+    # The report and the packing statistics are read from the core on first use: a remeshing
+    # loop that never looks at them does not pay for writing and parsing their JSON.
+    @functools.cached_property
+    def report(self) -> dict[str, Any]:
+        """The quality report (see the README's measures)."""
+        return json.loads(self._core.report_json)
+
+    @functools.cached_property
+    def packing(self) -> dict[str, Any]:
+        """What the packing did: cell counts, iterations, convergence, its history."""
+        return json.loads(self._core.packing_json)
 
     @property
     def kind(self) -> str:

@@ -7,6 +7,10 @@ use rayon::prelude::*;
 const CHUNK: usize = 1 << 14;
 
 pub(super) fn sum(values: &[f64]) -> f64 {
+    if values.len() <= CHUNK {
+        // One chunk: its sum is the total, bit for bit, without a fan-out.
+        return values.iter().sum();
+    }
     let partial: Vec<f64> = values
         .par_chunks(CHUNK)
         .map(|c| c.iter().sum::<f64>())
@@ -18,11 +22,22 @@ pub(super) fn mean(values: &[f64]) -> Option<f64> {
     (!values.is_empty()).then(|| sum(values) / values.len() as f64)
 }
 
+/// Below this many values a reduction runs on the calling thread: a fan-out costs a few µs,
+/// more than comparing thousands of numbers (a report makes a dozen such reductions). Min and
+/// max are the same in any order, so the split changes no result.
+const SERIAL_BELOW: usize = CHUNK;
+
 pub(super) fn max(values: &[f64]) -> Option<f64> {
+    if values.len() < SERIAL_BELOW {
+        return values.iter().copied().reduce(f64::max);
+    }
     values.par_iter().copied().reduce_with(f64::max)
 }
 
 pub(super) fn min(values: &[f64]) -> Option<f64> {
+    if values.len() < SERIAL_BELOW {
+        return values.iter().copied().reduce(f64::min);
+    }
     values.par_iter().copied().reduce_with(f64::min)
 }
 
