@@ -5,8 +5,8 @@
 
 For each: the original case is meshed once (its Result is the warm start); then the changed
 case is meshed cold (from scratch), warm (``squarepack.remesh``, default settings: a warm start
-stops at 10× the tolerance of a cold run), warm with ``tolerance=1e-3`` ("warm-1e-3", so
-1e-2 for the warm start) and, for reference, cold with tolerance 2e-3 ("cold-2e-3": the warm
+stops at 15× the tolerance of a cold run), warm with ``tolerance=1e-3`` ("warm-1e-3", so
+1.5e-2 for the warm start) and, for reference, cold with tolerance 3e-3 ("cold-3e-3": the warm
 start's own default stop, to show that the gain is not the looser stop), in turn,
 ``--repeats`` times in the same run. Prints median seconds of the whole call (fields,
 packing, triangulation, merge, split, quality) and of the packing alone, the packing
@@ -170,7 +170,7 @@ def run(cases_dir: str, repeats: int) -> list[dict]:
                 "warm": (previous, None),
                 "warm-1e-3": (previous, 1e-3),
                 # The warm start's own stop from scratch, so that the tolerance's share shows.
-                "cold-2e-3": (None, 2e-3),
+                "cold-3e-3": (None, 3e-3),
             }
             times = {k: [] for k in runs}
             packing = {k: [] for k in runs}
@@ -194,7 +194,7 @@ def run(cases_dir: str, repeats: int) -> list[dict]:
                     "valid": bool(r.report["valid"]),
                     "quads": len(r.quads),
                 }
-            for tag in ("warm", "warm-1e-3", "cold-2e-3"):
+            for tag in ("warm", "warm-1e-3", "cold-3e-3"):
                 per_round = sorted(c / w for c, w in zip(times["cold"], times[tag]))
                 q = statistics.quantiles(per_round, n=4) if len(per_round) > 1 else per_round * 3
                 row[tag]["ratio_quartiles"] = (q[0], q[2])
@@ -213,7 +213,7 @@ def table(rows: list[dict], repeats: int) -> str:
     )
     lines = [head]
     for r in rows:
-        for tag in ("cold", "warm", "warm-1e-3", "cold-2e-3"):
+        for tag in ("cold", "warm", "warm-1e-3", "cold-3e-3"):
             m = r[tag]
             lines.append(
                 f"| {r['case']} | {r['change']} | {tag} | {m['seconds']:.3f} | {m['packing_seconds']:.3f} | "
@@ -225,7 +225,7 @@ def table(rows: list[dict], repeats: int) -> str:
     )
     lines.append("|---|---|---:|---:|---:|---:|---:|")
     for r in rows:
-        for tag in ("warm", "warm-1e-3", "cold-2e-3"):
+        for tag in ("warm", "warm-1e-3", "cold-3e-3"):
             m = r[tag]
             dt = (m["eps_t"] - r["cold"]["eps_t"]) / r["cold"]["eps_t"]
             dg = (m["eps_g"] - r["cold"]["eps_g"]) / r["cold"]["eps_g"]

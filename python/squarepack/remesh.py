@@ -90,8 +90,8 @@ def remesh(
       size or direction spec (and mesh kind) as the previous case.
 
     tolerance: the packing stops when the mean cell movement of a step falls below this
-        fraction of the spacing. By default a warm start stops at 10× the tolerance of a run
-        from scratch (2e-3 against 2e-4): it begins near equilibrium, and its last iterations
+        fraction of the spacing. By default a warm start stops at 15× the tolerance of a run
+        from scratch (3e-3 against 2e-4): it begins near equilibrium, and its last iterations
         change nothing measurable (benchmarks/remesh_warm.py --wide). A value given here is
         multiplied the same way; measure before relying on it.
 

@@ -42,10 +42,13 @@ const WARM_WARMUP_ITERATIONS: usize = 5;
 const POPULATION_INTERVAL: usize = 15;
 /// ... or this many from a previous packing, whose few new cells settle within a few steps.
 /// With `WARM_TOLERANCE_FACTOR`, measured on nine small changes of the shared cases (a hole
-/// moved, d × 0.9/0.95/1.1, the cross turned by 5°; see benchmarks/RESULTS.md): warm
-/// iterations 36 → 18 (plate_hole, hole moved), 44 → 31 (graded_square, d × 0.9), 300 → 17
-/// from scratch on partial_directions, ε_t and ε_g as at 15 and 5×.
-const WARM_POPULATION_INTERVAL: usize = 5;
+/// moved, d × 0.9/0.95/1.1, the cross turned by 5°; `benchmarks/remesh_warm.py --wide`):
+/// at 5 and 10× against 15 and 5×, warm iterations 36 → 18 (plate_hole, hole moved), 44 → 31
+/// (graded_square, d × 0.9), ε_t and ε_g unchanged; at 4 and 15× then 18 → 14, 31 → 22,
+/// vortex d × 0.95 144 → 26, square_rot30 turned 75 → 52, every ε_t/ε_g against a packing
+/// from scratch within the band it had (square_rot30's ε_g +37% → +34%). At 3, plate_hole's
+/// ε_t rose 16% above the packing from scratch.
+const WARM_POPULATION_INTERVAL: usize = 4;
 /// Population control acts only near equilibrium: mean movement below this fraction of s ...
 const POPULATION_RESIDUAL: f64 = 0.01;
 /// ... or after this many intervals without reaching it.
@@ -61,8 +64,10 @@ const STAGNATION_WINDOW: usize = 80;
 const STAGNATION_GAIN: f64 = 0.9;
 /// A warm start begins near equilibrium: its last iterations change nothing measurable, so it
 /// stops at this multiple of the tolerance (measured on plate_hole with the hole moved by 0.05:
-/// ε_t and ε_g unchanged, 91 → 36 iterations at 5×, 36 → 18 at 10× with the shorter interval).
-const WARM_TOLERANCE_FACTOR: f64 = 10.0;
+/// ε_t and ε_g unchanged, 91 → 36 iterations at 5×, 36 → 18 at 10× with the shorter interval;
+/// see `WARM_POPULATION_INTERVAL` for 15×). At 20× plate_hole with d × 0.9 reached ε_g +10.8%
+/// against a packing from scratch.
+const WARM_TOLERANCE_FACTOR: f64 = 15.0;
 /// Progress is reported every this many iterations.
 const REPORT_EVERY: usize = 5;
 
