@@ -468,25 +468,34 @@ fn in_pool<T: Send>(
     job: impl FnOnce() -> PyResult<T> + Send,
 ) -> PyResult<T> {
     py.detach(|| {
-        std::thread::scope(|scope| {
-            let (done, finished) = std::sync::mpsc::channel::<()>();
-            let runner = scope.spawn(move || {
-                let result = rayon::scope(|_| job());
-                let _ = done.send(());
-                result
+        // The job is spawned onto the pool from a scope on this thread, which stays free to
+        // poll (a thread of its own per call, as before, cost a thread start each run). A panic
+        // is caught in the job: the scope would rethrow it here, across the binding.
+        let (done, finished) = std::sync::mpsc::channel::<PyResult<T>>();
+        rayon::in_place_scope(|scope| {
+            scope.spawn(move |_| {
+                let result = catch_unwind(AssertUnwindSafe(job)).unwrap_or_else(|_| {
+                    Err(MeshError::new_err(
+                        "internal error (please report it with the case): the meshing thread stopped",
+                    ))
+                });
+                let _ = done.send(result);
             });
-            while let Err(std::sync::mpsc::RecvTimeoutError::Timeout) =
-                finished.recv_timeout(SIGNAL_POLL)
-            {
-                if Python::attach(|py| py.check_signals().is_err()) {
-                    stop.store(true, Ordering::Relaxed);
+            loop {
+                match finished.recv_timeout(SIGNAL_POLL) {
+                    Ok(result) => return result,
+                    Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                        if Python::attach(|py| py.check_signals().is_err()) {
+                            stop.store(true, Ordering::Relaxed);
+                        }
+                    }
+                    Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                        return Err(MeshError::new_err(
+                            "internal error (please report it with the case): the meshing thread stopped",
+                        ))
+                    }
                 }
             }
-            runner.join().unwrap_or_else(|_| {
-                Err(MeshError::new_err(
-                    "internal error (please report it with the case): the meshing thread stopped",
-                ))
-            })
         })
     })
 }
