@@ -372,6 +372,12 @@ pub fn smooth_interior(mesh: &mut Mesh, iterations: usize) {
                 let mut after = f64::INFINITY;
                 for (k, &e) in around.iter().enumerate() {
                     let q = moved_quality(pts, e, i, to);
+                    // One element worse than before (or flat) already refuses the move: a fifth
+                    // of the nodes of a sweep are refused, usually the same ones each sweep.
+                    // (A NaN passes on, as `min` ignores it below.)
+                    if q < before || q <= 0.0 {
+                        return None;
+                    }
                     if k < CARRIED_ELEMENTS {
                         carried[k] = q;
                     }
