@@ -208,7 +208,7 @@ def run(cases_dir: str, repeats: int) -> list[dict]:
 
 def table(rows: list[dict], repeats: int) -> str:
     head = (
-        f"| case | change | run | s (median of {repeats}) | packing s (median) | iterations | ε_t | ε_g | valid | quads |\n"
+        f"| case | change | run | ms (median of {repeats}) | packing ms (median) | iterations | ε_t | ε_g | valid | quads |\n"
         "|---|---|---|---:|---:|---:|---:|---:|---|---:|"
     )
     lines = [head]
@@ -216,7 +216,7 @@ def table(rows: list[dict], repeats: int) -> str:
         for tag in ("cold", "warm", "warm-1e-3", "cold-3e-3"):
             m = r[tag]
             lines.append(
-                f"| {r['case']} | {r['change']} | {tag} | {m['seconds']:.3f} | {m['packing_seconds']:.3f} | "
+                f"| {r['case']} | {r['change']} | {tag} | {1e3 * m['seconds']:.2f} | {1e3 * m['packing_seconds']:.2f} | "
                 f"{m['iterations']} | {m['eps_t']:.4f} | {m['eps_g']:.4f} | {m['valid']} | {m['quads']} |"
             )
     lines.append("")
