@@ -212,7 +212,9 @@ def test_ctrl_c_stops_the_cli_cleanly(tmp_path: Path) -> None:
     """SIGINT during packing: exit 130, one line, no traceback. (A bound, not a timing test.)"""
     case = tmp_path / "big.json"
     doc = json.loads(example_case("plate_hole").read_text())
-    doc["size"] = 0.004  # ~100k elements: packing runs long enough to be interrupted
+    # ~250k elements: the run lasts well past the signal (at 0.004 it had become fast enough,
+    # about 3 s, for the signal to land as the process exited).
+    doc["size"] = 0.0025
     case.write_text(json.dumps(doc))
     env = dict(os.environ)
     env.pop("PYTHONPATH", None)
