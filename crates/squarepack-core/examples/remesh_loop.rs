@@ -12,28 +12,25 @@ fn main() {
     let n: usize = args.get(3).map_or(200, |a| a.parse().unwrap());
     let params = Params::default();
     let previous = generate(&old, &params, &Silent).unwrap();
-    let mut times = vec![];
-    let mut stages: Vec<Vec<f64>> = vec![];
-    for _ in 0..n {
-        let t = Instant::now();
-        let r = generate_from(
+    let run = || {
+        generate_from(
             &new,
             &params,
             warm.then_some(Warm::Result(&previous)),
             &Silent,
         )
-        .unwrap();
+        .unwrap()
+    };
+    let mut times = vec![];
+    let mut stages: Vec<Vec<f64>> = vec![];
+    let mut r = run();
+    for _ in 0..n {
+        let t = Instant::now();
+        r = run();
         times.push(t.elapsed().as_secs_f64());
         stages.push(r.timings.iter().map(|s| s.1).collect());
     }
     times.sort_by(f64::total_cmp);
-    let r = generate_from(
-        &new,
-        &params,
-        warm.then_some(Warm::Result(&previous)),
-        &Silent,
-    )
-    .unwrap();
     let med = |k: usize| {
         let mut v: Vec<f64> = stages.iter().map(|s| s[k]).collect();
         v.sort_by(f64::total_cmp);

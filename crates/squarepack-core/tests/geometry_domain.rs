@@ -421,22 +421,33 @@ mod geometry {
         }
     }
 
-    #[test]
-    fn contains_lattice_agrees_with_contains_node_by_node() {
-        // Grids whose rows and columns run exactly along straight edges and through corners,
-        // and turned, offset ones, on every curve kind.
-        let domains = [
+    /// Domains of every curve kind for the lattice tests.
+    fn lattice_domains() -> [Domain; 4] {
+        [
             plate_hole(),
             lbracket(),
             airfoil_channel(),
             domain(unit_square(), vec![]),
-        ];
-        for d in &domains {
-            let (lo, hi) = d.bbox();
+        ]
+    }
+
+    /// A lattice of spacing h over d's box and two spacings beyond, its origin shifted by
+    /// `shift`: (origin, nx, ny).
+    fn lattice_over(d: &Domain, h: f64, shift: f64) -> ([f64; 2], usize, usize) {
+        let (lo, hi) = d.bbox();
+        let origin = [lo[0] - 2.0 * h + shift, lo[1] - 2.0 * h + shift];
+        let nx = ((hi[0] - lo[0]) / h) as usize + 5;
+        let ny = ((hi[1] - lo[1]) / h) as usize + 5;
+        (origin, nx, ny)
+    }
+
+    #[test]
+    fn contains_lattice_agrees_with_contains_node_by_node() {
+        // Grids whose rows and columns run exactly along straight edges and through corners,
+        // and turned, offset ones, on every curve kind.
+        for d in &lattice_domains() {
             for (h, shift) in [(0.05, 0.0), (0.1, 0.0), (0.0371, 0.013), (0.25, -0.5)] {
-                let origin = [lo[0] - 2.0 * h + shift, lo[1] - 2.0 * h + shift];
-                let nx = ((hi[0] - lo[0]) / h) as usize + 5;
-                let ny = ((hi[1] - lo[1]) / h) as usize + 5;
+                let (origin, nx, ny) = lattice_over(d, h, shift);
                 let mask = d.contains_lattice(origin, h, nx, ny);
                 for j in 0..ny {
                     for i in 0..nx {
@@ -450,18 +461,9 @@ mod geometry {
 
     #[test]
     fn maybe_within_lattice_agrees_with_maybe_within_node_by_node() {
-        let domains = [
-            plate_hole(),
-            lbracket(),
-            airfoil_channel(),
-            domain(unit_square(), vec![]),
-        ];
-        for d in &domains {
-            let (lo, hi) = d.bbox();
+        for d in &lattice_domains() {
             for (h, shift) in [(0.02, 0.0), (0.05, 0.0), (0.0371, 0.013), (0.25, -0.5)] {
-                let origin = [lo[0] - 2.0 * h + shift, lo[1] - 2.0 * h + shift];
-                let nx = ((hi[0] - lo[0]) / h) as usize + 5;
-                let ny = ((hi[1] - lo[1]) / h) as usize + 5;
+                let (origin, nx, ny) = lattice_over(d, h, shift);
                 // Two radii, as the cross field asks: one band inside, a wider one outside.
                 let inside = d.contains_lattice(origin, h, nx, ny);
                 let r = |k: usize| if inside[k] { h } else { 2.0 * h };

@@ -438,6 +438,17 @@ impl Domain {
     pub fn distance_to_boundary(&self, p: Point) -> f64 {
         self.nearest(p).map_or(f64::INFINITY, |n| n.distance)
     }
+    /// [`distance_to_boundary`](Self::distance_to_boundary) where the boundary may be within
+    /// `r` of `p`, +∞ where the box tree shows it is not ([`maybe_within`](Self::maybe_within)).
+    /// For a caller that only compares the distance with `r` the answer is the same, and away
+    /// from the boundary it costs no nearest-point query.
+    pub fn distance_to_boundary_near(&self, p: Point, r: f64) -> f64 {
+        if self.maybe_within(p, r) {
+            self.distance_to_boundary(p)
+        } else {
+            f64::INFINITY
+        }
+    }
     pub fn closest_boundary(&self, p: Point) -> BoundaryPoint {
         match self.nearest(p) {
             Some(n) => {

@@ -411,12 +411,8 @@ fn control_population(
                     free_here = false;
                 }
             });
-            // The box-tree test first: away from the boundary the distance needs no query.
             let gap = INSERT_BOUNDARY_GAP * c.side;
-            if !free_here
-                || !domain.contains(q)
-                || domain.maybe_within(q, gap) && domain.distance_to_boundary(q) < gap
-            {
+            if !free_here || !domain.contains(q) || domain.distance_to_boundary_near(q, gap) < gap {
                 return None;
             }
             Some(c)

@@ -135,7 +135,7 @@ pub fn grow_lattice(
         let gap = SEED_BOUNDARY_GAP * c.side;
         !occ.crowded(c, model, ratio)
             && domain.contains(c.x)
-            && (!domain.maybe_within(c.x, gap) || domain.distance_to_boundary(c.x) >= gap)
+            && domain.distance_to_boundary_near(c.x, gap) >= gap
     };
     let mut queue = VecDeque::new();
     for &p in kept {

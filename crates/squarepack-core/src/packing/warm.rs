@@ -66,10 +66,8 @@ pub fn warm_population(
     let kept: Vec<Point> = carried(fields, fixed, warm)
         .into_iter()
         .filter(|&p| {
-            // The box-tree test first: away from the boundary the distance needs no query.
             let gap = KEEP_BOUNDARY_GAP * (fields.spacing)(p);
-            domain.contains(p)
-                && (!domain.maybe_within(p, gap) || domain.distance_to_boundary(p) > gap)
+            domain.contains(p) && domain.distance_to_boundary_near(p, gap) > gap
         })
         .collect();
     grow_lattice(domain, fields, fixed, &kept, model, GROW_RATIO, seed)
