@@ -23,10 +23,13 @@ pub mod mesh;
 pub mod packing;
 pub mod params;
 pub mod pipeline;
+pub mod polygon;
 pub mod progress;
 pub mod quality;
+pub mod smooth;
 pub mod split;
 pub mod triangulate;
+pub mod vec2;
 
 pub use case::Case;
 pub use error::{Error, Result};

@@ -11,7 +11,8 @@ use crate::packing::{pack, Packing, PackingStats, WarmStart};
 use crate::params::{MeshKind, Params};
 use crate::progress::Progress;
 use crate::quality::{report, QualityReport, Reference};
-use crate::split::{smooth_interior, split_all_quad};
+use crate::smooth::smooth_interior;
+use crate::split::split_all_quad;
 use crate::triangulate::{triangulate, Triangulation};
 use std::time::Instant;
 

@@ -1,8 +1,8 @@
 //! One exact curve piece, parametrised by t ∈ [0, 1], with an arc-length table so that
 //! positions along it can be given by length.
 
-use crate::geometry::vec2::{add, dist, dot, lerp, norm, rotate, scale, sub};
 use crate::mesh::Point;
+use crate::vec2::{add, dist, dot, lerp, norm, rotate, scale, sub};
 
 /// The shape of one boundary piece.
 #[derive(Clone, Debug, PartialEq)]
@@ -334,7 +334,7 @@ impl Curve {
     pub fn closest(&self, p: Point) -> (f64, f64) {
         match &self.shape {
             CurveShape::Line { a, b } => {
-                let (d, u) = crate::geometry::vec2::point_segment(p, *a, *b);
+                let (d, u) = crate::vec2::point_segment(p, *a, *b);
                 (u, d)
             }
             CurveShape::Arc {

@@ -2,9 +2,9 @@
 //! the exact bounding box, finiteness.
 
 use crate::geometry::curve::{CurveShape, GL_W, GL_X};
-use crate::geometry::vec2::{cross, rotate, sub};
 use crate::geometry::Curve;
 use crate::mesh::Point;
+use crate::vec2::{cross, rotate, sub};
 
 impl Curve {
     /// ½∮(x dy − y dx) along this piece: summed over a closed loop, its signed area.

@@ -7,9 +7,9 @@ use crate::case::DomainSpec;
 use crate::error::{Error, Result};
 use crate::geometry::index::{flatten, Seg, SegIndex};
 use crate::geometry::spec::{extent, loop_curves};
-use crate::geometry::vec2::{cross, dist, sub};
 use crate::geometry::{validate, Curve};
 use crate::mesh::{BoundaryPos, Point};
+use crate::vec2::{cross, dist, sub};
 
 /// An SVG join is a corner where the tangent turns by more than this (radians, = 1°).
 ///
@@ -414,7 +414,7 @@ impl Domain {
                 let y = origin[1] + j as f64 * h;
                 for i in xs.clone() {
                     let p = [origin[0] + i as f64 * h, y];
-                    let d = crate::geometry::vec2::point_segment(p, s.a, s.b).0;
+                    let d = crate::vec2::point_segment(p, s.a, s.b).0;
                     let k = j * nx + i;
                     nearest[k] = nearest[k].min(d);
                 }
@@ -483,7 +483,7 @@ impl Domain {
         for &(k, _) in cands.as_slice() {
             let s = &self.index.segs[k];
             let c = &self.loops[s.loop_id as usize].curves[s.curve as usize];
-            let (_, u) = crate::geometry::vec2::point_segment(p, s.a, s.b);
+            let (_, u) = crate::vec2::point_segment(p, s.a, s.b);
             let (t, d) = c.refine_closest(p, s.t0 + u * (s.t1 - s.t0), s.t0, s.t1);
             if best.as_ref().is_none_or(|b| d < b.distance) {
                 best = Some(Nearest {

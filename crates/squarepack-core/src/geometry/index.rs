@@ -6,9 +6,9 @@
 //! grid search has to walk many empty buckets before it meets the boundary, while the tree's
 //! cost depends only on the number of segments.
 
-use crate::geometry::vec2::{point_segment, sub};
 use crate::geometry::Curve;
 use crate::mesh::Point;
+use crate::vec2::{point_segment, sub};
 
 /// Segments per tree leaf: small, since a segment test is barely dearer than a box test.
 const LEAF_SIZE: usize = 4;

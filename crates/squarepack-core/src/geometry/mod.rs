@@ -9,7 +9,6 @@ mod index;
 mod spec;
 pub mod svg;
 mod validate;
-pub(crate) mod vec2;
 
 pub use curve::{Curve, CurveShape};
 pub use domain::{BoundaryPoint, Domain, Loop};

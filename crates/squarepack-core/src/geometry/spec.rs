@@ -4,9 +4,9 @@ use crate::case::LoopSpec;
 use crate::error::{Error, Result};
 use crate::geometry::curve::CurveShape;
 use crate::geometry::domain::CORNER_ANGLE;
-use crate::geometry::vec2::{cross, dist, dot};
 use crate::geometry::{svg, Curve};
 use crate::mesh::Point;
+use crate::vec2::{cross, dist, dot};
 
 /// Consecutive polygon points closer than this (relative to the extent) are one point.
 const DUPLICATE_REL: f64 = 1e-12;

@@ -8,9 +8,9 @@ use svgtypes::{PathParser, PathSegment};
 
 use crate::error::{Error, Result};
 use crate::geometry::curve::CurveShape;
-use crate::geometry::vec2::{add, dist, rotate, scale, sub};
 use crate::geometry::Curve;
 use crate::mesh::Point;
+use crate::vec2::{add, dist, rotate, scale, sub};
 
 /// A segment shorter than this fraction of the path's extent is a repeated point, not a piece
 /// of boundary: dropped, as the packing cannot place cells on it.

@@ -5,7 +5,7 @@
 use crate::error::{Error, Result};
 use crate::geometry::domain::loop_label;
 use crate::geometry::index::{Seg, SegIndex};
-use crate::geometry::vec2::{cross, dot, norm, segment_segment, segments_intersect, sub};
+use crate::vec2::{cross, dot, norm, segment_segment, segments_intersect, sub};
 
 /// Two chords meeting at a vertex fold back onto each other (a spike) when the sine of their
 /// angle is below this and they point the same way from the vertex.

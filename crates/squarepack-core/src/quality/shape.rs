@@ -1,6 +1,8 @@
 //! Per-element shape: ε_g's r/R, scaled Jacobian, corner angles, and the validity class.
 
 use crate::mesh::Point;
+use crate::polygon::corner_sine;
+use crate::vec2::{cross, dot, norm, sub};
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, PI};
 
 /// |area| below this times the longest side squared is no element at all.
@@ -38,22 +40,6 @@ pub(super) struct TriShape {
     /// Interior corner angles in (0, 2π), radians, in the mesh's orientation.
     pub angles: [f64; 3],
     pub class: Class,
-}
-
-fn sub(a: Point, b: Point) -> Point {
-    [a[0] - b[0], a[1] - b[1]]
-}
-
-fn cross(a: Point, b: Point) -> f64 {
-    a[0] * b[1] - a[1] * b[0]
-}
-
-fn dot(a: Point, b: Point) -> f64 {
-    a[0] * b[0] + a[1] * b[1]
-}
-
-fn norm(a: Point) -> f64 {
-    a[0].hypot(a[1])
 }
 
 /// Shoelace area of a polygon.
@@ -96,8 +82,9 @@ pub(super) fn quad(points: &[Point], v: &[u32; 4], orient: f64) -> QuadShape {
         let u = side(k);
         let w = sub(p[(k + 3) % 4], p[k]);
         let c = orient * cross(u, w);
-        let lw = len[k] * len[(k + 3) % 4];
-        sj[k] = if lw > 0.0 { c / lw } else { 0.0 };
+        // The scaled Jacobian at corner k; a corner with a zero-length side counts as flat
+        // (the area test then calls the quad degenerate).
+        sj[k] = corner_sine(u, w).map_or(0.0, |s| orient * s);
         let a = c.atan2(dot(u, w));
         angle[k] = if a < 0.0 { a + 2.0 * PI } else { a };
     }

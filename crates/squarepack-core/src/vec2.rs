@@ -1,4 +1,6 @@
-//! Plane-vector arithmetic on `[f64; 2]`, kept tiny so the hot queries inline it.
+//! Plane-vector arithmetic on `[f64; 2]`, kept tiny so the hot queries inline it. A leaf: it
+//! imports only [`Point`], so topology (triangulate, merge, split, smooth), geometry and quality
+//! all share these helpers without importing one another.
 
 use crate::mesh::Point;
 
@@ -22,9 +24,14 @@ pub fn dot(a: Point, b: Point) -> f64 {
 pub fn cross(a: Point, b: Point) -> f64 {
     a[0] * b[1] - a[1] * b[0]
 }
+/// |a|², the squared length.
+#[inline]
+pub fn norm2(a: Point) -> f64 {
+    a[0] * a[0] + a[1] * a[1]
+}
 /// √(x² + y²) directly: `hypot` guards against overflow and underflow that domain coordinates
-/// (validated finite, squared finite) cannot reach, and it was a fifth of a field build's
-/// profile (plate_hole's direction field).
+/// (validated finite, squared finite) cannot reach, and it costs several times a square root in
+/// the hot point queries.
 #[inline]
 pub fn norm(a: Point) -> f64 {
     dot(a, a).sqrt()
@@ -36,6 +43,17 @@ pub fn dist(a: Point, b: Point) -> f64 {
 #[inline]
 pub fn lerp(a: Point, b: Point, t: f64) -> Point {
     [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t]
+}
+/// The centroid of the points (NaN for none).
+#[inline]
+pub fn mean(ps: impl Iterator<Item = Point>) -> Point {
+    let (mut s, mut n) = ([0.0, 0.0], 0.0);
+    for p in ps {
+        s[0] += p[0];
+        s[1] += p[1];
+        n += 1.0;
+    }
+    [s[0] / n, s[1] / n]
 }
 /// `a` rotated by `angle` radians counter-clockwise.
 #[inline]

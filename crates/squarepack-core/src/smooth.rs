@@ -1,0 +1,434 @@
+//! Step 8: Laplacian smoothing of the interior nodes of a mesh, in colour classes so that the
+//! moves of one class run in parallel and the result does not depend on the thread count. A
+//! move that would lower the worst corner sine of the elements around its node is refused.
+
+use rayon::prelude::*;
+
+use crate::mesh::{Mesh, Point};
+use crate::polygon::min_corner_sine;
+use crate::vec2::mean;
+
+/// A move carries the new qualities of this many of its node's elements back inline (an
+/// interior node of a split mesh is in 2–6); the elements of a node in more are re-measured
+/// after their colour's moves instead.
+const CARRIED_ELEMENTS: usize = 8;
+
+/// Colours with fewer nodes than this are smoothed on one thread. A node costs about 0.12 µs
+/// and a smoothing call fans out once per colour (6 colours × 10 sweeps), each fan-out a few
+/// µs. Measured on 2 cores (square_rot30 refined): one thread was faster at colours of 240
+/// (plate_hole: 2.0 → 1.5 ms), 460 (lbracket) and 1480 nodes (6k quads: 10.4 → 9.2 ms); at
+/// 6000 (25k quads) two threads won when the second core was free (sweeps 36 → 24 ms).
+const SMOOTH_SERIAL_BELOW: usize = 4096;
+
+/// One accepted smoothing move: node, new position, and the new worst corner sine of its first
+/// `CARRIED_ELEMENTS` elements (in `el_of` order).
+struct Move {
+    node: usize,
+    to: Point,
+    quality: [f64; CARRIED_ELEMENTS],
+}
+
+/// Laplacian smoothing of the interior nodes (boundary `None`), Gauss–Seidel in node order so
+/// the result is reproducible. A move is taken only when the smallest corner sine of the
+/// elements around the node does not drop and stays positive: smoothing may never invert or
+/// worsen the worst element it touches.
+pub fn smooth_interior(mesh: &mut Mesh, iterations: usize) {
+    let n = mesh.points.len();
+    let elems: Vec<&[u32]> = mesh
+        .quads
+        .iter()
+        .map(|q| &q[..])
+        .chain(mesh.triangles.iter().map(|t| &t[..]))
+        .collect();
+    if elems.iter().any(|el| el.iter().any(|&v| v as usize >= n)) {
+        return;
+    }
+    let (el_start, el_of) = elements_of_nodes(n, &elems);
+    let (nb_start, nb) = neighbours_of_nodes(&elems, &el_start, &el_of);
+    let movable: Vec<bool> = (0..n)
+        .map(|i| mesh.boundary.get(i).is_some_and(Option::is_none))
+        .collect();
+    // The worst corner sine of element e, with node i at `p` (on the stack: this runs for every
+    // element of every node of every sweep).
+    let moved_quality = |pts: &[Point], e: u32, i: usize, p: Point| {
+        let el = elems[e as usize];
+        let mut poly = [[0.0; 2]; 4];
+        for (k, &v) in el.iter().enumerate() {
+            poly[k] = if v as usize == i { p } else { pts[v as usize] };
+        }
+        min_corner_sine(&poly[..el.len()])
+    };
+    let element_quality = |pts: &[Point], e: usize| {
+        let el = elems[e];
+        let mut poly = [[0.0; 2]; 4];
+        for (k, &v) in el.iter().enumerate() {
+            poly[k] = pts[v as usize];
+        }
+        min_corner_sine(&poly[..el.len()])
+    };
+    // Nodes of one colour share no element, so a colour's moves are independent: each colour
+    // is a parallel step, and the colours in order make one Gauss–Seidel sweep whose result does
+    // not depend on the number of threads.
+    let colours = colour_nodes(n, &movable, &el_start, &el_of, &elems);
+    let pts = &mut mesh.points;
+    // The worst corner sine of every element at the current positions. A node's "before" is
+    // the minimum over its elements, so it needs no new evaluation: this halves the work of a
+    // sweep. The values are those a fresh evaluation would give, bit for bit: an element
+    // changes only when one of its nodes moves, at most one per colour, and that move brings
+    // the element's new value, measured with the same positions.
+    let mut quality: Vec<f64> = (0..elems.len()).map(|e| element_quality(pts, e)).collect();
+    for _ in 0..iterations {
+        for colour in &colours {
+            let step = |&i: &u32| {
+                let i = i as usize;
+                let nbs = &nb[nb_start[i]..nb_start[i + 1]];
+                if nbs.is_empty() {
+                    return None;
+                }
+                let around = &el_of[el_start[i]..el_start[i + 1]];
+                let before = around
+                    .iter()
+                    .map(|&e| quality[e as usize])
+                    .fold(f64::INFINITY, f64::min);
+                let to = mean(nbs.iter().map(|&j| pts[j as usize]));
+                let mut carried = [0.0; CARRIED_ELEMENTS];
+                let mut after = f64::INFINITY;
+                for (k, &e) in around.iter().enumerate() {
+                    let q = moved_quality(pts, e, i, to);
+                    // One element worse than before (or flat) already refuses the move: a fifth
+                    // of the nodes of a sweep are refused, usually the same ones each sweep.
+                    // (A NaN passes on, as `min` ignores it below.)
+                    if q < before || q <= 0.0 {
+                        return None;
+                    }
+                    if k < CARRIED_ELEMENTS {
+                        carried[k] = q;
+                    }
+                    after = after.min(q);
+                }
+                (after >= before && after > 0.0).then_some(Move {
+                    node: i,
+                    to,
+                    quality: carried,
+                })
+            };
+            // Serial or parallel, the same moves in the same order.
+            let moves: Vec<Move> = if colour.len() < SMOOTH_SERIAL_BELOW {
+                colour.iter().filter_map(step).collect()
+            } else {
+                colour.par_iter().filter_map(step).collect()
+            };
+            for m in moves {
+                pts[m.node] = m.to;
+                let around = &el_of[el_start[m.node]..el_start[m.node + 1]];
+                for (k, &e) in around.iter().enumerate() {
+                    quality[e as usize] = if k < CARRIED_ELEMENTS {
+                        m.quality[k]
+                    } else {
+                        element_quality(pts, e as usize)
+                    };
+                }
+            }
+        }
+    }
+}
+
+/// Greedy colouring of the movable nodes: no two nodes of one colour share an element.
+fn colour_nodes(
+    n: usize,
+    movable: &[bool],
+    el_start: &[usize],
+    el_of: &[u32],
+    elems: &[&[u32]],
+) -> Vec<Vec<u32>> {
+    let mut colour = vec![u32::MAX; n];
+    let mut classes: Vec<Vec<u32>> = Vec::new();
+    let mut used: Vec<u32> = Vec::new();
+    for i in 0..n {
+        if !movable[i] {
+            continue;
+        }
+        used.clear();
+        for &e in &el_of[el_start[i]..el_start[i + 1]] {
+            for &v in elems[e as usize] {
+                if colour[v as usize] != u32::MAX {
+                    used.push(colour[v as usize]);
+                }
+            }
+        }
+        let c = (0..)
+            .find(|c| !used.contains(c))
+            .expect("a free colour exists");
+        colour[i] = c;
+        if classes.len() <= c as usize {
+            classes.push(Vec::new());
+        }
+        classes[c as usize].push(i as u32);
+    }
+    classes
+}
+
+/// The elements of each node, ascending, as compressed rows: a counting sort by node. (A sort
+/// of all (node, element) and (node, neighbour) pairs, with a parallel sort, was most of the
+/// 0.6 ms set-up of smoothing plate_hole.)
+fn elements_of_nodes(n: usize, elems: &[&[u32]]) -> (Vec<usize>, Vec<u32>) {
+    let mut start = vec![0usize; n + 1];
+    for el in elems {
+        for &v in *el {
+            start[v as usize + 1] += 1;
+        }
+    }
+    for i in 0..n {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut of = vec![0u32; start[n]];
+    for (e, el) in elems.iter().enumerate() {
+        for &v in *el {
+            of[fill[v as usize]] = e as u32;
+            fill[v as usize] += 1;
+        }
+    }
+    // An element naming a node twice lists it twice in a row: keep one (rows are ascending).
+    compact_rows(&mut start, &mut of);
+    (start, of)
+}
+
+/// The nodes joined to each node by an element side, ascending and without repeats.
+fn neighbours_of_nodes(
+    elems: &[&[u32]],
+    el_start: &[usize],
+    el_of: &[u32],
+) -> (Vec<usize>, Vec<u32>) {
+    let n = el_start.len() - 1;
+    let mut start = vec![0usize; n + 1];
+    let mut nb: Vec<u32> = Vec::with_capacity(2 * el_of.len());
+    for i in 0..n {
+        let row = nb.len();
+        for &e in &el_of[el_start[i]..el_start[i + 1]] {
+            let el = elems[e as usize];
+            let m = el.len();
+            for j in 0..m {
+                if el[j] as usize == i {
+                    nb.push(el[if j == 0 { m - 1 } else { j - 1 }]);
+                    nb.push(el[if j + 1 == m { 0 } else { j + 1 }]);
+                }
+            }
+        }
+        nb[row..].sort_unstable();
+        let mut w = row;
+        for k in row..nb.len() {
+            if w == row || nb[w - 1] != nb[k] {
+                nb[w] = nb[k];
+                w += 1;
+            }
+        }
+        nb.truncate(w);
+        start[i + 1] = w;
+    }
+    (start, nb)
+}
+
+/// Drops repeats within each (sorted) row of compressed rows, in place.
+fn compact_rows(start: &mut [usize], values: &mut Vec<u32>) {
+    let mut w = 0;
+    let mut begin = 0;
+    for r in 0..start.len() - 1 {
+        let end = start[r + 1];
+        let row = w;
+        for k in begin..end {
+            if w == row || values[w - 1] != values[k] {
+                values[w] = values[k];
+                w += 1;
+            }
+        }
+        begin = end;
+        start[r + 1] = w;
+    }
+    values.truncate(w);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::merge::QuadDominant;
+    use crate::mesh::BoundaryPos;
+    use crate::split::split_all_quad;
+    use crate::vec2::{cross, sub};
+
+    fn pos(s: f64) -> Option<BoundaryPos> {
+        Some(BoundaryPos { loop_id: 0, s })
+    }
+
+    fn min_quality(m: &Mesh) -> f64 {
+        m.quads
+            .iter()
+            .map(|q| min_corner_sine(&q.map(|v| m.points[v as usize])))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn smoothing_never_lowers_the_worst_element() {
+        let points = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let boundary = vec![pos(0.0), pos(1.0), pos(2.0), pos(3.0)];
+        let qd = QuadDominant {
+            quads: vec![[0, 1, 2, 3]],
+            triangles: vec![],
+        };
+        let mut m = split_all_quad(&points, &boundary, &qd, &|a, b| {
+            let sb = if b.s < a.s { b.s + 4.0 } else { b.s };
+            let s = 0.5 * (a.s + sb);
+            let p = [[0.5, 0.0], [1.0, 0.5], [0.5, 1.0], [0.0, 0.5]][s as usize];
+            (p, BoundaryPos { loop_id: 0, s })
+        });
+        let c = m.points.len() - 1;
+        m.points[c] = [0.8, 0.7];
+        let q0 = min_quality(&m);
+        smooth_interior(&mut m, 3);
+        assert!(min_quality(&m) >= q0);
+        assert!((m.points[c][0] - 0.5).abs() < 1e-12 && (m.points[c][1] - 0.5).abs() < 1e-12);
+    }
+
+    /// The plain algorithm, as a reference: every node's elements measured before and after
+    /// with a corner sine spelled out here, the colours' moves found one by one.
+    fn smooth_reference(mesh: &mut Mesh, iterations: usize) {
+        let n = mesh.points.len();
+        let elems: Vec<Vec<u32>> = mesh
+            .quads
+            .iter()
+            .map(|q| q.to_vec())
+            .chain(mesh.triangles.iter().map(|t| t.to_vec()))
+            .collect();
+        let mut nb: Vec<Vec<u32>> = vec![Vec::new(); n];
+        let mut el_of: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for (e, el) in elems.iter().enumerate() {
+            for j in 0..el.len() {
+                let (a, b) = (el[j], el[(j + 1) % el.len()]);
+                nb[a as usize].push(b);
+                nb[b as usize].push(a);
+                el_of[el[j] as usize].push(e as u32);
+            }
+        }
+        for row in nb.iter_mut().chain(el_of.iter_mut()) {
+            row.sort_unstable();
+            row.dedup();
+        }
+        let movable: Vec<bool> = mesh.boundary.iter().map(Option::is_none).collect();
+        let refs: Vec<&[u32]> = elems.iter().map(|e| &e[..]).collect();
+        let el_start: Vec<usize> = std::iter::once(0)
+            .chain(el_of.iter().scan(0, |s, r| {
+                *s += r.len();
+                Some(*s)
+            }))
+            .collect();
+        let flat: Vec<u32> = el_of.concat();
+        let colours = colour_nodes(n, &movable, &el_start, &flat, &refs);
+        let local = |pts: &[Point], i: usize, at: Option<Point>| {
+            el_of[i]
+                .iter()
+                .map(|&e| {
+                    let poly: Vec<Point> = elems[e as usize]
+                        .iter()
+                        .map(|&v| match at {
+                            Some(p) if v as usize == i => p,
+                            _ => pts[v as usize],
+                        })
+                        .collect();
+                    let m = poly.len();
+                    (0..m)
+                        .map(|k| {
+                            let (p, c, q) = (poly[(k + m - 1) % m], poly[k], poly[(k + 1) % m]);
+                            let (a, b) = (sub(q, c), sub(p, c));
+                            let s =
+                                ((a[0] * a[0] + a[1] * a[1]) * (b[0] * b[0] + b[1] * b[1])).sqrt();
+                            if s > 0.0 {
+                                cross(a, b) / s
+                            } else {
+                                -1.0
+                            }
+                        })
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        let pts = &mut mesh.points;
+        for _ in 0..iterations {
+            for colour in &colours {
+                let moves: Vec<(usize, Point)> = colour
+                    .iter()
+                    .filter_map(|&i| {
+                        let i = i as usize;
+                        let before = local(pts, i, None);
+                        let to = mean(nb[i].iter().map(|&j| pts[j as usize]));
+                        let after = local(pts, i, Some(to));
+                        (after >= before && after > 0.0).then_some((i, to))
+                    })
+                    .collect();
+                for (i, p) in moves {
+                    pts[i] = p;
+                }
+            }
+        }
+    }
+
+    /// A k × k grid of unit quads with its interior nodes jittered (some far enough to fold
+    /// elements, so moves are also refused), and one quad split into two triangles.
+    fn jittered_grid(k: usize) -> Mesh {
+        let idx = |i: usize, j: usize| (j * (k + 1) + i) as u32;
+        let mut seed = 0x9E37_79B9_7F4A_7C15u64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut points = Vec::new();
+        let mut boundary = Vec::new();
+        for j in 0..=k {
+            for i in 0..=k {
+                let edge = i == 0 || j == 0 || i == k || j == k;
+                let (dx, dy) = if edge { (0.0, 0.0) } else { (rnd(), rnd()) };
+                points.push([i as f64 + 0.9 * dx, j as f64 + 0.9 * dy]);
+                boundary.push(edge.then_some(BoundaryPos { loop_id: 0, s: 0.0 }));
+            }
+        }
+        let mut quads = Vec::new();
+        let mut triangles = Vec::new();
+        for j in 0..k {
+            for i in 0..k {
+                let q = [idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1)];
+                if (i, j) == (1, 1) {
+                    triangles.push([q[0], q[1], q[2]]);
+                    triangles.push([q[0], q[2], q[3]]);
+                } else {
+                    quads.push(q);
+                }
+            }
+        }
+        Mesh {
+            points,
+            quads,
+            triangles,
+            boundary,
+        }
+    }
+
+    #[test]
+    fn smoothing_gives_the_bits_of_the_plain_algorithm() {
+        // 12 × 12 stays on one thread; 160 × 160 has colours past SMOOTH_SERIAL_BELOW.
+        for k in [12, 160] {
+            let mut fast = jittered_grid(k);
+            let mut plain = fast.clone();
+            smooth_interior(&mut fast, 10);
+            smooth_reference(&mut plain, 10);
+            assert_ne!(fast.points, jittered_grid(k).points, "nothing moved");
+            let bits = |m: &Mesh| -> Vec<[u64; 2]> {
+                m.points
+                    .iter()
+                    .map(|p| [p[0].to_bits(), p[1].to_bits()])
+                    .collect()
+            };
+            assert_eq!(bits(&fast), bits(&plain), "k = {k}");
+        }
+    }
+}
