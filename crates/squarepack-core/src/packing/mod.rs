@@ -18,6 +18,7 @@ pub struct Packing {
 }
 
 pub mod boundary;
+mod chords;
 pub mod face;
 pub mod force;
 pub mod metrics;
@@ -37,7 +38,9 @@ use crate::params::{PackingParams, Seeding};
 use crate::progress::Progress;
 
 /// Steps 1–4: pack cells at `spacing_factor`·d (2 for all-quad output, 1 for quad-dominant) and
-/// return their centres as nodes, boundary nodes first, loop by loop.
+/// return their centres as nodes, boundary nodes first, loop by loop. A face node left outside
+/// the polygon of boundary chords (where the boundary bulges) is dropped, so every node can be
+/// kept by the constrained triangulation.
 ///
 /// `warm_start`: face cells of a previous packing (paper §4.3: after a small change of the
 /// domain, d or v, a few iterations from the previous cells replace a packing from scratch);
@@ -108,5 +111,6 @@ pub fn pack(
     }
     packing.side = packing.points.iter().map(|&p| spacing(p)).collect();
     packing.angle = packing.points.iter().map(|&p| angle(p)).collect();
+    chords::drop_nodes_outside_chords(&mut packing, domain);
     Ok((packing, stats))
 }
