@@ -18,6 +18,7 @@ pub mod error;
 pub mod expr;
 pub mod fields;
 pub mod geometry;
+pub mod grid;
 pub mod merge;
 pub mod mesh;
 pub mod packing;

@@ -4,6 +4,7 @@
 
 use crate::error::{Error, Result};
 use crate::expr::Expr;
+use crate::grid::GridValues;
 use crate::mesh::Point;
 use crate::params::MeshKind;
 use std::path::Path;
@@ -49,7 +50,7 @@ pub enum SizeSpec {
         values: Vec<f64>,
     },
     /// Values already on the background grid the fields module chose (Python callables).
-    Grid(crate::fields::GridValues),
+    Grid(GridValues),
 }
 
 /// The desired mesh directionality, a cross (v and its 90° turns are the same).
@@ -68,7 +69,7 @@ pub enum DirectionSpec {
         array: String,
     },
     /// Angles in radians already on the background grid (Python callables, resolved files).
-    Grid(crate::fields::GridValues),
+    Grid(GridValues),
 }
 
 /// A whole meshing problem.

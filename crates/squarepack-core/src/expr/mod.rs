@@ -188,7 +188,7 @@ impl Expr {
     /// at `origin + (i·h, j·h)` (the layout and rounding of [`Grid::node`]), on the calling
     /// thread; bit for bit what `eval` gives. Whole rows or not: blocks run across row ends.
     ///
-    /// [`Grid::node`]: crate::fields::Grid::node
+    /// [`Grid::node`]: crate::grid::Grid::node
     pub fn eval_lattice(&self, origin: [f64; 2], h: f64, nx: usize, first: usize, out: &mut [f64]) {
         if nx == 0 {
             return;

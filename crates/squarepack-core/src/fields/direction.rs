@@ -154,8 +154,8 @@ impl GridPair {
             .map(|k| {
                 let p = target.node(k % target.nx, k / target.nx);
                 (
-                    super::grid::bilinear(&self.grid, &self.c, p),
-                    super::grid::bilinear(&self.grid, &self.s, p),
+                    crate::grid::bilinear(&self.grid, &self.c, p),
+                    crate::grid::bilinear(&self.grid, &self.s, p),
                 )
             })
             .unzip();
@@ -231,7 +231,7 @@ fn boundary_solve(domain: &Domain, grid: Grid, tolerance: f64) -> (Vec<f64>, Vec
         let guess = |v: &[f64]| -> Vec<f64> {
             (0..grid.len())
                 .into_par_iter()
-                .map(|k| super::grid::bilinear(&coarse, v, grid.node(k % grid.nx, k / grid.nx)))
+                .map(|k| crate::grid::bilinear(&coarse, v, grid.node(k % grid.nx, k / grid.nx)))
                 .collect()
         };
         Some((guess(&cc), guess(&cs)))

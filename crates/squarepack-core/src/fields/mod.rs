@@ -4,12 +4,11 @@
 //! back into the caller.
 
 pub mod direction;
-pub mod grid;
 mod laplace;
 pub mod size;
 
+pub use crate::grid::{Grid, GridValues};
 pub use direction::CrossField;
-pub use grid::{Grid, GridValues};
 pub use size::SizeField;
 
 use crate::case::{DirectionSpec, SizeSpec};

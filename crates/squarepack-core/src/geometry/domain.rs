@@ -7,18 +7,11 @@ use crate::case::DomainSpec;
 use crate::error::{Error, Result};
 use crate::geometry::index::{flatten, Seg, SegIndex};
 use crate::geometry::spec::{extent, loop_curves};
-use crate::geometry::{validate, Curve};
+use crate::geometry::validate::{self, loop_label};
+use crate::geometry::Curve;
 use crate::mesh::{BoundaryPos, Point};
 use crate::vec2::{cross, dist, sub};
 
-/// An SVG join is a corner where the tangent turns by more than this (radians, = 1°).
-///
-/// Measured on the airfoil hole of airfoil_channel.json: its 47 smooth Bézier joins kink by at
-/// most 0.0086° (the control points are rounded to 6 decimals), its trailing edge turns by
-/// 163.6°. A join the author meant to be smooth is within round-off of 0°, and any kink a
-/// mesh should keep is degrees wide, so 1° sits two orders of magnitude above the round-off
-/// and well below any drawn corner. The lbracket fillet's tangent joins (exactly 0°) stay smooth.
-pub const CORNER_ANGLE: f64 = std::f64::consts::PI / 180.0;
 /// Chord error of the indexing polyline, relative to the bounding-box diagonal: far below
 /// any mesh size, so the coarse answers of the index are already nearly exact.
 const CHORD_REL: f64 = 1e-5;
@@ -170,15 +163,6 @@ struct Nearest {
     t: f64,
     point: Point,
     distance: f64,
-}
-
-/// How loop `k` is named in error messages.
-pub(crate) fn loop_label(k: usize) -> String {
-    if k == 0 {
-        "outer loop".to_string()
-    } else {
-        format!("hole {k}")
-    }
 }
 
 impl Domain {

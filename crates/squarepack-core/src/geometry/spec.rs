@@ -3,10 +3,18 @@
 use crate::case::LoopSpec;
 use crate::error::{Error, Result};
 use crate::geometry::curve::CurveShape;
-use crate::geometry::domain::CORNER_ANGLE;
 use crate::geometry::{svg, Curve};
 use crate::mesh::Point;
 use crate::vec2::{cross, dist, dot};
+
+/// An SVG join is a corner where the tangent turns by more than this (radians, = 1°).
+///
+/// Measured on the airfoil hole of airfoil_channel.json: its 47 smooth Bézier joins kink by at
+/// most 0.0086° (the control points are rounded to 6 decimals), its trailing edge turns by
+/// 163.6°. A join the author meant to be smooth is within round-off of 0°, and any kink a
+/// mesh should keep is degrees wide, so 1° sits two orders of magnitude above the round-off
+/// and well below any drawn corner. The lbracket fillet's tangent joins (exactly 0°) stay smooth.
+pub const CORNER_ANGLE: f64 = std::f64::consts::PI / 180.0;
 
 /// Consecutive polygon points closer than this (relative to the extent) are one point.
 const DUPLICATE_REL: f64 = 1e-12;

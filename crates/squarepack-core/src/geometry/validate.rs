@@ -3,9 +3,17 @@
 //! polygon of many thousand vertices is checked in O(n log n).
 
 use crate::error::{Error, Result};
-use crate::geometry::domain::loop_label;
 use crate::geometry::index::{Seg, SegIndex};
 use crate::vec2::{cross, dot, norm, segment_segment, segments_intersect, sub};
+
+/// How loop `k` is named in error messages.
+pub(crate) fn loop_label(k: usize) -> String {
+    if k == 0 {
+        "outer loop".to_string()
+    } else {
+        format!("hole {k}")
+    }
+}
 
 /// Two chords meeting at a vertex fold back onto each other (a spike) when the sine of their
 /// angle is below this and they point the same way from the vertex.

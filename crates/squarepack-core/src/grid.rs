@@ -1,4 +1,5 @@
-//! A regular background grid and bilinear lookup on it.
+//! A regular background grid and bilinear lookup on it. A leaf: the case specs carry grid
+//! values (fields sampled by a caller) and the fields build their own, so both import it here.
 
 use crate::mesh::Point;
 
