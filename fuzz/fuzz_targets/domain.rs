@@ -4,8 +4,8 @@
 
 use libfuzzer_sys::arbitrary::{self, Arbitrary};
 use libfuzzer_sys::fuzz_target;
-use squarepack_core::case::{DomainSpec, LoopSpec};
-use squarepack_core::geometry::Domain;
+use squarepack_core::{DomainSpec, LoopSpec};
+use squarepack_core::Domain;
 use squarepack_core::{BoundaryPos, Error};
 
 /// A coordinate: mostly small grid values (so loops touch, cross and nest often), sometimes raw.

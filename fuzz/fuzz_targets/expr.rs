@@ -3,7 +3,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use squarepack_core::expr::Expr;
+use squarepack_core::Expr;
 use squarepack_core::Error;
 
 const POINTS: [[f64; 2]; 6] = [

@@ -3,9 +3,9 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use squarepack_core::case::{DomainSpec, LoopSpec};
-use squarepack_core::geometry::svg::parse_svg_loop;
-use squarepack_core::geometry::Domain;
+use squarepack_core::{DomainSpec, LoopSpec};
+use squarepack_core::parse_svg_loop;
+use squarepack_core::Domain;
 use squarepack_core::Error;
 
 fn input_only<T>(r: Result<T, Error>, what: &str) -> Option<T> {

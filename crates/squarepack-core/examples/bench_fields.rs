@@ -3,11 +3,11 @@
 //! (default 300), prints the median ms of `CrossField::build`, and the largest and mean angle
 //! difference, at the grid nodes inside the domain, from a solve stopped at a relative residual
 //! of 1e-12. Cases are names in /work/shared/cases or paths to case files.
-use squarepack_core::case::DirectionSpec;
-use squarepack_core::fields::direction::fold_angle;
-use squarepack_core::fields::{CrossField, SizeField};
-use squarepack_core::geometry::Domain;
+use squarepack_core::fold_angle;
 use squarepack_core::Case;
+use squarepack_core::DirectionSpec;
+use squarepack_core::Domain;
+use squarepack_core::{CrossField, SizeField};
 use std::time::Instant;
 
 /// Far below any tolerance the field build would use, so the difference is the build's error.

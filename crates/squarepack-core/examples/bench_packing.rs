@@ -3,12 +3,12 @@
 //!
 //! `cargo run --release -p squarepack-core --example bench_packing [-- --max 1000000]`
 //! Prints a table; asserts nothing. Repeats each size and reports the median.
-use squarepack_core::case::{DirectionSpec, DomainSpec, LoopSpec, SizeSpec};
-use squarepack_core::fields::Fields;
-use squarepack_core::geometry::Domain;
-use squarepack_core::packing::pack;
-use squarepack_core::progress::Silent;
+use squarepack_core::pack;
+use squarepack_core::Domain;
+use squarepack_core::Fields;
 use squarepack_core::Params;
+use squarepack_core::Silent;
+use squarepack_core::{DirectionSpec, DomainSpec, LoopSpec, SizeSpec};
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);

@@ -2,10 +2,10 @@
 //! Builds `SizeField::build` at the all-quad spacing factor N times per case and prints the
 //! median, plus a fingerprint of the result (grid values, min, max, estimate, bit for bit) so
 //! that a speed-up can be checked not to change any value.
-use squarepack_core::case::SizeSpec;
-use squarepack_core::fields::SizeField;
-use squarepack_core::geometry::Domain;
 use squarepack_core::Case;
+use squarepack_core::Domain;
+use squarepack_core::SizeField;
+use squarepack_core::SizeSpec;
 use std::time::Instant;
 
 /// The spacing factor of the all-quad pipeline (it packs at 2·d).

@@ -3,8 +3,8 @@
 //! same lines make byte-identical meshes; refactors are checked with it.
 //!
 //! `cargo run --release --example fingerprint -- [CASES_DIR]` (default: `cases/`).
-use squarepack_core::pipeline::generate;
-use squarepack_core::progress::Silent;
+use squarepack_core::generate;
+use squarepack_core::Silent;
 use squarepack_core::{Case, MeshKind, Params};
 use std::path::PathBuf;
 

@@ -1,7 +1,7 @@
 //! Pack one case and print how square the packing is: `cargo run --release --example pack_case -- CASE.json`.
-use squarepack_core::packing::{metrics::lattice_stats, pack};
-use squarepack_core::pipeline::{prepare, Prepared};
-use squarepack_core::progress::Silent;
+use squarepack_core::Silent;
+use squarepack_core::{lattice_stats, pack};
+use squarepack_core::{prepare, Prepared};
 use squarepack_core::{Case, Params};
 use std::time::Instant;
 
@@ -13,7 +13,7 @@ fn main() {
         if let Some(v) = a.strip_prefix("--p=") {
             params.packing.norm_exponent = v.parse().unwrap();
         } else if a == "--first-order" {
-            params.packing.integrator = squarepack_core::params::Integrator::FirstOrder;
+            params.packing.integrator = squarepack_core::Integrator::FirstOrder;
         } else if let Some(v) = a.strip_prefix("--iters=") {
             params.packing.max_iterations = v.parse().unwrap();
         } else if let Some(v) = a.strip_prefix("--seed=") {

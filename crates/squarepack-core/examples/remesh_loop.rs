@@ -1,6 +1,6 @@
 //! Warm remeshing in a loop, for profiling: `cargo run --release --example remesh_loop -- OLD.json NEW.json [warm|cold] [N]`.
-use squarepack_core::pipeline::{generate, generate_from, Warm};
-use squarepack_core::progress::Silent;
+use squarepack_core::Silent;
+use squarepack_core::{generate, generate_from, Warm};
 use squarepack_core::{Case, Params};
 use std::time::Instant;
 

@@ -4,6 +4,7 @@
 /// Every fallible call in the core returns this.
 pub type Result<T> = std::result::Result<T, Error>;
 
+/// A failure, with a message that names the place (see the module documentation).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Error {
     /// The input is wrong: the message names the file, loop, point or field.
@@ -18,9 +19,11 @@ pub enum Error {
 }
 
 impl Error {
+    /// An [`Error::Input`] with this message.
     pub fn input(msg: impl Into<String>) -> Self {
         Error::Input(msg.into())
     }
+    /// An [`Error::Mesh`] with this message.
     pub fn mesh(msg: impl Into<String>) -> Self {
         Error::Mesh(msg.into())
     }

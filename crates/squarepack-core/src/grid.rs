@@ -6,29 +6,38 @@ use crate::mesh::Point;
 /// Node (i, j) of the grid sits at origin + (i·h, j·h), for i < nx, j < ny.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Grid {
+    /// Node (0, 0).
     pub origin: Point,
+    /// Node spacing, > 0.
     pub h: f64,
+    /// Nodes along x.
     pub nx: usize,
+    /// Nodes along y.
     pub ny: usize,
 }
 
 /// Values at the nodes of a grid, row by row (index j·nx + i).
 #[derive(Clone, Debug, PartialEq)]
 pub struct GridValues {
+    /// The grid.
     pub grid: Grid,
+    /// One value per node, `grid.len()` of them.
     pub values: Vec<f64>,
 }
 
 impl Grid {
+    /// Node (i, j): origin + (i·h, j·h).
     pub fn node(&self, i: usize, j: usize) -> Point {
         [
             self.origin[0] + i as f64 * self.h,
             self.origin[1] + j as f64 * self.h,
         ]
     }
+    /// How many nodes.
     pub fn len(&self) -> usize {
         self.nx * self.ny
     }
+    /// No nodes at all.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -44,6 +53,7 @@ impl Grid {
 }
 
 impl GridValues {
+    /// The value at p, bilinear, clamped to the grid.
     #[inline]
     pub fn at(&self, p: Point) -> f64 {
         bilinear(&self.grid, &self.values, p)

@@ -4,35 +4,101 @@
 //! The modules follow the pipeline, and data flows one way through them:
 //!
 //! ```text
-//! case ──► geometry ──► fields ──► packing ──► triangulate ──► merge ──► split ──► quality
-//! (spec)   (Domain)     (d, v)     (cells →    (CDT of the    (quad-    (all-     (report)
-//!                                   nodes)      nodes)         dominant)  quad)
+//! case ──► geometry ──► fields ──► packing ──► triangulate ──► merge ──► split ──► smooth ──► quality
+//! (spec)   (Domain)     (d, v)     (cells →    (CDT of the    (quad-    (all-    (interior (report)
+//!                                   nodes)      nodes)         dominant) quad)    nodes)
 //! ```
 //!
-//! [`pipeline::generate`] runs the whole chain with one [`Params`]; every step is also public on
-//! its own. No global state: options travel in [`Params`], randomness comes from `Params::seed`.
-//! See ARCHITECTURE.md at the repository root for the rules between modules.
+//! Below them are leaves every step may import: `mesh` (points, the mesh), `vec2` and `polygon`
+//! (vector arithmetic, the corner sine), `grid` (background grids), `params`, `error`,
+//! `progress`. The modules are private; this root re-exports what a caller needs.
+//! ```
+//!
+//! [`generate`] runs the whole chain with one [`Params`]; every step is also public on its own
+//! ([`Domain::build`], [`Fields::build`], [`pack`], [`triangulate`], [`merge_triangles`],
+//! [`split_all_quad`], [`smooth_interior`], [`quality_report`]). No global state: options travel
+//! in [`Params`], randomness comes from `Params::seed`. The case format is specified in
+//! `docs/case-format.md`, the rules between modules in ARCHITECTURE.md, both at the repository
+//! root.
+//!
+//! ```
+//! use squarepack_core::{generate, Case, MeshKind, Params, Silent};
+//!
+//! // A unit square, edges of 0.25 along the axes.
+//! let case = Case::from_json(
+//!     r#"{
+//!         "format": "squarepack-case/1",
+//!         "domain": {"outer": {"polygon": [[0, 0], [1, 0], [1, 1], [0, 1]]}},
+//!         "size": 0.25,
+//!         "direction": {"angle": 0}
+//!     }"#,
+//!     "square.json",
+//! )?;
+//! let result = generate(&case, &Params::default(), &Silent)?;
+//! let mesh = &result.mesh;
+//! assert_eq!(result.kind, MeshKind::AllQuad);
+//! assert!(mesh.triangles.is_empty() && !mesh.quads.is_empty());
+//! // A valid mesh of the square: it covers the unit area, with no inverted element.
+//! assert!(result.report.valid);
+//! assert!((result.report.area - 1.0).abs() < 1e-9);
+//! assert_eq!(result.report.inverted, 0);
+//! // Every boundary node says where it sits on the outer loop (length 4).
+//! let on_boundary = mesh.boundary.iter().flatten();
+//! assert!(on_boundary.clone().all(|b| b.loop_id == 0 && (0.0..4.0).contains(&b.s)));
+//! # Ok::<(), squarepack_core::Error>(())
+//! ```
 
-pub mod case;
-pub mod error;
-pub mod expr;
-pub mod fields;
-pub mod geometry;
-pub mod grid;
-pub mod merge;
-pub mod mesh;
-pub mod packing;
-pub mod params;
-pub mod pipeline;
-pub mod polygon;
-pub mod progress;
-pub mod quality;
-pub mod smooth;
-pub mod split;
-pub mod triangulate;
-pub mod vec2;
+#![warn(missing_docs)]
 
-pub use case::Case;
+mod case;
+mod error;
+mod expr;
+mod fields;
+mod geometry;
+mod grid;
+mod merge;
+mod mesh;
+mod packing;
+mod params;
+mod pipeline;
+mod polygon;
+mod progress;
+mod quality;
+mod smooth;
+mod split;
+mod triangulate;
+mod vec2;
+
+// Shared by every step: points, the mesh, its boundary positions, errors, options, progress.
 pub use error::{Error, Result};
 pub use mesh::{BoundaryPos, Mesh, Point};
-pub use params::{MergeMode, MeshKind, Params};
+pub use params::{ForceKind, Integrator, MergeMode, MeshKind, PackingParams, Params, Seeding};
+pub use progress::{Progress, Silent};
+
+// The whole chain.
+pub use pipeline::{
+    generate, generate_from, generate_unchecked, prepare, quality_of, MeshResult, Prepared, Warm,
+};
+
+// The input: a case and what it is made of.
+pub use case::{Case, DirectionSpec, DomainSpec, LoopSpec, SizeSpec, FORMAT};
+pub use expr::Expr;
+pub use grid::{Grid, GridValues};
+
+// The steps, in pipeline order, each usable on its own.
+pub use fields::{
+    fold_angle, grid_over, CrossField, Fields, SizeField, MAX_GRID_NODES, NODES_PER_SPACING,
+};
+pub use geometry::{parse_svg_loop, BoundaryPoint, Curve, CurveShape, Domain, Loop, CORNER_ANGLE};
+pub use merge::{is_mergeable_quad, merge_triangles, QuadDominant, MAX_QUAD_CORNER_ANGLE_DEG};
+pub use packing::{
+    arm_deviation_deg, lattice_stats, pack, LatticeStats, Packing, PackingStats, WarmStart,
+};
+pub use polygon::{corner_sine, min_corner_sine};
+pub use quality::{
+    report as quality_report, QualityReport, Reference as QualityReference, AREA_TOL_REL,
+    BOUNDARY_TOL_REL, CHORD_ALLOWANCE_FACTOR, SIZE_RANGE,
+};
+pub use smooth::smooth_interior;
+pub use split::split_all_quad;
+pub use triangulate::{triangulate, Triangulation, NONE as NO_TWIN};

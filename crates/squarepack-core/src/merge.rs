@@ -13,7 +13,9 @@ use crate::triangulate::{Triangulation, NONE};
 /// Quads (counter-clockwise) made of merged triangle pairs, and the triangles left over.
 #[derive(Clone, Debug, Default)]
 pub struct QuadDominant {
+    /// Node ids of each quad, counter-clockwise.
     pub quads: Vec<[u32; 4]>,
+    /// Node ids of each triangle left unmerged, counter-clockwise.
     pub triangles: Vec<[u32; 3]>,
 }
 
@@ -143,7 +145,7 @@ fn pair_scores(
 /// [`MergeMode::Greedy`] is the paper's priority queue: candidates sorted once by Λ (best
 /// first, ties by half-edge id so the result is reproducible), each merged when both triangles
 /// are still free. [`MergeMode::Matching`] starts from that and adds augmenting paths (see
-/// [`augment`]) that each make one more quad; it is a heuristic, not a proven optimum.
+/// `merge/augment.rs`) that each make one more quad; it is a heuristic, not a proven optimum.
 /// [`MergeMode::Auto`] depends on the output kind (`MergeMode::resolve`); passed here
 /// unresolved it runs the greedy queue.
 pub fn merge_triangles(

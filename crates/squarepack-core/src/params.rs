@@ -14,6 +14,7 @@ pub enum MeshKind {
 }
 
 impl MeshKind {
+    /// The kind named `all-quad` or `quad-dominant`.
     pub fn parse(s: &str) -> Option<Self> {
         match s {
             "all-quad" => Some(MeshKind::AllQuad),
@@ -21,6 +22,7 @@ impl MeshKind {
             _ => None,
         }
     }
+    /// The kind's name in cases and on the command line.
     pub fn name(self) -> &'static str {
         match self {
             MeshKind::AllQuad => "all-quad",
@@ -111,8 +113,11 @@ pub enum ForceKind {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PackingParams {
+    /// How the dynamics step positions in time.
     pub integrator: Integrator,
+    /// How the initial face cells are placed.
     pub seeding: Seeding,
+    /// Which reading of the paper's eq. 3 the bubble force uses.
     pub force: ForceKind,
     /// Most iterations of the face dynamics; reaching it is reported, not an error.
     pub max_iterations: usize,
@@ -148,7 +153,9 @@ pub struct Params {
     pub seed: u64,
     /// Refuse a case whose estimated element count passes this, before any heavy work.
     pub max_elements: f64,
+    /// Options of the packing.
     pub packing: PackingParams,
+    /// How triangle pairs are merged into quads.
     pub merge: MergeMode,
     /// Laplacian smoothing sweeps of interior nodes after the split (0 = the paper's raw mesh).
     /// Measured: 10 sweeps lift the smallest scaled Jacobian of every shared case from

@@ -18,8 +18,11 @@ use std::time::Instant;
 
 /// The domain and fields of a case, validated, with the element estimate checked.
 pub struct Prepared {
+    /// The validated domain.
     pub domain: Domain,
+    /// Size and direction fields on their grids.
     pub fields: Fields,
+    /// The mesh kind in effect (`Params::mesh`, else the case's).
     pub kind: MeshKind,
 }
 
@@ -27,15 +30,23 @@ pub struct Prepared {
 pub struct MeshResult {
     /// The case it meshed (a warm start compares the next case with it).
     pub case: Case,
+    /// The mesh kind in effect.
     pub kind: MeshKind,
+    /// The domain.
     pub domain: Domain,
+    /// The size and direction fields.
     pub fields: Fields,
+    /// The packed cells (steps 1–4): the nodes.
     pub packing: Packing,
+    /// What the packing dynamics did.
     pub packing_stats: PackingStats,
+    /// The constrained triangulation of the nodes (step 5).
     pub triangulation: Triangulation,
+    /// The merged quads and leftover triangles (step 6).
     pub quad_dominant: QuadDominant,
     /// The mesh asked for (quad-dominant or all-quad).
     pub mesh: Mesh,
+    /// The quality of `mesh`.
     pub report: QualityReport,
     /// Seconds per stage, in pipeline order.
     pub timings: Vec<(&'static str, f64)>,

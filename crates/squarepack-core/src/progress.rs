@@ -1,6 +1,7 @@
 //! How a long run reports back (the CLI's progress bar, a Python hook) and learns to stop.
 //! Polled between iterations only: the inner loops never call out.
 
+/// Hooks a run calls between iterations: what stage it is in, how the packing goes, and whether to stop.
 pub trait Progress: Sync {
     /// A pipeline step starts ("fields", "packing", "triangulate", ...).
     fn stage(&self, _name: &str) {}

@@ -48,12 +48,17 @@ pub const CHORD_ALLOWANCE_FACTOR: f64 = 1.5;
 /// null) then; edge statistics of a mesh with no elements are 0.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct QualityReport {
+    /// Nodes in the mesh.
     pub nodes: usize,
+    /// Quads.
     pub quads: usize,
+    /// Triangles.
     pub triangles: usize,
     /// Unique element edges.
     pub edges: usize,
+    /// Nodes on a boundary edge.
     pub boundary_nodes: usize,
+    /// Edges used by one element.
     pub boundary_edges: usize,
 
     /// ε_t (eq. 7) over the nodes used by elements, D = 4 inside and 3 on the boundary as the
@@ -67,40 +72,55 @@ pub struct QualityReport {
     /// ε_g (eq. 8) over the quads; quads that are not strictly convex count 1/√2. 0 if none.
     pub eps_g: f64,
 
+    /// Smallest scaled Jacobian (corner sine) over all quad corners.
     pub scaled_jacobian_min: Option<f64>,
+    /// Mean over the quads of each quad's smallest scaled Jacobian.
     pub scaled_jacobian_mean: Option<f64>,
     /// Share of quads whose scaled Jacobian is below 0.5.
     pub scaled_jacobian_below_half: Option<f64>,
     /// |corner angle − 90°| over all quad corners.
+    /// Largest |corner angle − 90°| over all quad corners.
     pub angle_deviation_max_deg: Option<f64>,
+    /// Mean |corner angle − 90°| over all quad corners.
     pub angle_deviation_mean_deg: Option<f64>,
+    /// Smallest triangle corner angle.
     pub triangle_angle_min_deg: Option<f64>,
+    /// Largest triangle corner angle.
     pub triangle_angle_max_deg: Option<f64>,
 
     /// Angle of each edge to the nearest arm of the cross at its midpoint, 0..45°.
     pub alignment_mean_deg: f64,
+    /// 95th percentile of the alignment angle.
     pub alignment_p95_deg: f64,
+    /// Largest alignment angle.
     pub alignment_max_deg: f64,
     /// The same over edges with neither end on the boundary.
     pub alignment_interior_mean_deg: Option<f64>,
+    /// 95th percentile over the interior edges.
     pub alignment_interior_p95_deg: Option<f64>,
     /// Mean of cos(alignment angle) over all edges: the paper's λ (eq. 5) averaged.
     pub lambda: f64,
 
     /// Edge length / d(midpoint).
     pub size_ratio_median: f64,
+    /// 5th percentile of the size ratio.
     pub size_ratio_p5: f64,
+    /// 95th percentile of the size ratio.
     pub size_ratio_p95: f64,
     /// Share of edges with size ratio in [`SIZE_RANGE`].
     pub size_ratio_in_range: f64,
 
+    /// Elements running against the mesh's orientation (or crossing themselves).
     pub inverted: usize,
+    /// Elements with no area or a repeated node.
     pub degenerate: usize,
     /// Quads with a reflex or straight corner (but not inverted).
     pub nonconvex: usize,
     /// Edges used by more than two elements, or twice in the same direction.
     pub nonconforming_edges: usize,
+    /// Nodes lying on another element's edge without being its vertex.
     pub hanging_nodes: usize,
+    /// Nodes used by no element.
     pub unused_nodes: usize,
     /// Largest `Reference::boundary_distance` over the boundary nodes.
     pub boundary_distance_max: f64,
@@ -116,6 +136,7 @@ pub struct QualityReport {
     pub components: usize,
     /// The elements run clockwise (by total signed area); measures use that orientation.
     pub clockwise: bool,
+    /// No invalid element or edge, the boundary on the true curve, the area and the holes of the domain: see `problems` otherwise.
     pub valid: bool,
     /// Human-readable: one line per kind of problem with its count and first examples.
     pub problems: Vec<String>,

@@ -16,10 +16,13 @@ use crate::mesh::Point;
 /// opposite half-edge in the neighbouring triangle, or `NONE` on the domain boundary.
 #[derive(Clone, Debug, Default)]
 pub struct Triangulation {
+    /// Node ids of each triangle, counter-clockwise.
     pub triangles: Vec<[u32; 3]>,
+    /// The twin of each half-edge, or [`NONE`] on the boundary.
     pub halfedges: Vec<u32>,
 }
 
+/// The twin of a boundary half-edge: there is none (`Triangulation::halfedges`).
 pub const NONE: u32 = u32::MAX;
 
 type Cdt = ConstrainedDelaunayTriangulation<Point2<f64>>;

@@ -3,8 +3,8 @@
 
 use proptest::prelude::*;
 use serde_json::{json, Value};
-use squarepack_core::case::{Case, DirectionSpec, SizeSpec};
 use squarepack_core::Error;
+use squarepack_core::{Case, DirectionSpec, SizeSpec};
 
 const SRC: &str = "cases/x.json";
 

@@ -1,7 +1,7 @@
 //! Every shared benchmark case reads, into the spec variants it was written with.
 
-use squarepack_core::case::{Case, DirectionSpec, LoopSpec, SizeSpec};
 use squarepack_core::MeshKind;
+use squarepack_core::{Case, DirectionSpec, LoopSpec, SizeSpec};
 use std::path::PathBuf;
 
 fn cases_dir() -> PathBuf {

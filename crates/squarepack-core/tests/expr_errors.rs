@@ -2,8 +2,8 @@
 //! nothing, however hostile, panics.
 
 use proptest::prelude::*;
-use squarepack_core::expr::Expr;
 use squarepack_core::Error;
+use squarepack_core::Expr;
 
 #[track_caller]
 fn refused(src: &str, col: usize, needles: &[&str]) {

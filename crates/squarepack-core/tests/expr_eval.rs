@@ -1,6 +1,6 @@
 //! Values of well-formed expressions against hand-computed ones.
 
-use squarepack_core::expr::Expr;
+use squarepack_core::Expr;
 use std::f64::consts::PI;
 
 fn ev(src: &str, x: f64, y: f64) -> f64 {

@@ -1,12 +1,12 @@
 //! The two fields of issue 2: the cross field's symmetry and smoothness, each direction kind on
 //! the shared cases, and the size field's values, estimate and refusals.
 
-use squarepack_core::case::{DirectionSpec, DomainSpec, LoopSpec, SizeSpec};
-use squarepack_core::expr::Expr;
-use squarepack_core::fields::Fields;
-use squarepack_core::geometry::Domain;
-use squarepack_core::packing::metrics::arm_deviation_deg;
+use squarepack_core::arm_deviation_deg;
+use squarepack_core::Domain;
+use squarepack_core::Expr;
+use squarepack_core::Fields;
 use squarepack_core::{Case, Error, Params};
+use squarepack_core::{DirectionSpec, DomainSpec, LoopSpec, SizeSpec};
 use std::f64::consts::PI;
 use std::path::PathBuf;
 
@@ -256,8 +256,7 @@ fn the_element_estimate_is_refused_past_the_limit() {
         direction: DirectionSpec::Angle(0.0),
         mesh: Default::default(),
     };
-    let Err(Error::Input(msg)) = squarepack_core::pipeline::prepare(&case, &Params::default())
-    else {
+    let Err(Error::Input(msg)) = squarepack_core::prepare(&case, &Params::default()) else {
         panic!()
     };
     assert!(

@@ -3,9 +3,9 @@
 /// Named so that `cargo test geometry` selects these tests.
 mod geometry {
 
-    use squarepack_core::geometry::curve::CurveShape;
-    use squarepack_core::geometry::svg::parse_svg_loop;
-    use squarepack_core::geometry::Curve;
+    use squarepack_core::parse_svg_loop;
+    use squarepack_core::Curve;
+    use squarepack_core::CurveShape;
     use squarepack_core::Error;
     use std::f64::consts::{FRAC_1_SQRT_2, PI};
 

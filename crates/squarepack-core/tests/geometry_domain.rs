@@ -4,9 +4,9 @@
 /// Named so that `cargo test geometry` selects these tests.
 mod geometry {
 
-    use squarepack_core::case::{DomainSpec, LoopSpec};
-    use squarepack_core::geometry::Domain;
+    use squarepack_core::Domain;
     use squarepack_core::{BoundaryPos, Error};
+    use squarepack_core::{DomainSpec, LoopSpec};
     use std::f64::consts::PI;
 
     const LBRACKET: &str = "M 0 0 L 2 0 L 2 0.6 L 0.9 0.6 A 0.3 0.3 0 0 0 0.6 0.9 L 0.6 2 L 0 2 Z";

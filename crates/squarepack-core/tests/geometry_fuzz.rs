@@ -4,10 +4,10 @@
 /// Named so that `cargo test geometry` selects these tests.
 mod geometry {
     use proptest::prelude::*;
-    use squarepack_core::case::{DomainSpec, LoopSpec};
-    use squarepack_core::geometry::svg::parse_svg_loop;
-    use squarepack_core::geometry::Domain;
+    use squarepack_core::parse_svg_loop;
+    use squarepack_core::Domain;
     use squarepack_core::{BoundaryPos, Error};
+    use squarepack_core::{DomainSpec, LoopSpec};
 
     fn coord() -> impl Strategy<Value = f64> {
         prop_oneof![

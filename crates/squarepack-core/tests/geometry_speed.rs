@@ -3,8 +3,8 @@
 
 /// Named so that `cargo test geometry` selects these tests.
 mod geometry {
-    use squarepack_core::case::{DomainSpec, LoopSpec};
-    use squarepack_core::geometry::Domain;
+    use squarepack_core::Domain;
+    use squarepack_core::{DomainSpec, LoopSpec};
     use std::time::Instant;
 
     #[test]

@@ -4,10 +4,10 @@
 //! is where a turned lattice meets the axis-aligned boundary cells, and there the misfit is
 //! inherent (method README, "where defects are inherent").
 
-use squarepack_core::packing::metrics::{lattice_stats, LatticeStats};
-use squarepack_core::packing::{pack, Packing};
-use squarepack_core::pipeline::{prepare, Prepared};
-use squarepack_core::progress::Silent;
+use squarepack_core::Silent;
+use squarepack_core::{lattice_stats, LatticeStats};
+use squarepack_core::{pack, Packing};
+use squarepack_core::{prepare, Prepared};
 use squarepack_core::{Case, Params};
 use std::path::PathBuf;
 

@@ -9,11 +9,11 @@ use std::f64::consts::TAU;
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
-use squarepack_core::case::{DirectionSpec, DomainSpec, LoopSpec, SizeSpec};
-use squarepack_core::geometry::Domain;
-use squarepack_core::pipeline::{generate, MeshResult};
-use squarepack_core::progress::Silent;
+use squarepack_core::Domain;
+use squarepack_core::Silent;
+use squarepack_core::{generate, MeshResult};
 use squarepack_core::{Case, MeshKind, Params, Point};
+use squarepack_core::{DirectionSpec, DomainSpec, LoopSpec, SizeSpec};
 
 /// Cases per property in CI; `PROPTEST_CASES` overrides.
 const CASES: u32 = 48;

@@ -1,7 +1,7 @@
 //! The quality report on meshes whose measures are known by hand.
 
-use squarepack_core::quality::{report, QualityReport, Reference};
 use squarepack_core::Point;
+use squarepack_core::{quality_report as report, QualityReference as Reference, QualityReport};
 use std::f64::consts::{FRAC_1_SQRT_2, PI};
 
 /// A structured grid of `nx` × `ny` square cells of side `h`, counter-clockwise, turned by

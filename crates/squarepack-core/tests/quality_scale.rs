@@ -1,7 +1,7 @@
 //! The report at 10^6 elements: fast enough to run on every mesh, and the same bits each run.
 
-use squarepack_core::quality::{report, Reference};
 use squarepack_core::Point;
+use squarepack_core::{quality_report as report, QualityReference as Reference};
 use std::time::Instant;
 
 /// A jittered n × n grid on the unit square: interior nodes moved by up to `jitter` cells in

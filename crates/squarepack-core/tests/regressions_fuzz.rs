@@ -2,9 +2,9 @@
 
 use std::time::Instant;
 
-use squarepack_core::case::{DomainSpec, LoopSpec};
-use squarepack_core::geometry::Domain;
+use squarepack_core::Domain;
 use squarepack_core::{Case, Error};
+use squarepack_core::{DomainSpec, LoopSpec};
 
 fn build(outer: LoopSpec, holes: Vec<LoopSpec>) -> (Result<Domain, Error>, f64) {
     let t = Instant::now();

@@ -6,9 +6,9 @@ mod topo_common;
 
 use std::time::Instant;
 
-use squarepack_core::merge::merge_triangles;
-use squarepack_core::split::split_all_quad;
-use squarepack_core::triangulate::triangulate;
+use squarepack_core::merge_triangles;
+use squarepack_core::split_all_quad;
+use squarepack_core::triangulate;
 use squarepack_core::{MergeMode, Point};
 use topo_common::*;
 

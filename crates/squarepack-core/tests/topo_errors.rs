@@ -3,7 +3,7 @@
 mod topo_common;
 
 use proptest::prelude::*;
-use squarepack_core::triangulate::triangulate;
+use squarepack_core::triangulate;
 use squarepack_core::{Error, Point};
 use topo_common::*;
 

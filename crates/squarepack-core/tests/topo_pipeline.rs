@@ -5,11 +5,11 @@ mod topo_common;
 
 use std::f64::consts::PI;
 
-use squarepack_core::merge::{is_mergeable_quad, merge_triangles, QuadDominant};
-use squarepack_core::polygon::min_corner_sine;
-use squarepack_core::smooth::smooth_interior;
-use squarepack_core::split::split_all_quad;
-use squarepack_core::triangulate::{triangulate, Triangulation};
+use squarepack_core::min_corner_sine;
+use squarepack_core::smooth_interior;
+use squarepack_core::split_all_quad;
+use squarepack_core::{is_mergeable_quad, merge_triangles, QuadDominant};
+use squarepack_core::{triangulate, Triangulation};
 use squarepack_core::{BoundaryPos, MergeMode, Mesh, Point};
 use topo_common::*;
 

@@ -5,13 +5,13 @@
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use squarepack_core::case::{DirectionSpec, SizeSpec};
-use squarepack_core::fields::{grid_over, Grid, GridValues, MAX_GRID_NODES};
-use squarepack_core::geometry::Domain;
-use squarepack_core::packing::WarmStart;
-use squarepack_core::pipeline::{self, MeshResult, Prepared, Warm};
-use squarepack_core::progress::Progress;
+use squarepack_core::Domain;
+use squarepack_core::Progress;
+use squarepack_core::WarmStart;
+use squarepack_core::{grid_over, Grid, GridValues, MAX_GRID_NODES};
 use squarepack_core::{Case, Error, Mesh, Params};
+use squarepack_core::{DirectionSpec, SizeSpec};
+use squarepack_core::{MeshResult, Prepared, Warm};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -279,7 +279,7 @@ impl PyPrepared {
     ) -> PyResult<String> {
         let mesh = mesh_from_arrays(points, quads, triangles)?;
         let report = guarded(|| {
-            Ok(pipeline::quality_of(
+            Ok(squarepack_core::quality_of(
                 &mesh,
                 &self.inner.domain,
                 &self.inner.fields,
@@ -384,7 +384,7 @@ impl Progress for PyProgress {
 fn prepare(py: Python<'_>, case: &PyCase, params: Option<&str>) -> PyResult<PyPrepared> {
     let params = params_from(params)?;
     let case = case.inner.clone();
-    py.detach(|| guarded(|| pipeline::prepare(&case, &params)))
+    py.detach(|| guarded(|| squarepack_core::prepare(&case, &params)))
         .map(|inner| PyPrepared { inner })
 }
 
@@ -442,9 +442,9 @@ fn generate(
     let result = in_pool(py, &hook.stop, || {
         guarded(|| {
             if check {
-                pipeline::generate_from(&case, &params, warm, &hook)
+                squarepack_core::generate_from(&case, &params, warm, &hook)
             } else {
-                pipeline::generate_unchecked(&case, &params, warm, &hook)
+                squarepack_core::generate_unchecked(&case, &params, warm, &hook)
             }
         })
     })?;

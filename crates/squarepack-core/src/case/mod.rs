@@ -12,6 +12,7 @@ use std::path::Path;
 mod json;
 mod parse;
 
+/// The value of a case document's `format` key; any other is refused.
 pub const FORMAT: &str = "squarepack-case/1";
 
 /// One closed boundary curve, as written in the case.
@@ -19,34 +20,46 @@ pub const FORMAT: &str = "squarepack-case/1";
 pub enum LoopSpec {
     /// Closed implicitly; every vertex is a corner.
     Polygon(Vec<Point>),
+    /// A circle (one corner-free loop).
     Circle {
+        /// Centre.
         center: Point,
+        /// Radius, > 0.
         radius: f64,
     },
     /// One closed subpath of SVG path data, y up.
     Svg(String),
 }
 
+/// The domain as written: an outer loop and the holes inside it, in case order.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DomainSpec {
+    /// The outer boundary (loop 0).
     pub outer: LoopSpec,
+    /// The holes (loops 1..), each strictly inside the outer loop and apart from the others.
     pub holes: Vec<LoopSpec>,
 }
 
 /// A scalar field: the target edge length d(x) of the output mesh.
 #[derive(Clone, Debug, PartialEq)]
 pub enum SizeSpec {
+    /// The same d everywhere.
     Constant(f64),
+    /// d(x, y) as an expression.
     Expr(Expr),
     /// A point/cell array of a mesh file (resolved by the Python layer through meshio into
     /// `Samples`); the path is relative to the case file.
     File {
+        /// The mesh file, relative to the case file.
         path: String,
+        /// The name of the point or cell array in it.
         array: String,
     },
     /// Values at scattered points (from a file or a Python caller), interpolated.
     Samples {
+        /// Where the values are given.
         points: Vec<Point>,
+        /// d at each of `points`.
         values: Vec<f64>,
     },
     /// Values already on the background grid the fields module chose (Python callables).
@@ -64,8 +77,11 @@ pub enum DirectionSpec {
     VectorExpr(Expr, Expr),
     /// Directions (degrees) at a few points; smooth in between.
     Samples(Vec<(Point, f64)>),
+    /// An array of a mesh file (resolved by the Python layer into `Grid` values).
     File {
+        /// The mesh file, relative to the case file.
         path: String,
+        /// The name of the point or cell array in it.
         array: String,
     },
     /// Angles in radians already on the background grid (Python callables, resolved files).
@@ -75,11 +91,17 @@ pub enum DirectionSpec {
 /// A whole meshing problem.
 #[derive(Clone, Debug)]
 pub struct Case {
+    /// Names the case in messages and output (the file stem when the document has none).
     pub name: String,
+    /// Free text from the case, for people.
     pub description: String,
+    /// The region to mesh.
     pub domain: DomainSpec,
+    /// The target edge length d(x).
     pub size: SizeSpec,
+    /// The direction cross v(x).
     pub direction: DirectionSpec,
+    /// The mesh kind the case asks for (`Params::mesh` overrides it).
     pub mesh: MeshKind,
 }
 

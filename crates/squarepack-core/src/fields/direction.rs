@@ -30,6 +30,7 @@ const OUTSIDE_FIXED: f64 = 2.0;
 /// Most samples the thin-plate spline solves densely.
 const MAX_SPLINE_SAMPLES: usize = 3000;
 
+/// The direction cross v(x) of a case, stored as (cos 4θ, sin 4θ) on a background grid (or one angle when uniform), so the four arms of a cross interpolate as one.
 #[derive(Clone, Debug)]
 pub struct CrossField {
     repr: Repr,
@@ -58,6 +59,7 @@ pub fn fold_angle(theta: f64) -> f64 {
 }
 
 impl CrossField {
+    /// The same cross everywhere, `angle` radians from the x axis.
     pub fn uniform(angle: f64) -> CrossField {
         CrossField {
             repr: Repr::Uniform {

@@ -8,7 +8,7 @@ mod laplace;
 pub mod size;
 
 pub use crate::grid::{Grid, GridValues};
-pub use direction::CrossField;
+pub use direction::{fold_angle, CrossField};
 pub use size::SizeField;
 
 use crate::case::{DirectionSpec, SizeSpec};
@@ -39,7 +39,9 @@ const EXPR_CHUNK: usize = 4096;
 /// Both fields of one case.
 #[derive(Clone, Debug)]
 pub struct Fields {
+    /// The target edge length d(x).
     pub size: SizeField,
+    /// The direction cross v(x).
     pub direction: CrossField,
 }
 

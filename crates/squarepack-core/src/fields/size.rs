@@ -18,6 +18,7 @@ const PROBE_NODES: usize = 65;
 /// the probe stepped over), the grid is rebuilt for the smaller size, once.
 const PROBE_MISS: f64 = 0.9;
 
+/// The target edge length d(x) of a case on a background grid (exact, without a grid, when constant), with its extremes and the element estimate.
 #[derive(Clone, Debug)]
 pub struct SizeField {
     /// `None` for a constant size: no grid, exact everywhere.
@@ -116,6 +117,7 @@ impl SizeField {
         })
     }
 
+    /// d at p (bilinear between grid nodes, clamped to the grid).
     #[inline]
     pub fn at(&self, p: Point) -> f64 {
         match &self.values {
@@ -123,15 +125,19 @@ impl SizeField {
             Some(g) => g.at(p),
         }
     }
+    /// The smallest d over the grid.
     pub fn min(&self) -> f64 {
         self.min
     }
+    /// The largest d over the grid.
     pub fn max(&self) -> f64 {
         self.max
     }
+    /// About how many elements a mesh at this size has: ∫ dA / d² over the domain (midpoint rule).
     pub fn estimated_elements(&self) -> f64 {
         self.estimated_elements
     }
+    /// The grid values, or `None` for a constant size.
     pub fn grid(&self) -> Option<&GridValues> {
         self.values.as_ref()
     }

@@ -7,23 +7,35 @@ use crate::vec2::{add, dist, dot, lerp, norm, rotate, scale, sub};
 /// The shape of one boundary piece.
 #[derive(Clone, Debug, PartialEq)]
 pub enum CurveShape {
+    /// The segment from `a` to `b`.
     Line {
+        /// Start.
         a: Point,
+        /// End.
         b: Point,
     },
     /// Elliptical arc in centre form: point(φ) = c + R(rotation)·(rx cos φ, ry sin φ),
     /// φ = start + t·sweep (sweep signed).
     Arc {
+        /// Centre of the ellipse.
         center: Point,
+        /// Semi-axes (rx, ry), > 0.
         radii: [f64; 2],
+        /// Turn of the x semi-axis from the x axis, radians.
         rotation: f64,
+        /// φ at t = 0, radians.
         start: f64,
+        /// φ(1) − φ(0), radians, signed (positive counter-clockwise).
         sweep: f64,
     },
+    /// Quadratic Bézier with control points `p`.
     Quadratic {
+        /// Start, control point, end.
         p: [Point; 3],
     },
+    /// Cubic Bézier with control points `p`.
     Cubic {
+        /// Start, two control points, end.
         p: [Point; 4],
     },
 }
@@ -77,12 +89,14 @@ enum Metric {
 /// needs a new `Curve` (the cached length would be stale).
 #[derive(Clone, Debug)]
 pub struct Curve {
+    /// What the curve is (read-only in effect: see above).
     pub shape: CurveShape,
     len: f64,
     metric: Metric,
 }
 
 impl Curve {
+    /// The curve of `shape`, with its arc-length table built.
     pub fn new(shape: CurveShape) -> Curve {
         let mut c = Curve {
             shape,
@@ -267,6 +281,7 @@ impl Curve {
         }
     }
 
+    /// Arc length.
     pub fn length(&self) -> f64 {
         self.len
     }

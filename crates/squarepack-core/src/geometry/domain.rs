@@ -47,10 +47,12 @@ const QUERY_MARGIN_CHORDS: f64 = 16.0;
 ///
 /// Build it with [`Loop::new`] (it caches the arc length at every join); the fields are public
 /// for reading, a changed loop needs a new `Loop`.
+/// One closed boundary loop: a chain of exact curves, each starting where the previous ends, with its corners and arc-length positions.
 #[derive(Clone, Debug)]
 pub struct Loop {
     /// `"outer"`, `"hole_1"`, ...: the name output groups get.
     pub name: String,
+    /// The curves in loop order (the domain on the left once built into a [`Domain`]).
     pub curves: Vec<Curve>,
     /// `corner[i]`: the join at the start of `curves[i]` is a corner (every polygon vertex; an
     /// SVG or circle join only where the tangent turns). Corners get fixed vertex cells.
@@ -60,6 +62,7 @@ pub struct Loop {
 }
 
 impl Loop {
+    /// A loop of `curves` with its `corner` flags, named `name`.
     pub fn new(name: impl Into<String>, curves: Vec<Curve>, corner: Vec<bool>) -> Loop {
         let mut cum = Vec::with_capacity(curves.len() + 1);
         let mut s = 0.0;
@@ -139,16 +142,20 @@ impl Loop {
 /// The nearest boundary point to a query point.
 #[derive(Clone, Copy, Debug)]
 pub struct BoundaryPoint {
+    /// Where it is along the boundary (loop and arc length).
     pub pos: BoundaryPos,
+    /// The point itself.
     pub point: Point,
     /// Unit tangent there (domain on the left).
     pub tangent: Point,
+    /// Distance from the query point.
     pub distance: f64,
 }
 
 /// The domain to mesh: loop 0 is the outer loop, loops 1.. the holes in case order.
 #[derive(Clone, Debug)]
 pub struct Domain {
+    /// Loop 0 is the outer loop (counter-clockwise), loops 1.. the holes (clockwise).
     pub loops: Vec<Loop>,
     index: SegIndex,
     /// Chord error of the indexing polyline (absolute).
@@ -433,6 +440,7 @@ impl Domain {
             f64::INFINITY
         }
     }
+    /// The nearest point on the boundary to p, with its position and tangent.
     pub fn closest_boundary(&self, p: Point) -> BoundaryPoint {
         match self.nearest(p) {
             Some(n) => {
@@ -484,6 +492,7 @@ impl Domain {
     fn diag(&self) -> f64 {
         dist(self.bbox.0, self.bbox.1)
     }
+    /// The point on the exact curve at a boundary position.
     pub fn point_at(&self, pos: BoundaryPos) -> Point {
         self.loops[pos.loop_id as usize].point_at(pos.s)
     }

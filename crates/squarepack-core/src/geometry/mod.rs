@@ -12,3 +12,5 @@ mod validate;
 
 pub use curve::{Curve, CurveShape};
 pub use domain::{BoundaryPoint, Domain, Loop};
+pub use spec::CORNER_ANGLE;
+pub use svg::parse_svg_loop;

@@ -74,21 +74,32 @@ const REPORT_EVERY: usize = 5;
 /// What the dynamics did.
 #[derive(Clone, Debug, Default, serde::Serialize)]
 pub struct PackingStats {
+    /// Face cells at the start of the dynamics.
     pub initial_cells: usize,
+    /// Face cells at the end.
     pub final_cells: usize,
+    /// Vertex and edge cells (fixed on the boundary).
     pub boundary_cells: usize,
+    /// Iterations of the dynamics run.
     pub iterations: usize,
+    /// The mean movement fell below the tolerance.
     pub converged: bool,
     /// Stopped because the movement no longer fell (see `STAGNATION_WINDOW`).
     pub stagnated: bool,
+    /// Mean movement / spacing of the last iteration.
     pub residual: f64,
+    /// Cells added by population control.
     pub inserted: usize,
+    /// Cells removed by population control.
     pub deleted: usize,
+    /// Rounds of population control.
     pub population_rounds: usize,
     /// Mean movement / spacing after each iteration (the convergence history).
     pub history: Vec<f64>,
     /// Wall-clock seconds of the seeding and of the dynamics.
+    /// Seconds spent seeding the face cells.
     pub seconds_seeding: f64,
+    /// Seconds spent in the dynamics.
     pub seconds_dynamics: f64,
 }
 

@@ -12,6 +12,7 @@ pub const DISTANCE_TOLERANCE: f64 = 0.1;
 /// ... and their direction within this many degrees of an arm of the cross (issue 3: 5°).
 pub const ANGLE_TOLERANCE_DEG: f64 = 5.0;
 
+/// How square a packing is, over the face nodes away from the boundary ([`lattice_stats`]).
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct LatticeStats {
     /// Face nodes farther than `margin`·s from the boundary: the ones judged.

@@ -6,6 +6,7 @@ use crate::mesh::{BoundaryPos, Point};
 /// The packed cells: node positions, and for boundary nodes where they sit.
 #[derive(Clone, Debug, Default)]
 pub struct Packing {
+    /// Node positions (cell centres): boundary nodes first, loop by loop, then face nodes.
     pub points: Vec<Point>,
     /// Side of each cell (the packing spacing s at its centre).
     pub side: Vec<f64>,
@@ -26,9 +27,10 @@ pub mod neighbours;
 pub mod seed;
 pub mod warm;
 
-pub use boundary::{pack_boundary_cells, BoundaryCells};
+pub use boundary::pack_boundary_cells;
 pub use face::{relax_face_cells, Fieldview, PackingStats};
-pub use seed::{grow_lattice, seed_lattice, seed_quadtree};
+pub use metrics::{arm_deviation_deg, lattice_stats, LatticeStats};
+pub use seed::{seed_lattice, seed_quadtree};
 pub use warm::WarmStart;
 
 use crate::error::Result;
@@ -44,7 +46,7 @@ use crate::progress::Progress;
 ///
 /// `warm_start`: face cells of a previous packing (paper §4.3: after a small change of the
 /// domain, d or v, a few iterations from the previous cells replace a packing from scratch);
-/// see [`warm`]. The boundary is always packed anew.
+/// see `packing/warm.rs`. The boundary is always packed anew.
 pub fn pack(
     domain: &Domain,
     fields: &Fields,

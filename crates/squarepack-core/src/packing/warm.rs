@@ -23,8 +23,11 @@ use crate::mesh::Point;
 /// are taken as they are.
 #[derive(Clone, Copy, Debug)]
 pub struct WarmStart<'a> {
+    /// Centres of the previous face cells.
     pub cells: &'a [Point],
+    /// Side of each previous cell, when known.
     pub sides: Option<&'a [f64]>,
+    /// Cross angle of each previous cell (radians), when known.
     pub angles: Option<&'a [f64]>,
 }
 

@@ -5,7 +5,7 @@
 use std::collections::HashMap;
 use std::f64::consts::PI;
 
-use squarepack_core::triangulate::NONE;
+use squarepack_core::NO_TWIN as NONE;
 use squarepack_core::{BoundaryPos, Point};
 
 /// splitmix64: deterministic jitter without a dependency.
