@@ -2,7 +2,7 @@
 //! Builds each case's size field (spacing factor 2.0) once and its cross field N times
 //! (default 300), prints the median ms of `CrossField::build`, and the largest and mean angle
 //! difference, at the grid nodes inside the domain, from a solve stopped at a relative residual
-//! of 1e-12. Cases are names in /work/shared/cases or paths to case files.
+//! of 1e-12. Cases are names of files in the repository's `cases/` or paths to case files.
 use squarepack_core::fold_angle;
 use squarepack_core::Case;
 use squarepack_core::DirectionSpec;
@@ -32,7 +32,7 @@ fn main() {
         let path = if name.ends_with(".json") {
             name.clone()
         } else {
-            format!("/work/shared/cases/{name}.json")
+            format!("{}/../../cases/{name}.json", env!("CARGO_MANIFEST_DIR"))
         };
         let case = Case::from_file(&path).unwrap();
         let domain = Domain::build(&case.domain).unwrap();

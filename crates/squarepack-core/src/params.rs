@@ -40,12 +40,10 @@ impl MeshKind {
 
 /// How triangle pairs are chosen in step 6.
 ///
-/// Measured on the shared cases. All-quad output (10 smoothing sweeps): matching leaves fewer
-/// triangles to split (vortex 23% → 10%) and a lower ε_t (0.120 → 0.101), but the quads it adds
-/// are the misaligned ones, so alignment away from the boundary and ε_g get worse (vortex
-/// 8.2° → 13.8°, ε_g 0.106 → 0.149; graded_square 10.9° → 15.8°). Quad-dominant output, where
-/// the triangles stay in the mesh: matching cuts them from 12.5% to 7.0% on airfoil_channel,
-/// 12.0% → 8.9% on vortex, 8.0% → 4.1% on graded_square. Hence [`MergeMode::Auto`].
+/// For all-quad output matching leaves fewer triangles to split and a lower ε_t, but the quads
+/// it adds are the misaligned ones, so alignment away from the boundary and ε_g get worse. For
+/// quad-dominant output, where the triangles stay in the mesh, matching cuts their share by a
+/// third to a half. Hence [`MergeMode::Auto`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum MergeMode {
@@ -71,11 +69,9 @@ impl MergeMode {
 
 /// The integrator for eq. (4).
 ///
-/// Measured on the shared cases (same seeding, `examples/pack_case.rs`): iterations to
-/// converge, first order → second order: plate_hole 230 → 123, annulus 294 → 181, lbracket
-/// 256 → 191, graded_square 600 (cap) → 234, square_aligned 66 → 34, square_rot30 112 → 104,
-/// vortex 141 → 164, partial_directions 332 → 362; 2031 → 1393 in all, at the same packing
-/// quality. So the second-order one is the default.
+/// The second-order one is the default: over the benchmark cases it converges in about two
+/// thirds of the iterations of the first-order one (`examples/pack_case.rs` compares them), at
+/// the same packing quality.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum Integrator {
@@ -158,8 +154,8 @@ pub struct Params {
     /// How triangle pairs are merged into quads.
     pub merge: MergeMode,
     /// Laplacian smoothing sweeps of interior nodes after the split (0 = the paper's raw mesh).
-    /// Measured: 10 sweeps lift the smallest scaled Jacobian of every shared case from
-    /// 0.18–0.53 to 0.59–0.77 and lower ε_g by a quarter, at no cost in alignment.
+    /// The default of 10 sweeps lifts the smallest scaled Jacobian of every benchmark case well
+    /// above 0.5 and lowers ε_g by about a quarter, at no cost in alignment.
     pub smoothing_iterations: usize,
 }
 

@@ -1,4 +1,4 @@
-//! Mesh quality, exactly as shared/cases/README.md defines the measures: ε_t, ε_g, scaled
+//! Mesh quality, exactly as `docs/case-format.md` defines the measures: ε_t, ε_g, scaled
 //! Jacobian, corner angles, alignment with the direction cross, size conformity, validity.
 //! Works on any mesh (ours or another mesher's): boundary nodes are found from the topology,
 //! and a mesh written clockwise is measured in its own orientation.

@@ -13,11 +13,9 @@ use crate::vec2::mean;
 /// after their colour's moves instead.
 const CARRIED_ELEMENTS: usize = 8;
 
-/// Colours with fewer nodes than this are smoothed on one thread. A node costs about 0.12 µs
-/// and a smoothing call fans out once per colour (6 colours × 10 sweeps), each fan-out a few
-/// µs. Measured on 2 cores (square_rot30 refined): one thread was faster at colours of 240
-/// (plate_hole: 2.0 → 1.5 ms), 460 (lbracket) and 1480 nodes (6k quads: 10.4 → 9.2 ms); at
-/// 6000 (25k quads) two threads won when the second core was free (sweeps 36 → 24 ms).
+/// Colours with fewer nodes than this are smoothed on one thread: a smoothing call fans out
+/// once per colour and sweep, and a fan-out costs as much as moving a few thousand nodes, so
+/// only colours of many thousands of nodes gain from a second thread.
 const SMOOTH_SERIAL_BELOW: usize = 4096;
 
 /// One accepted smoothing move: node, new position, and the new worst corner sine of its first
@@ -168,9 +166,8 @@ fn colour_nodes(
     classes
 }
 
-/// The elements of each node, ascending, as compressed rows: a counting sort by node. (A sort
-/// of all (node, element) and (node, neighbour) pairs, with a parallel sort, was most of the
-/// 0.6 ms set-up of smoothing plate_hole.)
+/// The elements of each node, ascending, as compressed rows: a counting sort by node, linear
+/// in the mesh, where sorting all (node, element) pairs would dominate the set-up.
 fn elements_of_nodes(n: usize, elems: &[&[u32]]) -> (Vec<usize>, Vec<u32>) {
     let mut start = vec![0usize; n + 1];
     for el in elems {

@@ -1,4 +1,4 @@
-//! The input: a `squarepack-case/1` document (format in shared/cases/README.md), read into plain
+//! The input: a `squarepack-case/1` document (format in `docs/case-format.md`), read into plain
 //! data. Nothing is built here: geometry turns [`DomainSpec`] into a `Domain`, fields turn the
 //! field specs into background grids.
 

@@ -60,8 +60,7 @@ impl Op {
     fn apply1(self, a: f64) -> f64 {
         match self {
             Op::Neg => -a,
-            // x^2 as one multiply (what powi(2) computes, without its out-of-line call: the
-            // call was a tenth of graded_square's size-field sampling).
+            // x^2 as one multiply (what powi(2) computes, without its out-of-line call).
             Op::Powi(2) => a * a,
             Op::Powi(n) => a.powi(n),
             Op::Sqrt => a.sqrt(),
@@ -347,9 +346,8 @@ impl Expr {
 }
 
 /// Points per block of the batch interpreter, so decoding an instruction is paid once per
-/// block and the lane loops vectorise. On an 87×87 lattice, against `eval` point by point:
-/// graded_square's size 24 → 2.6 ns a point, airfoil_channel's 44 → 4.9, a sin·exp·atan2 one
-/// 68 → 29 (the libm calls stay); 32 lanes measured the same, 16 slower on the first two.
+/// block and the lane loops vectorise (the libm calls of `sin`, `exp`, ... stay per point);
+/// fewer lanes pay the decoding more often, more gain nothing.
 const LANES: usize = 64;
 type Lanes = [f64; LANES];
 

@@ -3,8 +3,8 @@
 //! relaxation, solved instead of iterated).
 //!
 //! Conjugate gradients preconditioned by a modified incomplete Cholesky factor, MIC(0), of the
-//! 5-point matrix: on plate_hole's 5,800-node grid plain CG took 125 and 112 iterations for the
-//! two components, MIC(0)-CG takes 19 (the field build 11 → 3.5 ms). Both components share the matrix
+//! 5-point matrix: it cuts the iterations several-fold against plain CG on the direction grids
+//! of the benchmark cases. Both components share the matrix
 //! and its factor and run in one loop, each stopping on its own. Serial on purpose: the
 //! direction grid is capped at `MAX_DIRECTION_GRID_NODES` (80,000), the triangular solves are
 //! sequential by nature, and a serial sum is the same on any number of threads. Stored on the
@@ -14,10 +14,10 @@
 
 use super::Grid;
 
-/// Stop: residual over right-hand side, per component. Largest angle error on the grid nodes
-/// inside the domain against a 1e-12 solve (examples/bench_fields): plate_hole 0.021°, annulus
-/// 0.010°, lbracket 0.039°, airfoil_channel 0.18°; 1e-3 was too loose (0.46°, 0.8°, and 14.7°
-/// near airfoil_channel's singular points).
+/// Stop: residual over right-hand side, per component. The largest angle error on the grid
+/// nodes inside the domain, against a 1e-12 solve (`examples/bench_fields.rs`), stays below
+/// 0.2° on the benchmark cases; ten times looser lets it reach degrees near the singular
+/// points of airfoil_channel's cross.
 pub(super) const CG_TOLERANCE: f64 = 1e-4;
 /// Relaxation of the modification (1: MIC(0), 0: IC(0)): slightly below 1 keeps the pivots
 /// away from zero where the fixed nodes cut the grid into thin strips.

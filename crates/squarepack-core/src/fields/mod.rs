@@ -23,17 +23,15 @@ use rayon::prelude::*;
 pub const MAX_GRID_NODES: usize = 4_000_000;
 /// Grid nodes per smallest packing spacing s_min = spacing factor · d_min (paper §4.1: "fine
 /// enough for the smallest d", the node spacing of its packing). All-quad output packs at 2·d,
-/// so its size grid is half as fine as a quad-dominant mesh's: a quarter of the nodes, and on
-/// the shared cases ε_t, ε_g and alignment within run-to-run noise (graded_square's fields
-/// 1.3 → 0.4 ms). The direction grid stays at d_min / 2 for both kinds: coarsened the same
-/// way, lbracket's smallest scaled Jacobian fell from 0.67 to 0.50 and annulus's from 0.73 to
-/// 0.59 (small holes, tight arcs).
+/// so its size grid is half as fine as a quad-dominant mesh's: a quarter of the nodes, with
+/// ε_t, ε_g and alignment within run-to-run noise. The direction grid stays at d_min / 2 for
+/// both kinds: coarsened the same way, it blurs the cross around small holes and tight arcs
+/// and the smallest scaled Jacobian there drops.
 pub const NODES_PER_SPACING: f64 = 2.0;
 /// The direction field is smooth away from the boundary; it needs fewer nodes than the size.
 pub const MAX_DIRECTION_GRID_NODES: usize = 80_000;
-/// Grid nodes per parallel task when sampling an expression: about 10 µs of work at
-/// graded_square's 2.6 ns a node. Serial and 1024 measured the same on graded_square
-/// (0.37–0.39 ms a build, within noise); chunks let airfoil_channel's 99k nodes use both cores.
+/// Grid nodes per parallel task when sampling an expression: about 10 µs of work, enough to
+/// pay for a task, so small grids cost what a serial loop costs and large ones use every core.
 const EXPR_CHUNK: usize = 4096;
 
 /// Both fields of one case.
@@ -114,8 +112,8 @@ pub fn extend_from_known(grid: &Grid, values: &mut [f64], known: &mut [bool]) {
             })
     };
     // Only nodes next to a known one can be filled in a round, and after the first round those
-    // are the unknown neighbours of the nodes just filled: rescanning every unknown node each
-    // round was quadratic in the outside region, 60% of lbracket's size-field build.
+    // are the unknown neighbours of the nodes just filled (rescanning every unknown node each
+    // round would be quadratic in the outside region).
     let mut queued = known.to_vec();
     let mut front: Vec<usize> = (0..grid.len())
         .filter(|&k| !known[k] && neighbours(k).any(|q| known[q]))

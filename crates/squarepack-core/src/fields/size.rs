@@ -12,7 +12,7 @@ use rayon::prelude::*;
 
 /// Nodes across the bounding box of the probe that finds the smallest size of an expression
 /// before the real grid is chosen. Coarse on purpose: the real grid is checked against it
-/// (`PROBE_MISS`), and a 257-node probe was two thirds of graded_square's field build.
+/// (`PROBE_MISS`), and a finer probe would cost more than the grid it helps to choose.
 const PROBE_NODES: usize = 65;
 /// When the real grid finds a size below this fraction of the probe's smallest (a narrow dip
 /// the probe stepped over), the grid is rebuilt for the smaller size, once.
@@ -187,7 +187,7 @@ fn sample_on(grid: &Grid, f: &(dyn Fn(Point) -> f64 + Sync)) -> Vec<f64> {
 /// Smallest and largest value at the grid nodes inside the domain; an error naming the first
 /// place where it is not a finite positive number.
 fn checked_range(grid: &Grid, values: &[f64], inside: &[bool], what: &str) -> Result<(f64, f64)> {
-    // One pass: a `find` then a fold of `filter`ed nodes was 8% of graded_square's build.
+    // One pass over the nodes, finding a bad value and the range together.
     // Over finite positive values `<` and `>` pick what `f64::min`/`max` pick.
     let (mut min, mut max) = (f64::INFINITY, 0.0f64);
     for (k, (&v, _)) in values

@@ -330,8 +330,7 @@ impl Domain {
     /// [`contains`](Self::contains) at the nodes origin + (i·h, j·h), i < nx, j < ny, row by
     /// row (index j·nx + i): one scanline per row instead of a tree walk per node, and the exact
     /// test only for nodes near the polyline. The same answer as `contains` node by node (the
-    /// crossings are computed by the same arithmetic), in a fraction of the time (a background
-    /// grid's mask was a third of a size field's build).
+    /// crossings are computed by the same arithmetic), in a fraction of the time.
     pub fn contains_lattice(&self, origin: Point, h: f64, nx: usize, ny: usize) -> Vec<bool> {
         use rayon::prelude::*;
         let margin = 4.0 * self.chord;

@@ -114,8 +114,8 @@ impl SegIndex {
             return out;
         }
         let mut best = f64::INFINITY;
-        // Each node with its box distance, worked out once when it is pushed (plate_hole
-        // seeding 13.3 → 9.7 ms with the hypot below avoided).
+        // Each node with its box distance, worked out once when it is pushed (and without
+        // `hypot`, which the hot queries cannot afford).
         let root = &self.nodes[0];
         let mut stack = Stack::new((0u32, box_dist(p, root.lo, root.hi)));
         while let Some((i, d)) = stack.pop() {

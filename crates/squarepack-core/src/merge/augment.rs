@@ -20,15 +20,15 @@ pub const MAX_PATH_PAIRS: usize = 8;
 
 /// An augmenting path may only create pairs at least this well aligned (Λ of eq. 6; a
 /// rhombus across a lattice edge scores 1/√2, a square on the cross 1). Without it the paths
-/// trade well-aligned quads for more, misaligned ones (measured on `vortex` and
-/// `graded_square`: interior alignment 8° → 15° for 15% fewer triangles).
+/// trade well-aligned quads for more, misaligned ones (interior alignment about twice as bad
+/// for a few percent fewer triangles).
 pub const AUGMENT_MIN_LAMBDA: f64 = 0.85;
 
 /// `score` is indexed by canonical half-edge (see `pair_scores`).
 pub(super) fn augment(tri: &Triangulation, score: &[f64], via: &mut [u32]) {
     // One pass: a vertex with no augmenting path keeps having none after augmentations
     // elsewhere (Edmonds), so revisiting triangles passed over finds nothing for an exact
-    // search — and measured with four passes, the bounded one found nothing either.
+    // search, and further passes of the bounded one find nothing either.
     for f in 0..via.len() as u32 {
         if via[f as usize] != NONE {
             continue;

@@ -28,9 +28,9 @@ pub struct BoundaryCells {
 /// Where the cross meets the boundary at an angle δ (to its nearest arm), the rows of a lattice
 /// turned by δ cross the boundary s / cos δ apart: edge cells that far apart put one boundary
 /// node on each row, so the cells next to the boundary make parallelograms instead of the
-/// triangular wedges that cells s apart leave (measured, quad-dominant: square_rot30 12.1% →
-/// 8.9% triangles, vortex 12.0% → 7.9%; all-quad square_rot30 ε_t 0.124 → 0.106, interior
-/// alignment 4.7° → 3.7°). δ ≤ 45°, so boundary edges grow by at most √2.
+/// triangular wedges that cells s apart leave (fewer triangles, a lower ε_t and better
+/// alignment next to a boundary the cross meets at an angle). δ ≤ 45°, so boundary edges grow
+/// by at most √2.
 fn crossing_cosine(tangent: Point, cross_angle: f64) -> f64 {
     let delta =
         crate::packing::metrics::arm_deviation_deg(tangent[1].atan2(tangent[0]), cross_angle);

@@ -11,8 +11,7 @@ use crate::mesh::Point;
 /// Only a node near the boundary can be there: the region between a chord and its arc lies in
 /// the convex hull of the arc, within half the arc's length of the arc's midpoint. So only
 /// nodes the box tree puts within half the longest boundary gap get the polygon test, which
-/// costs a pass over every chord: testing all nodes was 80–100 ms of the unit square at
-/// d = 0.002 (63k nodes, 2000 chords) and grows as nodes × chords. A node farther out is
+/// costs a pass over every chord: testing every node would grow as nodes × chords. A node farther out is
 /// inside the polygon exactly when it is inside the domain, which the packing keeps every face
 /// cell (the dynamics put a cell that leaves it back inside).
 pub(super) fn drop_nodes_outside_chords(packing: &mut Packing, domain: &Domain) {

@@ -41,13 +41,10 @@ const WARM_WARMUP_ITERATIONS: usize = 5;
 /// Iterations between two population-control rounds ...
 const POPULATION_INTERVAL: usize = 15;
 /// ... or this many from a previous packing, whose few new cells settle within a few steps.
-/// With `WARM_TOLERANCE_FACTOR`, measured on nine small changes of the shared cases (a hole
-/// moved, d × 0.9/0.95/1.1, the cross turned by 5°; `benchmarks/remesh_warm.py --wide`):
-/// at 5 and 10× against 15 and 5×, warm iterations 36 → 18 (plate_hole, hole moved), 44 → 31
-/// (graded_square, d × 0.9), ε_t and ε_g unchanged; at 4 and 15× then 18 → 14, 31 → 22,
-/// vortex d × 0.95 144 → 26, square_rot30 turned 75 → 52, every ε_t/ε_g against a packing
-/// from scratch within the band it had (square_rot30's ε_g +37% → +34%). At 3, plate_hole's
-/// ε_t rose 16% above the packing from scratch.
+/// Chosen with `WARM_TOLERANCE_FACTOR` on small changes of the benchmark cases (a hole moved,
+/// d scaled by 0.9–1.1, the cross turned by 5°; `benchmarks/remesh_warm.py --wide`): the
+/// fewest warm iterations that keep ε_t and ε_g of a packing from scratch; a shorter interval
+/// lets ε_t rise.
 const WARM_POPULATION_INTERVAL: usize = 4;
 /// Population control acts only near equilibrium: mean movement below this fraction of s ...
 const POPULATION_RESIDUAL: f64 = 0.01;
@@ -63,10 +60,8 @@ const DUPLICATE_RATIO: f64 = 0.5;
 const STAGNATION_WINDOW: usize = 80;
 const STAGNATION_GAIN: f64 = 0.9;
 /// A warm start begins near equilibrium: its last iterations change nothing measurable, so it
-/// stops at this multiple of the tolerance (measured on plate_hole with the hole moved by 0.05:
-/// ε_t and ε_g unchanged, 91 → 36 iterations at 5×, 36 → 18 at 10× with the shorter interval;
-/// see `WARM_POPULATION_INTERVAL` for 15×). At 20× plate_hole with d × 0.9 reached ε_g +10.8%
-/// against a packing from scratch.
+/// stops at this multiple of the tolerance (see `WARM_POPULATION_INTERVAL`); much looser, ε_g
+/// falls behind a packing from scratch.
 const WARM_TOLERANCE_FACTOR: f64 = 15.0;
 /// Progress is reported every this many iterations.
 const REPORT_EVERY: usize = 5;
@@ -180,9 +175,9 @@ pub fn relax_face_cells(
     let mut velocity = vec![[0.0; 2]; free.len()];
     // Per cell, a lower bound on its distance to the boundary: the computed distance at its
     // last boundary query less the path it has moved since (the distance is 1-Lipschitz).
-    // A step asks the domain only when this bound could fall below the put-back threshold;
-    // on small domains nearly every cell was within the old "near the boundary" band, and the
-    // query was most of the cost of a step. NEG_INFINITY means unknown: ask at the next step.
+    // A step asks the domain only when this bound could fall below the put-back threshold: on
+    // small domains nearly every cell is near the boundary, and the query would be most of the
+    // cost of a step. NEG_INFINITY means unknown: ask at the next step.
     let mut clearance = vec![f64::NEG_INFINITY; free.len()];
     let margin = domain.query_margin();
     let mut last_round = 0;
@@ -267,12 +262,7 @@ pub fn relax_face_cells(
             // MIN_BOUNDARY_GAP·s, with s of this step (known here, so a varying spacing
             // needs no slack). When the bound less the domain's margin clears that, the
             // query would find q inside and farther (`Domain::query_margin`): skipping it
-            // cannot change a put-back, and every cell not cleared is asked. So every cell
-            // the old code put back (it asked the cells flagged within 2.9·s of the
-            // boundary, flags refreshed every 8 steps) is put back here, at the same
-            // point. Only a cell it never asked could differ: one flagged far that got
-            // within 0.4·s before the next refresh, which needs the spacing to shrink
-            // about threefold within 1.6 cells; the shared cases pack the same cells.
+            // cannot change a put-back, and every cell not cleared is asked.
             // A NaN bound (a NaN force) is not clear, so it asks.
             let clear = left - margin >= MIN_BOUNDARY_GAP * s;
             if !clear {
@@ -293,10 +283,8 @@ pub fn relax_face_cells(
             // states cost no fan-out of their own.
             (q, v, left, moved, fields.state(q))
         };
-        // One fan-out per iteration, even for a few dozen cells: one thread was slower on
-        // every small case measured with the second core free (graded_square, 47 cells:
-        // dynamics 5.1 → 6.3 ms; plate_hole, 233: 16.2 → 28.1 ms), and faster only when the
-        // machine was loaded.
+        // One fan-out per iteration, even for a few dozen cells: a cell's step costs enough
+        // that a second core pays for the fan-out whenever it is free.
         let moves: Vec<(Point, Point, f64, f64, CellState)> =
             (0..free.len()).into_par_iter().map(step).collect();
         let mut total = 0.0;

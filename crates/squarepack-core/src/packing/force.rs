@@ -22,7 +22,7 @@ pub fn bubble_force(w: f64) -> f64 {
 pub const BUBBLE_RANGE: f64 = 1.5;
 
 /// Eq. (3): weight of each corner sub-potential. The paper's √2 − 1 pulls weakly to the square
-/// positions (method README measured 1.6–3.8° deviation); 1.0 did better.
+/// positions (lattices a few degrees off the cross); 1.0 holds them to it.
 pub const CORNER_WEIGHT: f64 = 1.0;
 
 /// How a pair of cells pushes and pulls.

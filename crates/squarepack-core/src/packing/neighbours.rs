@@ -10,9 +10,8 @@ use std::hash::{BuildHasherDefault, Hasher};
 /// result.
 pub(crate) type BucketMap<V> = HashMap<(i64, i64), V, BuildHasherDefault<BucketHasher>>;
 
-/// A multiply-rotate hash (FxHash's) for bucket keys: the standard SipHash, built to resist
-/// chosen keys, was a tenth of a warm plate_hole run's seeding (profile), and bucket keys are
-/// not chosen by anybody.
+/// A multiply-rotate hash (FxHash's) for bucket keys: the standard SipHash is built to resist
+/// chosen keys and costs several times more, and bucket keys are not chosen by anybody.
 #[derive(Default)]
 pub(crate) struct BucketHasher(u64);
 

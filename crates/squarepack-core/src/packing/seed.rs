@@ -56,9 +56,8 @@ impl Occupancy {
         let (ki, kj) = self.key(c.x);
         // Buckets up to 2 sides away, and no farther than a cell could be and still be too
         // close (`ForceModel::reach`): a bucket k rows off holds only points more than k − 1
-        // buckets away, so the narrower search finds every cell the wider one would accept.
-        // graded_square's largest cells searched 15 × 15 buckets, now 9 × 9 (a uniform
-        // field's 5 × 5 stay).
+        // buckets away, so the narrower search finds every cell the wider one would accept
+        // (and the largest cells of a graded field search far fewer buckets).
         let wide = (2.0 * c.side / self.bucket).ceil();
         let near = (model.reach(c.side, self.max_side, ratio) / self.bucket).ceil();
         let reach = wide.min(near) as i64;
@@ -172,7 +171,7 @@ pub fn grow_lattice(
     if !kept.is_empty() {
         // A warm start's cells reach every part of the face that is still there; population
         // control fills what a changed domain opened beyond them, at a fraction of the cost of
-        // a quadtree over the whole face (plate_hole: 2.9 ms of a 16 ms warm packing).
+        // a quadtree over the whole face.
         return out;
     }
     for p in seed_quadtree(domain, fields, seed) {
@@ -188,7 +187,7 @@ pub fn grow_lattice(
 /// `p` moved (by less than a cell) onto the lattice through the nearest boundary cell, turned by
 /// the cross at p: where the cross runs along a straight boundary, the boundary cells sit whole
 /// spacings apart, so the grown lattice then meets them row for row instead of half a cell off
-/// (measured on the unit square at d = 0.001: 121 → 36 iterations).
+/// (and the dynamics need far fewer iterations to settle).
 fn snapped_to_boundary_lattice(p: Point, fixed: &[Point], fields: &Fieldview) -> Point {
     let Some(anchor) = fixed
         .iter()

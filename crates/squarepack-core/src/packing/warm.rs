@@ -4,10 +4,9 @@
 //!
 //! A moved boundary only invalidates the cells near it; the survivors keep their places and a
 //! lattice grown from them fills the gaps. A changed d leaves every cell the wrong size, which
-//! population control could only fix gap by gap, round after round (measured on graded_square
-//! with d × 0.9: 14 cells added over 4 rounds, 85 iterations); a turned v leaves the lattice
-//! turned against the new cross, which the dynamics undo only slowly (square_rot30 turned
-//! from 30° to 35°: ε_g +63% against a packing from scratch). Instead the previous cells are
+//! population control could only fix gap by gap, round after round; a turned v leaves the
+//! lattice turned against the new cross, which the dynamics undo only slowly (a far worse ε_g
+//! than a packing from scratch). Instead the previous cells are
 //! first carried to the new spacing and the new cross at once (see [`carried`]), and only the
 //! band this leaves along the boundary is grown.
 
@@ -51,9 +50,9 @@ const GROW_RATIO: f64 = 0.9;
 /// small fraction of a cell at the far end of graded_square's rays).
 const RAY_STEPS: usize = 16;
 /// Previous cells closer to the new boundary than this many spacings are dropped (the boundary
-/// is packed anew, its row one spacing in). Measured on plate_hole with the hole moved by 0.05:
-/// 0.5 keeps ε_t/ε_g within 2%/5% of a packing from scratch, the seeding's own 0.75 lost a
-/// row of good cells to the lattice grown in their place (+16%/+12%).
+/// is packed anew, its row one spacing in). Half a spacing keeps every good cell next to the
+/// new boundary row; the seeding's own margin would lose a row of them to the lattice grown in
+/// their place, and with it some of ε_t and ε_g.
 const KEEP_BOUNDARY_GAP: f64 = 0.5;
 
 /// The initial face population from a previous packing: carried to a changed spacing and
