@@ -12,7 +12,6 @@
 //! Below them are leaves every step may import: `mesh` (points, the mesh), `vec2` and `polygon`
 //! (vector arithmetic, the corner sine), `grid` (background grids), `params`, `error`,
 //! `progress`. The modules are private; this root re-exports what a caller needs.
-//! ```
 //!
 //! [`generate`] runs the whole chain with one [`Params`]; every step is also public on its own
 //! ([`Domain::build`], [`Fields::build`], [`pack`], [`triangulate`], [`merge_triangles`],
