@@ -83,10 +83,10 @@ BAD: list = [
     ),
     ("polygon-zero-area", case_doc(domain=domain(poly((0, 0), (1, 0), (2, 0)))), ["zero area"]),
     ("polygon-self-intersecting", case_doc(domain=domain(poly((0, 0), (2, 0), (2, 2), (1, -1), (0, 2)))),
-     ["intersects itself"]),
+     ["crosses itself at"]),
     ("hole-self-intersecting", case_doc(domain=domain({"polygon": [[-1, -1], [3, -1], [3, 3], [-1, 3]]},
                                                          poly((0, 0), (2, 2), (2, 0), (0, 1)))),
-     ["intersects itself"]),
+     ["crosses itself at"]),
     ("circle-negative-radius", case_doc(domain=domain(circle(0, 0, -1))), ["radius"]),
     # --- SVG loops
     ("svg-not-closed", case_doc(domain=domain({"svg": "M 0 0 L 1 0 L 1 1 L 0 1"})), ["not closed"]),

@@ -77,7 +77,16 @@ pub fn prepare(case: &Case, params: &Params) -> Result<Prepared> {
 }
 
 /// [`prepare`], reusing a previous run's domain and fields where `case` has the same specs.
+/// Errors start with the case's source (its file), as the errors of reading it do.
 fn prepare_from(case: &Case, params: &Params, previous: Option<&MeshResult>) -> Result<Prepared> {
+    prepare_unlocated(case, params, previous).map_err(|e| case.locate(e))
+}
+
+fn prepare_unlocated(
+    case: &Case,
+    params: &Params,
+    previous: Option<&MeshResult>,
+) -> Result<Prepared> {
     let same_domain = previous.filter(|p| p.case.domain == case.domain);
     let domain = match same_domain {
         Some(p) => p.domain.clone(),

@@ -255,6 +255,7 @@ fn the_element_estimate_is_refused_past_the_limit() {
         size: SizeSpec::Constant(1e-5),
         direction: DirectionSpec::Angle(0.0),
         mesh: Default::default(),
+        source: String::new(),
     };
     let Err(Error::Input(msg)) = squarepack_core::prepare(&case, &Params::default()) else {
         panic!()

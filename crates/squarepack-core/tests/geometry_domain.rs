@@ -320,15 +320,18 @@ mod geometry {
             poly(&[[0.0, 0.0], [2.0, 2.0], [2.0, 0.0], [0.0, 1.0]]),
             vec![],
         );
-        assert!(m.starts_with("outer loop intersects itself"), "{m}");
+        assert!(m.starts_with("outer loop crosses itself at "), "{m}");
         let m = build_err(
             poly(&[[0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [1.0, 1.0]]),
             vec![],
         );
-        assert!(m.starts_with("outer loop intersects itself"), "spike: {m}");
+        assert!(
+            m.starts_with("outer loop turns back on itself at "),
+            "spike: {m}"
+        );
         let fig8 = "M 0 0 C 1 1 2 1 2 0 C 2 -1 1 -1 0 0 C -1 1 -2 1 -2 0 C -2 -1 -3 -1 -1 0.5 Z";
         let m = build_err(plate(), vec![LoopSpec::Svg(fig8.into())]);
-        assert!(m.starts_with("hole 1 intersects itself"), "{m}");
+        assert!(m.starts_with("hole 1 crosses itself at "), "{m}");
         assert_eq!(
             build_err(plate(), vec![circle([5.0, 5.0], 0.2)]),
             "hole 1 is not inside the outer loop"

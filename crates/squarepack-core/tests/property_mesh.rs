@@ -218,6 +218,7 @@ fn build_case(g: &CaseGen) -> Case {
             DirGen::Boundary => DirectionSpec::Boundary,
         },
         mesh: g.kind,
+        source: String::new(),
     }
 }
 

@@ -103,13 +103,19 @@ pub struct Case {
     pub direction: DirectionSpec,
     /// The mesh kind the case asks for (`Params::mesh` overrides it).
     pub mesh: MeshKind,
+    /// Where the case came from (its file, or the source name given to [`Case::from_json`]):
+    /// the errors found in it later — its geometry, its fields — start with it, as the errors of
+    /// reading it do. Empty for no prefix.
+    pub source: String,
 }
 
 impl Case {
     /// Read a case from JSON text. `source` names the file in error messages; the name
     /// defaults to "case" when the document has none.
     pub fn from_json(text: &str, source: &str) -> Result<Case> {
-        parse::case_from_json(text, "case").map_err(|e| e.context(source))
+        let mut case = parse::case_from_json(text, "case").map_err(|e| e.context(source))?;
+        case.source = source.to_string();
+        Ok(case)
     }
 
     /// Read a case file. Errors start with the path; the name defaults to the file stem.
@@ -123,6 +129,18 @@ impl Case {
             .map(|s| s.to_string_lossy().into_owned())
             .filter(|s| !s.is_empty())
             .unwrap_or_else(|| "case".to_string());
-        parse::case_from_json(&text, &stem).map_err(|e| e.context(&source))
+        let mut case = parse::case_from_json(&text, &stem).map_err(|e| e.context(&source))?;
+        case.source = source;
+        Ok(case)
+    }
+
+    /// `error`, about this case, prefixed with where the case came from (`plate.json: hole 1
+    /// crosses the outer loop`); unchanged when the case has no source.
+    pub fn locate(&self, error: Error) -> Error {
+        if self.source.is_empty() {
+            error
+        } else {
+            error.context(&self.source)
+        }
     }
 }

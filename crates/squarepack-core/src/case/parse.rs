@@ -107,6 +107,7 @@ pub(super) fn case_from_json(text: &str, default_name: &str) -> Result<Case> {
         size,
         direction,
         mesh,
+        source: String::new(),
     })
 }
 

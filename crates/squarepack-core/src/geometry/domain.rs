@@ -7,7 +7,7 @@ use crate::case::DomainSpec;
 use crate::error::{Error, Result};
 use crate::geometry::index::{flatten, Seg, SegIndex};
 use crate::geometry::spec::{extent, loop_curves};
-use crate::geometry::validate::{self, loop_label};
+use crate::geometry::validate::{self, loop_label, SelfCrossing};
 use crate::geometry::Curve;
 use crate::mesh::{BoundaryPos, Point};
 use crate::vec2::{cross, dist, sub};
@@ -211,6 +211,14 @@ impl Domain {
                 )));
             }
             if area.abs() <= ZERO_AREA_REL * size * size {
+                // A loop that crosses itself can enclose no net area (a symmetric bow-tie, a
+                // figure 8): then the crossing is what is wrong with it, and where.
+                let (segs, per_loop) = polyline(std::slice::from_ref(&lp), CHORD_REL * size);
+                let index = SegIndex::new(segs);
+                let crossing = |c: &SelfCrossing| matches!(c, SelfCrossing::Crosses(_));
+                if let Some(c) = validate::self_crossing(&index, 0, &per_loop[0], crossing) {
+                    return Err(validate::self_crossing_error(&label, c));
+                }
                 return Err(Error::input(format!("{label} has zero area")));
             }
             // Domain on the left: the outer loop runs counter-clockwise, holes clockwise.
@@ -228,41 +236,7 @@ impl Domain {
         }
         let diag = dist(lo, hi);
         let chord = CHORD_REL * diag;
-        let mut segs: Vec<Seg> = Vec::new();
-        let mut per_loop = Vec::with_capacity(loops.len());
-        for (k, lp) in loops.iter().enumerate() {
-            let first = segs.len();
-            let mut seq = 0;
-            for (i, c) in lp.curves.iter().enumerate() {
-                let ts = flatten(c, chord);
-                for w in ts.windows(2) {
-                    // Chords share their end points bit for bit, so the polyline is closed
-                    // exactly even where a curve's computed end misses the next curve's start
-                    // by round-off (sin 2π ≠ 0): a ray through such a gap would miscount.
-                    let a = if segs.len() > first {
-                        segs[segs.len() - 1].b
-                    } else {
-                        c.point(w[0])
-                    };
-                    segs.push(Seg {
-                        a,
-                        b: c.point(w[1]),
-                        loop_id: k as u32,
-                        curve: i as u32,
-                        seq,
-                        t0: w[0],
-                        t1: w[1],
-                    });
-                    seq += 1;
-                }
-            }
-            if segs.len() > first {
-                let start = segs[first].a;
-                let last = segs.len() - 1;
-                segs[last].b = start;
-            }
-            per_loop.push(segs[first..].to_vec());
-        }
+        let (segs, per_loop) = polyline(&loops, chord);
         let index = SegIndex::new(segs);
         validate::check(&index, &per_loop, TOUCH_REL * diag)?;
         Ok(Domain {
@@ -545,4 +519,45 @@ impl Domain {
             })
             .collect()
     }
+}
+
+/// The loops' chords (each curve flattened to within `chord`), all together and loop by loop.
+/// Chords share their end points bit for bit, so each loop's polyline is closed exactly.
+fn polyline(loops: &[Loop], chord: f64) -> (Vec<Seg>, Vec<Vec<Seg>>) {
+    let mut segs: Vec<Seg> = Vec::new();
+    let mut per_loop = Vec::with_capacity(loops.len());
+    for (k, lp) in loops.iter().enumerate() {
+        let first = segs.len();
+        let mut seq = 0;
+        for (i, c) in lp.curves.iter().enumerate() {
+            let ts = flatten(c, chord);
+            for w in ts.windows(2) {
+                // Chords share their end points bit for bit, so the polyline is closed
+                // exactly even where a curve's computed end misses the next curve's start
+                // by round-off (sin 2π ≠ 0): a ray through such a gap would miscount.
+                let a = if segs.len() > first {
+                    segs[segs.len() - 1].b
+                } else {
+                    c.point(w[0])
+                };
+                segs.push(Seg {
+                    a,
+                    b: c.point(w[1]),
+                    loop_id: k as u32,
+                    curve: i as u32,
+                    seq,
+                    t0: w[0],
+                    t1: w[1],
+                });
+                seq += 1;
+            }
+        }
+        if segs.len() > first {
+            let start = segs[first].a;
+            let last = segs.len() - 1;
+            segs[last].b = start;
+        }
+        per_loop.push(segs[first..].to_vec());
+    }
+    (segs, per_loop)
 }

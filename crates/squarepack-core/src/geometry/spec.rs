@@ -91,7 +91,7 @@ pub(crate) fn loop_curves(spec: &LoopSpec) -> Result<(Vec<Curve>, Vec<bool>)> {
             Ok((vec![half(0.0), half(pi)], vec![false, false]))
         }
         LoopSpec::Svg(data) => {
-            let curves = svg::parse_svg_loop(data)?;
+            let curves = svg::parse_svg_curves(data)?;
             if curves.iter().any(|c| !c.is_finite()) {
                 return Err(Error::input("SVG path has non-finite coordinates"));
             }

@@ -21,14 +21,25 @@ const CLOSE_REL: f64 = 1e-9;
 /// |area| below this fraction of extent² is no area (a path that runs out and back).
 const ZERO_AREA_REL: f64 = 1e-12;
 
-/// The curves of one closed subpath, in path order. Errors name the command that is wrong.
+/// The curves of one closed subpath, in path order, enclosing an area. Errors name the command
+/// that is wrong.
 pub fn parse_svg_loop(data: &str) -> Result<Vec<Curve>> {
+    parse(data, true)
+}
+
+/// [`parse_svg_loop`] without the area check, for a loop whose zero area the domain explains
+/// (a figure 8 encloses none because it crosses itself: that is its error, and where).
+pub(crate) fn parse_svg_curves(data: &str) -> Result<Vec<Curve>> {
+    parse(data, false)
+}
+
+fn parse(data: &str, check_area: bool) -> Result<Vec<Curve>> {
     let mut st = State::default();
     for (k, seg) in PathParser::from(data).enumerate() {
         let seg = seg.map_err(|e| Error::input(format!("SVG path data is malformed: {e}")))?;
         st.command(k + 1, seg)?;
     }
-    st.finish()
+    st.finish(check_area)
 }
 
 #[derive(Default)]
@@ -227,7 +238,7 @@ impl State {
         Ok(())
     }
 
-    fn finish(mut self) -> Result<Vec<Curve>> {
+    fn finish(mut self, check_area: bool) -> Result<Vec<Curve>> {
         if !self.moved {
             return Err(Error::input("SVG path is empty"));
         }
@@ -270,7 +281,7 @@ impl State {
                 "SVG path coordinates are too large to compute with",
             ));
         }
-        if area.abs() <= ZERO_AREA_REL * extent * extent {
+        if check_area && area.abs() <= ZERO_AREA_REL * extent * extent {
             return Err(Error::input("SVG path encloses no area"));
         }
         Ok(curves)
