@@ -66,22 +66,12 @@ fn a_flat_loop_that_does_not_cross_itself_has_zero_area() {
 
 #[test]
 fn a_spike_turns_back_on_itself_at_its_tip() {
+    // Out to (2, 0) and back along the same line.
     let m = build_err(
-        poly(&[
-            [0.0, 0.0],
-            [2.0, 0.0],
-            [2.0, 2.0],
-            [1.0, 1.0],
-            [3.0, 3.0],
-            [0.0, 2.0],
-        ]),
+        poly(&[[0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [1.0, 1.0]]),
         vec![],
     );
-    assert!(
-        m == "outer loop turns back on itself at (3, 3)"
-            || m == "outer loop turns back on itself at (1, 1)",
-        "{m}"
-    );
+    assert_eq!(m, "outer loop turns back on itself at (2, 0)");
 }
 
 #[test]
@@ -122,7 +112,7 @@ fn errors_of_a_case_read_from_a_file_start_with_its_path() {
 #[test]
 fn field_errors_start_with_the_source_too() {
     let square = r#"{"polygon": [[0, 0], [1, 0], [1, 1], [0, 1]]}"#;
-    let text = case_text(square, &[]).replace(r#""size": 0.2"#, r#""size": "x - 2""#);
+    let text = case_text(square, &[]).replace(r#""size": 0.2"#, r#""size": {"expr": "x - 2"}"#);
     let case = Case::from_json(&text, "neg.json").unwrap();
     let msg = prepare_err(&case);
     assert!(msg.starts_with("neg.json: size"), "{msg}");
