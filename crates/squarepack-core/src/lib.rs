@@ -84,7 +84,8 @@ pub use case::{Case, DirectionSpec, DomainSpec, LoopSpec, SizeSpec, FORMAT};
 pub use expr::Expr;
 pub use grid::{Grid, GridValues};
 
-// The steps, in pipeline order, each usable on its own.
+// The steps (geometry, fields, packing, triangulate, merge, split, smooth, quality), each usable
+// on its own, with the named numbers their documentation cites.
 pub use fields::{
     fold_angle, grid_over, CrossField, Fields, SizeField, MAX_GRID_NODES, NODES_PER_SPACING,
 };
