@@ -6,6 +6,7 @@ use super::shape::Class;
 use super::verdict::Verdict;
 use super::{QualityReport, Reference, BOUNDARY_TOL_REL};
 use crate::mesh::Point;
+use crate::vec2::mean;
 
 /// Examples named per kind of problem.
 const EXAMPLES: usize = 3;
@@ -15,11 +16,7 @@ fn fmt_point(p: Point) -> String {
 }
 
 fn centroid(points: &[Point], v: &[u32]) -> Point {
-    let n = v.len() as f64;
-    let (sx, sy) = v.iter().fold((0.0, 0.0), |(sx, sy), &i| {
-        (sx + points[i as usize][0], sy + points[i as usize][1])
-    });
-    [sx / n, sy / n]
+    mean(v.iter().map(|&i| points[i as usize]))
 }
 
 /// "N <what>, e.g. a; b; c" from the first few examples.
