@@ -176,7 +176,10 @@ def test_bad_case_is_refused(tmp_path: Path, name: str, content, words: list) ->
     assert isinstance(err, ValueError)
     message = str(err)
     assert "\n" not in message, "one line"
-    _assert_names(message, words)
+    # Every message starts with the file; the words must be in what follows (the file is named
+    # after the case, so its name alone would match).
+    assert message.startswith(f"{path}: "), message
+    _assert_names(message[len(f"{path}: "):], words)
     _assert_cli_refuses(path, message)
 
 
