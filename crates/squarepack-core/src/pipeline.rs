@@ -11,14 +11,18 @@ use crate::packing::{pack, Packing, PackingStats, WarmStart};
 use crate::params::{MeshKind, Params};
 use crate::progress::Progress;
 use crate::quality::{report, QualityReport, Reference};
-use crate::split::{smooth_interior, split_all_quad};
+use crate::smooth::smooth_interior;
+use crate::split::split_all_quad;
 use crate::triangulate::{triangulate, Triangulation};
 use std::time::Instant;
 
 /// The domain and fields of a case, validated, with the element estimate checked.
 pub struct Prepared {
+    /// The validated domain.
     pub domain: Domain,
+    /// Size and direction fields on their grids.
     pub fields: Fields,
+    /// The mesh kind in effect (`Params::mesh`, else the case's).
     pub kind: MeshKind,
 }
 
@@ -26,15 +30,23 @@ pub struct Prepared {
 pub struct MeshResult {
     /// The case it meshed (a warm start compares the next case with it).
     pub case: Case,
+    /// The mesh kind in effect.
     pub kind: MeshKind,
+    /// The domain.
     pub domain: Domain,
+    /// The size and direction fields.
     pub fields: Fields,
+    /// The packed cells (steps 1–4): the nodes.
     pub packing: Packing,
+    /// What the packing dynamics did.
     pub packing_stats: PackingStats,
+    /// The constrained triangulation of the nodes (step 5).
     pub triangulation: Triangulation,
+    /// The merged quads and leftover triangles (step 6).
     pub quad_dominant: QuadDominant,
     /// The mesh asked for (quad-dominant or all-quad).
     pub mesh: Mesh,
+    /// The quality of `mesh`.
     pub report: QualityReport,
     /// Seconds per stage, in pipeline order.
     pub timings: Vec<(&'static str, f64)>,
@@ -65,7 +77,16 @@ pub fn prepare(case: &Case, params: &Params) -> Result<Prepared> {
 }
 
 /// [`prepare`], reusing a previous run's domain and fields where `case` has the same specs.
+/// Errors start with the case's source (its file), as the errors of reading it do.
 fn prepare_from(case: &Case, params: &Params, previous: Option<&MeshResult>) -> Result<Prepared> {
+    prepare_unlocated(case, params, previous).map_err(|e| case.locate(e))
+}
+
+fn prepare_unlocated(
+    case: &Case,
+    params: &Params,
+    previous: Option<&MeshResult>,
+) -> Result<Prepared> {
     let same_domain = previous.filter(|p| p.case.domain == case.domain);
     let domain = match same_domain {
         Some(p) => p.domain.clone(),
@@ -173,7 +194,7 @@ pub fn generate_unchecked(
     };
 
     progress.stage("packing");
-    let (mut packing, packing_stats) = pack(
+    let (packing, packing_stats) = pack(
         &domain,
         &fields,
         kind.spacing_factor(),
@@ -182,7 +203,6 @@ pub fn generate_unchecked(
         cells,
         progress,
     )?;
-    drop_nodes_outside_chords(&mut packing, &domain);
     lap("packing", &mut timings)?;
 
     progress.stage("triangulate");
@@ -260,83 +280,4 @@ pub fn quality_of(mesh: &Mesh, domain: &Domain, fields: &Fields) -> QualityRepor
         scale: (hi[0] - lo[0]).hypot(hi[1] - lo[1]),
     };
     report(&mesh.points, &mesh.quads, &mesh.triangles, &reference)
-}
-
-/// A face node can end outside the polygon of boundary chords where the boundary bulges
-/// (between a chord and its arc); the triangulation could not keep it, so it goes.
-///
-/// Only a node near the boundary can be there: the region between a chord and its arc lies in
-/// the convex hull of the arc, within half the arc's length of the arc's midpoint. So only
-/// nodes the box tree puts within half the longest boundary gap get the polygon test, which
-/// costs a pass over every chord: testing all nodes was 80–100 ms of the unit square at
-/// d = 0.002 (63k nodes, 2000 chords) and grows as nodes × chords. A node farther out is
-/// inside the polygon exactly when it is inside the domain, which the packing keeps every face
-/// cell (the dynamics put a cell that leaves it back inside).
-fn drop_nodes_outside_chords(packing: &mut Packing, domain: &Domain) {
-    let reach = 0.5
-        * packing
-            .loops
-            .iter()
-            .zip(&domain.loops)
-            .flat_map(|(ids, lp)| {
-                let pos = |k: usize| packing.boundary[ids[k] as usize].map_or(0.0, |b| b.s);
-                (0..ids.len()).map(move |k| {
-                    let next = if k + 1 == ids.len() { 0 } else { k + 1 };
-                    (pos(next) - pos(k)).rem_euclid(lp.length())
-                })
-            })
-            .fold(0.0, f64::max);
-    let polygons: Vec<Vec<Point>> = packing
-        .loops
-        .iter()
-        .map(|ids| ids.iter().map(|&i| packing.points[i as usize]).collect())
-        .collect();
-    let inside = |p: Point| {
-        // Even-odd over all loops: inside the outer polygon and outside every hole polygon.
-        let mut crossings = 0;
-        for poly in &polygons {
-            for k in 0..poly.len() {
-                let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
-                if (a[1] > p[1]) != (b[1] > p[1])
-                    && p[0] < a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
-                {
-                    crossings += 1;
-                }
-            }
-        }
-        crossings % 2 == 1
-    };
-    let keep: Vec<bool> = (0..packing.points.len())
-        .map(|i| {
-            let p = packing.points[i];
-            packing.boundary[i].is_some() || !domain.maybe_within(p, reach) || inside(p)
-        })
-        .collect();
-    if keep.iter().all(|&k| k) {
-        return;
-    }
-    let mut new_index = vec![u32::MAX; keep.len()];
-    let mut next = 0u32;
-    for (i, &k) in keep.iter().enumerate() {
-        if k {
-            new_index[i] = next;
-            next += 1;
-        }
-    }
-    fn filter<T>(v: &mut Vec<T>, keep: &[bool]) {
-        let mut k = 0;
-        v.retain(|_| {
-            k += 1;
-            keep[k - 1]
-        });
-    }
-    filter(&mut packing.points, &keep);
-    filter(&mut packing.boundary, &keep);
-    filter(&mut packing.side, &keep);
-    filter(&mut packing.angle, &keep);
-    for lp in &mut packing.loops {
-        for id in lp.iter_mut() {
-            *id = new_index[*id as usize];
-        }
-    }
 }

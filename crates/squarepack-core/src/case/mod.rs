@@ -1,9 +1,10 @@
-//! The input: a `squarepack-case/1` document (format in shared/cases/README.md), read into plain
+//! The input: a `squarepack-case/1` document (format in `docs/case-format.md`), read into plain
 //! data. Nothing is built here: geometry turns [`DomainSpec`] into a `Domain`, fields turn the
 //! field specs into background grids.
 
 use crate::error::{Error, Result};
 use crate::expr::Expr;
+use crate::grid::GridValues;
 use crate::mesh::Point;
 use crate::params::MeshKind;
 use std::path::Path;
@@ -11,6 +12,7 @@ use std::path::Path;
 mod json;
 mod parse;
 
+/// The value of a case document's `format` key; any other is refused.
 pub const FORMAT: &str = "squarepack-case/1";
 
 /// One closed boundary curve, as written in the case.
@@ -18,38 +20,50 @@ pub const FORMAT: &str = "squarepack-case/1";
 pub enum LoopSpec {
     /// Closed implicitly; every vertex is a corner.
     Polygon(Vec<Point>),
+    /// A circle (one corner-free loop).
     Circle {
+        /// Centre.
         center: Point,
+        /// Radius, > 0.
         radius: f64,
     },
     /// One closed subpath of SVG path data, y up.
     Svg(String),
 }
 
+/// The domain as written: an outer loop and the holes inside it, in case order.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DomainSpec {
+    /// The outer boundary (loop 0).
     pub outer: LoopSpec,
+    /// The holes (loops 1..), each strictly inside the outer loop and apart from the others.
     pub holes: Vec<LoopSpec>,
 }
 
 /// A scalar field: the target edge length d(x) of the output mesh.
 #[derive(Clone, Debug, PartialEq)]
 pub enum SizeSpec {
+    /// The same d everywhere.
     Constant(f64),
+    /// d(x, y) as an expression.
     Expr(Expr),
     /// A point/cell array of a mesh file (resolved by the Python layer through meshio into
     /// `Samples`); the path is relative to the case file.
     File {
+        /// The mesh file, relative to the case file.
         path: String,
+        /// The name of the point or cell array in it.
         array: String,
     },
     /// Values at scattered points (from a file or a Python caller), interpolated.
     Samples {
+        /// Where the values are given.
         points: Vec<Point>,
+        /// d at each of `points`.
         values: Vec<f64>,
     },
     /// Values already on the background grid the fields module chose (Python callables).
-    Grid(crate::fields::GridValues),
+    Grid(GridValues),
 }
 
 /// The desired mesh directionality, a cross (v and its 90° turns are the same).
@@ -63,30 +77,45 @@ pub enum DirectionSpec {
     VectorExpr(Expr, Expr),
     /// Directions (degrees) at a few points; smooth in between.
     Samples(Vec<(Point, f64)>),
+    /// An array of a mesh file (resolved by the Python layer into `Grid` values).
     File {
+        /// The mesh file, relative to the case file.
         path: String,
+        /// The name of the point or cell array in it.
         array: String,
     },
     /// Angles in radians already on the background grid (Python callables, resolved files).
-    Grid(crate::fields::GridValues),
+    Grid(GridValues),
 }
 
 /// A whole meshing problem.
 #[derive(Clone, Debug)]
 pub struct Case {
+    /// Names the case in messages and output (the file stem when the document has none).
     pub name: String,
+    /// Free text from the case, for people.
     pub description: String,
+    /// The region to mesh.
     pub domain: DomainSpec,
+    /// The target edge length d(x).
     pub size: SizeSpec,
+    /// The direction cross v(x).
     pub direction: DirectionSpec,
+    /// The mesh kind the case asks for (`Params::mesh` overrides it).
     pub mesh: MeshKind,
+    /// Where the case came from (its file, or the source name given to [`Case::from_json`]):
+    /// the errors found in it later — its geometry, its fields — start with it, as the errors of
+    /// reading it do. Empty for no prefix.
+    pub source: String,
 }
 
 impl Case {
     /// Read a case from JSON text. `source` names the file in error messages; the name
     /// defaults to "case" when the document has none.
     pub fn from_json(text: &str, source: &str) -> Result<Case> {
-        parse::case_from_json(text, "case").map_err(|e| e.context(source))
+        let mut case = parse::case_from_json(text, "case").map_err(|e| e.context(source))?;
+        case.source = source.to_string();
+        Ok(case)
     }
 
     /// Read a case file. Errors start with the path; the name defaults to the file stem.
@@ -100,6 +129,18 @@ impl Case {
             .map(|s| s.to_string_lossy().into_owned())
             .filter(|s| !s.is_empty())
             .unwrap_or_else(|| "case".to_string());
-        parse::case_from_json(&text, &stem).map_err(|e| e.context(&source))
+        let mut case = parse::case_from_json(&text, &stem).map_err(|e| e.context(&source))?;
+        case.source = source;
+        Ok(case)
+    }
+
+    /// `error`, about this case, prefixed with where the case came from (`plate.json: hole 1
+    /// crosses the outer loop`); unchanged when the case has no source.
+    pub fn locate(&self, error: Error) -> Error {
+        if self.source.is_empty() {
+            error
+        } else {
+            error.context(&self.source)
+        }
     }
 }

@@ -60,8 +60,7 @@ impl Op {
     fn apply1(self, a: f64) -> f64 {
         match self {
             Op::Neg => -a,
-            // x^2 as one multiply (what powi(2) computes, without its out-of-line call: the
-            // call was a tenth of graded_square's size-field sampling).
+            // x^2 as one multiply (what powi(2) computes, without its out-of-line call).
             Op::Powi(2) => a * a,
             Op::Powi(n) => a.powi(n),
             Op::Sqrt => a.sqrt(),
@@ -188,7 +187,7 @@ impl Expr {
     /// at `origin + (i·h, j·h)` (the layout and rounding of [`Grid::node`]), on the calling
     /// thread; bit for bit what `eval` gives. Whole rows or not: blocks run across row ends.
     ///
-    /// [`Grid::node`]: crate::fields::Grid::node
+    /// [`Grid::node`]: crate::grid::Grid::node
     pub fn eval_lattice(&self, origin: [f64; 2], h: f64, nx: usize, first: usize, out: &mut [f64]) {
         if nx == 0 {
             return;
@@ -347,9 +346,8 @@ impl Expr {
 }
 
 /// Points per block of the batch interpreter, so decoding an instruction is paid once per
-/// block and the lane loops vectorise. On an 87×87 lattice, against `eval` point by point:
-/// graded_square's size 24 → 2.6 ns a point, airfoil_channel's 44 → 4.9, a sin·exp·atan2 one
-/// 68 → 29 (the libm calls stay); 32 lanes measured the same, 16 slower on the first two.
+/// block and the lane loops vectorise (the libm calls of `sin`, `exp`, ... stay per point);
+/// fewer lanes pay the decoding more often, more gain nothing.
 const LANES: usize = 64;
 type Lanes = [f64; LANES];
 

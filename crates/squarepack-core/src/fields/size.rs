@@ -12,12 +12,13 @@ use rayon::prelude::*;
 
 /// Nodes across the bounding box of the probe that finds the smallest size of an expression
 /// before the real grid is chosen. Coarse on purpose: the real grid is checked against it
-/// (`PROBE_MISS`), and a 257-node probe was two thirds of graded_square's field build.
+/// (`PROBE_MISS`), and a finer probe would cost more than the grid it helps to choose.
 const PROBE_NODES: usize = 65;
 /// When the real grid finds a size below this fraction of the probe's smallest (a narrow dip
 /// the probe stepped over), the grid is rebuilt for the smaller size, once.
 const PROBE_MISS: f64 = 0.9;
 
+/// The target edge length d(x) of a case on a background grid (exact, without a grid, when constant), with its extremes and the element estimate.
 #[derive(Clone, Debug)]
 pub struct SizeField {
     /// `None` for a constant size: no grid, exact everywhere.
@@ -116,6 +117,7 @@ impl SizeField {
         })
     }
 
+    /// d at p (bilinear between grid nodes, clamped to the grid).
     #[inline]
     pub fn at(&self, p: Point) -> f64 {
         match &self.values {
@@ -123,15 +125,19 @@ impl SizeField {
             Some(g) => g.at(p),
         }
     }
+    /// The smallest d over the grid.
     pub fn min(&self) -> f64 {
         self.min
     }
+    /// The largest d over the grid.
     pub fn max(&self) -> f64 {
         self.max
     }
+    /// About how many elements a mesh at this size has: ∫ dA / d² over the domain (midpoint rule).
     pub fn estimated_elements(&self) -> f64 {
         self.estimated_elements
     }
+    /// The grid values, or `None` for a constant size.
     pub fn grid(&self) -> Option<&GridValues> {
         self.values.as_ref()
     }
@@ -181,7 +187,7 @@ fn sample_on(grid: &Grid, f: &(dyn Fn(Point) -> f64 + Sync)) -> Vec<f64> {
 /// Smallest and largest value at the grid nodes inside the domain; an error naming the first
 /// place where it is not a finite positive number.
 fn checked_range(grid: &Grid, values: &[f64], inside: &[bool], what: &str) -> Result<(f64, f64)> {
-    // One pass: a `find` then a fold of `filter`ed nodes was 8% of graded_square's build.
+    // One pass over the nodes, finding a bad value and the range together.
     // Over finite positive values `<` and `>` pick what `f64::min`/`max` pick.
     let (mut min, mut max) = (f64::INFINITY, 0.0f64);
     for (k, (&v, _)) in values

@@ -7,18 +7,11 @@ use crate::case::DomainSpec;
 use crate::error::{Error, Result};
 use crate::geometry::index::{flatten, Seg, SegIndex};
 use crate::geometry::spec::{extent, loop_curves};
-use crate::geometry::vec2::{cross, dist, sub};
-use crate::geometry::{validate, Curve};
+use crate::geometry::validate::{self, loop_label, SelfCrossing};
+use crate::geometry::Curve;
 use crate::mesh::{BoundaryPos, Point};
+use crate::vec2::{cross, dist, sub};
 
-/// An SVG join is a corner where the tangent turns by more than this (radians, = 1°).
-///
-/// Measured on the airfoil hole of airfoil_channel.json: its 47 smooth Bézier joins kink by at
-/// most 0.0086° (the control points are rounded to 6 decimals), its trailing edge turns by
-/// 163.6°. A join the author meant to be smooth is within round-off of 0°, and any kink a
-/// mesh should keep is degrees wide, so 1° sits two orders of magnitude above the round-off
-/// and well below any drawn corner. The lbracket fillet's tangent joins (exactly 0°) stay smooth.
-pub const CORNER_ANGLE: f64 = std::f64::consts::PI / 180.0;
 /// Chord error of the indexing polyline, relative to the bounding-box diagonal: far below
 /// any mesh size, so the coarse answers of the index are already nearly exact.
 const CHORD_REL: f64 = 1e-5;
@@ -54,10 +47,12 @@ const QUERY_MARGIN_CHORDS: f64 = 16.0;
 ///
 /// Build it with [`Loop::new`] (it caches the arc length at every join); the fields are public
 /// for reading, a changed loop needs a new `Loop`.
+/// One closed boundary loop: a chain of exact curves, each starting where the previous ends, with its corners and arc-length positions.
 #[derive(Clone, Debug)]
 pub struct Loop {
     /// `"outer"`, `"hole_1"`, ...: the name output groups get.
     pub name: String,
+    /// The curves in loop order (the domain on the left once built into a [`Domain`]).
     pub curves: Vec<Curve>,
     /// `corner[i]`: the join at the start of `curves[i]` is a corner (every polygon vertex; an
     /// SVG or circle join only where the tangent turns). Corners get fixed vertex cells.
@@ -67,6 +62,7 @@ pub struct Loop {
 }
 
 impl Loop {
+    /// A loop of `curves` with its `corner` flags, named `name`.
     pub fn new(name: impl Into<String>, curves: Vec<Curve>, corner: Vec<bool>) -> Loop {
         let mut cum = Vec::with_capacity(curves.len() + 1);
         let mut s = 0.0;
@@ -146,16 +142,20 @@ impl Loop {
 /// The nearest boundary point to a query point.
 #[derive(Clone, Copy, Debug)]
 pub struct BoundaryPoint {
+    /// Where it is along the boundary (loop and arc length).
     pub pos: BoundaryPos,
+    /// The point itself.
     pub point: Point,
     /// Unit tangent there (domain on the left).
     pub tangent: Point,
+    /// Distance from the query point.
     pub distance: f64,
 }
 
 /// The domain to mesh: loop 0 is the outer loop, loops 1.. the holes in case order.
 #[derive(Clone, Debug)]
 pub struct Domain {
+    /// Loop 0 is the outer loop (counter-clockwise), loops 1.. the holes (clockwise).
     pub loops: Vec<Loop>,
     index: SegIndex,
     /// Chord error of the indexing polyline (absolute).
@@ -170,15 +170,6 @@ struct Nearest {
     t: f64,
     point: Point,
     distance: f64,
-}
-
-/// How loop `k` is named in error messages.
-pub(crate) fn loop_label(k: usize) -> String {
-    if k == 0 {
-        "outer loop".to_string()
-    } else {
-        format!("hole {k}")
-    }
 }
 
 impl Domain {
@@ -220,6 +211,14 @@ impl Domain {
                 )));
             }
             if area.abs() <= ZERO_AREA_REL * size * size {
+                // A loop that crosses itself can enclose no net area (a symmetric bow-tie, a
+                // figure 8): then the crossing is what is wrong with it, and where.
+                let (segs, per_loop) = polyline(std::slice::from_ref(&lp), CHORD_REL * size);
+                let index = SegIndex::new(segs);
+                let crossing = |c: &SelfCrossing| matches!(c, SelfCrossing::Crosses(_));
+                if let Some(c) = validate::self_crossing(&index, 0, &per_loop[0], crossing) {
+                    return Err(validate::self_crossing_error(&label, c));
+                }
                 return Err(Error::input(format!("{label} has zero area")));
             }
             // Domain on the left: the outer loop runs counter-clockwise, holes clockwise.
@@ -237,41 +236,7 @@ impl Domain {
         }
         let diag = dist(lo, hi);
         let chord = CHORD_REL * diag;
-        let mut segs: Vec<Seg> = Vec::new();
-        let mut per_loop = Vec::with_capacity(loops.len());
-        for (k, lp) in loops.iter().enumerate() {
-            let first = segs.len();
-            let mut seq = 0;
-            for (i, c) in lp.curves.iter().enumerate() {
-                let ts = flatten(c, chord);
-                for w in ts.windows(2) {
-                    // Chords share their end points bit for bit, so the polyline is closed
-                    // exactly even where a curve's computed end misses the next curve's start
-                    // by round-off (sin 2π ≠ 0): a ray through such a gap would miscount.
-                    let a = if segs.len() > first {
-                        segs[segs.len() - 1].b
-                    } else {
-                        c.point(w[0])
-                    };
-                    segs.push(Seg {
-                        a,
-                        b: c.point(w[1]),
-                        loop_id: k as u32,
-                        curve: i as u32,
-                        seq,
-                        t0: w[0],
-                        t1: w[1],
-                    });
-                    seq += 1;
-                }
-            }
-            if segs.len() > first {
-                let start = segs[first].a;
-                let last = segs.len() - 1;
-                segs[last].b = start;
-            }
-            per_loop.push(segs[first..].to_vec());
-        }
+        let (segs, per_loop) = polyline(&loops, chord);
         let index = SegIndex::new(segs);
         validate::check(&index, &per_loop, TOUCH_REL * diag)?;
         Ok(Domain {
@@ -339,8 +304,7 @@ impl Domain {
     /// [`contains`](Self::contains) at the nodes origin + (i·h, j·h), i < nx, j < ny, row by
     /// row (index j·nx + i): one scanline per row instead of a tree walk per node, and the exact
     /// test only for nodes near the polyline. The same answer as `contains` node by node (the
-    /// crossings are computed by the same arithmetic), in a fraction of the time (a background
-    /// grid's mask was a third of a size field's build).
+    /// crossings are computed by the same arithmetic), in a fraction of the time.
     pub fn contains_lattice(&self, origin: Point, h: f64, nx: usize, ny: usize) -> Vec<bool> {
         use rayon::prelude::*;
         let margin = 4.0 * self.chord;
@@ -414,7 +378,7 @@ impl Domain {
                 let y = origin[1] + j as f64 * h;
                 for i in xs.clone() {
                     let p = [origin[0] + i as f64 * h, y];
-                    let d = crate::geometry::vec2::point_segment(p, s.a, s.b).0;
+                    let d = crate::vec2::point_segment(p, s.a, s.b).0;
                     let k = j * nx + i;
                     nearest[k] = nearest[k].min(d);
                 }
@@ -449,6 +413,7 @@ impl Domain {
             f64::INFINITY
         }
     }
+    /// The nearest point on the boundary to p, with its position and tangent.
     pub fn closest_boundary(&self, p: Point) -> BoundaryPoint {
         match self.nearest(p) {
             Some(n) => {
@@ -483,7 +448,7 @@ impl Domain {
         for &(k, _) in cands.as_slice() {
             let s = &self.index.segs[k];
             let c = &self.loops[s.loop_id as usize].curves[s.curve as usize];
-            let (_, u) = crate::geometry::vec2::point_segment(p, s.a, s.b);
+            let (_, u) = crate::vec2::point_segment(p, s.a, s.b);
             let (t, d) = c.refine_closest(p, s.t0 + u * (s.t1 - s.t0), s.t0, s.t1);
             if best.as_ref().is_none_or(|b| d < b.distance) {
                 best = Some(Nearest {
@@ -500,6 +465,7 @@ impl Domain {
     fn diag(&self) -> f64 {
         dist(self.bbox.0, self.bbox.1)
     }
+    /// The point on the exact curve at a boundary position.
     pub fn point_at(&self, pos: BoundaryPos) -> Point {
         self.loops[pos.loop_id as usize].point_at(pos.s)
     }
@@ -553,4 +519,45 @@ impl Domain {
             })
             .collect()
     }
+}
+
+/// The loops' chords (each curve flattened to within `chord`), all together and loop by loop.
+/// Chords share their end points bit for bit, so each loop's polyline is closed exactly.
+fn polyline(loops: &[Loop], chord: f64) -> (Vec<Seg>, Vec<Vec<Seg>>) {
+    let mut segs: Vec<Seg> = Vec::new();
+    let mut per_loop = Vec::with_capacity(loops.len());
+    for (k, lp) in loops.iter().enumerate() {
+        let first = segs.len();
+        let mut seq = 0;
+        for (i, c) in lp.curves.iter().enumerate() {
+            let ts = flatten(c, chord);
+            for w in ts.windows(2) {
+                // Chords share their end points bit for bit, so the polyline is closed
+                // exactly even where a curve's computed end misses the next curve's start
+                // by round-off (sin 2π ≠ 0): a ray through such a gap would miscount.
+                let a = if segs.len() > first {
+                    segs[segs.len() - 1].b
+                } else {
+                    c.point(w[0])
+                };
+                segs.push(Seg {
+                    a,
+                    b: c.point(w[1]),
+                    loop_id: k as u32,
+                    curve: i as u32,
+                    seq,
+                    t0: w[0],
+                    t1: w[1],
+                });
+                seq += 1;
+            }
+        }
+        if segs.len() > first {
+            let start = segs[first].a;
+            let last = segs.len() - 1;
+            segs[last].b = start;
+        }
+        per_loop.push(segs[first..].to_vec());
+    }
+    (segs, per_loop)
 }

@@ -6,9 +6,9 @@
 //! grid search has to walk many empty buckets before it meets the boundary, while the tree's
 //! cost depends only on the number of segments.
 
-use crate::geometry::vec2::{point_segment, sub};
 use crate::geometry::Curve;
 use crate::mesh::Point;
+use crate::vec2::{point_segment, sub};
 
 /// Segments per tree leaf: small, since a segment test is barely dearer than a box test.
 const LEAF_SIZE: usize = 4;
@@ -114,8 +114,8 @@ impl SegIndex {
             return out;
         }
         let mut best = f64::INFINITY;
-        // Each node with its box distance, worked out once when it is pushed (plate_hole
-        // seeding 13.3 → 9.7 ms with the hypot below avoided).
+        // Each node with its box distance, worked out once when it is pushed (and without
+        // `hypot`, which the hot queries cannot afford).
         let root = &self.nodes[0];
         let mut stack = Stack::new((0u32, box_dist(p, root.lo, root.hi)));
         while let Some((i, d)) = stack.pop() {

@@ -9,7 +9,8 @@ mod index;
 mod spec;
 pub mod svg;
 mod validate;
-pub(crate) mod vec2;
 
 pub use curve::{Curve, CurveShape};
 pub use domain::{BoundaryPoint, Domain, Loop};
+pub use spec::CORNER_ANGLE;
+pub use svg::parse_svg_loop;

@@ -6,6 +6,7 @@ use crate::mesh::{BoundaryPos, Point};
 /// The packed cells: node positions, and for boundary nodes where they sit.
 #[derive(Clone, Debug, Default)]
 pub struct Packing {
+    /// Node positions (cell centres): boundary nodes first, loop by loop, then face nodes.
     pub points: Vec<Point>,
     /// Side of each cell (the packing spacing s at its centre).
     pub side: Vec<f64>,
@@ -18,6 +19,7 @@ pub struct Packing {
 }
 
 pub mod boundary;
+mod chords;
 pub mod face;
 pub mod force;
 pub mod metrics;
@@ -25,9 +27,10 @@ pub mod neighbours;
 pub mod seed;
 pub mod warm;
 
-pub use boundary::{pack_boundary_cells, BoundaryCells};
+pub use boundary::pack_boundary_cells;
 pub use face::{relax_face_cells, Fieldview, PackingStats};
-pub use seed::{grow_lattice, seed_lattice, seed_quadtree};
+pub use metrics::{arm_deviation_deg, lattice_stats, LatticeStats};
+pub use seed::{seed_lattice, seed_quadtree};
 pub use warm::WarmStart;
 
 use crate::error::Result;
@@ -37,11 +40,13 @@ use crate::params::{PackingParams, Seeding};
 use crate::progress::Progress;
 
 /// Steps 1–4: pack cells at `spacing_factor`·d (2 for all-quad output, 1 for quad-dominant) and
-/// return their centres as nodes, boundary nodes first, loop by loop.
+/// return their centres as nodes, boundary nodes first, loop by loop. A face node left outside
+/// the polygon of boundary chords (where the boundary bulges) is dropped, so every node can be
+/// kept by the constrained triangulation.
 ///
 /// `warm_start`: face cells of a previous packing (paper §4.3: after a small change of the
 /// domain, d or v, a few iterations from the previous cells replace a packing from scratch);
-/// see [`warm`]. The boundary is always packed anew.
+/// see `packing/warm.rs`. The boundary is always packed anew.
 pub fn pack(
     domain: &Domain,
     fields: &Fields,
@@ -108,5 +113,6 @@ pub fn pack(
     }
     packing.side = packing.points.iter().map(|&p| spacing(p)).collect();
     packing.angle = packing.points.iter().map(|&p| angle(p)).collect();
+    chords::drop_nodes_outside_chords(&mut packing, domain);
     Ok((packing, stats))
 }
