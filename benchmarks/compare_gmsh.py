@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""squarepack next to Gmsh on the shared cases, all scored by squarepack's own quality module.
+"""squarepack next to Gmsh on the benchmark cases (cases/), all scored by squarepack's own quality module.
 
 For each case: squarepack (all-quad, the case's fields), Gmsh algorithm 8 + blossom full-quad
 recombination (size d; Gmsh splits the recombined mesh itself) and Gmsh algorithm 11
@@ -11,7 +11,7 @@ takes NO direction field: its alignment is scored against the requested directio
 Seconds are medians of --repeats runs in this process (squarepack: the `mesh()` call minus its
 own quality stage; Gmsh: geometry + generate(2) + reading the mesh back).
 
-    python benchmarks/compare_gmsh.py                 # every shared case
+    python benchmarks/compare_gmsh.py                 # every case in cases/
     python benchmarks/compare_gmsh.py CASE.json ...   # given cases
 """
 
@@ -87,7 +87,7 @@ def print_table(name: str, columns: list[tuple[str, dict, dict]], out=sys.stdout
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("cases", nargs="*", help="case files (default: every shared case)")
+    p.add_argument("cases", nargs="*", help="case files (default: every case in cases/)")
     p.add_argument("--repeats", type=int, default=3, help="runs per mesher; seconds are medians (default 3)")
     p.add_argument("--seed", type=int, default=0, help="squarepack seed (default 0)")
     p.add_argument("--gmsh11-at-d", action="store_true",

@@ -4,7 +4,7 @@ Geometry goes to Gmsh through OpenCASCADE with exact curves: polygon edges as li
 circles, SVG path data (parsed here: M L H V C S Q T A Z, absolute and relative) as lines, cubic and
 quadratic Béziers, and circular or elliptical arcs (`occ.addCircleArc` / `occ.addEllipseArc`, both
 exact). OCC's three-point arcs are ambiguous at a half turn, so an SVG arc sweeping more than 170°
-is cut into equal exact pieces (extra, smooth vertices on the curve; none in the shared cases).
+is cut into equal exact pieces (extra, smooth vertices on the curve; none in the benchmark cases (cases/)).
 
 The size field goes to Gmsh as a MathEval background field: a number, or the case's expression
 translated to Gmsh's MathEval syntax. MathEval (the mathex library) has `^`, sqrt exp log sin cos
@@ -31,18 +31,11 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 
 
 def default_case_dir() -> str:
-    """The shared cases: $SQUAREPACK_CASES, else ../shared/cases next to the clone, else /work/shared/cases."""
-    env = os.environ.get("SQUAREPACK_CASES")
-    candidates = [env] if env else []
-    candidates += [
-        os.path.join(HERE, "..", "..", "shared", "cases"),
-        os.path.join(HERE, "..", "examples", "cases"),
-        "/work/shared/cases",
-    ]
-    for c in candidates:
-        if c and os.path.isdir(c) and any(f.endswith(".json") for f in os.listdir(c)):
-            return os.path.normpath(c)
-    raise SystemExit("no case directory found: give case files, or set SQUAREPACK_CASES")
+    """The benchmark cases: $SQUAREPACK_CASES if set, else the repository's cases/."""
+    d = os.environ.get("SQUAREPACK_CASES") or os.path.join(HERE, "..", "cases")
+    if not (os.path.isdir(d) and any(f.endswith(".json") for f in os.listdir(d))):
+        raise SystemExit(f"no case files in {d}: give case files, or set SQUAREPACK_CASES")
+    return os.path.normpath(d)
 
 
 def case_paths(args: Sequence[str]) -> list[str]:

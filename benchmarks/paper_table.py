@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The paper's Table 1 (Shimada, Liao & Itoh 1998) for the shared cases.
+"""The paper's Table 1 (Shimada, Liao & Itoh 1998) for the benchmark cases (cases/).
 
 Columns as in the paper, from all-quad runs (the paper's all-quad mesh is the split of its
 quad-dominant mesh, and so is ours: the quad-dominant mesh here is the one over the packed cell
@@ -14,7 +14,7 @@ centres that the all-quad mesh is split from):
   quad-dominant one, both from squarepack's quality module.
 Times are medians of --repeats runs (seconds; the paper's were on a 180 MHz R5000).
 
-    python benchmarks/paper_table.py               # every shared case
+    python benchmarks/paper_table.py               # every case in cases/
     python benchmarks/paper_table.py CASE.json ...
 """
 
@@ -78,7 +78,7 @@ def row(squarepack, path: str, repeats: int, seed: int) -> dict:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("cases", nargs="*", help="case files (default: every shared case)")
+    p.add_argument("cases", nargs="*", help="case files (default: every case in cases/)")
     p.add_argument("--repeats", type=int, default=3, help="timing runs; medians (default 3)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", metavar="FILE", help="write the rows as JSON")

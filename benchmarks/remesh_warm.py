@@ -13,7 +13,7 @@ packing, triangulation, merge, split, quality) and of the packing alone, the pac
 iterations, the cold/warm ratios (of the medians, and the quartiles of the per-round ratios)
 and the quality (ε_t, ε_g, validity) of each.
 
-``--wide`` adds nine small changes of seven shared cases (holes moved, d scaled, the cross
+``--wide`` adds nine small changes of seven benchmark cases (holes moved, d scaled, the cross
 turned): iterations, ratio and quality, warm against cold, to show where the warm start gains
 and where it does not.
 
@@ -33,7 +33,9 @@ import time
 import squarepack
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-DEFAULT_CASES = os.environ.get("SQUAREPACK_CASES", "/work/shared/cases")
+DEFAULT_CASES = os.environ.get(
+    "SQUAREPACK_CASES", os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "cases")
+)
 
 
 def moved_hole(doc: dict) -> dict:
@@ -142,7 +144,7 @@ def wide(cases_dir: str, repeats: int) -> str:
 
 
 def _previous_and_changed(cases_dir: str, tmp: str, name: str, change):
-    """The shared case meshed from scratch (the warm start) and the changed case, loaded from
+    """The benchmark case meshed from scratch (the warm start) and the changed case, loaded from
     a file written next to nothing else so that relative paths behave."""
     with open(os.path.join(cases_dir, f"{name}.json"), encoding="utf-8") as f:
         doc = json.load(f)

@@ -1,7 +1,7 @@
 """An adaptive analysis loop: mesh, solve, take the mesh's direction and size from the solution,
 remesh from the previous packing, repeat.
 
-The problem is the shared ``plate_hole`` case (a 2 × 1 plate with a hole of radius 0.25) in
+The problem is the benchmark ``plate_hole`` case (``cases/plate_hole.json``) (a 2 × 1 plate with a hole of radius 0.25) in
 plane-stress tension: the left edge slides on a roller (u_x = 0, and u_y = 0 at one corner), the
 right edge is pulled with a unit traction. It is solved with scikit-fem's bilinear quads
 (``skfem.MeshQuad``, ``ElementQuad1``) on squarepack's all-quad mesh. From each solution:
@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from pathlib import Path
 
 import matplotlib
 
@@ -36,6 +37,9 @@ import numpy as np  # noqa: E402
 import squarepack  # noqa: E402
 from matplotlib.collections import PolyCollection  # noqa: E402
 from squarepack import plot  # noqa: E402
+
+#: The benchmark cases, in the repository.
+CASES = Path(__file__).resolve().parents[1] / "cases"
 
 E, NU = 1.0, 0.3  # plane stress; only stress directions and ratios matter here
 TRACTION = 1.0
@@ -132,7 +136,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--out", default="analysis_loop_out")
-    ap.add_argument("--cases", default=os.environ.get("SQUAREPACK_CASES", "/work/shared/cases"))
+    ap.add_argument("--cases", default=str(CASES), help="directory holding plate_hole.json")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
 

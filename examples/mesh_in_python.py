@@ -15,11 +15,12 @@ import numpy as np
 
 import squarepack
 
-HERE = Path(__file__).resolve().parent
+#: The benchmark cases, in the repository.
+CASES = Path(__file__).resolve().parents[1] / "cases"
 
 
 def from_file(out: Path) -> None:
-    case = squarepack.load_case(HERE / "cases" / "plate_hole.json")
+    case = squarepack.load_case(CASES / "plate_hole.json")
     result = squarepack.mesh(case)  # all-quad, seed 0
     r = result.report
     print(f"{case.name}: {len(result.quads)} quads, eps_t {r['eps_t']:.3f}, "

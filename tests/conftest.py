@@ -23,36 +23,26 @@ import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-#: The shared benchmark cases live beside the repository (``../shared/cases``), not in it.
-SHARED_CASES = REPO / ".." / "shared" / "cases"
-EXAMPLE_CASES = REPO / "examples" / "cases"
+#: The benchmark cases, in the repository (their format: docs/case-format.md).
+CASES = REPO / "cases"
 
 
-def shared_case_paths() -> list[Path]:
-    return sorted(SHARED_CASES.glob("*.json")) if SHARED_CASES.is_dir() else []
+def case_paths() -> list[Path]:
+    """Every benchmark case; the directory holding none is a failure, never a skip."""
+    paths = sorted(CASES.glob("*.json"))
+    assert paths, f"no benchmark cases in {CASES}"
+    return paths
 
 
-def shared_case_params() -> list:
-    """pytest parameters, one per shared case, or one skipped parameter if they are absent."""
-    paths = shared_case_paths()
-    if not paths:
-        return [
-            pytest.param(
-                None,
-                marks=pytest.mark.skip(
-                    reason=f"shared cases not found at {SHARED_CASES.resolve()} "
-                    "(../shared/cases beside the repository)"
-                ),
-                id="no-shared-cases",
-            )
-        ]
-    return [pytest.param(p, id=p.stem) for p in paths]
+def case_params() -> list:
+    """pytest parameters, one per benchmark case."""
+    return [pytest.param(p, id=p.stem) for p in case_paths()]
 
 
-def example_case(name: str) -> Path:
-    """A case shipped with the repository (examples/cases), always present."""
-    path = EXAMPLE_CASES / f"{name}.json"
-    assert path.is_file(), f"missing shipped example {path}"
+def case_file(name: str) -> Path:
+    """The benchmark case `name` (cases/NAME.json), which must exist."""
+    path = CASES / f"{name}.json"
+    assert path.is_file(), f"missing benchmark case {path}"
     return path
 
 

@@ -1,4 +1,4 @@
-"""An independent pure-numpy reference for the quality measures of shared/cases/README.md,
+"""An independent pure-numpy reference for the quality measures of docs/case-format.md,
 to check the Rust quality module against through the binding.
 
 Written deliberately differently from the Rust code so the two do not share mistakes:

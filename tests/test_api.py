@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import squarepack
-from conftest import RefGeometry, RefLoop, check_mesh, check_result, example_case, reference_for
+from conftest import RefGeometry, RefLoop, check_mesh, check_result, case_file, reference_for
 
 shapely = pytest.importorskip("shapely")
 from shapely.geometry import Point, Polygon  # noqa: E402
@@ -186,21 +186,21 @@ def test_prepare_estimate_is_the_integral_of_one_over_d_squared() -> None:
         prep = squarepack.prepare(squarepack.Case(SQUARE, size=size, direction=0))
         # The estimate is a grid quadrature (spacing d_min / 2): a few percent on a steep d.
         assert prep.estimated_elements == pytest.approx(exact, rel=0.05)
-    prep = squarepack.prepare(squarepack.load_case(example_case("plate_hole")))
+    prep = squarepack.prepare(squarepack.load_case(case_file("plate_hole")))
     assert prep.estimated_elements == pytest.approx((2 - math.pi / 16) / 0.04**2, rel=0.02)
 
 
 def test_prepare_estimate_matches_the_mesh() -> None:
     """An all-quad mesh of size d has about ∫dA/d² elements."""
     for name in ("plate_hole", "annulus", "square_aligned"):
-        case = squarepack.load_case(example_case(name))
+        case = squarepack.load_case(case_file(name))
         est = squarepack.prepare(case).estimated_elements
         n = len(squarepack.mesh(case).quads)
         assert 0.8 * est < n < 1.25 * est, (name, est, n)
 
 
 def test_prepared_queries() -> None:
-    prep = squarepack.prepare(squarepack.load_case(example_case("plate_hole")))
+    prep = squarepack.prepare(squarepack.load_case(case_file("plate_hole")))
     assert prep.kind == "all-quad"
     assert prep.area == pytest.approx(2 - math.pi / 16, rel=1e-12)
     lo, hi = prep.bbox
@@ -231,7 +231,7 @@ def test_prepared_queries_take_any_array_like() -> None:
 
 @pytest.fixture(scope="module")
 def plate() -> squarepack.Result:
-    return squarepack.mesh(squarepack.load_case(example_case("plate_hole")))
+    return squarepack.mesh(squarepack.load_case(case_file("plate_hole")))
 
 
 def test_result_arrays(plate: squarepack.Result) -> None:
@@ -283,7 +283,7 @@ def test_write_msh22(plate: squarepack.Result, tmp_path: Path) -> None:
 def test_quality_of_an_outside_mesh_agrees(plate: squarepack.Result) -> None:
     import json
 
-    prep = squarepack.prepare(squarepack.load_case(example_case("plate_hole")))
+    prep = squarepack.prepare(squarepack.load_case(case_file("plate_hole")))
     r = json.loads(prep.quality(plate.points, plate.quads, plate.triangles))
     for k in ("eps_t", "eps_g", "scaled_jacobian_min", "alignment_mean_deg", "size_ratio_median", "valid"):
         assert r[k] == pytest.approx(plate.report[k]), k
@@ -303,10 +303,10 @@ def test_check_false_hands_back_the_mesh_anyway() -> None:
 
 
 def test_options_change_the_run_but_not_validity() -> None:
-    case = squarepack.load_case(example_case("plate_hole"))
+    case = squarepack.load_case(case_file("plate_hole"))
     for kw in (dict(merge="greedy"), dict(smoothing=5), dict(integrator="second-order"), dict(max_iterations=50)):
         result = squarepack.mesh(case, **kw)
-        check_result(result, reference_for(example_case("plate_hole")))
+        check_result(result, reference_for(case_file("plate_hole")))
     capped = squarepack.mesh(case, max_iterations=20)
     assert capped.packing["iterations"] <= 20 and capped.packing["converged"] is False
 
@@ -338,7 +338,7 @@ def test_progress_returning_false_raises_keyboard_interrupt(stop_at: str) -> Non
         return False if stage == stop_at else None
 
     with pytest.raises(KeyboardInterrupt):
-        squarepack.mesh(squarepack.load_case(example_case("plate_hole")), progress=hook)
+        squarepack.mesh(squarepack.load_case(case_file("plate_hole")), progress=hook)
     assert seen[-1] == stop_at, f"the run went on after the hook said stop: {seen}"
 
 

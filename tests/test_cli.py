@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import squarepack
-from conftest import check_mesh, example_case, pictures_available, reference_for, run_cli
+from conftest import case_file, case_paths, check_mesh, pictures_available, reference_for, run_cli
 
 #: The report keys issue 5 names.
 REPORT_KEYS = {
@@ -45,7 +45,7 @@ def _clean(run) -> None:
 def meshed(tmp_path_factory) -> dict:
     """One `squarepack mesh` run on plate_hole with every output option."""
     out = tmp_path_factory.mktemp("cli")
-    case = example_case("plate_hole")
+    case = case_file("plate_hole")
     args = ["mesh", case, "-o", out / "out.msh", "-o", out / "out.vtu", "--report", out / "r.json", "--seed", "0"]
     if PICTURES:
         args += ["--plot", out / "p.png", "--stages", out / "s.png"]
@@ -124,7 +124,7 @@ def test_check_flags_a_broken_mesh(meshed: dict, tmp_path: Path) -> None:
 
 
 def test_fields_prints_the_estimate(tmp_path: Path) -> None:
-    case = example_case("annulus")
+    case = case_file("annulus")
     args = ["fields", case] + (["--plot", tmp_path / "f.png"] if PICTURES else [])
     run = run_cli(*args)
     assert run.returncode == 0, run.stderr
@@ -138,15 +138,15 @@ def test_fields_prints_the_estimate(tmp_path: Path) -> None:
 
 
 @needs_pictures
-def test_fields_plot_on_every_example(tmp_path: Path) -> None:
-    for case in sorted((Path(__file__).parents[1] / "examples" / "cases").glob("*.json")):
+def test_fields_plot_on_every_case(tmp_path: Path) -> None:
+    for case in case_paths():
         run = run_cli("fields", case, "--plot", tmp_path / f"{case.stem}.png")
         assert run.returncode == 0, run.stderr
         assert _is_png(tmp_path / f"{case.stem}.png")
 
 
 def test_quad_dominant_option_and_quiet(tmp_path: Path) -> None:
-    run = run_cli("mesh", example_case("square_aligned"), "--mesh", "quad-dominant", "-q",
+    run = run_cli("mesh", case_file("square_aligned"), "--mesh", "quad-dominant", "-q",
                   "--report", tmp_path / "r.json", "-o", tmp_path / "m.vtu")
     assert run.returncode == 0, run.stderr
     assert run.stdout == "" and run.stderr == ""
@@ -157,7 +157,7 @@ def test_quad_dominant_option_and_quiet(tmp_path: Path) -> None:
 
 
 def test_msh_version_22_and_seed_give_reproducible_files(tmp_path: Path) -> None:
-    case = example_case("plate_hole")
+    case = case_file("plate_hole")
     for k in (1, 2, 3):
         run = run_cli("mesh", case, "-q", "--seed", "11", "--msh-version", "2.2", "-o", tmp_path / f"m{k}.msh")
         assert run.returncode == 0, run.stderr
@@ -167,17 +167,17 @@ def test_msh_version_22_and_seed_give_reproducible_files(tmp_path: Path) -> None
 
 
 def test_merge_greedy_and_smoothing_options(tmp_path: Path) -> None:
-    run = run_cli("mesh", example_case("plate_hole"), "-q", "--merge", "greedy", "--smoothing", "3",
+    run = run_cli("mesh", case_file("plate_hole"), "-q", "--merge", "greedy", "--smoothing", "3",
                   "--report", tmp_path / "r.json", "-o", tmp_path / "m.vtu")
     assert run.returncode == 0, run.stderr
     r = json.loads((tmp_path / "r.json").read_text())
     assert r["valid"] is True
     m = meshio.read(tmp_path / "m.vtu")
-    check_mesh(m.points, m.cells[0].data, geometry=reference_for(example_case("plate_hole")))
+    check_mesh(m.points, m.cells[0].data, geometry=reference_for(case_file("plate_hole")))
 
 
 def test_max_iterations_cap_is_reported(tmp_path: Path) -> None:
-    run = run_cli("mesh", example_case("plate_hole"), "--max-iterations", "5", "--report", tmp_path / "r.json")
+    run = run_cli("mesh", case_file("plate_hole"), "--max-iterations", "5", "--report", tmp_path / "r.json")
     _clean(run)
     assert run.returncode in (0, 1), run.stderr
     if run.returncode == 0:
@@ -195,7 +195,7 @@ def test_version_and_usage_exit_codes() -> None:
     assert run.returncode == 2 and "usage" in run.stdout
     run = run_cli("mesh")  # missing CASE: argparse
     assert run.returncode == 2 and "usage" in run.stderr
-    run = run_cli("mesh", example_case("plate_hole"), "--mesh", "hex")
+    run = run_cli("mesh", case_file("plate_hole"), "--mesh", "hex")
     assert run.returncode == 2 and "invalid choice" in run.stderr
 
 
@@ -211,7 +211,7 @@ def test_console_script_is_installed() -> None:
 def test_ctrl_c_stops_the_cli_cleanly(tmp_path: Path) -> None:
     """SIGINT during packing: exit 130, one line, no traceback. (A bound, not a timing test.)"""
     case = tmp_path / "big.json"
-    doc = json.loads(example_case("plate_hole").read_text())
+    doc = json.loads(case_file("plate_hole").read_text())
     # ~250k elements: the run lasts well past the signal (at 0.004 it had become fast enough,
     # about 3 s, for the signal to land as the process exited).
     doc["size"] = 0.0025

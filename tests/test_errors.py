@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import squarepack
-from conftest import run_cli
+from conftest import case_file, run_cli
 
 SQUARE = [[0, 0], [1, 0], [1, 1], [0, 1]]
 
@@ -280,7 +280,7 @@ def test_error_types() -> None:
 
 
 def test_check_refuses_a_bad_mesh_file(tmp_path: Path) -> None:
-    case = Path(__file__).parents[1] / "examples" / "cases" / "plate_hole.json"
+    case = case_file("plate_hole")
     bad = tmp_path / "mesh.msh"
     bad.write_text("$MeshFormat\nthis is not gmsh\n")
     run = run_cli("check", case, bad)

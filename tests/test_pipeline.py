@@ -1,4 +1,4 @@
-"""The whole pipeline on every shared case: a valid mesh, checked independently.
+"""The whole pipeline on every benchmark case (cases/): a valid mesh, checked independently.
 
 Each case is meshed once per mode (module-scoped cache) and every assertion goes through
 `conftest.check_mesh`, which recomputes validity from the arrays, and `reference_geometry`,
@@ -22,13 +22,14 @@ import pytest
 import squarepack
 from conftest import (
     EXACT_AREAS,
+    case_file,
+    case_params,
+    case_paths,
     check_result,
-    example_case,
     reference_for,
-    shared_case_params,
 )
 
-CASES = shared_case_params()
+CASES = case_params()
 
 _cache: dict[tuple[str, str], squarepack.Result] = {}
 
@@ -58,7 +59,7 @@ def test_all_quad_mesh_is_valid(path: Path) -> None:
     assert len(result.loop_names) == geometry.holes + 1
 
 
-# Issue 4's target: at most 10% triangles on every shared case.
+# Issue 4's target: at most 10% triangles on every benchmark case.
 TRIANGLE_SHARE_LIMIT = 0.10
 
 
@@ -85,7 +86,7 @@ def test_quality_is_in_a_sane_range(path: Path) -> None:
 
 def test_exact_areas_agree_with_the_reference_reader() -> None:
     """The hand-written areas and the independent sampled reader agree (a check on both)."""
-    for path in [p.values[0] for p in CASES if p.values[0] is not None]:
+    for path in case_paths():
         g = reference_for(path)
         if g.exact_area is not None:
             assert g.area == pytest.approx(g.exact_area, rel=1e-6), path.stem
@@ -94,21 +95,12 @@ def test_exact_areas_agree_with_the_reference_reader() -> None:
 
 def test_structured_answer_on_the_aligned_square() -> None:
     """square_aligned: 20×20 quads of side 0.05 is the ideal; the packing should find it."""
-    path = example_case("square_aligned")
+    path = case_file("square_aligned")
     result = squarepack.mesh(squarepack.load_case(path))
     check_result(result, reference_for(path))
     r = result.report
     assert r["alignment_mean_deg"] < 2.0
     assert r["size_ratio_median"] == pytest.approx(1.0, abs=0.05)
-
-
-def test_shipped_examples_match_the_shared_cases() -> None:
-    shipped = sorted((Path(__file__).parents[1] / "examples" / "cases").glob("*.json"))
-    assert any(p.stem == "plate_hole" for p in shipped)
-    shared = {p.values[0].name: p.values[0] for p in CASES if p.values[0] is not None}
-    for ex in shipped:
-        if ex.name in shared:
-            assert json.loads(ex.read_text()) == json.loads(shared[ex.name].read_text()), f"examples/cases/{ex.name} drifted"
 
 
 # ---------------------------------------------------------------------------------------------
@@ -125,7 +117,7 @@ def _digest(result: squarepack.Result) -> str:
 
 
 def test_same_seed_gives_identical_arrays() -> None:
-    case = squarepack.load_case(example_case("plate_hole"))
+    case = squarepack.load_case(case_file("plate_hole"))
     a = squarepack.mesh(case, seed=7)
     b = squarepack.mesh(case, seed=7)
     for name in ("points", "quads", "triangles", "node_loop"):
@@ -136,7 +128,7 @@ def test_same_seed_gives_identical_arrays() -> None:
 
 def test_seed_is_the_only_randomness() -> None:
     """A different seed may give a different mesh, but both are valid."""
-    path = example_case("plate_hole")
+    path = case_file("plate_hole")
     g = reference_for(path)
     case = squarepack.load_case(path)
     for seed in (1, 12345):
@@ -184,7 +176,7 @@ def _digest_in_subprocess(path: Path, kind: str, threads: int | None) -> str:
     ],
 )
 def test_mesh_does_not_depend_on_the_thread_count(name: str, kind: str) -> None:
-    path = example_case(name)
+    path = case_file(name)
     one = _digest_in_subprocess(path, kind, 1)
     two = _digest_in_subprocess(path, kind, 2)
     assert one == two, f"{name} ({kind}): RAYON_NUM_THREADS=1 and 2 give different meshes"
@@ -199,7 +191,7 @@ def test_mesh_does_not_depend_on_the_thread_count(name: str, kind: str) -> None:
 )
 def test_same_seed_same_mesh_in_fresh_processes(name: str) -> None:
     """Four fresh interpreters, default thread pool: one mesh, byte for byte."""
-    digests = {_digest_in_subprocess(example_case(name), "all-quad", None) for _ in range(4)}
+    digests = {_digest_in_subprocess(case_file(name), "all-quad", None) for _ in range(4)}
     assert len(digests) == 1, f"{name}: {len(digests)} different meshes from 4 runs with seed 3"
 
 

@@ -1,29 +1,25 @@
 """The Rust quality module, through the binding, against the independent numpy reference in
-quality_ref.py, on real meshes of the shared cases (issue 5: every figure agrees with an
+quality_ref.py, on real meshes of the benchmark cases (issue 5: every figure agrees with an
 independent computation)."""
 
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import squarepack
 import quality_ref as ref
+from conftest import case_file
 
-SHARED = Path(__file__).resolve().parents[1] / ".." / "shared" / "cases"
 CASES = ["plate_hole", "vortex", "graded_square", "square_rot30"]
 
 
 @pytest.mark.parametrize("name", CASES)
 @pytest.mark.parametrize("kind", ["all-quad", "quad-dominant"])
 def test_rust_report_agrees_with_the_numpy_reference(name: str, kind: str) -> None:
-    path = SHARED / f"{name}.json"
-    if not path.exists():
-        pytest.skip(f"shared case {path} not found")
-    case = squarepack.load_case(path)
+    case = squarepack.load_case(case_file(name))
     result = squarepack.mesh(case, mesh=kind)
     prep = squarepack.prepare(case)
     p, q, t = result.points, result.quads, result.triangles

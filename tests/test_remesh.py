@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import copy
 import json
-import os
 from pathlib import Path
 
 import numpy as np
@@ -15,12 +14,7 @@ import squarepack
 from squarepack import InputError
 from squarepack.remesh import PACKING_FORMAT
 
-CASES = Path(
-    os.environ.get("SQUAREPACK_CASES", Path(__file__).resolve().parents[2] / "shared" / "cases")
-)
-pytestmark = pytest.mark.skipif(
-    not (CASES / "plate_hole.json").exists(), reason=f"no shared cases in {CASES}"
-)
+from conftest import CASES
 
 
 def _doc(name: str) -> dict:

@@ -1,11 +1,11 @@
-//! Every shared benchmark case reads, into the spec variants it was written with.
+//! Every benchmark case in cases/ reads, into the spec variants it was written with.
 
 use squarepack_core::case::{Case, DirectionSpec, LoopSpec, SizeSpec};
 use squarepack_core::MeshKind;
 use std::path::PathBuf;
 
 fn cases_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/cases")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../cases")
 }
 
 fn read(name: &str) -> Case {
@@ -16,7 +16,7 @@ fn read(name: &str) -> Case {
 #[test]
 fn every_shared_case_parses() {
     let mut n = 0;
-    for entry in std::fs::read_dir(cases_dir()).expect("shared cases directory") {
+    for entry in std::fs::read_dir(cases_dir()).expect("cases/ directory") {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "json") {
             let case = Case::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
@@ -30,7 +30,7 @@ fn every_shared_case_parses() {
             n += 1;
         }
     }
-    assert!(n >= 9, "expected the 9 shared cases, found {n}");
+    assert!(n >= 9, "expected the 9 benchmark cases, found {n}");
 }
 
 #[test]

@@ -1,5 +1,5 @@
 //! The two fields of issue 2: the cross field's symmetry and smoothness, each direction kind on
-//! the shared cases, and the size field's values, estimate and refusals.
+//! the benchmark cases, and the size field's values, estimate and refusals.
 
 use squarepack_core::case::{DirectionSpec, DomainSpec, LoopSpec, SizeSpec};
 use squarepack_core::expr::Expr;
@@ -18,17 +18,13 @@ fn square() -> Domain {
     .unwrap()
 }
 
-fn shared(name: &str) -> Option<(Case, Domain, Fields)> {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join(format!("../../../shared/cases/{name}.json"));
-    if !path.exists() {
-        eprintln!("skipping: {} not found", path.display());
-        return None;
-    }
-    let case = Case::from_file(&path).unwrap();
+/// The benchmark case `name` from the repository's `cases/`, with its domain and fields.
+fn benchmark(name: &str) -> (Case, Domain, Fields) {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../cases/{name}.json"));
+    let case = Case::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
     let domain = Domain::build(&case.domain).unwrap();
     let fields = Fields::build(&domain, &case.size, &case.direction).unwrap();
-    Some((case, domain, fields))
+    (case, domain, fields)
 }
 
 /// Degrees between the field's cross at p and direction `deg`, modulo the cross's symmetry.
@@ -65,9 +61,7 @@ fn a_cross_and_its_quarter_turns_are_the_same_field() {
 
 #[test]
 fn square_rot30_is_30_degrees_everywhere() {
-    let Some((_, _, fields)) = shared("square_rot30") else {
-        return;
-    };
+    let (_, _, fields) = benchmark("square_rot30");
     for p in [[0.0, 0.0], [0.5, 0.5], [0.99, 0.2]] {
         assert!(off(&fields, p, 30.0) < 1e-9);
     }
@@ -75,9 +69,7 @@ fn square_rot30_is_30_degrees_everywhere() {
 
 #[test]
 fn vortex_crosses_follow_the_circles() {
-    let Some((_, _, fields)) = shared("vortex") else {
-        return;
-    };
+    let (_, _, fields) = benchmark("vortex");
     for k in 0..16 {
         let t = 2.0 * PI * k as f64 / 16.0;
         for r in [0.2, 0.5, 0.9] {
@@ -94,9 +86,7 @@ fn vortex_crosses_follow_the_circles() {
 
 #[test]
 fn partial_directions_turn_smoothly_from_0_to_30_degrees() {
-    let Some((_, _, fields)) = shared("partial_directions") else {
-        return;
-    };
+    let (_, _, fields) = benchmark("partial_directions");
     assert!(off(&fields, [0.1, 0.5], 0.0) < 0.5);
     assert!(off(&fields, [1.9, 0.2], 30.0) < 0.5 && off(&fields, [1.9, 0.8], 30.0) < 0.5);
     // Along the middle line the angle rises from 0 to 30 without a jump.
@@ -115,9 +105,7 @@ fn partial_directions_turn_smoothly_from_0_to_30_degrees() {
 
 #[test]
 fn boundary_field_follows_the_annulus_and_lbracket_boundaries() {
-    let Some((_, _, annulus)) = shared("annulus") else {
-        return;
-    };
+    let (_, _, annulus) = benchmark("annulus");
     for k in 0..12 {
         let t = 2.0 * PI * k as f64 / 12.0;
         for r in [0.42, 0.7, 0.98] {
@@ -126,9 +114,7 @@ fn boundary_field_follows_the_annulus_and_lbracket_boundaries() {
             assert!(dev < 2.0, "annulus r {r}, angle {t}: {dev}°");
         }
     }
-    let Some((_, _, lbracket)) = shared("lbracket") else {
-        return;
-    };
+    let (_, _, lbracket) = benchmark("lbracket");
     // Straight sides: along them; by the fillet (centre (0.9, 0.9), r 0.3): along the arc.
     for p in [[1.2, 0.02], [0.02, 1.2], [1.9, 0.3], [0.3, 1.9]] {
         assert!(
@@ -171,9 +157,7 @@ fn roughness(domain: &Domain, fields: &Fields) -> (f64, f64) {
 #[test]
 fn boundary_field_is_smooth_inside() {
     // The annulus has no singular point: the field is smooth everywhere.
-    let Some((_, domain, fields)) = shared("annulus") else {
-        return;
-    };
+    let (_, domain, fields) = benchmark("annulus");
     let (worst, _) = roughness(&domain, &fields);
     assert!(
         worst < 5.0,
@@ -182,9 +166,7 @@ fn boundary_field_is_smooth_inside() {
     // A plate with a hole cannot carry a smooth cross field (the cross turns four times round
     // the hole and not round the plate): it has singular points, where the direction jumps, and
     // is smooth elsewhere.
-    let Some((_, domain, fields)) = shared("plate_hole") else {
-        return;
-    };
+    let (_, domain, fields) = benchmark("plate_hole");
     let (_, share) = roughness(&domain, &fields);
     assert!(
         share < 0.01, // measured 0.5%: about 25 steps round each of its singular points
@@ -195,9 +177,7 @@ fn boundary_field_is_smooth_inside() {
 
 #[test]
 fn graded_size_is_the_expression_and_the_estimate_its_integral() {
-    let Some((_, _, fields)) = shared("graded_square") else {
-        return;
-    };
+    let (_, _, fields) = benchmark("graded_square");
     let d = |x: f64, y: f64| 0.012 + 0.08 * (x * x + y * y).sqrt();
     for p in [[0.0, 0.0], [0.5, 0.25], [1.0, 1.0]] {
         let rel = (fields.size_at(p) - d(p[0], p[1])).abs() / d(p[0], p[1]);

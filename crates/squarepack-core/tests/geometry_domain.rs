@@ -1,4 +1,4 @@
-//! The domain: areas of the shared cases, orientation, corners, queries, and one error per
+//! The domain: areas of the benchmark cases, orientation, corners, queries, and one error per
 //! invalid-input class.
 
 /// Named so that `cargo test geometry` selects these tests.
@@ -47,7 +47,7 @@ mod geometry {
     fn airfoil_svg() -> String {
         let path = concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/cases/airfoil_channel.json"
+            "/../../cases/airfoil_channel.json"
         );
         let text = std::fs::read_to_string(path).unwrap();
         let v: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -97,7 +97,7 @@ mod geometry {
     }
 
     #[test]
-    fn areas_of_the_shared_cases() {
+    fn areas_of_the_benchmark_cases() {
         let check = |d: Domain, exact: f64, what: &str| {
             assert!(
                 (d.area() - exact).abs() <= 1e-12 * exact.abs().max(1.0),

@@ -12,7 +12,7 @@ mod geometry {
     fn query_throughput() {
         let path = concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/cases/airfoil_channel.json"
+            "/../../cases/airfoil_channel.json"
         );
         let v: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();

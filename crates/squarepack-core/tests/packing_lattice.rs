@@ -1,4 +1,4 @@
-//! Issue 3's acceptance: how square the packings of the shared cases are.
+//! Issue 3's acceptance: how square the packings of the benchmark cases are.
 //!
 //! "Interior" nodes are face nodes at least two spacings from the boundary: the first face row
 //! is where a turned lattice meets the axis-aligned boundary cells, and there the misfit is
@@ -13,14 +13,10 @@ use std::path::PathBuf;
 
 const INTERIOR_MARGIN: f64 = 2.0;
 
-fn shared_case(name: &str) -> Option<Case> {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join(format!("../../../shared/cases/{name}.json"));
-    if !path.exists() {
-        eprintln!("skipping: shared case {} not found", path.display());
-        return None;
-    }
-    Some(Case::from_file(&path).expect("shared case reads"))
+/// The benchmark case `name` from the repository's `cases/`.
+fn benchmark_case(name: &str) -> Case {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../cases/{name}.json"));
+    Case::from_file(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// The packing the pipeline makes of `case` (its fields as `prepare` builds them).
@@ -49,9 +45,7 @@ fn packed(case: &Case, margin: f64) -> (Packing, LatticeStats) {
 
 /// At least 95% of interior nodes with four neighbours at s(1 ± 0.1) within 5° of the cross.
 fn assert_square_lattice(name: &str, max_mean_deviation_deg: f64) {
-    let Some(case) = shared_case(name) else {
-        return;
-    };
+    let case = benchmark_case(name);
     let (_, s) = packed(&case, INTERIOR_MARGIN);
     assert!(s.judged > 20, "{s:?}");
     assert!(
@@ -78,9 +72,7 @@ fn square_rot30_packs_a_lattice_turned_by_30_degrees() {
 
 #[test]
 fn graded_square_spacing_follows_the_size_field() {
-    let Some(case) = shared_case("graded_square") else {
-        return;
-    };
+    let case = benchmark_case("graded_square");
     // Every face node is judged here: the grading is what is tested, not the lattice.
     let (_, s) = packed(&case, 0.0);
     let within = s
@@ -97,9 +89,7 @@ fn graded_square_spacing_follows_the_size_field() {
 
 #[test]
 fn vortex_neighbours_follow_the_circles() {
-    let Some(case) = shared_case("vortex") else {
-        return;
-    };
+    let case = benchmark_case("vortex");
     let (_, s) = packed(&case, INTERIOR_MARGIN);
     // Compared with the cross at each pair's midpoint, where a ring's chord is tangent to it.
     assert!(
@@ -111,9 +101,7 @@ fn vortex_neighbours_follow_the_circles() {
 
 #[test]
 fn the_packing_does_not_depend_on_the_number_of_threads() {
-    let Some(case) = shared_case("plate_hole") else {
-        return;
-    };
+    let case = benchmark_case("plate_hole");
     let run = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
