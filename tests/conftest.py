@@ -491,11 +491,3 @@ def run_cli(*args: str, env: Optional[dict] = None, cwd: Optional[Path] = None, 
         stdin=subprocess.DEVNULL,
     )
     return Run(p.returncode, p.stdout, p.stderr)
-
-
-def pictures_available() -> bool:
-    try:
-        import squarepack.pictures  # noqa: F401
-    except ImportError:
-        return False
-    return True

@@ -9,12 +9,11 @@ from pathlib import Path
 import meshio
 import numpy as np
 import pytest
+import shapely
+from shapely.geometry import Point, Polygon
 
 import squarepack
-from conftest import RefGeometry, RefLoop, check_mesh, check_result, case_file, reference_for
-
-shapely = pytest.importorskip("shapely")
-from shapely.geometry import Point, Polygon  # noqa: E402
+from conftest import RefGeometry, RefLoop, case_file, check_mesh, check_result, reference_for
 
 SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
 UNIT = RefGeometry([RefLoop(SQUARE, exact=True)], 1.0, 0, math.sqrt(2))
@@ -361,8 +360,7 @@ def test_core_stubs_match_the_compiled_module() -> None:
 
     root = Path(squarepack.__file__).parent
     stub = root / "_core.pyi"
-    if not stub.exists():
-        pytest.skip("_core.pyi not installed next to the package")
+    assert stub.exists(), "_core.pyi is not installed next to the package"
     assert (root / "py.typed").exists()
     tree = ast.parse(stub.read_text())
     stubbed: dict[str, set[str]] = {"": set()}

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import squarepack
-from conftest import case_file, case_paths, check_mesh, pictures_available, reference_for, run_cli
+from conftest import case_file, case_paths, check_mesh, reference_for, run_cli
 
 #: The report keys issue 5 names.
 REPORT_KEYS = {
@@ -27,10 +27,6 @@ REPORT_KEYS = {
     "size_ratio_median",
     "valid",
 }
-
-PICTURES = pictures_available()
-needs_pictures = pytest.mark.skipif(not PICTURES, reason="squarepack.pictures is not importable yet")
-
 
 def _is_png(path: Path) -> bool:
     return path.is_file() and path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -46,9 +42,8 @@ def meshed(tmp_path_factory) -> dict:
     """One `squarepack mesh` run on plate_hole with every output option."""
     out = tmp_path_factory.mktemp("cli")
     case = case_file("plate_hole")
-    args = ["mesh", case, "-o", out / "out.msh", "-o", out / "out.vtu", "--report", out / "r.json", "--seed", "0"]
-    if PICTURES:
-        args += ["--plot", out / "p.png", "--stages", out / "s.png"]
+    args = ["mesh", case, "-o", out / "out.msh", "-o", out / "out.vtu", "--report", out / "r.json", "--seed", "0",
+            "--plot", out / "p.png", "--stages", out / "s.png"]
     run = run_cli(*args, cwd=out)
     return {"run": run, "dir": out, "case": case}
 
@@ -87,7 +82,6 @@ def test_mesh_files_read_back_valid_with_named_groups(meshed: dict, name: str) -
         assert {"outer", "hole_1", "domain"} <= set(m.field_data)
 
 
-@needs_pictures
 def test_mesh_pictures_are_written(meshed: dict) -> None:
     assert _is_png(meshed["dir"] / "p.png")
     assert _is_png(meshed["dir"] / "s.png")
@@ -125,7 +119,7 @@ def test_check_flags_a_broken_mesh(meshed: dict, tmp_path: Path) -> None:
 
 def test_fields_prints_the_estimate(tmp_path: Path) -> None:
     case = case_file("annulus")
-    args = ["fields", case] + (["--plot", tmp_path / "f.png"] if PICTURES else [])
+    args = ["fields", case, "--plot", tmp_path / "f.png"]
     run = run_cli(*args)
     assert run.returncode == 0, run.stderr
     _clean(run)
@@ -133,11 +127,9 @@ def test_fields_prints_the_estimate(tmp_path: Path) -> None:
     assert "estimated elements (all-quad)" in run.stdout
     assert f"{est:,.0f}" in run.stdout
     assert "annulus: area 2.63894" in run.stdout
-    if PICTURES:
-        assert _is_png(tmp_path / "f.png")
+    assert _is_png(tmp_path / "f.png")
 
 
-@needs_pictures
 def test_fields_plot_on_every_case(tmp_path: Path) -> None:
     for case in case_paths():
         run = run_cli("fields", case, "--plot", tmp_path / f"{case.stem}.png")
@@ -201,8 +193,7 @@ def test_version_and_usage_exit_codes() -> None:
 
 def test_console_script_is_installed() -> None:
     exe = shutil.which("squarepack") or str(Path(sys.executable).parent / "squarepack")
-    if not Path(exe).exists():
-        pytest.skip("the squarepack script is not on PATH (package not pip-installed?)")
+    assert Path(exe).exists(), "the squarepack script is not installed (pip install . puts it beside python)"
     p = subprocess.run([exe, "--version"], capture_output=True, text=True, stdin=subprocess.DEVNULL)
     assert p.returncode == 0 and p.stdout.startswith("squarepack ")
 
@@ -236,8 +227,7 @@ def test_ctrl_c_stops_the_cli_cleanly(tmp_path: Path) -> None:
     finally:
         if p.poll() is None:
             p.kill()
-    if p.returncode == 0:
-        pytest.skip("the run finished before the signal arrived")
+    assert p.returncode != 0, "the run finished before the signal arrived: mesh a finer case"
     assert p.returncode == 130, err
     assert "Traceback" not in err and "panicked" not in err
     assert err.strip().splitlines() == ["squarepack: interrupted"]

@@ -47,7 +47,8 @@ def poly(*pts) -> dict:
 
 
 def xfail(reason: str):
-    return pytest.mark.xfail(strict=False, reason=reason)
+    """A known wrong message, strict: the day it is fixed, the mark must go (XPASS fails)."""
+    return pytest.mark.xfail(strict=True, reason=reason)
 
 
 # (id, the file's content, words of which at least one must be in the message (lower case))
@@ -79,7 +80,8 @@ BAD: list = [
         "polygon-two-distinct-nonadjacent",
         case_doc(domain=domain(poly((0, 0), (1, 0), (0, 0), (1, 0)))),
         ["distinct"],
-        marks=xfail("non-adjacent repeats: refused as 'zero area', not as 'fewer than 3 distinct points'"),
+        marks=xfail("geometry/spec.rs counts only adjacent repeats, so non-adjacent ones are refused "
+                    "as 'zero area', not as 'fewer than 3 distinct points'"),
     ),
     ("polygon-zero-area", case_doc(domain=domain(poly((0, 0), (1, 0), (2, 0)))), ["zero area"]),
     ("polygon-self-intersecting", case_doc(domain=domain(poly((0, 0), (2, 0), (2, 2), (1, -1), (0, 2)))),

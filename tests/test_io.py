@@ -173,7 +173,8 @@ def test_written_file_reads_back_the_same(
 
 
 def test_msh_opens_in_gmsh_with_its_physical_groups(tmp_path: Path, mesh: meshio.Mesh) -> None:
-    gmsh = pytest.importorskip("gmsh")
+    import gmsh  # .ci/run installs it: this read-back must run, never skip
+
     for name, fmt in (("mesh.msh", None), ("mesh22.msh", "msh22")):
         path = tmp_path / name
         write_mesh(mesh, path, fmt=fmt)

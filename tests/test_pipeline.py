@@ -127,12 +127,19 @@ def test_same_seed_gives_identical_arrays() -> None:
 
 
 def test_seed_is_the_only_randomness() -> None:
-    """A different seed may give a different mesh, but both are valid."""
-    path = case_file("plate_hole")
+    """The seed enters the mesh (two seeds, two meshes) and nothing else does (one seed, run
+    twice, one mesh); every mesh is valid. On vortex the quadtree fill after the lattice keeps
+    some of its jittered points; on plate_hole none survive, so the seed changes nothing there."""
+    path = case_file("vortex")
     g = reference_for(path)
     case = squarepack.load_case(path)
+    digests = {}
     for seed in (1, 12345):
-        check_result(squarepack.mesh(case, seed=seed), g)
+        first, again = squarepack.mesh(case, seed=seed), squarepack.mesh(case, seed=seed)
+        assert _digest(first) == _digest(again), f"seed {seed}: two runs, two meshes"
+        check_result(first, g)
+        digests[seed] = _digest(first)
+    assert digests[1] != digests[12345], "seeds 1 and 12345 give the same mesh: the seed does not enter"
 
 
 _DIGEST_SCRIPT = """
