@@ -255,27 +255,3 @@ fn deep_but_legal_nesting_evaluates() {
     let src = vec!["x"; 5000].join(" - ");
     check(&src, 1.0, 0.0, -4998.0);
 }
-
-/// Prints the time to sample a 1000×1000 grid; run with
-/// `cargo test -p squarepack-core --release --test expr_eval -- --ignored --nocapture`.
-#[test]
-#[ignore]
-fn timing_1000x1000_grid() {
-    let e = Expr::parse("min(0.12, 0.008 + 0.15*sqrt(max(0, max(-x, x - 1))^2 + y^2))").unwrap();
-    let n = 1000;
-    let xs: Vec<f64> = (0..n * n).map(|k| (k % n) as f64 / n as f64).collect();
-    let ys: Vec<f64> = (0..n * n).map(|k| (k / n) as f64 / n as f64).collect();
-    let mut out = vec![0.0; n * n];
-    let t = std::time::Instant::now();
-    let mut sum = 0.0;
-    for k in 0..n * n {
-        sum += e.eval(xs[k], ys[k]);
-    }
-    let serial = t.elapsed();
-    // The first call also starts rayon's thread pool; time the second.
-    e.eval_many(&xs, &ys, &mut out);
-    let t = std::time::Instant::now();
-    e.eval_many(&xs, &ys, &mut out);
-    let parallel = t.elapsed();
-    println!("1000x1000 grid: eval loop {serial:?}, eval_many {parallel:?} (checksum {sum:.6})");
-}

@@ -1,10 +1,10 @@
-//! Timings of steps 5–7 and the greedy-vs-matching comparison. Ignored by default; run once in
-//! release:
-//! `cargo test --release -p squarepack-core --test topo_bench -- --ignored --nocapture`
+//! Not a timing: the greedy and the matching merge side by side on lattices shaped like a
+//! packing's output — triangles left, ε_t of the quad-dominant mesh, and ε_t of the all-quad
+//! mesh after the split. `cargo bench -p squarepack-core --bench merge_modes` prints the table.
+//! (That matching never leaves more triangles than greedy is asserted in tests/topo_pipeline.)
 
+#[path = "../tests/topo_common/mod.rs"]
 mod topo_common;
-
-use std::time::Instant;
 
 use squarepack_core::merge::merge_triangles;
 use squarepack_core::split::split_all_quad;
@@ -14,53 +14,7 @@ use topo_common::*;
 
 type Field<'a> = &'a (dyn Fn(Point) -> f64 + Sync);
 
-fn secs(t: Instant) -> f64 {
-    t.elapsed().as_secs_f64()
-}
-
-#[test]
-#[ignore]
-fn topo_timings_on_jittered_lattices() {
-    println!("threads: {}", rayon::current_num_threads());
-    println!(
-        "{:>9} {:>6} {:>10} {:>8} {:>8} {:>10} {:>8}",
-        "nodes", "jitter", "triangles", "cdt s", "greedy s", "matching s", "split s"
-    );
-    for (m, jitter) in [(100usize, 0.15), (316, 0.15), (1000, 0.15), (1000, 0.45)] {
-        let inp = square_lattice(m, jitter, 42);
-        let t = Instant::now();
-        let tri = triangulate(&inp.points, &inp.loops).unwrap();
-        let t_cdt = secs(t);
-        let t = Instant::now();
-        let _g = merge_triangles(&inp.points, &tri, &|_| 0.0, MergeMode::Greedy);
-        let t_greedy = secs(t);
-        let t = Instant::now();
-        let qd = merge_triangles(&inp.points, &tri, &|_| 0.0, MergeMode::Matching);
-        let t_match = secs(t);
-        let t = Instant::now();
-        let mesh = split_all_quad(&inp.points, &inp.boundary, &qd, &inp.square_midpoint());
-        let t_split = secs(t);
-        assert_eq!(
-            mesh.quads.len(),
-            4 * qd.quads.len() + 3 * qd.triangles.len()
-        );
-        println!(
-            "{:>9} {:>6} {:>10} {:>8.3} {:>8.3} {:>10.3} {:>8.3}",
-            inp.points.len(),
-            jitter,
-            tri.triangles.len(),
-            t_cdt,
-            t_greedy,
-            t_match,
-            t_split
-        );
-    }
-}
-
-/// Triangles left and ε_t of the quad-dominant mesh, greedy against matching.
-#[test]
-#[ignore]
-fn greedy_versus_matching() {
+fn main() {
     let field_30 = |_: Point| 30f64.to_radians();
     let flat = |_: Point| 0.0;
     let cases: Vec<(&str, Input, Field)> = vec![
