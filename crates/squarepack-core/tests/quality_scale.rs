@@ -1,8 +1,8 @@
-//! The report at 10^6 elements: fast enough to run on every mesh, and the same bits each run.
+//! The report at 10^6 elements: valid, and the same bits each run and on any number of threads
+//! (its speed: benches/quality.rs).
 
 use squarepack_core::quality::{report, Reference};
 use squarepack_core::Point;
-use std::time::Instant;
 
 /// A jittered n × n grid on the unit square: interior nodes moved by up to `jitter` cells in
 /// each direction with a fixed-seed LCG, so the mesh stays valid but every measure is non-trivial.
@@ -62,7 +62,7 @@ fn jittered_grid_is_valid_and_irregular() {
 }
 
 #[test]
-fn million_quads_fast_and_deterministic() {
+fn million_quads_report_the_same_bits_on_any_thread_count() {
     let n = 1000;
     let (p, q) = jittered_grid(n, 0.2);
     let cross = |p: Point| 0.3 * p[0];
@@ -75,15 +75,7 @@ fn million_quads_fast_and_deterministic() {
         holes: 0,
         scale: 2f64.sqrt(),
     };
-    let t = Instant::now();
     let a = report(&p, &q, &[], &reference);
-    let elapsed = t.elapsed();
-    println!(
-        "quality report of {} quads: {:.2} s on {} threads",
-        q.len(),
-        elapsed.as_secs_f64(),
-        rayon::current_num_threads()
-    );
     assert!(a.valid, "{:?}", a.problems);
     let b = report(&p, &q, &[], &reference);
     assert_eq!(

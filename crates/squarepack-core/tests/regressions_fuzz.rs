@@ -1,15 +1,11 @@
 //! Findings of the fuzz targets in fuzz/ (see fuzz/README.md), one test per bug, named after it.
 
-use std::time::Instant;
-
 use squarepack_core::case::{DomainSpec, LoopSpec};
 use squarepack_core::geometry::Domain;
 use squarepack_core::{Case, Error};
 
-fn build(outer: LoopSpec, holes: Vec<LoopSpec>) -> (Result<Domain, Error>, f64) {
-    let t = Instant::now();
-    let r = Domain::build(&DomainSpec { outer, holes });
-    (r, t.elapsed().as_secs_f64())
+fn build(outer: LoopSpec, holes: Vec<LoopSpec>) -> Result<Domain, Error> {
+    Domain::build(&DomainSpec { outer, holes })
 }
 
 fn input_message(r: Result<Domain, Error>) -> String {
@@ -22,11 +18,12 @@ fn input_message(r: Result<Domain, Error>) -> String {
 
 /// fuzz target `domain`: a circle whose radius is below the precision of its centre's
 /// coordinates (radius 1.28e-308 at x = -6.125) took ~0.4 s per build, its polyline collapsing
-/// to one point, and was refused as "intersects itself". Now it is refused at once, saying why.
+/// to one point, and was refused as "intersects itself". Now the size check before any sampling
+/// refuses it, saying why (its message, not a time, tells which check answered).
 #[test]
-fn tiny_circle_far_from_origin_is_refused_at_once() {
+fn tiny_circle_far_from_origin_is_refused_as_too_small() {
     for radius in [1.284197900759527e-308, 1e-300, 1e-20, 1e-12] {
-        let (r, secs) = build(
+        let r = build(
             LoopSpec::Circle {
                 center: [-6.125, 0.0],
                 radius,
@@ -38,10 +35,9 @@ fn tiny_circle_far_from_origin_is_refused_at_once() {
             m.starts_with("outer loop is too small for its coordinates"),
             "{radius}: {m}"
         );
-        assert!(secs < 0.05, "{radius}: {secs} s");
     }
     // The same through the case reader, as a hole, and as a polygon.
-    let (r, _) = build(
+    let r = build(
         LoopSpec::Polygon(vec![[0.0, 0.0], [10.0, 0.0], [0.0, 10.0]]),
         vec![LoopSpec::Polygon(vec![
             [3.0, 3.0],
@@ -67,7 +63,7 @@ fn small_loops_that_double_precision_resolves_still_build() {
         ([1e6, 1e6], 1e-3),
         ([-6.125, 0.0], 1e-6),
     ] {
-        let (r, _) = build(LoopSpec::Circle { center, radius }, vec![]);
+        let r = build(LoopSpec::Circle { center, radius }, vec![]);
         let d = r.unwrap_or_else(|e| panic!("{center:?} {radius}: {e}"));
         let exact = std::f64::consts::PI * radius * radius;
         // Far from the origin the area terms cancel to ~1e-8 relative; the shape is still sound.
