@@ -1,9 +1,8 @@
 """squarepack.plot on synthetic arrays: every drawing lands in a real, non-empty file of the
-right type, and a 10^6-element mesh draws in seconds (timing printed; run with -s to see)."""
+right type, a 10^6-element mesh included (never timed here)."""
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import numpy as np
@@ -159,19 +158,12 @@ def test_stages_reject_unknown_extension(tmp_path: Path) -> None:
         plot_stages(tmp_path / "x.gif", [("a", lambda ax: None)])
 
 
-def test_million_elements_draw_in_seconds(tmp_path: Path) -> None:
+def test_million_elements_draw_to_files(tmp_path: Path) -> None:
     points, quads = grid(1000)
-    t0 = time.perf_counter()
     fig = Figure(figsize=(8, 8))
     plot_mesh(fig.subplots(), points, quads, None, SQUARE)
     fig.savefig(tmp_path / "big.png", dpi=100)
-    t1 = time.perf_counter()
     fig = Figure(figsize=(10, 5))
     plot_quality(fig, points, quads, points[quads[:, 0], 0], "x")
     fig.savefig(tmp_path / "big_quality.png", dpi=100)
-    t2 = time.perf_counter()
-    print(
-        f"\n[plot speed] {len(quads)} quads: plot_mesh + png {t1 - t0:.2f} s, "
-        f"plot_quality + png {t2 - t1:.2f} s"
-    )
     assert_file(tmp_path / "big.png")
