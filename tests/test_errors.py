@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import squarepack
-from conftest import run_cli
+from conftest import case_file, run_cli
 
 SQUARE = [[0, 0], [1, 0], [1, 1], [0, 1]]
 
@@ -47,7 +47,8 @@ def poly(*pts) -> dict:
 
 
 def xfail(reason: str):
-    return pytest.mark.xfail(strict=False, reason=reason)
+    """A known wrong message, strict: the day it is fixed, the mark must go (XPASS fails)."""
+    return pytest.mark.xfail(strict=True, reason=reason)
 
 
 # (id, the file's content, words of which at least one must be in the message (lower case))
@@ -79,7 +80,8 @@ BAD: list = [
         "polygon-two-distinct-nonadjacent",
         case_doc(domain=domain(poly((0, 0), (1, 0), (0, 0), (1, 0)))),
         ["distinct"],
-        marks=xfail("non-adjacent repeats: refused as 'zero area', not as 'fewer than 3 distinct points'"),
+        marks=xfail("geometry/spec.rs counts only adjacent repeats, so non-adjacent ones are refused "
+                    "as 'zero area', not as 'fewer than 3 distinct points'"),
     ),
     ("polygon-zero-area", case_doc(domain=domain(poly((0, 0), (1, 0), (2, 0)))), ["zero area"]),
     ("polygon-self-intersecting", case_doc(domain=domain(poly((0, 0), (2, 0), (2, 2), (1, -1), (0, 2)))),
@@ -283,7 +285,7 @@ def test_error_types() -> None:
 
 
 def test_check_refuses_a_bad_mesh_file(tmp_path: Path) -> None:
-    case = Path(__file__).parents[1] / "examples" / "cases" / "plate_hole.json"
+    case = case_file("plate_hole")
     bad = tmp_path / "mesh.msh"
     bad.write_text("$MeshFormat\nthis is not gmsh\n")
     run = run_cli("check", case, bad)
