@@ -1,4 +1,4 @@
-"""Typed stubs for `squarepack._core`, the compiled binding (crates/squarepack-py/src/lib.rs).
+"""Typed stubs for `squarepack._core`, the compiled binding (crates/squarepack-py/src/).
 
 Arrays in are 1-D float64 and must be C-contiguous; arrays out are new numpy arrays.
 Use the Python layer (`squarepack.Case`, `squarepack.mesh`, `squarepack.prepare`) unless you
