@@ -25,6 +25,10 @@ BoolArray = npt.NDArray[np.bool_]
 #: ``progress(stage, iteration, max_iterations, cells, residual)``; return False to stop.
 ProgressCallback = Callable[[str, int, int, int, float], Optional[bool]]
 
+#: ``evaluate(x0, y0, h, nx, ny)``: a field's values at the nodes ``(x0 + i·h, y0 + j·h)`` of a
+#: grid, as a C-contiguous float64 array indexed ``[j, i]`` (or ``[j, i, k]`` for vectors).
+GridEvaluator = Callable[[float, float, float, int, int], FloatArray]
+
 class CoreCase:
     """A case as the core reads it (immutable)."""
 
@@ -44,14 +48,17 @@ class CoreCase:
         """``(path, array)`` when the size comes from a mesh file, else None."""
     def direction_file(self) -> Optional[tuple[str, str]]:
         """``(path, array)`` when the direction comes from a mesh file, else None."""
-    def field_grid(self, h: float) -> tuple[float, float, float, int, int]:
-        """A grid over the domain with spacing near `h`: ``(x0, y0, h, nx, ny)``.
+    def with_size_callable(self, evaluate: GridEvaluator) -> CoreCase:
+        """This case with d from `evaluate`, which gives an (ny, nx) float64 array of sizes at the
+        nodes of each grid the core asks for (chosen and checked as for a size expression).
 
-        Raises InputError if `h` is not finite and > 0 or the domain is invalid."""
-    def with_size_grid(self, x0: float, y0: float, h: float, values: FloatArray) -> CoreCase:
-        """This case with d given as values of shape (ny, nx) on the grid (x0, y0, h)."""
-    def with_direction_grid(self, x0: float, y0: float, h: float, values: FloatArray) -> CoreCase:
-        """This case with the cross angle (radians) of shape (ny, nx) on the grid (x0, y0, h)."""
+        Raises InputError (or what `evaluate` raised)."""
+    def with_direction_callable(self, evaluate: GridEvaluator) -> CoreCase:
+        """This case with the direction from `evaluate`, which gives an (ny, nx, 2) float64 array
+        of vectors at the nodes of the grid the core asks for (checked as for a vector
+        expression: non-finite values inside the domain and vanishing regions are refused).
+
+        Raises InputError (or what `evaluate` raised)."""
 
 class Prepared:
     """The validated domain and fields of a case (no mesh yet)."""

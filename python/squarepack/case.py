@@ -16,12 +16,6 @@ LoopLike = Union[np.ndarray, Sequence[Sequence[float]], dict, str, Any]
 SizeLike = Union[float, int, str, dict, Callable[..., Any]]
 DirectionLike = Union[str, float, int, dict, Sequence[Any], Callable[..., Any]]
 
-#: Nodes across the domain of the probe that finds the smallest size of a callable.
-PROBE_NODES = 256
-#: Grid nodes per smallest size when a callable is sampled (as the core does for expressions).
-NODES_PER_SIZE = 2.0
-
-
 class Case:
     """A 2D domain, a node-spacing field d(x) and a direction field v(x).
 
@@ -194,16 +188,13 @@ def _direction_spec(direction: DirectionLike) -> Any:
     return {"samples": [[_num(float(v)) for v in s] for s in seq]}
 
 
-def _domain_extent(core: "_core.CoreCase") -> float:
-    x0, y0, h, nx, ny = core.field_grid(1e300)
-    return max(nx, ny) * h
-
-
-def _evaluate(fn: Callable[..., Any], grid: tuple, what: str) -> Any:
-    x0, y0, h, nx, ny = grid
+def _grid_points(x0: float, y0: float, h: float, nx: int, ny: int) -> tuple[np.ndarray, np.ndarray]:
     xs = x0 + h * np.arange(nx)
     ys = y0 + h * np.arange(ny)
-    X, Y = np.meshgrid(xs, ys)
+    return np.meshgrid(xs, ys)
+
+
+def _call(fn: Callable[..., Any], X: np.ndarray, Y: np.ndarray, what: str) -> Any:
     try:
         return fn(X, Y)
     except Exception as e:  # the user's code: report it as their input's problem
@@ -211,60 +202,50 @@ def _evaluate(fn: Callable[..., Any], grid: tuple, what: str) -> Any:
 
 
 def _as_grid_values(v: Any, shape: tuple, what: str) -> np.ndarray:
-    arr = np.broadcast_to(np.asarray(v, dtype=float), shape)
-    return np.ascontiguousarray(arr)
+    """The callable's answer as float64 node values of `shape`; an InputError names `what`."""
+    try:
+        arr = np.asarray(v, dtype=float)
+    except (TypeError, ValueError) as e:
+        raise InputError(
+            f"{what}: the callable must return numbers (an array like its x and y), "
+            f"got {type(v).__name__}: {e}"
+        ) from None
+    try:
+        return np.ascontiguousarray(np.broadcast_to(arr, shape))
+    except ValueError:
+        raise InputError(
+            f"{what}: the callable returned an array of shape {arr.shape} for points of shape {shape}"
+        ) from None
 
 
 def _sample_size(core: "_core.CoreCase", fn: Callable[..., Any]) -> "_core.CoreCase":
-    probe = core.field_grid(_domain_extent(core) / PROBE_NODES)
-    v = _as_grid_values(_evaluate(fn, probe, "size"), (probe[4], probe[3]), "size")
-    good = v[np.isfinite(v) & (v > 0)]
-    if good.size == 0:
-        raise InputError("size: the callable gives no finite positive value over the domain")
-    grid = core.field_grid(float(good.min()) / NODES_PER_SIZE)
-    v = _as_grid_values(_evaluate(fn, grid, "size"), (grid[4], grid[3]), "size")
-    return core.with_size_grid(grid[0], grid[1], grid[2], v)
+    """The core picks the grids (as for a size expression) and checks the values."""
 
+    def evaluate(x0: float, y0: float, h: float, nx: int, ny: int) -> np.ndarray:
+        X, Y = _grid_points(x0, y0, h, nx, ny)
+        return _as_grid_values(_call(fn, X, Y, "size"), X.shape, "size")
 
-#: As the core does for vector expressions: a vector shorter than this fraction of the largest
-#: vanishes, and more than this many vanishing grid nodes inside the domain make a region.
-VANISHING_FRACTION = 1e-9
-VANISHING_REGION_NODES = 4
-
-
-def _refuse_vanishing(core: "_core.CoreCase", grid: tuple, magnitude: np.ndarray) -> None:
-    """A vector callable that vanishes over a region of the domain defines no direction there."""
-    x0, y0, h, nx, ny = grid
-    if not np.all(np.isfinite(magnitude)):
-        return  # the non-finite check below names it
-    small = magnitude <= VANISHING_FRACTION * float(magnitude.max(initial=0.0))
-    if small.sum() <= VANISHING_REGION_NODES:
-        return
-    jj, ii = np.nonzero(small)
-    xs, ys = x0 + h * ii, y0 + h * jj
-    # Only vanishing inside the domain counts: ask the core's domain (a constant direction is
-    # enough to build it).
-    probe = _core.prepare(core.with_direction_grid(x0, y0, h, np.zeros((ny, nx))), None)
-    inside = np.asarray(probe.contains(np.ascontiguousarray(xs, float), np.ascontiguousarray(ys, float)))
-    if inside.sum() > VANISHING_REGION_NODES:
-        k = int(np.argmax(inside))
-        raise InputError(
-            f"direction field: the callable's vector vanishes over a region around "
-            f"({xs[k]:.6f}, {ys[k]:.6f}) ({int(inside.sum())} grid nodes), where no direction is defined"
-        )
+    return core.with_size_callable(evaluate)
 
 
 def _sample_direction(core: "_core.CoreCase", fn: Callable[..., Any]) -> "_core.CoreCase":
-    grid = core.field_grid(_domain_extent(core) / 400)
-    out = _evaluate(fn, grid, "direction")
-    shape = (grid[4], grid[3])
-    if isinstance(out, tuple) and len(out) == 2:
-        vx = _as_grid_values(out[0], shape, "direction")
-        vy = _as_grid_values(out[1], shape, "direction")
-        _refuse_vanishing(core, grid, np.hypot(vx, vy))
-        angle = np.arctan2(vy, vx)
-    else:
-        angle = np.radians(_as_grid_values(out, shape, "direction"))
-    if not np.all(np.isfinite(angle)):
-        raise InputError("direction: the callable gives non-finite values")
-    return core.with_direction_grid(grid[0], grid[1], grid[2], np.ascontiguousarray(angle))
+    """Angles (degrees) or a pair (vx, vy) become vectors at the nodes of the grid the core
+    picks (as for a vector expression); the core refuses non-finite and vanishing vectors."""
+
+    def evaluate(x0: float, y0: float, h: float, nx: int, ny: int) -> np.ndarray:
+        X, Y = _grid_points(x0, y0, h, nx, ny)
+        out = _call(fn, X, Y, "direction")
+        if isinstance(out, (tuple, list)) and len(out) == 2:
+            vx = _as_grid_values(out[0], X.shape, "direction (vx)")
+            vy = _as_grid_values(out[1], X.shape, "direction (vy)")
+        elif isinstance(out, (tuple, list)):
+            raise InputError(
+                f"direction: the callable must return angles in degrees or a pair (vx, vy), "
+                f"got a {type(out).__name__} of {len(out)} items"
+            )
+        else:
+            theta = np.radians(_as_grid_values(out, X.shape, "direction"))
+            vx, vy = np.cos(theta), np.sin(theta)
+        return np.ascontiguousarray(np.stack([vx, vy], axis=-1))
+
+    return core.with_direction_callable(evaluate)

@@ -1,11 +1,9 @@
-//! `CoreCase`: a case as the core reads it, and its fields given on grids.
+//! `CoreCase`: a case as the core reads it, and its fields given by Python callables.
 
-use crate::errors::{guarded, InputError};
-use numpy::PyReadonlyArray2;
+use crate::callable;
+use crate::errors::guarded;
 use pyo3::prelude::*;
 use squarepack_core::case::{DirectionSpec, SizeSpec};
-use squarepack_core::fields::{grid_over, Grid, GridValues, MAX_GRID_NODES};
-use squarepack_core::geometry::Domain;
 use squarepack_core::Case;
 
 /// A case as the core reads it.
@@ -47,61 +45,19 @@ impl PyCase {
             _ => None,
         }
     }
-    /// A grid over the domain with spacing near `h`: (x0, y0, h, nx, ny), for sampling callables.
-    fn field_grid(&self, h: f64) -> PyResult<(f64, f64, f64, usize, usize)> {
-        if !(h.is_finite() && h > 0.0) {
-            return Err(InputError::new_err(format!(
-                "grid spacing must be > 0, got {h}"
-            )));
-        }
-        let domain = guarded(|| Domain::build(&self.inner.domain))?;
-        let g = grid_over(&domain, h, MAX_GRID_NODES);
-        Ok((g.origin[0], g.origin[1], g.h, g.nx, g.ny))
-    }
-    /// This case with d given as values (ny, nx) on the grid (x0, y0, h).
-    fn with_size_grid(
-        &self,
-        x0: f64,
-        y0: f64,
-        h: f64,
-        values: PyReadonlyArray2<f64>,
-    ) -> PyResult<PyCase> {
-        let g = grid_values(x0, y0, h, values)?;
+    /// This case with d from `evaluate(x0, y0, h, nx, ny)`, an (ny, nx) array of sizes at the
+    /// nodes of each grid the core asks for (chosen as for a size expression).
+    fn with_size_callable(&self, py: Python<'_>, evaluate: Py<PyAny>) -> PyResult<PyCase> {
         let mut inner = self.inner.clone();
-        inner.size = SizeSpec::Grid(g);
+        inner.size = SizeSpec::Grid(callable::size_grid(py, &self.inner, &evaluate)?);
         Ok(PyCase { inner })
     }
-    /// This case with the cross angle (radians) given on the grid (x0, y0, h).
-    fn with_direction_grid(
-        &self,
-        x0: f64,
-        y0: f64,
-        h: f64,
-        values: PyReadonlyArray2<f64>,
-    ) -> PyResult<PyCase> {
-        let g = grid_values(x0, y0, h, values)?;
+    /// This case with the direction from `evaluate(x0, y0, h, nx, ny)`, an (ny, nx, 2) array of
+    /// vectors at the nodes of the grid the core asks for (as for a vector expression).
+    fn with_direction_callable(&self, py: Python<'_>, evaluate: Py<PyAny>) -> PyResult<PyCase> {
         let mut inner = self.inner.clone();
-        inner.direction = DirectionSpec::Grid(g);
+        inner.direction =
+            DirectionSpec::Grid(callable::direction_grid(py, &self.inner, &evaluate)?);
         Ok(PyCase { inner })
     }
-}
-
-fn grid_values(x0: f64, y0: f64, h: f64, values: PyReadonlyArray2<f64>) -> PyResult<GridValues> {
-    let view = values.as_array();
-    let (ny, nx) = view.dim();
-    if nx < 2 || ny < 2 || h.is_nan() || h <= 0.0 {
-        return Err(InputError::new_err(
-            "a field grid needs at least 2×2 nodes and a spacing > 0",
-        ));
-    }
-    let values: Vec<f64> = view.iter().copied().collect();
-    Ok(GridValues {
-        grid: Grid {
-            origin: [x0, y0],
-            h,
-            nx,
-            ny,
-        },
-        values,
-    })
 }

@@ -3,6 +3,7 @@
 //! becomes a `MeshError` instead of crossing into Python.
 
 mod arrays;
+mod callable;
 mod case;
 mod errors;
 mod prepared;

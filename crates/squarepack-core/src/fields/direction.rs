@@ -255,7 +255,7 @@ fn from_vectors(domain: &Domain, grid: Grid, v: Vec<[f64; 2]>, what: &str) -> Re
     {
         let p = grid.node(k % grid.nx, k / grid.nx);
         return Err(Error::input(format!(
-            "direction field: {what} is not finite at ({:.6}, {:.6}) inside the domain",
+            "direction field: {what} is non-finite at ({:.6}, {:.6}) inside the domain",
             p[0], p[1]
         )));
     }
@@ -438,4 +438,26 @@ fn solve_dense(a: &mut [f64], b: &mut [f64], m: usize) -> Option<Vec<f64>> {
         x[row] = acc / a[row * m + row];
     }
     Some(x)
+}
+
+/// The grid a direction field given by the caller (a Python callable) is sampled on: a vector
+/// expression's grid over a domain whose smallest size is `d_min`.
+pub fn caller_grid(domain: &Domain, d_min: f64) -> Grid {
+    grid_over(domain, d_min / NODES_PER_SPACING, MAX_DIRECTION_GRID_NODES)
+}
+
+/// Cross angles (radians) at the nodes of `grid` from the caller's vectors there, by a vector
+/// expression's rules: a non-finite vector inside the domain or a region where the vectors
+/// vanish is refused, isolated zeros and the outside are filled from their neighbours.
+pub fn angles_from_vectors(
+    domain: &Domain,
+    grid: Grid,
+    v: Vec<[f64; 2]>,
+    what: &str,
+) -> Result<super::GridValues> {
+    let Repr::Grid { grid, c, s } = from_vectors(domain, grid, v, what)?.repr else {
+        unreachable!("a vector field is stored on its grid")
+    };
+    let values = c.iter().zip(&s).map(|(c, s)| s.atan2(*c) / 4.0).collect();
+    Ok(super::GridValues { grid, values })
 }

@@ -207,3 +207,30 @@ fn checked_range(grid: &Grid, values: &[f64], inside: &[bool], what: &str) -> Re
     }
     Ok((min, max))
 }
+
+/// The size field of a function only the caller can evaluate (a Python callable): `f` gives
+/// its values at the nodes of each grid asked for, and the grids are chosen and the values
+/// checked as for an expression, fine enough for a packing at d. Returns the caller's values on
+/// the grid the field ends on, as they came (outside the domain too: `SizeSpec::Grid` fills
+/// what it cannot use, as for any grid).
+pub fn sample_by_caller(
+    domain: &Domain,
+    f: &(dyn Fn(&Grid) -> Vec<f64> + Sync),
+    what: &str,
+) -> Result<GridValues> {
+    // `sample` asks for one grid at a time, the one it ends on last.
+    let last = std::sync::Mutex::new(None);
+    let recorded = |grid: &Grid| {
+        let values = f(grid);
+        *last.lock().expect("not poisoned") = Some(GridValues {
+            grid: *grid,
+            values: values.clone(),
+        });
+        values
+    };
+    SizeField::sample(domain, &recorded, 1.0 / NODES_PER_SPACING, what)?;
+    Ok(last
+        .into_inner()
+        .expect("not poisoned")
+        .expect("a sampled size field asked for a grid"))
+}
