@@ -112,6 +112,9 @@ class MeshResult:
     @property
     def node_arclength(self) -> FloatArray:
         """(n,) arc length along its loop of each boundary node, NaN inside."""
+    def boundary_edges(self) -> tuple[IndexArray, IndexArray]:
+        """Element sides no other element shares, (e, 2) as their element runs them (quads'
+        before triangles'), and the loop index of each, (e,) (−1 for none)."""
     @property
     def loop_names(self) -> list[str]: ...
     @property
@@ -170,3 +173,12 @@ def generate(
     and its domain and fields where the case leaves them unchanged).
 
     Raises InputError, MeshError, or KeyboardInterrupt (Ctrl-C or the callback returned False)."""
+
+def face_cells(
+    centres: FloatArray, sides: FloatArray, angles: FloatArray, is_boundary: BoolArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The face cells of a packing given as arrays, (n, 2) centres and (n,) sides, angles and
+    boundary flags: centres, sides and angles of the cells that are not on the boundary, as the
+    core picks them from a previous result for a warm start.
+
+    Raises InputError when the arrays differ in length or a centre is not finite."""

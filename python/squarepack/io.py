@@ -26,8 +26,13 @@ from typing import IO
 
 import meshio
 import numpy as np
-from meshio._helpers import _writer_map, extension_to_filetypes
-from meshio.gmsh.common import _meshio_to_gmsh_order, _meshio_to_gmsh_type
+from meshio import extension_to_filetypes
+
+#: meshio's format names, from its public extension table.
+_MESHIO_FORMATS = frozenset(name for names in extension_to_filetypes.values() for name in names)
+#: Gmsh element type of each cell type our msh 4.1 writer writes (linear cells, whose node
+#: order is the same in Gmsh and meshio).
+_GMSH_TYPE = {"vertex": 15, "line": 1, "triangle": 2, "quad": 3}
 
 DOMAIN_GROUP = "domain"
 """Name of the 2D physical group / cell set holding every element."""
@@ -143,7 +148,7 @@ def to_meshio(
 
 def supported_formats() -> list[str]:
     """Format names :func:`write_mesh` accepts as ``fmt``."""
-    return sorted(_MSH_FORMATS | _MSH22_FORMATS | _INP_FORMATS | set(_writer_map))
+    return sorted(_MSH_FORMATS | _MSH22_FORMATS | _INP_FORMATS | _MESHIO_FORMATS)
 
 
 def _format_for(path: Path, fmt: str | None) -> str:
@@ -156,7 +161,7 @@ def _format_for(path: Path, fmt: str | None) -> str:
             return "gmsh22"
         if key in _INP_FORMATS:
             return "inp"
-        if key in _writer_map:
+        if key in _MESHIO_FORMATS:
             return key
         if "." + key in extension_to_filetypes:
             return extension_to_filetypes["." + key][0]
@@ -322,11 +327,11 @@ def _write_msh41(mesh: meshio.Mesh, path: Path) -> None:
         fh.write(f"$Elements\n{len(blocks)} {total} 1 {total}\n")
         first = 1
         for dim, tag, kind, data in blocks:
-            if kind not in _meshio_to_gmsh_type:
-                raise ValueError(f"Gmsh has no element type for meshio cell type {kind!r}")
-            fh.write(f"{dim} {tag} {_meshio_to_gmsh_type[kind]} {len(data)}\n")
+            if kind not in _GMSH_TYPE:
+                raise ValueError(f"the msh 4.1 writer has no element type for cell type {kind!r}")
+            fh.write(f"{dim} {tag} {_GMSH_TYPE[kind]} {len(data)}\n")
             ids = np.arange(first, first + len(data)).reshape(-1, 1)
-            _savetxt(fh, np.hstack([ids, _meshio_to_gmsh_order(kind, data) + 1]), "%d")
+            _savetxt(fh, np.hstack([ids, np.asarray(data) + 1]), "%d")
             first += len(data)
         fh.write("$EndElements\n")
 

@@ -63,8 +63,17 @@ def warm_cells(previous: PackingLike) -> WarmCells:
                 f"a warm start must be an (n, 2) array of cell centres, got shape {pts.shape}"
             )
         return np.ascontiguousarray(pts), None, None
-    face = ~data["is_boundary"]
-    return tuple(np.ascontiguousarray(data[k][face]) for k in ("centres", "sides", "angles"))
+    return _face_cells(data)
+
+
+def _face_cells(data: dict[str, Any]) -> WarmCells:
+    """The core's choice of the cells a warm start starts from (boundary cells left out)."""
+    return _core.face_cells(
+        np.ascontiguousarray(data["centres"], float),
+        np.ascontiguousarray(data["sides"], float),
+        np.ascontiguousarray(data["angles"], float),
+        np.ascontiguousarray(data["is_boundary"], bool),
+    )
 
 
 def remesh(
@@ -202,5 +211,4 @@ def read_packing(path: Union[str, os.PathLike]) -> dict[str, Any]:
 
 def load_packing(path: Union[str, os.PathLike]) -> np.ndarray:
     """The (n, 2) face-cell centres of a packing file, ready for ``mesh(..., warm_start=)``."""
-    d = read_packing(path)
-    return np.ascontiguousarray(d["centres"][~d["is_boundary"]])
+    return _face_cells(read_packing(path))[0]

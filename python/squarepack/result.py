@@ -161,8 +161,8 @@ class Result:
         return self._core.kind
 
     def boundary_edges(self) -> tuple[np.ndarray, np.ndarray]:
-        """Edges used by one element, (e, 2), and the loop index of each, (e,)."""
-        return boundary_edges(self.quads, self.triangles, self.node_loop)
+        """Edges used by one element, (e, 2), and the loop index of each, (e,) (from the core)."""
+        return self._core.boundary_edges()
 
     def to_meshio(self) -> Any:
         """A meshio.Mesh with the boundary loops as named physical groups / node sets."""
@@ -194,22 +194,3 @@ class Result:
             f"{len(self.triangles)} triangles, valid={self.report.get('valid')})"
         )
 
-
-def boundary_edges(quads: np.ndarray, triangles: np.ndarray, node_loop: Optional[np.ndarray] = None) -> tuple[np.ndarray, np.ndarray]:
-    """Edges used by exactly one element (in the element's direction) and their loop."""
-    parts = []
-    for cells, n in ((quads, 4), (triangles, 3)):
-        cells = np.asarray(cells, dtype=np.int64).reshape(-1, n)
-        if len(cells):
-            parts.append(np.stack([cells, np.roll(cells, -1, axis=1)], axis=2).reshape(-1, 2))
-    if not parts:
-        return np.zeros((0, 2), np.int64), np.zeros(0, np.int64)
-    e = np.concatenate(parts)
-    key = np.sort(e, axis=1)
-    _, inv, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
-    once = counts[inv.ravel()] == 1
-    edges = e[once]
-    if node_loop is None:
-        return edges, np.zeros(len(edges), np.int64)
-    loop = np.maximum(np.asarray(node_loop)[edges[:, 0]], np.asarray(node_loop)[edges[:, 1]])
-    return edges, loop

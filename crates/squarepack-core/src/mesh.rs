@@ -29,3 +29,37 @@ impl Mesh {
         self.quads.len() + self.triangles.len()
     }
 }
+
+impl Mesh {
+    /// The element sides no other element shares (each as its element runs it, quads' before
+    /// triangles', in element order), and the loop each lies on: the larger loop index of its
+    /// two nodes, `None` when neither is on the boundary. Output files name their boundary
+    /// groups by it.
+    pub fn boundary_edges(&self) -> Vec<([u32; 2], Option<u32>)> {
+        fn sides(v: &[u32]) -> impl Iterator<Item = [u32; 2]> + '_ {
+            (0..v.len()).map(move |k| [v[k], v[(k + 1) % v.len()]])
+        }
+        let all = || {
+            let quads = self.quads.iter().flat_map(|q| sides(q));
+            quads.chain(self.triangles.iter().flat_map(|t| sides(t)))
+        };
+        let key = |[a, b]: [u32; 2]| (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
+        let mut keys: Vec<u64> = all().map(key).collect();
+        keys.sort_unstable();
+        let used_once = |k: u64| {
+            let first = keys.partition_point(|&x| x < k);
+            keys.get(first + 1) != Some(&k)
+        };
+        let loop_of = |n: u32| self.boundary.get(n as usize).copied().flatten();
+        all()
+            .filter(|&e| used_once(key(e)))
+            .map(|e| {
+                let l = match (loop_of(e[0]), loop_of(e[1])) {
+                    (Some(a), Some(b)) => Some(a.loop_id.max(b.loop_id)),
+                    (a, b) => a.or(b).map(|p| p.loop_id),
+                };
+                (e, l)
+            })
+            .collect()
+    }
+}

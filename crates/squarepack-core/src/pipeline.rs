@@ -155,12 +155,10 @@ pub fn generate_unchecked(
     } = prepare_from(case, params, previous)?;
     lap("fields", &mut timings)?;
     let face_cells = previous.map(|p| {
-        let face: Vec<usize> = (0..p.packing.points.len())
-            .filter(|&i| p.packing.boundary[i].is_none())
-            .collect();
-        let pick = |v: &[f64]| face.iter().map(|&i| v[i]).collect::<Vec<f64>>();
-        let points: Vec<Point> = face.iter().map(|&i| p.packing.points[i]).collect();
-        (points, pick(&p.packing.side), pick(&p.packing.angle))
+        let packing = &p.packing;
+        crate::packing::warm::face_cells(&packing.points, &packing.side, &packing.angle, |i| {
+            packing.boundary[i].is_some()
+        })
     });
     let cells = match (warm_start, &face_cells) {
         (Some(Warm::Cells(w)), _) => Some(w),

@@ -17,7 +17,7 @@ use case::PyCase;
 use errors::{InputError, MeshError};
 use prepared::PyPrepared;
 use result::PyResult_;
-use run::{generate, prepare};
+use run::{face_cells, generate, prepare};
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -29,5 +29,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyResult_>()?;
     m.add_function(wrap_pyfunction!(prepare, m)?)?;
     m.add_function(wrap_pyfunction!(generate, m)?)?;
+    m.add_function(wrap_pyfunction!(face_cells, m)?)?;
     Ok(())
 }

@@ -55,6 +55,17 @@ impl PyResult_ {
                 .collect(),
         )
     }
+    /// Element sides no other element shares, (e, 2) as their element runs them, and the loop
+    /// index of each, (e,) (−1 for none).
+    fn boundary_edges<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyArray2<i64>>, Bound<'py, PyArray1<i64>>) {
+        let edges = self.inner.mesh.boundary_edges();
+        let sides: Vec<[u32; 2]> = edges.iter().map(|(e, _)| *e).collect();
+        let loops = edges.iter().map(|(_, l)| l.map_or(-1, i64::from)).collect();
+        (index_array(py, &sides), PyArray1::from_vec(py, loops))
+    }
     #[getter]
     fn loop_names(&self) -> Vec<String> {
         self.inner

@@ -1,11 +1,12 @@
 //! `prepare` and `generate`: the pipeline runs, with their warm-start arguments checked.
 
+use crate::arrays::points_array;
 use crate::case::PyCase;
 use crate::errors::{guarded, params_from, InputError};
 use crate::prepared::PyPrepared;
 use crate::progress::{in_pool, PyProgress};
 use crate::result::PyResult_;
-use numpy::{PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use squarepack_core::packing::WarmStart;
 use squarepack_core::pipeline::{self, Warm};
@@ -120,4 +121,49 @@ fn warm_points(a: PyReadonlyArray2<f64>) -> PyResult<Vec<[f64; 2]>> {
         return Err(InputError::new_err("warm_start has non-finite coordinates"));
     }
     Ok(pts)
+}
+
+/// The face cells of a packing given as arrays (a packing file): `centres` (n, 2), `sides`,
+/// `angles` and `is_boundary` (n,), boundary cells left out as the core leaves them out of a
+/// previous result.
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+pub(crate) fn face_cells<'py>(
+    py: Python<'py>,
+    centres: PyReadonlyArray2<f64>,
+    sides: PyReadonlyArray1<f64>,
+    angles: PyReadonlyArray1<f64>,
+    is_boundary: PyReadonlyArray1<bool>,
+) -> PyResult<(
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+)> {
+    let points = warm_points(centres)?;
+    let n = points.len();
+    let column = |a: &PyReadonlyArray1<f64>, what: &str| -> PyResult<Vec<f64>> {
+        let v: Vec<f64> = a.as_array().iter().copied().collect();
+        if v.len() != n {
+            return Err(InputError::new_err(format!(
+                "{what} has {} values for {n} cells",
+                v.len()
+            )));
+        }
+        Ok(v)
+    };
+    let (sides, angles) = (column(&sides, "sides")?, column(&angles, "angles")?);
+    let flags: Vec<bool> = is_boundary.as_array().iter().copied().collect();
+    if flags.len() != n {
+        return Err(InputError::new_err(format!(
+            "is_boundary has {} values for {n} cells",
+            flags.len()
+        )));
+    }
+    let (cells, sides, angles) =
+        squarepack_core::packing::warm::face_cells(&points, &sides, &angles, |i| flags[i]);
+    Ok((
+        points_array(py, &cells),
+        PyArray1::from_vec(py, sides),
+        PyArray1::from_vec(py, angles),
+    ))
 }

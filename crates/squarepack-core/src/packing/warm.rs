@@ -169,3 +169,20 @@ fn along_ray(fields: &Fieldview, c: Point, x: Point, m: f64) -> Point {
     }
     [c[0] + rho * e[0], c[1] + rho * e[1]]
 }
+
+/// The face cells of a packing, boundary cells left out, with their sides and cross angles:
+/// what a warm start starts from (the boundary is packed anew). `is_boundary(i)` tells cell i.
+pub fn face_cells(
+    points: &[Point],
+    sides: &[f64],
+    angles: &[f64],
+    is_boundary: impl Fn(usize) -> bool,
+) -> (Vec<Point>, Vec<f64>, Vec<f64>) {
+    let face: Vec<usize> = (0..points.len()).filter(|&i| !is_boundary(i)).collect();
+    let pick = |v: &[f64]| face.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+    (
+        face.iter().map(|&i| points[i]).collect(),
+        pick(sides),
+        pick(angles),
+    )
+}
