@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import numbers
 import os
 from typing import Any, Callable, Optional, Sequence, Union
 
@@ -20,8 +21,10 @@ class Case:
     """A 2D domain, a node-spacing field d(x) and a direction field v(x).
 
     outer, holes: loops, each an (n, 2) array of polygon vertices, ``{"circle": {...}}``,
-        ``{"svg": "M ... Z"}``, an SVG path string, or a shapely Polygon for ``outer`` (its
-        interiors become holes).
+        ``{"svg": "M ... Z"}``, an SVG path string, or a shapely geometry: a Polygon (for
+        ``outer`` its interiors become holes; for a hole its exterior is used), a
+        MultiPolygon of one part (for ``outer``; of several parts, for a hole: one hole each),
+        or a LinearRing.
     size: the target edge length of the output mesh: a number, an expression string in x and y
         (``"0.01 + 0.05*x"``), a callable ``f(x, y) -> array`` evaluated on numpy arrays,
         ``(meshio_mesh, "array")`` (a point or cell array of a previous analysis), or a grid
@@ -44,19 +47,16 @@ class Case:
         name: str = "case",
         description: str = "",
     ) -> None:
-        holes = list(holes)
+        outer_spec, hole_specs = _domain_loops(outer, holes)
         size = _field_object(size, "size")
         direction = _field_object(direction, "direction")
-        if _is_shapely_polygon(outer):
-            holes = [np.asarray(r.coords)[:-1] for r in outer.interiors] + holes
-            outer = np.asarray(outer.exterior.coords)[:-1]
         self._size_fn = size if callable(size) else None
         self._direction_fn = direction if callable(direction) else None
         doc = {
             "format": "squarepack-case/1",
             "name": name,
             "description": description,
-            "domain": {"outer": _loop_spec(outer, "outer"), "holes": [_loop_spec(h, f"holes[{k}]") for k, h in enumerate(holes)]},
+            "domain": {"outer": outer_spec, "holes": hole_specs},
             "size": 1.0 if self._size_fn else _size_spec(size),
             "direction": {"angle": 0} if self._direction_fn else _direction_spec(direction),
             "mesh": mesh,
@@ -139,8 +139,72 @@ def _field_object(spec: Any, kind: str) -> Any:
     return spec
 
 
-def _is_shapely_polygon(obj: Any) -> bool:
-    return type(obj).__name__ == "Polygon" and hasattr(obj, "exterior")
+def _geom_type(obj: Any) -> Optional[str]:
+    """A shapely geometry's type name ("Polygon", ...), None for anything else."""
+    kind = getattr(obj, "geom_type", None)
+    return kind if isinstance(kind, str) and hasattr(obj, "is_empty") else None
+
+
+def _ring(coords: Any, where: str) -> np.ndarray:
+    pts = np.asarray(coords, dtype=float)
+    if pts.ndim != 2 or len(pts) < 3:
+        raise InputError(f"{where}: the shapely ring is empty or has fewer than 3 points")
+    return pts[:, :2]
+
+
+def _domain_loops(outer: LoopLike, holes: Any) -> tuple[Any, list]:
+    """The JSON loop specs of ``outer`` and ``holes``, shapely geometries unpacked."""
+    kind = _geom_type(outer)
+    outer_holes: list = []
+    if kind == "MultiPolygon":
+        parts = list(outer.geoms)
+        if len(parts) != 1:
+            raise InputError(
+                f"outer: a MultiPolygon of {len(parts)} parts; several regions are not supported "
+                f"yet (mesh each part as its own case, e.g. Case(multi.geoms[k], ...))"
+            )
+        outer, kind = parts[0], "Polygon"
+    if kind == "Polygon":
+        if outer.is_empty:
+            raise InputError("outer: the shapely Polygon is empty")
+        outer_holes = [_ring(r.coords, f"outer: interior {k}") for k, r in enumerate(outer.interiors)]
+        outer = _ring(outer.exterior.coords, "outer: exterior")
+    elif kind is not None and kind not in ("LinearRing", "LineString"):
+        raise InputError(f"outer: a shapely {kind} is not a loop (give a Polygon)")
+    if isinstance(holes, (str, dict)) or _geom_type(holes) is not None:
+        raise InputError(f"holes: must be a list of loops, got one {type(holes).__name__} (wrap it in a list)")
+    if isinstance(holes, np.ndarray) and holes.ndim == 2:
+        raise InputError(f"holes: must be a list of loops, got one array of shape {holes.shape} (wrap it in a list)")
+    try:
+        given = list(holes)
+    except TypeError:
+        raise InputError(f"holes: must be a list of loops, got {type(holes).__name__}") from None
+    specs = [_loop_spec(h, f"outer: interior {k}") for k, h in enumerate(outer_holes)]
+    for k, hole in enumerate(given):
+        where = f"holes[{k}]"
+        kind = _geom_type(hole)
+        if kind == "MultiPolygon":
+            # Several parts are several holes.
+            for m, part in enumerate(hole.geoms):
+                specs.append(_loop_spec(_hole_exterior(part, f"{where}: part {m}"), f"{where}: part {m}"))
+            continue
+        if kind == "Polygon":
+            hole = _hole_exterior(hole, where)
+        elif kind is not None and kind not in ("LinearRing", "LineString"):
+            raise InputError(f"{where}: a shapely {kind} is not a loop (give a Polygon)")
+        specs.append(_loop_spec(hole, where))
+    return _loop_spec(outer, "outer"), specs
+
+
+def _hole_exterior(polygon: Any, where: str) -> np.ndarray:
+    if polygon.is_empty:
+        raise InputError(f"{where}: the shapely Polygon is empty")
+    if len(polygon.interiors):
+        raise InputError(
+            f"{where}: the shapely Polygon has {len(polygon.interiors)} interiors; an island "
+            f"inside a hole is not supported yet"
+        )
+    return _ring(polygon.exterior.coords, where)
 
 
 def _loop_spec(loop: LoopLike, where: str) -> Any:
@@ -148,7 +212,17 @@ def _loop_spec(loop: LoopLike, where: str) -> Any:
         return loop
     if isinstance(loop, str):
         return {"svg": loop}
-    pts = np.asarray(loop, dtype=float)
+    if _geom_type(loop) in ("LinearRing", "LineString"):
+        loop = _ring(loop.coords, where)
+    if loop is None or isinstance(loop, (bool, int, float)):
+        raise InputError(f"{where}: a loop must be an (n, 2) array of points, a dict or an SVG path, got {loop!r}")
+    try:
+        pts = np.asarray(loop, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(
+            f"{where}: a polygon loop must be an (n, 2) array of numbers; this "
+            f"{type(loop).__name__} cannot be read as one"
+        ) from None
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise InputError(f"{where}: a polygon loop must be an (n, 2) array of points, got shape {pts.shape}")
     if len(pts) > 1 and np.array_equal(pts[0], pts[-1]):
@@ -162,9 +236,9 @@ def _num(v: float) -> Any:
 
 
 def _size_spec(size: SizeLike) -> Any:
-    if isinstance(size, bool):
+    if isinstance(size, (bool, np.bool_)):
         raise InputError("size: must be a number, an expression string or a callable")
-    if isinstance(size, (int, float)):
+    if isinstance(size, numbers.Real):
         return _num(float(size))
     if isinstance(size, str):
         return {"expr": size}
@@ -176,16 +250,32 @@ def _size_spec(size: SizeLike) -> Any:
 def _direction_spec(direction: DirectionLike) -> Any:
     if isinstance(direction, str):
         return direction
-    if isinstance(direction, bool):
+    if isinstance(direction, (bool, np.bool_)):
         raise InputError("direction: a boolean is not a direction")
-    if isinstance(direction, (int, float)):
+    if isinstance(direction, numbers.Real):
         return {"angle": _num(float(direction))}
     if isinstance(direction, dict):
         return direction
-    seq = list(direction)
+    try:
+        seq = list(direction)
+    except TypeError:
+        raise InputError(
+            f"direction: must be 'boundary', an angle, a pair of expressions, a list of "
+            f"(x, y, degrees) samples or a callable, got {type(direction).__name__}"
+        ) from None
     if len(seq) == 2 and all(isinstance(e, str) for e in seq):
         return {"vector_expr": seq}
-    return {"samples": [[_num(float(v)) for v in s] for s in seq]}
+    return {"samples": [_sample(s, k) for k, s in enumerate(seq)]}
+
+
+def _sample(s: Any, k: int) -> list:
+    try:
+        row = [float(v) for v in s]
+    except (TypeError, ValueError):
+        row = []
+    if len(row) != 3:
+        raise InputError(f"direction: samples[{k}] must be (x, y, degrees) numbers, got {s!r}")
+    return [_num(v) for v in row]
 
 
 def _grid_points(x0: float, y0: float, h: float, nx: int, ny: int) -> tuple[np.ndarray, np.ndarray]:
@@ -204,12 +294,15 @@ def _call(fn: Callable[..., Any], X: np.ndarray, Y: np.ndarray, what: str) -> An
 def _as_grid_values(v: Any, shape: tuple, what: str) -> np.ndarray:
     """The callable's answer as float64 node values of `shape`; an InputError names `what`."""
     try:
-        arr = np.asarray(v, dtype=float)
-    except (TypeError, ValueError) as e:
+        arr = np.asarray(v)
+    except ValueError:  # ragged nested lists
+        arr = np.asarray(None)
+    if arr.dtype.kind not in "biuf":
+        kind = "complex numbers" if arr.dtype.kind == "c" else f"{type(v).__name__} (dtype {arr.dtype})"
         raise InputError(
-            f"{what}: the callable must return numbers (an array like its x and y), "
-            f"got {type(v).__name__}: {e}"
-        ) from None
+            f"{what}: the callable must return real numbers (an array like its x and y), got {kind}"
+        )
+    arr = arr.astype(float, copy=False)
     try:
         return np.ascontiguousarray(np.broadcast_to(arr, shape))
     except ValueError:

@@ -22,7 +22,7 @@ import numpy as np
 from . import _core
 from ._core import InputError
 from .case import Case
-from .result import Result, _params_json, mesh
+from .result import Result, _check_case, _params_json, mesh, progress_hook
 
 #: The format tag and version written into every packing file.
 PACKING_FORMAT = "squarepack-packing"
@@ -57,7 +57,13 @@ def warm_cells(previous: PackingLike) -> WarmCells:
     elif isinstance(previous, (str, os.PathLike)):
         data = read_packing(previous)
     else:
-        pts = np.asarray(previous, dtype=float)
+        try:
+            pts = np.asarray(previous, dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(
+                f"a warm start must be a Result, a packing file or an (n, 2) array of cell "
+                f"centres, got {type(previous).__name__}"
+            ) from None
         if pts.ndim != 2 or pts.shape[1] != 2:
             raise InputError(
                 f"a warm start must be an (n, 2) array of cell centres, got shape {pts.shape}"
@@ -118,23 +124,25 @@ def remesh(
         ):
             raise InputError(f"tolerance must be a number > 0, got {tolerance!r}")
         params.setdefault("packing", {})["tolerance"] = float(tolerance)
-    if isinstance(previous, Result):
-        # The whole previous run: the core reuses its domain and fields where the case left
-        # them as they were, and reads its cells, their sides and angles itself.
-        core = _core.generate(
-            new_case._core, json.dumps(params), progress, check, previous=previous._core
-        )
-    else:
-        warm, sides, angles = warm_cells(previous)
-        core = _core.generate(
-            new_case._core,
-            json.dumps(params),
-            progress,
-            check,
-            warm,
-            sides,
-            warm_angles=angles,
-        )
+    _check_case(new_case)
+    with progress_hook(progress) as hook:
+        if isinstance(previous, Result):
+            # The whole previous run: the core reuses its domain and fields where the case
+            # left them as they were, and reads its cells, their sides and angles itself.
+            core = _core.generate(
+                new_case._core, json.dumps(params), hook, check, previous=previous._core
+            )
+        else:
+            warm, sides, angles = warm_cells(previous)
+            core = _core.generate(
+                new_case._core,
+                json.dumps(params),
+                hook,
+                check,
+                warm,
+                sides,
+                warm_angles=angles,
+            )
     return Result(core)
 
 

@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import io
 import json
-from typing import Any, Callable, Optional
+import sys
+from typing import Any, Callable, Iterator, Optional, Union
 
 import numpy as np
 
 from . import _core
+from ._core import InputError
 from .case import Case
 
 ProgressHook = Callable[[str, int, int, int, float], Optional[bool]]
@@ -47,9 +51,36 @@ def prepare(case: Case, max_elements: float = 20e6) -> "Prepared":
 
 
 def _xy(x: Any, y: Any) -> tuple[np.ndarray, np.ndarray]:
-    x = np.ascontiguousarray(np.asarray(x, dtype=float).ravel())
-    y = np.ascontiguousarray(np.asarray(y, dtype=float).ravel())
-    return x, y
+    return _floats(x, "x").ravel(), _floats(y, "y").ravel()
+
+
+def _floats(a: Any, what: str) -> np.ndarray:
+    """`a` as a C-contiguous float64 array; an InputError names `what` when it holds no numbers."""
+    try:
+        arr = np.asarray(a)
+    except ValueError:  # ragged nested lists
+        arr = np.asarray(None)
+    if arr.dtype.kind not in "biuf":
+        raise InputError(f"{what}: must be an array of real numbers, got {type(a).__name__} (dtype {arr.dtype})")
+    return np.ascontiguousarray(arr, dtype=float)
+
+
+def _per_cell(a: Any, what: str, ncols: int = 0) -> Optional[np.ndarray]:
+    """A warm-start array: (n, ncols) when ncols, else (n,); None stays None."""
+    if a is None:
+        return None
+    arr = _floats(a, what)
+    want = "(n, 2)" if ncols else "(n,)"
+    if (arr.ndim != 2 or arr.shape[1] != ncols) if ncols else arr.ndim != 1:
+        raise InputError(f"{what}: must be an {want} array, got shape {arr.shape}")
+    return arr
+
+
+def _check_case(case: Any) -> None:
+    if not isinstance(case, Case):
+        raise InputError(
+            f"case: must be a squarepack.Case (from Case(...) or load_case), got {type(case).__name__}"
+        )
 
 
 class Prepared:
@@ -80,10 +111,19 @@ class Prepared:
 
     def quality(self, points: Any, quads: Any, triangles: Any) -> str:
         """The quality report (JSON text) of any mesh against this case."""
-        p = np.ascontiguousarray(np.asarray(points, dtype=float)[:, :2])
-        q = np.ascontiguousarray(np.asarray(quads, dtype=np.int64).reshape(-1, 4))
-        t = np.ascontiguousarray(np.asarray(triangles, dtype=np.int64).reshape(-1, 3))
-        return self._core.quality(p, q, t)
+        p = _floats(points, "points")
+        if p.ndim != 2 or p.shape[1] not in (2, 3):
+            raise InputError(f"points: must be an (n, 2) or (n, 3) array, got shape {p.shape}")
+        return self._core.quality(np.ascontiguousarray(p[:, :2]), _cells(quads, 4, "quads"), _cells(triangles, 3, "triangles"))
+
+
+def _cells(a: Any, n: int, what: str) -> np.ndarray:
+    arr = np.asarray(a)
+    if arr.size and arr.dtype.kind not in "iu":
+        raise InputError(f"{what}: must be an (m, {n}) array of node indices, got dtype {arr.dtype}")
+    if arr.size % n:
+        raise InputError(f"{what}: must be an (m, {n}) array of node indices, got shape {arr.shape}")
+    return np.ascontiguousarray(arr.reshape(-1, n), dtype=np.int64)
 
 
 def mesh(
@@ -96,7 +136,7 @@ def mesh(
     max_iterations: Optional[int] = None,
     smoothing: int = 10,
     integrator: Optional[str] = None,
-    progress: Optional[ProgressHook] = None,
+    progress: Union[bool, ProgressHook, None] = None,
     check: bool = True,
     warm_start: Optional[np.ndarray] = None,
     warm_sides: Optional[np.ndarray] = None,
@@ -106,30 +146,76 @@ def mesh(
 
     mesh: ``"all-quad"`` or ``"quad-dominant"`` (default: the case's own).
     seed: the only randomness (initial jitter); the same seed gives the same mesh.
-    progress: called as ``progress(stage, iteration, max_iterations, cells, residual)``;
-        returning ``False`` stops the run (so does Ctrl-C), raising KeyboardInterrupt.
+    progress: ``True`` for a progress bar (tqdm) on stderr, or a callable, called as ``progress(stage, iteration,
+        max_iterations, cells, residual)``; returning ``False`` stops the run (so does Ctrl-C),
+        raising KeyboardInterrupt.
     check: raise MeshError if the final mesh fails the validity check (default).
     warm_start: (n, 2) face-cell centres of a previous packing to start the dynamics from.
     warm_sides, warm_angles: (n,) the spacing and the cross angle (radians) each of those
         cells was packed at; with them a changed size or direction field is seen and the
         previous cells are carried to it before the dynamics (see :func:`squarepack.remesh`).
     """
+    _check_case(case)
     params = _params_json(mesh, seed, max_elements, merge, max_iterations, smoothing, integrator)
-    warm = None if warm_start is None else np.ascontiguousarray(warm_start, dtype=float)
-    def per_cell(a: Optional[np.ndarray]) -> Optional[np.ndarray]:
-        return None if a is None else np.ascontiguousarray(a, dtype=float)
+    warm = _per_cell(warm_start, "warm_start", 2)
+    sides, angles = _per_cell(warm_sides, "warm_sides"), _per_cell(warm_angles, "warm_angles")
+    with progress_hook(progress) as hook:
+        core = _core.generate(case._core, params, hook, check, warm, sides, warm_angles=angles)
+    return Result(core)
 
-    return Result(
-        _core.generate(
-            case._core,
-            params,
-            progress,
-            check,
-            warm,
-            per_cell(warm_sides),
-            warm_angles=per_cell(warm_angles),
+
+@contextlib.contextmanager
+def progress_hook(progress: Union[bool, ProgressHook, None]) -> Iterator[Optional[ProgressHook]]:
+    """The core's progress callback for ``progress=``: a callable as it is, ``True`` a tqdm
+    bar on stderr (closed when the run ends), ``None``/``False`` none."""
+    if progress is None or progress is False:
+        yield None
+    elif progress is True:
+        bar = _ProgressBar()
+        try:
+            yield bar
+        finally:
+            bar.close()
+    elif callable(progress):
+        yield progress
+    else:
+        raise InputError(
+            f"progress: must be True (a progress bar), a callable or None, got {type(progress).__name__}"
         )
-    )
+
+
+class _ProgressBar:
+    """The packing's iterations as a tqdm bar; the other stages as its description."""
+
+    def __init__(self) -> None:
+        from tqdm import tqdm
+
+        self._bar = tqdm(desc="fields", unit="it", file=sys.stderr, dynamic_ncols=True)
+
+    def __call__(self, stage: str, iteration: int, max_iterations: int, cells: int, residual: float) -> None:
+        bar = self._bar
+        if stage != "packing":
+            if bar.total is not None and bar.n < bar.total:
+                bar.total = bar.n  # the packing converged before its last iteration
+            bar.set_description(stage)
+            return
+        if bar.total != max_iterations:
+            bar.reset(total=max_iterations)
+            bar.set_description("packing")
+        bar.n = iteration
+        bar.set_postfix(cells=cells, residual=f"{residual:.1e}", refresh=False)
+        bar.refresh()
+
+    def close(self) -> None:
+        self._bar.close()
+
+
+#: Size (inches) and resolution of the picture a notebook shows of a Result.
+REPR_INCHES = (5.0, 5.0)
+REPR_DPI = 100
+#: Above this many elements the notebook picture shows only the boundary: drawing a million
+#: polygons takes longer than a notebook should wait to show a value.
+REPR_MAX_ELEMENTS = 200_000
 
 
 class Result:
@@ -182,11 +268,45 @@ class Result:
         tol = tolerance if tolerance is not None else 1e-4 * float(np.hypot(*(hi - lo)))
         return self._core.polylines(tol)
 
-    def angle_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        return self._core.angle_at(np.ascontiguousarray(x, float), np.ascontiguousarray(y, float))
+    def angle_at(self, x: Any, y: Any) -> np.ndarray:
+        """Cross angle in radians, in (−π/4, π/4], at points of any shape (flattened)."""
+        return self._core.angle_at(*_xy(x, y))
 
-    def size_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        return self._core.size_at(np.ascontiguousarray(x, float), np.ascontiguousarray(y, float))
+    def size_at(self, x: Any, y: Any) -> np.ndarray:
+        return self._core.size_at(*_xy(x, y))
+
+    def plot(self, ax: Any = None, *, boundary: bool = True, **style: Any) -> Any:
+        """Draw the mesh (quads, triangles in a second colour, and the true boundary when
+        ``boundary``) on ``ax``, a new figure's axes when None; returns the axes. ``style``:
+        ``quad_color``, ``triangle_color``, ``edge_color`` as for :func:`squarepack.plot.plot_mesh`."""
+        from .plot import plot_mesh
+
+        if ax is None:
+            import matplotlib.pyplot as plt
+
+            _, ax = plt.subplots(figsize=REPR_INCHES)
+        plot_mesh(ax, self.points, self.quads, self.triangles, self.polylines() if boundary else None, **style)
+        return ax
+
+    def _repr_png_(self) -> bytes:
+        """The mesh as a PNG, for notebooks (a figure of its own, outside pyplot)."""
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=REPR_INCHES, dpi=REPR_DPI)
+        ax = fig.add_subplot()
+        if len(self.quads) + len(self.triangles) <= REPR_MAX_ELEMENTS:
+            self.plot(ax)
+            what = f"{len(self.quads)} quads, {len(self.triangles)} triangles"
+        else:
+            from .plot import plot_polylines
+
+            plot_polylines(ax, self.polylines())
+            what = f"{len(self.quads)} quads, {len(self.triangles)} triangles (boundary only)"
+        ax.set_title(f"{self.kind}: {what}", fontsize="small")
+        ax.set_axis_off()
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", bbox_inches="tight")
+        return buf.getvalue()
 
     def __repr__(self) -> str:
         return (
