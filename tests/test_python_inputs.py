@@ -243,3 +243,30 @@ def test_bad_query_arrays_are_refused_by_name(square_case) -> None:
         result.size_at("0.5", [0.5])
     # Query arrays of any shape and list input are read as points.
     assert result.size_at([[0.5, 0.5]], [[0.5, 0.2]]) == pytest.approx([0.1, 0.1])
+
+
+def test_the_typed_stubs_list_exactly_what_the_binding_exports() -> None:
+    """python/squarepack/_core.pyi documents the binding's arguments: it must not drift."""
+    import ast
+    from pathlib import Path
+
+    from squarepack import _core
+
+    stub_path = Path(squarepack.__file__).with_name("_core.pyi")
+    tree = ast.parse(stub_path.read_text(encoding="utf-8"))
+    aliases = {"FloatArray", "IndexArray", "BoolArray", "ProgressCallback", "GridEvaluator"}
+    top: dict[str, set] = {}
+    for node in tree.body:
+        if isinstance(node, ast.ClassDef):
+            top[node.name] = {m.name for m in node.body if isinstance(m, ast.FunctionDef)}
+        elif isinstance(node, ast.FunctionDef):
+            top[node.name] = set()
+        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            top[node.target.id] = set()
+        elif isinstance(node, ast.Assign):
+            top.update({t.id: set() for t in node.targets if isinstance(t, ast.Name)})
+    exported = {k for k in dir(_core) if not k.startswith("__")} | {"__version__"}
+    assert exported == set(top) - aliases
+    for cls in ("CoreCase", "Prepared", "MeshResult"):
+        public = {k for k in dir(getattr(_core, cls)) if not k.startswith("_")}
+        assert public == top[cls], cls
