@@ -1,4 +1,4 @@
-"""Typed stubs for `squarepack._core`, the compiled binding (crates/squarepack-py/src/lib.rs).
+"""Typed stubs for `squarepack._core`, the compiled binding (crates/squarepack-py/src/).
 
 Arrays in are 1-D float64 and must be C-contiguous; arrays out are new numpy arrays.
 Use the Python layer (`squarepack.Case`, `squarepack.mesh`, `squarepack.prepare`) unless you
@@ -25,6 +25,10 @@ BoolArray = npt.NDArray[np.bool_]
 #: ``progress(stage, iteration, max_iterations, cells, residual)``; return False to stop.
 ProgressCallback = Callable[[str, int, int, int, float], Optional[bool]]
 
+#: ``evaluate(x0, y0, h, nx, ny)``: a field's values at the nodes ``(x0 + i·h, y0 + j·h)`` of a
+#: grid, as a C-contiguous float64 array indexed ``[j, i]`` (or ``[j, i, k]`` for vectors).
+GridEvaluator = Callable[[float, float, float, int, int], FloatArray]
+
 class CoreCase:
     """A case as the core reads it (immutable)."""
 
@@ -44,14 +48,17 @@ class CoreCase:
         """``(path, array)`` when the size comes from a mesh file, else None."""
     def direction_file(self) -> Optional[tuple[str, str]]:
         """``(path, array)`` when the direction comes from a mesh file, else None."""
-    def field_grid(self, h: float) -> tuple[float, float, float, int, int]:
-        """A grid over the domain with spacing near `h`: ``(x0, y0, h, nx, ny)``.
+    def with_size_callable(self, evaluate: GridEvaluator) -> CoreCase:
+        """This case with d from `evaluate`, which gives an (ny, nx) float64 array of sizes at the
+        nodes of each grid the core asks for (chosen and checked as for a size expression).
 
-        Raises InputError if `h` is not finite and > 0 or the domain is invalid."""
-    def with_size_grid(self, x0: float, y0: float, h: float, values: FloatArray) -> CoreCase:
-        """This case with d given as values of shape (ny, nx) on the grid (x0, y0, h)."""
-    def with_direction_grid(self, x0: float, y0: float, h: float, values: FloatArray) -> CoreCase:
-        """This case with the cross angle (radians) of shape (ny, nx) on the grid (x0, y0, h)."""
+        Raises InputError (or what `evaluate` raised)."""
+    def with_direction_callable(self, evaluate: GridEvaluator) -> CoreCase:
+        """This case with the direction from `evaluate`, which gives an (ny, nx, 2) float64 array
+        of vectors at the nodes of the grid the core asks for (checked as for a vector
+        expression: non-finite values inside the domain and vanishing regions are refused).
+
+        Raises InputError (or what `evaluate` raised)."""
 
 class Prepared:
     """The validated domain and fields of a case (no mesh yet)."""
@@ -105,6 +112,9 @@ class MeshResult:
     @property
     def node_arclength(self) -> FloatArray:
         """(n,) arc length along its loop of each boundary node, NaN inside."""
+    def boundary_edges(self) -> tuple[IndexArray, IndexArray]:
+        """Element sides no other element shares, (e, 2) as their element runs them (quads'
+        before triangles'), and the loop index of each, (e,) (−1 for none)."""
     @property
     def loop_names(self) -> list[str]: ...
     @property
@@ -163,3 +173,12 @@ def generate(
     and its domain and fields where the case leaves them unchanged).
 
     Raises InputError, MeshError, or KeyboardInterrupt (Ctrl-C or the callback returned False)."""
+
+def face_cells(
+    centres: FloatArray, sides: FloatArray, angles: FloatArray, is_boundary: BoolArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The face cells of a packing given as arrays, (n, 2) centres and (n,) sides, angles and
+    boundary flags: centres, sides and angles of the cells that are not on the boundary, as the
+    core picks them from a previous result for a warm start.
+
+    Raises InputError when the arrays differ in length or a centre is not finite."""

@@ -87,12 +87,14 @@ pub use grid::{Grid, GridValues};
 // The steps (geometry, fields, packing, triangulate, merge, split, smooth, quality), each usable
 // on its own, with the named numbers their documentation cites.
 pub use fields::{
-    fold_angle, grid_over, CrossField, Fields, SizeField, MAX_GRID_NODES, NODES_PER_SPACING,
+    angles_from_vectors, caller_grid, fold_angle, grid_over, sample_by_caller, CrossField, Fields,
+    SizeField, MAX_GRID_NODES, NODES_PER_SPACING,
 };
 pub use geometry::{parse_svg_loop, BoundaryPoint, Curve, CurveShape, Domain, Loop, CORNER_ANGLE};
 pub use merge::{is_mergeable_quad, merge_triangles, QuadDominant, MAX_QUAD_CORNER_ANGLE_DEG};
 pub use packing::{
-    arm_deviation_deg, lattice_stats, pack, LatticeStats, Packing, PackingStats, WarmStart,
+    arm_deviation_deg, face_cells, lattice_stats, pack, LatticeStats, Packing, PackingStats,
+    WarmStart,
 };
 pub use polygon::{corner_sine, min_corner_sine};
 pub use quality::{

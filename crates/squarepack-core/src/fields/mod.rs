@@ -8,8 +8,8 @@ mod laplace;
 pub mod size;
 
 pub use crate::grid::{Grid, GridValues};
-pub use direction::{fold_angle, CrossField};
-pub use size::SizeField;
+pub use direction::{angles_from_vectors, caller_grid, fold_angle, CrossField};
+pub use size::{sample_by_caller, SizeField};
 
 use crate::case::{DirectionSpec, SizeSpec};
 use crate::error::Result;

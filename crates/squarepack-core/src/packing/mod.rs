@@ -31,7 +31,7 @@ pub use boundary::pack_boundary_cells;
 pub use face::{relax_face_cells, Fieldview, PackingStats};
 pub use metrics::{arm_deviation_deg, lattice_stats, LatticeStats};
 pub use seed::{seed_lattice, seed_quadtree};
-pub use warm::WarmStart;
+pub use warm::{face_cells, WarmStart};
 
 use crate::error::Result;
 use crate::fields::Fields;
