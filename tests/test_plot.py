@@ -155,8 +155,8 @@ def test_stages_side_by_side(tmp_path: Path, suffix: str) -> None:
 
 
 def test_stages_reject_unknown_extension(tmp_path: Path) -> None:
-    with pytest.raises(ValueError, match=r"'\.gif'.*\.png"):
-        plot_stages(tmp_path / "x.gif", [("a", lambda ax: None)])
+    with pytest.raises(ValueError, match=r"'\.xyz'.*\.png"):
+        plot_stages(tmp_path / "x.xyz", [("a", lambda ax: None)])
 
 
 def test_million_elements_draw_in_seconds(tmp_path: Path) -> None:

@@ -13,6 +13,8 @@ touches pyplot's global figure state or the process's backend; png output is ren
 
 from __future__ import annotations
 
+import functools
+import io
 import os
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -29,8 +31,6 @@ from matplotlib.path import Path as MplPath
 RASTERIZE_ABOVE = 20_000
 """Collections with more items than this are rasterized in vector output, where 10^6
 polygons would make an svg/pdf of hundreds of megabytes."""
-
-STAGE_FORMATS = (".png", ".svg", ".pdf")
 
 Polylines = Sequence[np.ndarray]
 
@@ -287,6 +287,32 @@ def plot_triangles(ax: Axes, points: np.ndarray, triangles: np.ndarray) -> None:
     plot_mesh(ax, points, None, triangles, triangle_color="#f5d9c4")
 
 
+def picture_format(path: str | os.PathLike[str]) -> str:
+    """The format a picture at ``path`` is saved in, by its extension (``"png"``, ``"svg"``,
+    ...); ValueError naming the formats that work here if matplotlib cannot save that one."""
+    ext = Path(path).suffix.lower().lstrip(".")
+    if not ext or not _can_save(ext):
+        shown = f"'.{ext}'" if ext else "no extension"
+        usable = ", ".join(f".{f}" for f in sorted(Figure().canvas.get_supported_filetypes()) if _can_save(f))
+        raise ValueError(f"cannot save a picture with {shown}; use one of {usable}")
+    return ext
+
+
+@functools.cache
+def _can_save(fmt: str) -> bool:
+    """Whether matplotlib saves ``fmt`` on this machine: it is in matplotlib's list and an empty
+    figure saves in it (pgf needs LaTeX, some raster formats a Pillow codec)."""
+    fig = Figure(figsize=(0.5, 0.5))
+    fig.text(0.5, 0.5, "x")  # text is what pgf sends through LaTeX
+    if fmt not in fig.canvas.get_supported_filetypes():
+        return False
+    try:
+        fig.savefig(io.BytesIO(), format=fmt, dpi=10)
+    except Exception:  # whatever the backend's helper raises when it is missing
+        return False
+    return True
+
+
 def plot_stages(
     path: str | os.PathLike[str],
     stages: Sequence[tuple[str, Callable[[Axes], object]]],
@@ -296,13 +322,10 @@ def plot_stages(
     dpi: int = 150,
 ) -> Figure:
     """The method's stages side by side (Figure 1: direction field, cells, nodes, triangles,
-    quad-dominant, all-quad), one panel per (title, draw function), saved as png, svg or pdf
-    by the extension of ``path``. Returns the figure (already saved)."""
+    quad-dominant, all-quad), one panel per (title, draw function), saved in the format the
+    extension of ``path`` names (see :func:`picture_format`). Returns the figure (already saved)."""
     p = Path(path)
-    if p.suffix.lower() not in STAGE_FORMATS:
-        raise ValueError(
-            f"cannot save a figure as {p.suffix or '(no extension)'!r}; use one of {STAGE_FORMATS}"
-        )
+    picture_format(p)
     if not stages:
         raise ValueError("no stages to draw")
     cols = min(ncols, len(stages))

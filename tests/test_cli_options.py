@@ -1,0 +1,308 @@
+"""Every option of every `squarepack` subcommand, and every mesh extension it cannot write, given
+a bad value: exit 2, one line on stderr naming the option, no traceback, nothing written, and
+before any work (the case given would take minutes to mesh; the timeout only guards a hang).
+
+The options are read from the parser itself, so an option added without a bad value here fails
+`test_every_option_has_bad_values`."""
+
+from __future__ import annotations
+
+import json
+import os
+import pty
+import signal
+import subprocess
+import sys
+import threading
+import time
+from importlib.util import find_spec
+from pathlib import Path
+
+import meshio
+import numpy as np
+import pytest
+from meshio._helpers import extension_to_filetypes
+
+from conftest import example_case, run_cli
+from squarepack import cli
+
+#: A hang guard, not a speed bound: a check that let the run through would mesh for minutes.
+HANG_GUARD_S = 120
+
+#: d = 0.0007 on plate_hole: about 3.7·10⁶ elements, minutes of meshing on this machine.
+SLOW_SIZE = 0.0007
+
+CASE, MESH_FILE, DIRECTORY, TEXT_FILE = "slow.json", "square.vtu", "adir", "notes.xyz"
+
+#: Options that take no value, so they have no bad value.
+FLAGS = {"--help", "--version", "--quiet"}
+
+
+def _refused_extensions() -> list[str]:
+    """Every extension meshio knows that `-o` must refuse here: formats that cannot hold the
+    mesh, and formats whose writer's module is missing."""
+    out = []
+    for ext, kinds in sorted(extension_to_filetypes.items()):
+        if ext in (".msh", ".inp"):
+            continue  # written by squarepack.io
+        need = cli.MESH_WRITERS.get(kinds[0], "refused")
+        if need == "refused" or (need is not None and find_spec(need) is None):
+            out.append(f"out{ext}")
+    return out
+
+
+def _unreadable_mesh_extensions() -> list[str]:
+    return [f"in.{ext}" for ext, need in (("med", "h5py"), ("exo", "netCDF4")) if find_spec(need) is None]
+
+
+#: (subcommand, option) -> bad values; a value is the option's argument, or a list of
+#: arguments when the bad thing is the option given twice. "$CASE" and "$MESH" stand for the
+#: input files. The subcommand's valid arguments are added in `_argv`.
+BAD: dict[tuple[str, str], list] = {
+    ("", "COMMAND"): ["frobnicate"],
+    ("mesh", "case"): ["missing.json", DIRECTORY],
+    ("mesh", "--output"): ["out.xyz", "out", "nodir/out.msh", DIRECTORY, "$CASE",
+                           ["out.vtu", "-o", "out.vtu"], *_refused_extensions()],
+    ("mesh", "--size"): ["-1", "0", "nan", "inf", "0.01+*x", "z*2", "", ["0.1", "--size", "0.2"]],
+    ("mesh", "--direction"): ["foo", "inf", "x,q", "0,0", "1,2,3", "", ["30", "--direction", "40"]],
+    ("mesh", "--mesh"): ["hex", ["all-quad", "--mesh", "all-quad"]],
+    ("mesh", "--msh-version"): ["3.0", "2.2"],
+    ("mesh", "--seed"): ["-5", "1.5", "abc", str(2**64), ["1", "--seed", "2"]],
+    ("mesh", "--merge"): ["best"],
+    ("mesh", "--max-iterations"): ["0", "-1", "ten"],
+    ("mesh", "--smoothing"): ["-1", "2.5", "many"],
+    ("mesh", "--max-elements"): ["0", "-1", "nan", "inf", "many"],
+    ("mesh", "--report"): ["nodir/r.json", DIRECTORY, "$CASE", ["r.json", "--plot", "r.json"]],
+    ("mesh", "--plot"): ["p.xyz", "p", "nodir/p.png", ["p.svg", "--plot", "p.svg"]],
+    ("mesh", "--stages"): ["s.xyz", "nodir/s.png", ["s.png", "--plot", "s.png"]],
+    ("mesh", "--plot-quality"): ["q.xyz", "nodir/q.png", "$CASE"],
+    ("mesh", "--quality-measure"): ["worst", "alignment"],
+    ("mesh", "--from"): ["missing.npz", DIRECTORY, "$CASE"],
+    ("mesh", "--save-packing"): ["p.txt", "nodir/p.npz"],
+    ("fields", "case"): ["missing.json", DIRECTORY],
+    ("fields", "--plot"): ["f.xyz", "nodir/f.png", "$CASE", ["f.png", "--plot", "f.png"]],
+    ("fields", "--max-elements"): ["0", "nan", ["1e6", "--max-elements", "2e6"]],
+    ("check", "case"): ["missing.json", DIRECTORY],
+    ("check", "mesh_file"): ["missing.vtu", DIRECTORY, TEXT_FILE, *_unreadable_mesh_extensions()],
+    ("check", "--report"): ["nodir/r.json", DIRECTORY, "$MESH"],
+}
+
+#: What the one line must name for a positional argument.
+POSITIONAL_LABEL = {"case": "case file", "mesh_file": "mesh file", "COMMAND": "invalid choice"}
+
+
+def _options(parser) -> dict[str, object]:
+    """Every option (its longest flag) and positional (its metavar or dest) of a parser."""
+    out = {}
+    for action in parser._actions:
+        if action.option_strings:
+            out[max(action.option_strings, key=len)] = action
+        else:
+            out[action.metavar or action.dest] = action
+    return out
+
+
+def _subparsers():
+    parser = cli.build_parser()
+    (sub,) = [a for a in parser._actions if hasattr(a, "_name_parser_map")]
+    return parser, sub._name_parser_map
+
+
+def test_every_option_has_bad_values() -> None:
+    parser, subs = _subparsers()
+    missing = []
+    for command, options in [("", set(_options(parser))), *[(name, set(_options(p))) for name, p in subs.items()]]:
+        for option in options - FLAGS:
+            if not BAD.get((command, option)):
+                missing.append(f"{command or 'squarepack'} {option}")
+    assert not missing, f"options without bad values in BAD: {missing}"
+    stale = [k for k in BAD if k[0] and k[1] not in _options(subs[k[0]])]
+    assert not stale, f"BAD names options the parser does not have: {stale}"
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory) -> Path:
+    """A directory with a case that would take minutes to mesh, a small mesh file, a
+    directory and a text file, all made before any run."""
+    d = tmp_path_factory.mktemp("options")
+    doc = json.loads(example_case("plate_hole").read_text())
+    doc["size"] = SLOW_SIZE
+    (d / CASE).write_text(json.dumps(doc))
+    x, y = np.meshgrid(np.linspace(-1, 1, 5), np.linspace(-0.5, 0.5, 3))
+    i, j = np.meshgrid(np.arange(4), np.arange(2))
+    k = (j * 5 + i).ravel()
+    meshio.write(d / MESH_FILE, meshio.Mesh(np.column_stack([x.ravel(), y.ravel()]),
+                                            [("quad", np.column_stack([k, k + 1, k + 6, k + 5]))]))
+    (d / DIRECTORY).mkdir()
+    (d / TEXT_FILE).write_text("not a mesh\n")
+    for name in _unreadable_mesh_extensions():
+        (d / name).write_text("x\n")
+    return d
+
+
+def _argv(command: str, option: str, value) -> list[str]:
+    values = value if isinstance(value, list) else [value]
+    values = [{"$CASE": CASE, "$MESH": MESH_FILE}.get(v, v) for v in values]
+    if command == "":
+        return values
+    positionals = {"mesh": {"case": CASE}, "fields": {"case": CASE},
+                   "check": {"case": CASE, "mesh_file": MESH_FILE}}[command]
+    if option in positionals:
+        args = [values[0] if k == option else v for k, v in positionals.items()]
+    else:
+        args = list(positionals.values())
+        # An option whose bad value is in what it qualifies: name an output that it needs.
+        prefix = "-o" if option == "--output" else option
+        args += [prefix, values[0], *values[1:]]
+    return [command, *args]
+
+
+def _snapshot(d: Path) -> dict[str, tuple[int, int]]:
+    return {str(p.relative_to(d)): (p.stat().st_size, p.stat().st_mtime_ns) for p in d.rglob("*")}
+
+
+CASES = [
+    pytest.param(cmd, opt, v, id=f"{cmd or 'top'} {opt} {v if isinstance(v, str) else ' '.join(v)}")
+    for (cmd, opt), values in BAD.items()
+    for v in values
+]
+
+
+@pytest.mark.parametrize("command, option, value", CASES)
+def test_bad_value_is_refused_before_any_work(workdir: Path, command: str, option: str, value) -> None:
+    before = _snapshot(workdir)
+    run = run_cli(*_argv(command, option, value), cwd=workdir, timeout=HANG_GUARD_S)
+    lines = run.stderr.strip().splitlines()
+    assert run.returncode == 2, (run.returncode, run.stderr)
+    assert "Traceback" not in run.stderr and "panicked" not in run.stderr, run.stderr
+    assert len(lines) == 1, run.stderr
+    assert run.stdout == ""
+    name = POSITIONAL_LABEL.get(option, option)
+    named = name in lines[0] or (option == "--output" and "-o " in lines[0])
+    assert named, f"the message does not name {name}: {lines[0]}"
+    assert _snapshot(workdir) == before, "a file was written or changed"
+
+
+def test_every_accepted_extension_writes_the_whole_mesh(tmp_path: Path) -> None:
+    """The formats -o accepts give back every quad and triangle (plate_hole, quad-dominant, so
+    both kinds of element are there); the two meshio cannot read back are counted in the file."""
+    outs = []
+    for ext, kinds in sorted(extension_to_filetypes.items()):
+        need = cli.MESH_WRITERS.get(kinds[0], "refused")
+        if ext in (".msh", ".inp") or (need != "refused" and (need is None or find_spec(need))):
+            outs.append(tmp_path / f"m{ext}")
+    args = ["mesh", example_case("plate_hole"), "--mesh", "quad-dominant", "-q", "--report", tmp_path / "r.json"]
+    for out in outs:
+        args += ["-o", out]
+    run = run_cli(*args, timeout=HANG_GUARD_S)
+    assert run.returncode == 0, run.stderr
+    r = json.loads((tmp_path / "r.json").read_text())
+    assert r["triangles"] > 0 and r["quads"] > 0
+    for out in outs:
+        if out.suffix == ".avs":
+            nodes, cells = map(int, out.read_text().splitlines()[1].split()[:2])
+            assert nodes == r["nodes"] and cells >= r["quads"] + r["triangles"], out
+        elif out.suffix == ".svg":
+            assert out.read_text().count("<path") >= r["quads"] + r["triangles"], out
+        else:
+            m = meshio.read(out)
+            count = {t: sum(len(c.data) for c in m.cells if c.type == t) for t in ("quad", "triangle")}
+            assert (count["quad"], count["triangle"]) == (r["quads"], r["triangles"]), out
+            assert len(m.points) == r["nodes"], out
+
+
+def test_size_and_direction_on_the_command_line_override_the_case(tmp_path: Path) -> None:
+    """`--size` and `--direction` give the mesh of the case file with those values written in."""
+    doc = json.loads(example_case("plate_hole").read_text())
+    doc["size"] = {"expr": "0.04 + 0.02*x"}
+    doc["direction"] = {"angle": 30.0}
+    edited = tmp_path / "edited.json"
+    edited.write_text(json.dumps(doc))
+    a = run_cli("mesh", example_case("plate_hole"), "-q", "--size", "0.04 + 0.02*x", "--direction", "30",
+                "--report", tmp_path / "a.json")
+    b = run_cli("mesh", edited, "-q", "--report", tmp_path / "b.json")
+    assert a.returncode == 0 and b.returncode == 0, a.stderr + b.stderr
+    ra, rb = (json.loads((tmp_path / n).read_text()) for n in ("a.json", "b.json"))
+    for key in ("quads", "nodes", "eps_t", "eps_g", "alignment_mean_deg"):
+        assert ra[key] == rb[key], key
+    plain = run_cli("mesh", example_case("plate_hole"), "-q", "--report", tmp_path / "c.json")
+    assert plain.returncode == 0
+    assert json.loads((tmp_path / "c.json").read_text())["quads"] != ra["quads"]
+
+
+def test_a_vector_direction_on_the_command_line(tmp_path: Path) -> None:
+    run = run_cli("mesh", example_case("square_aligned"), "-q", "--direction=-y, x", "--size", "0.1",
+                  "--report", tmp_path / "r.json")
+    assert run.returncode == 0, run.stderr
+    assert json.loads((tmp_path / "r.json").read_text())["valid"] is True
+
+
+def test_a_size_that_fails_inside_the_domain_is_named_by_its_option(tmp_path: Path) -> None:
+    run = run_cli("mesh", example_case("plate_hole"), "--size", "0.05 - x", "-o", tmp_path / "m.vtu")
+    assert run.returncode == 2, run.stderr
+    (line,) = run.stderr.strip().splitlines()
+    assert line.startswith("squarepack: error: --size") and "0.05 - x" in line, line
+    assert not (tmp_path / "m.vtu").exists()
+
+
+@pytest.mark.parametrize(
+    "packing, story",
+    [
+        ({"iterations": 120, "converged": True, "stagnated": False}, "converged"),
+        ({"iterations": 212, "converged": False, "stagnated": True}, "stagnated"),
+        ({"iterations": 600, "converged": False, "stagnated": False}, "iteration cap reached"),
+    ],
+)
+def test_the_table_tells_how_the_packing_stopped(packing: dict, story: str) -> None:
+    table = cli.format_report("c", "all-quad", {}, [], {**packing, "final_cells": 10})
+    (row,) = [line for line in table.splitlines() if line.strip().startswith("packing")]
+    assert f"{packing['iterations']} iterations ({story}" in row
+    others = {"converged", "stagnated", "iteration cap reached"} - {story}
+    assert not any(o in row for o in others), row
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals and terminals")
+def test_after_ctrl_c_only_the_interruption_is_printed(tmp_path: Path) -> None:
+    """With the progress bar on (stderr a terminal), SIGINT: exit 130 and "interrupted" is the
+    last thing said, with no "done in" and no table before it."""
+    case = tmp_path / "big.json"
+    doc = json.loads(example_case("plate_hole").read_text())
+    doc["size"] = 0.0025
+    case.write_text(json.dumps(doc))
+    env = dict(os.environ)
+    env.pop("PYTHONPATH", None)
+    master, slave = pty.openpty()
+    p = subprocess.Popen([sys.executable, "-m", "squarepack.cli", "mesh", str(case)],
+                         stdout=subprocess.PIPE, stderr=slave, stdin=subprocess.DEVNULL, env=env)
+    os.close(slave)
+    chunks: list[bytes] = []
+
+    def drain() -> None:  # the bar must never block on a full terminal buffer
+        while True:
+            try:
+                chunk = os.read(master, 65536)
+            except OSError:  # EIO once the process has closed the terminal
+                return
+            if not chunk:
+                return
+            chunks.append(chunk)
+
+    reader = threading.Thread(target=drain, daemon=True)
+    reader.start()
+    try:
+        time.sleep(3.0)
+        p.send_signal(signal.SIGINT)
+        out, _ = p.communicate(timeout=HANG_GUARD_S)
+    finally:
+        if p.poll() is None:
+            p.kill()
+    reader.join(timeout=10)
+    os.close(master)
+    err = b"".join(chunks)
+    if p.returncode == 0:
+        pytest.skip("the run finished before the signal arrived")
+    assert p.returncode == 130
+    text = err.decode()
+    assert "done in" not in text and "Traceback" not in text
+    assert text.split("\r\x1b[K")[-1].strip() == "squarepack: interrupted", repr(text[-200:])
+    assert out == b""
