@@ -13,6 +13,18 @@ from . import plot
 
 #: Samples of the fields along the longer side of the bounding box.
 FIELD_SAMPLES = 160
+#: The longer side of a one-panel picture's drawing, inches.
+PICTURE_INCHES = 9.0
+#: Room for a title and tick labels, and for a colour bar, inches.
+LABELS_INCHES = 0.8
+COLOR_BAR_INCHES = 1.3
+#: Each measure's natural range, fixed so the colours mean the same on every mesh: the scaled
+#: Jacobian of a valid quad is in (0, 1], the alignment error in [0°, 45°].
+MEASURE_RANGE = {"scaled_jacobian": (0.0, 1.0), "alignment": (0.0, 45.0)}
+#: Which end of each measure is bad.
+MEASURE_WORST = {"scaled_jacobian": "min", "alignment": "max"}
+#: Below this aspect (height / width) the quality histogram goes under the map, not beside it.
+WIDE_ASPECT = 0.75
 
 
 def _tolerance(bbox: tuple) -> float:
@@ -42,21 +54,32 @@ def draw_fields(ax: Any, source: Any, bbox: tuple, polylines: list) -> None:
     plot.plot_fields(ax, polylines, xs, ys, size, angle, _inside(polylines, X, Y))
 
 
-def fields_picture(prep: Any, path: str, title: str = "") -> None:
+def fields_picture(prep: Any, path: str, title: str = "") -> Figure:
     """`squarepack fields --plot`: the method's Figure 1a for a prepared case."""
     bbox = prep.bbox
     polylines = prep.polylines(_tolerance(bbox))
-    fig = Figure(figsize=(8, 8 * _aspect(bbox) + 0.6), layout="constrained")
+    lo, hi = prep.size_range
+    bar = COLOR_BAR_INCHES if hi > lo * (1 + plot.CONSTANT_SIZE_SPREAD) else 0.0
+    fig = Figure(figsize=_figsize(bbox, extra_width=bar), layout="constrained")
     ax = fig.subplots()
     draw_fields(ax, prep, bbox, polylines)
     ax.set_aspect("equal")
     ax.set_title(f"{title}: direction crosses over the size d" if title else "direction and size")
     fig.savefig(path, dpi=150)
+    return fig
 
 
 def _aspect(bbox: tuple) -> float:
+    """Height over width of the domain (bounded, so a sliver still gets a visible panel)."""
     (x0, y0), (x1, y1) = bbox
-    return float(np.clip((y1 - y0) / max(x1 - x0, 1e-300), 0.3, 3.0))
+    return float(np.clip((y1 - y0) / max(x1 - x0, 1e-300), 0.02, 50.0))
+
+
+def _figsize(bbox: tuple, longer: float = PICTURE_INCHES, extra_width: float = 0.0) -> tuple[float, float]:
+    """A figure whose drawing has the domain's shape, its longer side ``longer`` inches."""
+    a = _aspect(bbox)
+    w, h = (longer, longer * a) if a <= 1 else (longer / a, longer)
+    return (w + extra_width + LABELS_INCHES, h + LABELS_INCHES)
 
 
 def _bbox(points: np.ndarray) -> tuple:
@@ -64,17 +87,18 @@ def _bbox(points: np.ndarray) -> tuple:
     return (tuple(lo), tuple(hi))
 
 
-def mesh_picture(result: Any, path: str) -> None:
+def mesh_picture(result: Any, path: str) -> Figure:
     bbox = _bbox(result.points)
-    fig = Figure(figsize=(9, 9 * _aspect(bbox)), layout="constrained")
+    fig = Figure(figsize=_figsize(bbox), layout="constrained")
     ax = fig.subplots()
     plot.plot_mesh(ax, result.points, result.quads, result.triangles, result.polylines())
     ax.set_aspect("equal")
     ax.set_title(f"{len(result.quads)} quads, {len(result.triangles)} triangles")
     fig.savefig(path, dpi=150)
+    return fig
 
 
-def stages_picture(result: Any, path: str) -> None:
+def stages_picture(result: Any, path: str) -> Figure:
     """Figure 1 of the paper: direction field, packed cells, nodes, Delaunay triangles,
     quad-dominant mesh, all-quad mesh."""
     core = result._core
@@ -120,7 +144,7 @@ def stages_picture(result: Any, path: str) -> None:
         (f"(g) quad-dominant: {len(qd_quads)} quads, {len(qd_tris)} triangles", quad_dominant),
         (f"(h) {result.kind}: {len(result.quads)} quads", final),
     ]
-    plot.plot_stages(path, stages, ncols=3, panel_size=4.5)
+    return plot.plot_stages(path, stages, aspect=_aspect(bbox))
 
 
 def element_quality(result: Any, measure: str) -> tuple[np.ndarray, str]:
@@ -142,8 +166,23 @@ def element_quality(result: Any, measure: str) -> tuple[np.ndarray, str]:
     return dev.mean(axis=1), "alignment error (deg)"
 
 
-def quality_picture(result: Any, path: str, measure: str = "scaled_jacobian") -> None:
+def quality_picture(result: Any, path: str, measure: str = "scaled_jacobian") -> Figure:
+    """The elements coloured by ``measure`` on its natural range, and the histogram of the
+    values with log counts: beside the map, or under it for a wide domain. Returns the figure
+    (already saved)."""
     values, label = element_quality(result, measure)
-    fig = Figure(figsize=(12, 6), layout="constrained")
-    plot.plot_quality(fig, result.points, result.quads, values, label)
+    bbox = _bbox(result.points)
+    a = _aspect(bbox)
+    w, h = _figsize(bbox, extra_width=COLOR_BAR_INCHES)
+    if a < WIDE_ASPECT:
+        fig = Figure(figsize=(w, h + 3.0), layout="constrained")
+        ax, hist = fig.subplots(2, 1, gridspec_kw={"height_ratios": [h, 3.0]})
+    else:
+        fig = Figure(figsize=(w + 5.0, h), layout="constrained")
+        ax, hist = fig.subplots(1, 2, gridspec_kw={"width_ratios": [w, 5.0]})
+    lo, hi = MEASURE_RANGE[measure]
+    plot.plot_quality(ax, result.points, result.quads, values, label, vmin=lo, vmax=hi,
+                      hist_ax=hist, worst=MEASURE_WORST[measure])
+    ax.set_title(f"{label}: {len(values)} quads")
     fig.savefig(path, dpi=150)
+    return fig

@@ -16,6 +16,7 @@ from __future__ import annotations
 import functools
 import io
 import os
+import textwrap
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -23,7 +24,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib import colormaps
 from matplotlib.collections import Collection, LineCollection, PathCollection
-from matplotlib.colors import Normalize
+from matplotlib.colors import ListedColormap, Normalize
 from matplotlib.cm import ScalarMappable
 from matplotlib.figure import Figure, SubFigure
 from matplotlib.path import Path as MplPath
@@ -53,6 +54,13 @@ POLYGONS_PER_PATH = 20_000
 """Polygons per compound path: long enough to be cheap, short enough for Agg's limits."""
 
 COLOR_LEVELS = 256
+
+CONSTANT_SIZE_SPREAD = 1e-6
+"""A size field whose spread is below this fraction of its largest value is drawn as constant."""
+CONSTANT_SIZE_COLOR = "#cfe3cf"
+
+FRAME_MARGIN = 0.03
+"""Margin around the domain in field pictures, as a fraction of its longer side."""
 
 
 def _compound_paths(verts: np.ndarray) -> list[MplPath]:
@@ -137,9 +145,14 @@ def plot_quality(
     vmax: float | None = None,
     bins: int = 50,
     hist_ax: Axes | None = None,
+    worst: str | None = None,
 ) -> tuple[Axes, Axes | None]:
-    """Quads coloured by one value each, with a colour bar, and a histogram of the values.
-    Non-finite values are left blank.
+    """Quads coloured by one value each, with a colour bar, and a histogram of the values with
+    log counts (so the few bad elements show beside the thousands of good ones). Non-finite
+    values are left blank. ``vmin``/``vmax`` fix the colour scale and the histogram's range
+    (a measure's natural range, so a mesh of good elements does not look bad); values past them
+    get the end colours and widen the histogram. ``worst`` ("min" or "max") marks the worst
+    value on the histogram.
 
     Given a Figure, the map and the histogram get one panel each; given an Axes, the map goes
     there and the histogram into ``hist_ax`` if one is passed. Returns (map, histogram).
@@ -175,10 +188,20 @@ def plot_quality(
     _finish(ax)
     mappable = ScalarMappable(norm=Normalize(lo, hi), cmap=cmap)
     fig.colorbar(mappable, ax=ax, label=label, shrink=0.8)
-    if hist_ax is not None:
-        hist_ax.hist(finite, bins=bins, range=(lo, hi) if hi > lo else None, color="C0")
+    if hist_ax is not None and len(finite):
+        h_lo, h_hi = min(lo, float(finite.min())), max(hi, float(finite.max()))
+        if h_hi <= h_lo:
+            h_lo, h_hi = h_lo - 0.5, h_hi + 0.5
+        hist_ax.hist(finite, bins=bins, range=(h_lo, h_hi), color="C0", log=True)
+        hist_ax.set_xlim(h_lo, h_hi)
         hist_ax.set_xlabel(label)
-        hist_ax.set_ylabel("elements")
+        hist_ax.set_ylabel("elements (log scale)")
+        if worst in ("min", "max"):
+            w = float(finite.min() if worst == "min" else finite.max())
+            hist_ax.axvline(w, color="C3", linewidth=1.0, linestyle="--")
+            hist_ax.annotate(f"{worst} {w:.3g}", (w, 1), xycoords=("data", "axes fraction"),
+                             xytext=(3 if worst == "min" else -3, -12), textcoords="offset points",
+                             ha="left" if worst == "min" else "right", color="C3")
     return ax, hist_ax
 
 
@@ -223,8 +246,17 @@ def plot_fields(
             raise ValueError(
                 f"{name} must have shape (len(ys), len(xs)) = {shape}, got {arr.shape}"
             )
-    mesh = ax.pcolormesh(x, y, np.ma.masked_where(~inside, size), cmap=cmap, shading="nearest")
-    ax.figure.colorbar(mesh, ax=ax, label="target size d", shrink=0.8)
+    d = size[inside & np.isfinite(size)]
+    constant = len(d) == 0 or float(d.max() - d.min()) <= CONSTANT_SIZE_SPREAD * float(abs(d).max())
+    if constant:
+        # One size everywhere: a colour bar would stretch rounding noise over its whole scale.
+        fill = np.ma.masked_where(~inside, np.zeros_like(size))
+        ax.pcolormesh(x, y, fill, cmap=ListedColormap([CONSTANT_SIZE_COLOR]), shading="nearest")
+        if len(d):
+            ax.set_xlabel(f"size d = {float(d.mean()):.4g} everywhere")
+    else:
+        mesh = ax.pcolormesh(x, y, np.ma.masked_where(~inside, size), cmap=cmap, shading="nearest")
+        ax.figure.colorbar(mesh, ax=ax, label="target size d", shrink=0.8)
 
     step = max(1, int(np.ceil(max(shape) / max(crosses_across, 1))))
     jj, ii = np.meshgrid(np.arange(0, shape[0], step), np.arange(0, shape[1], step), indexing="ij")
@@ -235,6 +267,21 @@ def plot_fields(
         segs = _cross_segments(x[ii], y[jj], ang[jj, ii], 0.35 * spacing)
         ax.add_collection(LineCollection(segs, colors="k", linewidths=0.8), autolim=True)
     plot_polylines(ax, polylines, color="k", linewidth=1.2)
+    frame(ax, polylines)
+
+
+def frame(ax: Axes, polylines: Polylines, margin: float = FRAME_MARGIN) -> None:
+    """Axes limits: the loops' bounding box and ``margin`` of its longer side all round. (The
+    size map's sticky edges would otherwise stop autoscaling at the domain on some sides and
+    cut its boundary line in half.)"""
+    pts = [np.asarray(p, dtype=np.float64)[:, :2] for p in polylines if len(p)]
+    if not pts:
+        return
+    allp = np.concatenate(pts)
+    lo, hi = allp.min(axis=0), allp.max(axis=0)
+    pad = margin * float(max(hi - lo)) or 1.0
+    ax.set_xlim(lo[0] - pad, hi[0] + pad)
+    ax.set_ylim(lo[1] - pad, hi[1] + pad)
 
 
 def plot_cells(
@@ -313,28 +360,68 @@ def _can_save(fmt: str) -> bool:
     return True
 
 
+STAGES_INCHES = 14.0
+"""The longer side of the stages figure."""
+STAGES_SHAPE = 0.7
+"""Height over width the stages figure is laid out nearest to."""
+TITLE_INCHES = 0.45
+"""Room for one panel's title."""
+TITLE_CHARS_PER_INCH = 8
+"""Characters of a title (matplotlib's default 12 pt) that fit in an inch."""
+
+
+def stage_layout(count: int, aspect: float) -> tuple[int, int, tuple[float, float]]:
+    """(columns, rows, figure size in inches) for ``count`` panels of a domain ``aspect`` high
+    per unit wide: the grid whose figure is nearest to :data:`STAGES_SHAPE`, with no empty
+    row, each panel as wide as the domain needs so no band of it is empty."""
+    aspect = float(np.clip(aspect, 0.02, 50.0))
+    best = None
+    for cols in range(1, count + 1):
+        rows = -(-count // cols)
+        if rows * cols - count >= cols:
+            continue
+        shape = rows * aspect / cols
+        score = abs(np.log(shape / STAGES_SHAPE))
+        if best is None or score < best[0]:
+            best = (score, cols, rows)
+    assert best is not None
+    _, cols, rows = best
+    panel_w = min(STAGES_INCHES / cols, (STAGES_INCHES / rows - TITLE_INCHES) / aspect)
+    return cols, rows, (panel_w * cols, (panel_w * aspect + TITLE_INCHES) * rows)
+
+
 def plot_stages(
     path: str | os.PathLike[str],
     stages: Sequence[tuple[str, Callable[[Axes], object]]],
     *,
     ncols: int = 3,
     panel_size: float = 4.0,
+    aspect: float | None = None,
     dpi: int = 150,
 ) -> Figure:
     """The method's stages side by side (Figure 1: direction field, cells, nodes, triangles,
     quad-dominant, all-quad), one panel per (title, draw function), saved in the format the
-    extension of ``path`` names (see :func:`picture_format`). Returns the figure (already saved)."""
+    extension of ``path`` names (see :func:`picture_format`). Returns the figure (already saved).
+
+    With the domain's ``aspect`` (height / width) the grid and the panels follow it
+    (:func:`stage_layout`); without, ``ncols`` square panels of ``panel_size`` inches."""
     p = Path(path)
     picture_format(p)
     if not stages:
         raise ValueError("no stages to draw")
-    cols = min(ncols, len(stages))
-    rows = -(-len(stages) // cols)
-    fig = Figure(figsize=(panel_size * cols, panel_size * rows), layout="constrained")
+    if aspect is not None:
+        cols, rows, figsize = stage_layout(len(stages), aspect)
+    else:
+        cols = min(ncols, len(stages))
+        rows = -(-len(stages) // cols)
+        figsize = (panel_size * cols, panel_size * rows)
+    fig = Figure(figsize=figsize, layout="constrained")
     axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel()
+    # Narrow panels (a tall domain) get their titles on several lines rather than overlapping.
+    title_chars = max(12, int(figsize[0] / cols * TITLE_CHARS_PER_INCH))
     for ax, (title, draw) in zip(axes[: len(stages)], stages, strict=True):
         draw(ax)
-        ax.set_title(title)
+        ax.set_title(textwrap.fill(title, title_chars))
         ax.set_xticks([])
         ax.set_yticks([])
     for ax in axes[len(stages) :]:
