@@ -34,6 +34,21 @@ class OptionError(Exception):
     """A bad command line, found before any work: one line on stderr, exit 2."""
 
 
+class OutputError(Exception):
+    """An output that passed the checks and still could not be written: one line, exit 1."""
+
+
+def _writing(option: str, path: str, write: Any, *args: Any) -> None:
+    """Call a writer; whatever it raises (a writer's bug, a full disk) becomes one line."""
+    try:
+        write(*args)
+    except (KeyboardInterrupt, InputError, MeshError):
+        raise
+    except Exception as e:
+        msg = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise OutputError(f"{option} {path}: could not be written: {msg}") from None
+
+
 class ProgressBar:
     """A one-line progress bar on stderr, only when stderr is a terminal."""
 
@@ -416,6 +431,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except OptionError as e:
         print(f"squarepack {args.command}: error: {e}", file=sys.stderr)
         return EXIT_INPUT_ERROR
+    except OutputError as e:
+        print(f"squarepack: error: {e}", file=sys.stderr)
+        return EXIT_MESH_ERROR
     except InputError as e:
         print(f"squarepack: error: {e}", file=sys.stderr)
         return EXIT_INPUT_ERROR
@@ -529,20 +547,21 @@ def _mesh(args: argparse.Namespace) -> int:
     for path in args.save_packing:
         from .remesh import save_packing
 
-        save_packing(result, path)
+        _writing("--save-packing", path, save_packing, result, path)
     for out in args.output:
-        result.write(out, formats[out])
+        _writing("-o", out, result.write, out, formats[out])
     for path in args.report:
-        _write_json(path, _report_document(case.name, result))
+        _writing("--report", path, _write_json, path, _report_document(case.name, result))
     if args.plot or args.stages or args.plot_quality:
         from . import pictures
 
         for path in args.plot:
-            pictures.mesh_picture(result, path)
+            _writing("--plot", path, pictures.mesh_picture, result, path)
         for path in args.stages:
-            pictures.stages_picture(result, path)
+            _writing("--stages", path, pictures.stages_picture, result, path)
+        measure = args.quality_measure or "scaled_jacobian"
         for path in args.plot_quality:
-            pictures.quality_picture(result, path, args.quality_measure or "scaled_jacobian")
+            _writing("--plot-quality", path, pictures.quality_picture, result, path, measure)
     if not args.quiet:
         print(format_report(case.name, result.kind, result.report, result.timings, result.packing))
         for _, path in _outputs(args, _MESH_OUTPUTS):
@@ -566,7 +585,7 @@ def _fields(args: argparse.Namespace) -> int:
         from . import pictures
 
         for path in args.plot:
-            pictures.fields_picture(prep, path, title=case.name)
+            _writing("--plot", path, pictures.fields_picture, prep, path, case.name)
             print(f"wrote {path}")
     return 0
 
@@ -589,7 +608,7 @@ def _check(args: argparse.Namespace) -> int:
         )
     )
     for path in args.report:
-        _write_json(path, {"case": case.name, "mesh_file": args.mesh_file, **report})
+        _writing("--report", path, _write_json, path, {"case": case.name, "mesh_file": args.mesh_file, **report})
     print(format_report(case.name, "mesh file", report, [], None))
     # An invalid mesh is a finding, not a crash: exit 1 so scripts notice it.
     return 0 if report.get("valid") else EXIT_MESH_ERROR
