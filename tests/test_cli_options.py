@@ -80,6 +80,10 @@ BAD: dict[tuple[str, str], list] = {
     ("mesh", "--from"): ["missing.npz", DIRECTORY, "$CASE"],
     ("mesh", "--save-packing"): ["p.txt", "nodir/p.npz"],
     ("fields", "case"): ["missing.json", DIRECTORY],
+    ("fields", "--size"): ["-1", "0.01+*x", ["0.1", "--size", "0.2"]],
+    ("fields", "--direction"): ["foo", "x,q", ["30", "--direction", "40"]],
+    ("check", "--size"): ["0", "z"],
+    ("check", "--direction"): ["nan", "0,0"],
     ("fields", "--plot"): ["f.xyz", "nodir/f.png", "$CASE", ["f.png", "--plot", "f.png"]],
     ("fields", "--max-elements"): ["0", "nan", ["1e6", "--max-elements", "2e6"]],
     ("check", "case"): ["missing.json", DIRECTORY],
@@ -237,12 +241,20 @@ def test_a_vector_direction_on_the_command_line(tmp_path: Path) -> None:
     assert json.loads((tmp_path / "r.json").read_text())["valid"] is True
 
 
-def test_a_size_that_fails_inside_the_domain_is_named_by_its_option(tmp_path: Path) -> None:
-    run = run_cli("mesh", example_case("plate_hole"), "--size", "0.05 - x", "-o", tmp_path / "m.vtu")
+@pytest.mark.parametrize("command", ["mesh", "fields"])
+def test_a_size_that_fails_inside_the_domain_is_named_by_its_option(tmp_path: Path, command: str) -> None:
+    out = ["-o", tmp_path / "m.vtu"] if command == "mesh" else ["--plot", tmp_path / "m.png"]
+    run = run_cli(command, example_case("plate_hole"), "--size", "0.05 - x", *out)
     assert run.returncode == 2, run.stderr
     (line,) = run.stderr.strip().splitlines()
     assert line.startswith("squarepack: error: --size") and "0.05 - x" in line, line
-    assert not (tmp_path / "m.vtu").exists()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_fields_shows_the_estimate_of_an_overriding_size() -> None:
+    run = run_cli("fields", example_case("plate_hole"), "--size", "0.02")
+    assert run.returncode == 0, run.stderr
+    assert "size d in [0.02, 0.02]" in run.stdout
 
 
 @pytest.mark.parametrize(

@@ -210,6 +210,15 @@ def _direction_option(text: str) -> Any:
     return spec
 
 
+def _field_overrides(p: argparse.ArgumentParser) -> None:
+    """--size and --direction: try other fields without editing the case file."""
+    p.add_argument("--size", type=_size_option, metavar="D", action=_Once,
+                   help="override the case's size: a number or an expression in x and y (\"0.01+0.05*x\")")
+    p.add_argument("--direction", type=_direction_option, metavar="DIR", action=_Once,
+                   help="override the case's direction: boundary, an angle in degrees, or \"VX, VY\" "
+                        "expressions (a value starting with '-' is written --direction=VALUE)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(
         prog="squarepack",
@@ -226,10 +235,7 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("case", help="the case file (JSON, format squarepack-case/1)")
     m.add_argument("-o", "--output", metavar="FILE", **files,
                    help="write the mesh; the format follows the extension (.msh .vtu .inp ...)")
-    m.add_argument("--size", type=_size_option, metavar="D", **once,
-                   help="override the case's size: a number or an expression in x and y (\"0.01+0.05*x\")")
-    m.add_argument("--direction", type=_direction_option, metavar="DIR", **once,
-                   help="override the case's direction: boundary, an angle in degrees, or \"VX, VY\" expressions")
+    _field_overrides(m)
     m.add_argument("--mesh", choices=["all-quad", "quad-dominant"], **once, help="override the case's mesh kind")
     m.add_argument("--msh-version", choices=["4.1", "2.2"], **once,
                    help="Gmsh file version of the .msh outputs (default 4.1)")
@@ -256,6 +262,7 @@ def build_parser() -> argparse.ArgumentParser:
     f = sub.add_parser("fields", help="show a case's size and direction fields",
                        description="Build the fields of a case, print the element estimate, draw them.")
     f.add_argument("case")
+    _field_overrides(f)
     f.add_argument("--plot", metavar="FILE", **files, help="draw the direction crosses coloured by size")
     f.add_argument("--max-elements", type=_positive, default=20e6, **once)
 
@@ -263,6 +270,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Compute squarepack's quality measures for any mesh file meshio reads.")
     c.add_argument("case")
     c.add_argument("mesh_file")
+    _field_overrides(c)
     c.add_argument("--report", metavar="FILE", **files, help="write the report as JSON")
     return p
 
@@ -574,10 +582,10 @@ def _fields(args: argparse.Namespace) -> int:
     _check_files([("case file", args.case)], outputs)
     for option, path in outputs:
         _check_picture(option, path)
-    from . import load_case, prepare
+    from . import prepare
 
-    case = load_case(args.case)
-    prep = prepare(case, max_elements=args.max_elements)
+    case = _load_case(args.case, args.size, args.direction)
+    prep = _named_by_option(args, prepare)(case, max_elements=args.max_elements)
     lo, hi = prep.size_range
     print(f"{case.name}: area {prep.area:.6g}, size d in [{lo:.4g}, {hi:.4g}]")
     print(f"estimated elements ({prep.kind}): {prep.estimated_elements:,.0f}")
@@ -594,11 +602,11 @@ def _check(args: argparse.Namespace) -> int:
     _check_files([("case file", args.case), ("mesh file", args.mesh_file)],
                  _outputs(args, (("--report", "report"),)))
     _check_mesh_reader("mesh file", args.mesh_file)
-    from . import load_case, prepare
+    from . import prepare
     from .io import read_mesh
 
-    case = load_case(args.case)
-    prep = prepare(case)
+    case = _load_case(args.case, args.size, args.direction)
+    prep = _named_by_option(args, prepare)(case)
     points, quads, triangles = _read_mesh_file(args.mesh_file, read_mesh)
     report = json.loads(
         prep.quality(
