@@ -297,13 +297,13 @@ MESH_WRITERS_REFUSED: dict[str, str] = {
     "obj": "meshio's Wavefront OBJ writer refuses the boundary line cells",
     "dolfin-xml": "DOLFIN XML holds only triangles and tetrahedra (FEniCS reads .xdmf)",
     "tetgen": "TetGen .node/.ele files hold tetrahedra",
-    "tecplot": "meshio's Tecplot writer fails on quads with boundary lines",
-    "su2": "meshio's SU2 writer fails on quads with boundary lines",
-    "ugrid": "meshio's UGRID writer fails on quads with boundary lines",
-    "flac3d": "meshio's FLAC3D writer fails on a 2D mesh",
+    "tecplot": "meshio's Tecplot writer fails on a squarepack mesh",
+    "su2": "meshio's SU2 writer fails on a squarepack mesh",
+    "ugrid": "meshio's UGRID writer fails on a squarepack mesh",
+    "flac3d": "meshio's FLAC3D writer fails on a squarepack mesh",
     "med": "meshio's MED writer takes one block per cell type, and each boundary loop is its own line block",
     "cgns": "meshio cannot read back the CGNS file it writes for this mesh",
-    "h5m": "meshio's H5M writer fails on a mesh with several line blocks",
+    "h5m": "meshio's H5M writer fails on a squarepack mesh",
     "hmf": "meshio's HMF writer writes cell data that do not match the cells",
 }
 
@@ -321,7 +321,10 @@ def _writable_extensions() -> str:
     from meshio._helpers import extension_to_filetypes
 
     exts = {".msh", ".inp"}
-    exts |= {e for e, kinds in extension_to_filetypes.items() if kinds[0] in MESH_WRITERS}
+    exts |= {
+        e for e, kinds in extension_to_filetypes.items()
+        if kinds[0] in MESH_WRITERS and (MESH_WRITERS[kinds[0]] is None or find_spec(MESH_WRITERS[kinds[0]]))
+    }
     return " ".join(sorted(exts))
 
 
