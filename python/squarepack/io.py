@@ -1,7 +1,7 @@
 """Mesh conversion to meshio and mesh files for solvers.
 
-Everything here works on plain numpy arrays, so it is usable (and tested) without the
-compiled core. Boundary loops become named physical groups that solvers can address:
+Everything here works on plain numpy arrays, so it is usable (and tested) without meshing
+anything. Boundary loops become named physical groups that solvers can address:
 Gmsh physical groups (1D per loop, 2D "domain"), Abaqus node sets per loop.
 
 Two formats are written here rather than by meshio, because meshio's output is not what a
@@ -13,7 +13,10 @@ solver needs:
   and writes boundary lines as beam elements; here plane elements (CPS4 / CPS3) and node
   sets per loop are written, and boundary lines are left out (they would add stiffness).
 
-Everything else goes through meshio.
+The other formats in :data:`MESH_WRITERS` go through meshio. The formats meshio has that
+would lose part of a squarepack mesh are refused, with the reason, by :func:`check_writable`
+(:data:`MESH_WRITERS_REFUSED`), as are those whose module is not installed: the one rule of
+what can be written, for :func:`write_mesh`, ``Result.write`` and the command line.
 """
 
 from __future__ import annotations
@@ -21,12 +24,15 @@ from __future__ import annotations
 import os
 import re
 from collections.abc import Sequence
+from importlib.util import find_spec
 from pathlib import Path
 from typing import IO
 
 import meshio
 import numpy as np
 from meshio import extension_to_filetypes
+
+from ._core import InputError
 
 #: meshio's format names, from its public extension table.
 _MESHIO_FORMATS = frozenset(name for names in extension_to_filetypes.values() for name in names)
@@ -146,42 +152,106 @@ def to_meshio(
     )
 
 
-def supported_formats() -> list[str]:
-    """Format names :func:`write_mesh` accepts as ``fmt``."""
-    return sorted(_MSH_FORMATS | _MSH22_FORMATS | _INP_FORMATS | _MESHIO_FORMATS)
+#: The formats that give a squarepack mesh (quads, maybe triangles, and one line block per
+#: boundary loop) back whole, each with the module it needs beyond numpy and meshio. Checked
+#: with meshio 5.3.5 by writing plate_hole in both kinds and reading it back (avsucd and svg,
+#: which meshio does not read back, by their element counts). "msh41" and "inp" are written
+#: here; the others by meshio.
+MESH_WRITERS: dict[str, str | None] = {
+    "msh41": None, "gmsh22": None, "inp": None, "vtu": None, "vtk": None, "xdmf": "h5py",
+    "exodus": "netCDF4", "medit": None, "nastran": None, "netgen": None, "mdpa": None,
+    "permas": None, "ply": None, "avsucd": None, "svg": None,
+}
+
+#: meshio's writers that would write a squarepack mesh empty, wrong or not at all, and why.
+MESH_WRITERS_REFUSED: dict[str, str] = {
+    "stl": "STL holds only triangles, so the quads would be left out",
+    "off": "meshio's OFF writer keeps only the triangles, so the quads would be left out",
+    "wkt": "meshio's WKT writer keeps only triangles, so the file would be empty",
+    "obj": "meshio's Wavefront OBJ writer refuses the boundary line cells",
+    "dolfin-xml": "DOLFIN XML holds only triangles and tetrahedra (FEniCS reads .xdmf)",
+    "tetgen": "TetGen .node/.ele files hold tetrahedra",
+    "tecplot": "meshio's Tecplot writer fails on a squarepack mesh",
+    "su2": "meshio's SU2 writer fails on a squarepack mesh",
+    "ugrid": "meshio's UGRID writer fails on a squarepack mesh",
+    "flac3d": "meshio's FLAC3D writer fails on a squarepack mesh",
+    "med": "meshio's MED writer takes one block per cell type, and each boundary loop is its own line block",
+    "cgns": "meshio cannot read back the CGNS file it writes for this mesh",
+    "h5m": "meshio's H5M writer fails on a squarepack mesh",
+    "hmf": "meshio's HMF writer writes cell data that do not match the cells",
+}
+
+#: ``fmt`` names of the two formats written here, besides meshio's own names.
+_FMT_ALIASES = {
+    **{name: "msh41" for name in _MSH_FORMATS},
+    **{name: "gmsh22" for name in _MSH22_FORMATS},
+    **{name: "inp" for name in _INP_FORMATS},
+}
 
 
-def _format_for(path: Path, fmt: str | None) -> str:
-    """The writer to use: ours for msh 4.1 and inp, otherwise a meshio format name."""
+def _installed(writer: str) -> bool:
+    need = MESH_WRITERS.get(writer)
+    return need is None or find_spec(need) is not None
+
+
+def writable_formats() -> list[str]:
+    """The ``fmt`` names :func:`write_mesh` writes whole, with the modules they need installed."""
+    names = {alias for alias, writer in _FMT_ALIASES.items() if _installed(writer)}
+    return sorted(names | {w for w in MESH_WRITERS if _installed(w)})
+
+
+def writable_extensions() -> list[str]:
+    """The file extensions :func:`write_mesh` writes whole, with the modules they need installed."""
+    exts = {
+        ext for ext, names in extension_to_filetypes.items()
+        if names[0] in MESH_WRITERS and _installed(names[0])
+    }
+    return sorted(exts | {".msh", ".inp"})
+
+
+def _format_for(path: Path, fmt: str | None) -> str | None:
+    """The writer ``fmt`` or the extension of ``path`` names (ours for msh 4.1 and inp,
+    otherwise a meshio format name); None when it names none."""
     if fmt is not None:
         key = fmt.lower().lstrip(".")
-        if key in _MSH_FORMATS:
-            return "msh41"
-        if key in _MSH22_FORMATS:
-            return "gmsh22"
-        if key in _INP_FORMATS:
-            return "inp"
+        if key in _FMT_ALIASES:
+            return _FMT_ALIASES[key]
         if key in _MESHIO_FORMATS:
             return key
-        if "." + key in extension_to_filetypes:
-            return extension_to_filetypes["." + key][0]
-        raise ValueError(
-            f"unknown mesh format {fmt!r}; supported: {', '.join(supported_formats())}"
-        )
+        return extension_to_filetypes.get("." + key, [None])[0]
     name = path.name.lower()
     # Longest match first, so ".vol.gz" wins over ".gz".
     for ext in sorted(extension_to_filetypes, key=len, reverse=True):
         if name.endswith(ext):
-            if ext == ".msh":
-                return "msh41"
-            if ext == ".inp":
-                return "inp"
-            return extension_to_filetypes[ext][0]
-    ext = "".join(path.suffixes) or "(none)"
-    raise ValueError(
-        f"cannot tell the mesh format from extension {ext!r} of {str(path)!r}; supported "
-        f"extensions: {', '.join(sorted(extension_to_filetypes))} (or pass fmt=)"
-    )
+            return {".msh": "msh41", ".inp": "inp"}.get(ext, extension_to_filetypes[ext][0])
+    return None
+
+
+def check_writable(path: str | os.PathLike[str], fmt: str | None = None) -> str:
+    """The writer :func:`write_mesh` uses for ``path`` (or ``fmt``), or an :class:`InputError`
+    naming ``path`` and why a squarepack mesh cannot be written there: an unknown extension
+    or format, a format that cannot hold the mesh (:data:`MESH_WRITERS_REFUSED`), or one whose
+    module is not installed (:data:`MESH_WRITERS`)."""
+    where = os.fspath(path)
+    writer = _format_for(Path(path), fmt)
+    use = f"use one of {' '.join(writable_extensions())}"
+    if writer is None and fmt is not None:
+        raise InputError(f"{where}: unknown mesh format {fmt!r}; use one of {', '.join(writable_formats())}")
+    if writer is None:
+        ext = "".join(Path(path).suffixes)
+        what = f"no mesh format has the extension {ext!r}" if ext else "the format is named by the extension"
+        raise InputError(f"{where}: {what}; {use}")
+    if writer in MESH_WRITERS_REFUSED:
+        raise InputError(f"{where}: cannot write {writer} files: {MESH_WRITERS_REFUSED[writer]}; {use}")
+    if writer not in MESH_WRITERS:
+        raise InputError(f"{where}: squarepack does not write {writer} files; {use}")
+    need = MESH_WRITERS[writer]
+    if not _installed(writer):
+        raise InputError(
+            f"{where}: writing {writer} files needs the {need} package, which is not installed "
+            f"(pip install {need})"
+        )
+    return writer
 
 
 def _without_sets(mesh: meshio.Mesh) -> meshio.Mesh:
@@ -206,10 +276,11 @@ def write_mesh(
 
     ``.msh`` is Gmsh 4.1 (ASCII); ``fmt="msh22"`` (or meshio's ``"gmsh22"``) gives Gmsh 2.2
     ASCII. ``.inp`` is Abaqus with ``abaqus_element_types`` (default
-    :data:`ABAQUS_ELEMENT_TYPES`). Any other extension or ``fmt`` meshio writes is passed on.
+    :data:`ABAQUS_ELEMENT_TYPES`). The other formats of :func:`writable_formats` are written by
+    meshio; any other is refused by :func:`check_writable` before a file is opened.
     """
+    writer = check_writable(path, fmt)
     p = Path(path)
-    writer = _format_for(p, fmt)
     if writer == "msh41":
         _write_msh41(mesh, p)
     elif writer == "inp":

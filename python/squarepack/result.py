@@ -258,7 +258,12 @@ class Result:
         return to_meshio(self.points, self.quads, self.triangles, edges, edge_loop, self.loop_names, self.node_loop)
 
     def write(self, path: str, fmt: Optional[str] = None) -> None:
-        """Write the mesh; the format follows the extension (.msh, .vtu, .inp, ...)."""
+        """Write the mesh; the format follows the extension (.msh, .vtu, .inp, ...) or ``fmt``.
+
+        A format that would lose part of the mesh (.stl keeps only triangles, say), or whose
+        module is not installed, raises an InputError saying why, and nothing is written
+        (:func:`squarepack.io.check_writable`).
+        """
         from .io import write_mesh
 
         write_mesh(self.to_meshio(), path, fmt)
