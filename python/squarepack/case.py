@@ -6,6 +6,7 @@ import json
 import math
 import numbers
 import os
+import re
 from typing import Any, Callable, Optional, Sequence, Union
 
 import numpy as np
@@ -91,9 +92,29 @@ class Case:
         return f"Case({self.name!r}, mesh={self.mesh_kind!r})"
 
 
-def load_case(path: Union[str, os.PathLike]) -> Case:
-    """Read a `squarepack-case/1` JSON file; errors name the file and the key."""
+def load_case(
+    path: Union[str, os.PathLike],
+    size: Union[float, str, dict, None] = None,
+    direction: Union[float, str, Sequence[str], dict, None] = None,
+) -> Case:
+    """Read a `squarepack-case/1` JSON file; errors name the file and the key.
+
+    size, direction: when given, replace the file's fields, to try other fields without
+        editing the file, in the syntax of the command line's ``--size`` and ``--direction``:
+        ``size`` a number > 0 or a string holding a number or an expression in x and y
+        (``"0.01 + 0.05*x"``); ``direction`` ``"boundary"``, an angle in degrees (a number or
+        a string holding one), ``"VX, VY"`` (a string of two expressions in x and y, split at
+        the comma outside parentheses) or a pair of such strings. A dict is taken as the case
+        file would hold the field. A bad value raises an InputError naming ``size`` or
+        ``direction``. The file is still read and checked whole, its own fields included.
+        (For a callable or a mesh field, build a :class:`Case`.)
+    """
     path = os.fspath(path)
+    overrides = {}
+    if size is not None:
+        overrides["size"] = size_override(size)
+    if direction is not None:
+        overrides["direction"] = direction_override(direction)
     try:
         with open(path, encoding="utf-8") as f:
             text = f.read()
@@ -102,7 +123,108 @@ def load_case(path: Union[str, os.PathLike]) -> Case:
     except UnicodeDecodeError as e:
         raise InputError(f"{path}: the case file is not UTF-8 text ({e.reason})") from None
     core = _core.CoreCase.from_json(text, path)
+    if overrides:
+        # The core has read the file strictly (one object, no key twice), so Python's reader
+        # sees the same document.
+        doc = json.loads(text.lstrip("\ufeff"))
+        doc.update(overrides)
+        core = _core.CoreCase.from_json(json.dumps(doc), path)
     return Case._from_core(_resolve_file_fields(core, path))
+
+
+def size_override(value: Union[float, str, dict]) -> Any:
+    """The case file's "size" for a ``size`` given to :func:`load_case` (or ``--size``):
+    checked, so a typo is named as ``size``, not as the file's."""
+    if isinstance(value, str):
+        try:
+            number = float(value)
+        except ValueError:
+            spec: Any = {"expr": value}
+        else:
+            spec = _positive_size(number, value)
+    elif isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)):
+        spec = _positive_size(float(value), value)
+    elif isinstance(value, dict):
+        spec = value
+    else:
+        raise InputError(f"size: must be a number > 0 or an expression string, got {value!r}")
+    _compile_on_unit_square("size", spec)
+    return spec
+
+
+def _positive_size(number: float, given: Any) -> float:
+    if not (number > 0 and math.isfinite(number)):
+        raise InputError(f"size: must be > 0, got {given}")
+    return number
+
+
+def direction_override(value: Union[float, str, Sequence[str], dict]) -> Any:
+    """The case file's "direction" for a ``direction`` given to :func:`load_case` (or
+    ``--direction``): checked, so a typo is named as ``direction``, not as the file's."""
+    if isinstance(value, str):
+        spec = _direction_text(value)
+    elif isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)):
+        spec = _angle(float(value), value)
+    elif isinstance(value, dict):
+        spec = value
+    elif isinstance(value, (list, tuple)) and len(value) == 2 and all(isinstance(e, str) for e in value):
+        spec = {"vector_expr": [e.strip() for e in value]}
+    else:
+        raise InputError(f"direction: {_DIRECTION_FORMS}, got {value!r}")
+    _compile_on_unit_square("direction", spec)
+    return spec
+
+
+_DIRECTION_FORMS = (
+    "must be 'boundary', an angle in degrees or a vector 'VX, VY' of two expressions in x and y"
+)
+
+
+def _direction_text(text: str) -> Any:
+    if text.strip() == "boundary":
+        return "boundary"
+    try:
+        degrees = float(text)
+    except ValueError:
+        parts = [p.strip() for p in _split_top_level(text)]
+        if len(parts) != 2 or not all(parts):
+            raise InputError(f"direction: {_DIRECTION_FORMS}, got {text!r}") from None
+        return {"vector_expr": parts}
+    return _angle(degrees, text)
+
+
+def _angle(degrees: float, given: Any) -> dict:
+    if not math.isfinite(degrees):
+        raise InputError(f"direction: must be a finite angle in degrees, got {given}")
+    return {"angle": degrees}
+
+
+def _split_top_level(text: str) -> list[str]:
+    """Split at the commas outside parentheses: "atan2(y, x), 1" is two expressions."""
+    parts, depth, start = [], 0, 0
+    for i, ch in enumerate(text):
+        depth += {"(": 1, ")": -1}.get(ch, 0)
+        if ch == "," and depth == 0:
+            parts.append(text[start:i])
+            start = i + 1
+    return [*parts, text[start:]]
+
+
+def _compile_on_unit_square(field: str, spec: Any) -> None:
+    """Build a case of a unit square with this size or direction, so that an expression that
+    does not parse is named by ``field`` before any file is read."""
+    doc = {
+        "format": "squarepack-case/1",
+        "name": "probe",
+        "domain": {"outer": {"polygon": [[0, 0], [1, 0], [1, 1], [0, 1]]}, "holes": []},
+        "size": spec if field == "size" else 1.0,
+        "direction": spec if field == "direction" else "boundary",
+    }
+    try:
+        _core.CoreCase.from_json(json.dumps(doc), "probe")
+    except InputError as e:
+        msg = re.sub(rf"^probe: {field}[^:]*: ", "", str(e))
+        raise InputError(f"{field}: is not a valid {field}: {msg}") from None
 
 
 def _resolve_file_fields(core: "_core.CoreCase", case_path: str) -> "_core.CoreCase":
