@@ -25,6 +25,7 @@ from meshio._helpers import extension_to_filetypes
 
 from conftest import example_case, run_cli
 from squarepack import cli
+from squarepack.io import MESH_WRITERS
 
 #: A hang guard, not a speed bound: a check that let the run through would mesh for minutes.
 HANG_GUARD_S = 120
@@ -45,7 +46,7 @@ def _refused_extensions() -> list[str]:
     for ext, kinds in sorted(extension_to_filetypes.items()):
         if ext in (".msh", ".inp"):
             continue  # written by squarepack.io
-        need = cli.MESH_WRITERS.get(kinds[0], "refused")
+        need = MESH_WRITERS.get(kinds[0], "refused")
         if need == "refused" or (need is not None and find_spec(need) is None):
             out.append(f"out{ext}")
     return out
@@ -192,7 +193,7 @@ def test_every_accepted_extension_writes_the_whole_mesh(tmp_path: Path) -> None:
     both kinds of element are there); the two meshio cannot read back are counted in the file."""
     outs = []
     for ext, kinds in sorted(extension_to_filetypes.items()):
-        need = cli.MESH_WRITERS.get(kinds[0], "refused")
+        need = MESH_WRITERS.get(kinds[0], "refused")
         if ext in (".msh", ".inp") or (need != "refused" and (need is None or find_spec(need))):
             outs.append(tmp_path / f"m{ext}")
     args = ["mesh", example_case("plate_hole"), "--mesh", "quad-dominant", "-q", "--report", tmp_path / "r.json"]

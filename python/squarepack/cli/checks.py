@@ -1,0 +1,127 @@
+"""The checks made before any work: every input can be read and every output written, in the
+format its name asks for. Each failure is an OptionError naming the option and the file."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from importlib.util import find_spec
+from pathlib import Path
+from typing import Optional, Sequence
+
+from .._core import InputError
+from .errors import OptionError
+
+#: Mesh readers that need a module beyond numpy and meshio (for `check`).
+MESH_READERS_NEED: dict[str, str] = {
+    "exodus": "netCDF4", "med": "h5py", "cgns": "h5py", "h5m": "h5py", "hmf": "h5py",
+}
+
+#: The output options of `mesh`, as (flag, argparse dest).
+MESH_OUTPUTS = (("-o", "output"), ("--report", "report"), ("--plot", "plot"), ("--stages", "stages"),
+                ("--plot-quality", "plot_quality"), ("--save-packing", "save_packing"))
+_PICTURE_OPTIONS = ("--plot", "--stages", "--plot-quality")
+
+
+def outputs(args: argparse.Namespace, options: Sequence[tuple[str, str]]) -> list[tuple[str, str]]:
+    """(flag, path) of every output file the options name."""
+    return [(flag, path) for flag, dest in options for path in getattr(args, dest)]
+
+
+def check_mesh_args(args: argparse.Namespace) -> dict[str, Optional[str]]:
+    """Every check of `mesh` that needs no meshing; returns the writer format of each -o."""
+    if args.msh_version is not None and not any(o.lower().endswith(".msh") for o in args.output):
+        raise OptionError("--msh-version applies to .msh outputs, and no -o names one")
+    if args.quality_measure is not None and not args.plot_quality:
+        raise OptionError("--quality-measure applies to --plot-quality, which is not given")
+    inputs = [("case file", args.case)] + ([("--from", args.warm_from)] if args.warm_from else [])
+    named = outputs(args, MESH_OUTPUTS)
+    check_files(inputs, named)
+    formats = {out: _mesh_writer("-o", out, args.msh_version or "4.1") for out in args.output}
+    for option, path in named:
+        if option in _PICTURE_OPTIONS:
+            check_picture(option, path)
+        elif option == "--save-packing" and not path.lower().endswith(".npz"):
+            raise OptionError(f"--save-packing {path}: a packing file is an .npz archive; name it *.npz")
+    return formats
+
+
+def _mesh_writer(option: str, path: str, msh_version: str) -> Optional[str]:
+    """The `fmt` to pass to Result.write for `path`, or OptionError if it cannot be written."""
+    from ..io import check_writable
+
+    fmt = "gmsh22" if msh_version == "2.2" and path.lower().endswith(".msh") else None
+    try:
+        check_writable(path, fmt)
+    except InputError as e:
+        raise OptionError(f"{option} {e}") from None
+    return fmt
+
+
+def check_mesh_reader(label: str, path: str) -> None:
+    from meshio._helpers import _filetypes_from_path, reader_map
+
+    try:
+        kinds = [k for k in _filetypes_from_path(Path(path)) if k in reader_map]
+    except Exception:  # meshio's ReadError for an unknown extension
+        kinds = []
+    if not kinds:
+        ext = "".join(Path(path).suffixes)
+        what = f"the extension {ext!r}" if ext else "no extension"
+        raise OptionError(f"{label} {path}: meshio reads no mesh format with {what}")
+    need = MESH_READERS_NEED.get(kinds[0])
+    if need and find_spec(need) is None:
+        raise OptionError(
+            f"{label} {path}: reading {kinds[0]} files needs the {need} package, which is not "
+            f"installed (pip install {need})"
+        )
+
+
+def check_picture(option: str, path: str) -> None:
+    from ..plot import picture_format
+
+    try:
+        picture_format(path)
+    except ValueError as e:
+        raise OptionError(f"{option} {path}: {e}") from None
+
+
+def check_files(inputs: list[tuple[str, str]], outputs: list[tuple[str, str]]) -> None:
+    """Inputs exist and can be read; outputs can be written, no two outputs are one file and
+    no output is an input."""
+    for label, path in inputs:
+        _check_input(label, path)
+    inputs_at = {os.path.realpath(p): label for label, p in inputs}
+    written_by: dict[str, str] = {}
+    for option, path in outputs:
+        _check_output(option, path)
+        key = os.path.realpath(path)
+        if key in inputs_at:
+            raise OptionError(f"{option} {path}: is the {inputs_at[key]}; name another file")
+        if key in written_by:
+            other = written_by[key]
+            said = "is named twice" if other == option else f"is also written by {other}"
+            raise OptionError(f"{option} {path}: {said}; name each output file once")
+        written_by[key] = option
+
+
+def _check_input(label: str, path: str) -> None:
+    if not os.path.exists(path):
+        raise OptionError(f"{label} {path}: no such file")
+    if os.path.isdir(path):
+        raise OptionError(f"{label} {path}: is a directory, not a file")
+    try:
+        with open(path, "rb"):
+            pass
+    except OSError as e:
+        raise OptionError(f"{label} {path}: cannot be read ({e.strerror or e})") from None
+
+
+def _check_output(option: str, path: str) -> None:
+    if os.path.isdir(path):
+        raise OptionError(f"{option} {path}: is a directory; name a file")
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise OptionError(f"{option} {path}: the directory {os.path.dirname(path) or '.'} does not exist")
+    if not os.access(folder, os.W_OK) or (os.path.exists(path) and not os.access(path, os.W_OK)):
+        raise OptionError(f"{option} {path}: cannot be written (permission denied)")

@@ -1,0 +1,145 @@
+"""The command line's parser: its options, and one line per bad one, in the user's words."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+from typing import Any, NoReturn, Optional
+
+from .._core import InputError
+from ..case import direction_override, size_override
+from .errors import EXIT_INPUT_ERROR
+
+#: The largest value of the core's unsigned 64-bit options (seed, counts).
+U64_MAX = 2**64 - 1
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        if message.startswith("the following arguments are required"):
+            super().error(message)  # usage, then the message: what to type is the help here
+        m = re.match(r"argument ([^:]+): (.*)", message, re.S)
+        if m:
+            flags = m.group(1).split("/")
+            name = max(flags, key=len)
+            sep = " " if m.group(2).startswith(("must ", "is ")) else ": "
+            message = f"{name}{sep}{m.group(2)}"
+            if m.group(2).startswith("expected one argument"):
+                message += f" (a value that starts with '-' is written {name}=VALUE)"
+        self.exit(EXIT_INPUT_ERROR, f"{self.prog}: error: {message}\n")
+
+
+class _Once(argparse.Action):
+    """An option that takes one value: giving it twice is an error, not "the last one wins"."""
+
+    def __call__(self, parser: argparse.ArgumentParser, ns: argparse.Namespace, value: Any,
+                 option_string: Optional[str] = None) -> None:
+        seen = ns.__dict__.setdefault("_given", {})
+        if self.dest in seen:
+            raise argparse.ArgumentError(
+                self, f"is given twice ({seen[self.dest]} and {value}); give it once"
+            )
+        seen[self.dest] = value
+        setattr(ns, self.dest, value)
+
+
+def _integer(low: int, high: int = U64_MAX) -> Any:
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a whole number ≥ {low}, got {text!r}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"must be ≥ {low}, got {value}")
+        if value > high:
+            raise argparse.ArgumentTypeError(f"must be ≤ {high}, got {value}")
+        return value
+
+    return parse
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}") from None
+    if not (value > 0 and math.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
+    return value
+
+
+def _override(field: str, parse: Any) -> Any:
+    """The case's own reading of a --size or --direction value (as load_case's size= and
+    direction=), its InputError said as the option's."""
+
+    def option(text: str) -> Any:
+        try:
+            return parse(text)
+        except InputError as e:
+            raise argparse.ArgumentTypeError(str(e).removeprefix(f"{field}: ")) from None
+
+    return option
+
+
+def _field_overrides(p: argparse.ArgumentParser) -> None:
+    """--size and --direction: try other fields without editing the case file."""
+    p.add_argument("--size", type=_override("size", size_override), metavar="D", action=_Once,
+                   help="override the case's size: a number or an expression in x and y (\"0.01+0.05*x\")")
+    p.add_argument("--direction", type=_override("direction", direction_override), metavar="DIR", action=_Once,
+                   help="override the case's direction: boundary, an angle in degrees, or \"VX, VY\" "
+                        "expressions (a value starting with '-' is written --direction=VALUE)")
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(
+        prog="squarepack",
+        description="Quadrilateral meshes that follow a direction field, by packing square cells.",
+    )
+    p.add_argument("--version", action="store_true", help="print the version and exit")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    once = {"action": _Once}
+    files = {"action": "append", "default": []}
+
+    m = sub.add_parser("mesh", help="mesh a case file", description="Mesh a squarepack-case/1 file. "
+                       "Options that name an output file can be repeated (each file is written); "
+                       "every other option is given at most once.")
+    m.add_argument("case", help="the case file (JSON, format squarepack-case/1)")
+    m.add_argument("-o", "--output", metavar="FILE", **files,
+                   help="write the mesh; the format follows the extension (.msh .vtu .inp ...)")
+    _field_overrides(m)
+    m.add_argument("--mesh", choices=["all-quad", "quad-dominant"], **once, help="override the case's mesh kind")
+    m.add_argument("--msh-version", choices=["4.1", "2.2"], **once,
+                   help="Gmsh file version of the .msh outputs (default 4.1)")
+    m.add_argument("--seed", type=_integer(0), default=0, **once, help="seed of the initial jitter (default 0)")
+    m.add_argument("--merge", choices=["auto", "greedy", "matching"], default="auto", **once,
+                   help="triangle-pair selection: the paper's greedy queue, or greedy plus augmenting "
+                        "paths (fewer triangles, worse alignment); auto (default): matching for "
+                        "quad-dominant output, greedy for all-quad")
+    m.add_argument("--max-iterations", type=_integer(1), **once, help="cap on packing iterations")
+    m.add_argument("--smoothing", type=_integer(0), default=10, metavar="N", **once,
+                   help="Laplacian smoothing sweeps after the split (default 10; 0 gives the paper's raw mesh)")
+    m.add_argument("--max-elements", type=_positive, default=20e6, **once, help="refuse cases estimated above this")
+    m.add_argument("--report", metavar="FILE", **files, help="write the quality report as JSON")
+    m.add_argument("--plot", metavar="FILE", **files, help="draw the mesh (png, svg, pdf, ...)")
+    m.add_argument("--stages", metavar="FILE", **files, help="draw the method's stages side by side")
+    m.add_argument("--plot-quality", metavar="FILE", **files, help="colour elements by a quality measure")
+    m.add_argument("--quality-measure", choices=["scaled_jacobian", "alignment"], **once,
+                   help="the measure of --plot-quality (default scaled_jacobian)")
+    m.add_argument("--from", dest="warm_from", metavar="PREV.npz", **once,
+                   help="warm start: begin the packing from a packing saved by --save-packing")
+    m.add_argument("--save-packing", metavar="OUT.npz", **files, help="save the packing, for a later --from")
+    m.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no table")
+
+    f = sub.add_parser("fields", help="show a case's size and direction fields",
+                       description="Build the fields of a case, print the element estimate, draw them.")
+    f.add_argument("case")
+    _field_overrides(f)
+    f.add_argument("--plot", metavar="FILE", **files, help="draw the direction crosses coloured by size")
+    f.add_argument("--max-elements", type=_positive, default=20e6, **once)
+
+    c = sub.add_parser("check", help="quality report of any mesh file against a case",
+                       description="Compute squarepack's quality measures for any mesh file meshio reads.")
+    c.add_argument("case")
+    c.add_argument("mesh_file")
+    _field_overrides(c)
+    c.add_argument("--report", metavar="FILE", **files, help="write the report as JSON")
+    return p
