@@ -255,3 +255,82 @@ def test_read_mesh_rejects_non_planar_and_element_free_meshes(tmp_path: Path) ->
     meshio.write(tmp_path / "lines.vtu", meshio.Mesh(pts[:2], [("line", [[0, 1]])]))
     with pytest.raises(ValueError, match=r"no quad or triangle cells \(found \['line'\]\)"):
         read_mesh(tmp_path / "lines.vtu")
+
+
+# ---------------------------------------------------------------------------------------------
+# The formats squarepack refuses to write, from Python as from the command line.
+
+
+def _refused_extensions() -> list[str]:
+    """Every extension meshio knows whose format would lose part of a squarepack mesh, or
+    whose writer's module is not installed."""
+    from importlib.util import find_spec
+
+    from meshio import extension_to_filetypes
+
+    from squarepack.io import MESH_WRITERS, MESH_WRITERS_REFUSED
+
+    out = []
+    for ext, kinds in sorted(extension_to_filetypes.items()):
+        if ext in (".msh", ".inp"):
+            continue  # written by squarepack.io
+        need = MESH_WRITERS.get(kinds[0])
+        if kinds[0] in MESH_WRITERS_REFUSED or (need is not None and find_spec(need) is None):
+            out.append(ext)
+    return out
+
+
+@pytest.fixture(scope="module")
+def small_result():
+    import squarepack
+    from conftest import case_file
+
+    return squarepack.mesh(squarepack.load_case(case_file("square_aligned")))
+
+
+def test_refused_extensions_cover_the_refused_formats() -> None:
+    from squarepack.io import MESH_WRITERS_REFUSED
+
+    exts = _refused_extensions()
+    assert {".stl", ".off", ".obj", ".med"} <= set(exts)
+    assert len(exts) >= len(MESH_WRITERS_REFUSED)
+
+
+@pytest.mark.parametrize("ext", _refused_extensions())
+def test_result_write_refuses_each_refused_extension_and_writes_nothing(
+    tmp_path: Path, small_result, ext: str
+) -> None:
+    from squarepack import InputError
+
+    path = tmp_path / f"mesh{ext}"
+    with pytest.raises(InputError) as err:
+        small_result.write(path)
+    message = str(err.value)
+    assert message.startswith(str(path)), message
+    assert "cannot write" in message or "not installed" in message, message
+    assert ".vtu" in message or "pip install" in message, message
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_result_write_refuses_a_refused_fmt_and_names_why(tmp_path: Path, small_result) -> None:
+    from squarepack import InputError
+
+    with pytest.raises(InputError, match="STL holds only triangles"):
+        small_result.write(tmp_path / "mesh.vtu", fmt="stl")
+    assert list(tmp_path.iterdir()) == []
+    small_result.write(tmp_path / "mesh.vtu")
+    assert meshio.read(tmp_path / "mesh.vtu").points.shape[0] == len(small_result.points)
+
+
+def test_check_writable_names_the_writer_of_each_accepted_name(tmp_path: Path) -> None:
+    from squarepack.io import check_writable, writable_extensions, writable_formats
+
+    assert check_writable("a.msh") == "msh41"
+    assert check_writable("a.msh", "msh22") == "gmsh22"
+    assert check_writable("a.inp") == "inp"
+    assert check_writable("a.vol.gz") == "netgen"
+    for ext in writable_extensions():
+        check_writable(tmp_path / f"m{ext}")
+    for fmt in writable_formats():
+        check_writable(tmp_path / "m.anything", fmt)
+    assert list(tmp_path.iterdir()) == []
