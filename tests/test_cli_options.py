@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 from meshio._helpers import extension_to_filetypes
 
-from conftest import example_case, run_cli
+from conftest import case_file, run_cli
 from squarepack import cli
 from squarepack.io import MESH_WRITERS
 
@@ -130,7 +130,7 @@ def workdir(tmp_path_factory) -> Path:
     """A directory with a case that would take minutes to mesh, a small mesh file, a
     directory and a text file, all made before any run."""
     d = tmp_path_factory.mktemp("options")
-    doc = json.loads(example_case("plate_hole").read_text())
+    doc = json.loads(case_file("plate_hole").read_text())
     doc["size"] = SLOW_SIZE
     (d / CASE).write_text(json.dumps(doc))
     x, y = np.meshgrid(np.linspace(-1, 1, 5), np.linspace(-0.5, 0.5, 3))
@@ -196,7 +196,7 @@ def test_every_accepted_extension_writes_the_whole_mesh(tmp_path: Path) -> None:
         need = MESH_WRITERS.get(kinds[0], "refused")
         if ext in (".msh", ".inp") or (need != "refused" and (need is None or find_spec(need))):
             outs.append(tmp_path / f"m{ext}")
-    args = ["mesh", example_case("plate_hole"), "--mesh", "quad-dominant", "-q", "--report", tmp_path / "r.json"]
+    args = ["mesh", case_file("plate_hole"), "--mesh", "quad-dominant", "-q", "--report", tmp_path / "r.json"]
     for out in outs:
         args += ["-o", out]
     run = run_cli(*args, timeout=HANG_GUARD_S)
@@ -218,25 +218,25 @@ def test_every_accepted_extension_writes_the_whole_mesh(tmp_path: Path) -> None:
 
 def test_size_and_direction_on_the_command_line_override_the_case(tmp_path: Path) -> None:
     """`--size` and `--direction` give the mesh of the case file with those values written in."""
-    doc = json.loads(example_case("plate_hole").read_text())
+    doc = json.loads(case_file("plate_hole").read_text())
     doc["size"] = {"expr": "0.04 + 0.02*x"}
     doc["direction"] = {"angle": 30.0}
     edited = tmp_path / "edited.json"
     edited.write_text(json.dumps(doc))
-    a = run_cli("mesh", example_case("plate_hole"), "-q", "--size", "0.04 + 0.02*x", "--direction", "30",
+    a = run_cli("mesh", case_file("plate_hole"), "-q", "--size", "0.04 + 0.02*x", "--direction", "30",
                 "--report", tmp_path / "a.json")
     b = run_cli("mesh", edited, "-q", "--report", tmp_path / "b.json")
     assert a.returncode == 0 and b.returncode == 0, a.stderr + b.stderr
     ra, rb = (json.loads((tmp_path / n).read_text()) for n in ("a.json", "b.json"))
     for key in ("quads", "nodes", "eps_t", "eps_g", "alignment_mean_deg"):
         assert ra[key] == rb[key], key
-    plain = run_cli("mesh", example_case("plate_hole"), "-q", "--report", tmp_path / "c.json")
+    plain = run_cli("mesh", case_file("plate_hole"), "-q", "--report", tmp_path / "c.json")
     assert plain.returncode == 0
     assert json.loads((tmp_path / "c.json").read_text())["quads"] != ra["quads"]
 
 
 def test_a_vector_direction_on_the_command_line(tmp_path: Path) -> None:
-    run = run_cli("mesh", example_case("square_aligned"), "-q", "--direction=-y, x", "--size", "0.1",
+    run = run_cli("mesh", case_file("square_aligned"), "-q", "--direction=-y, x", "--size", "0.1",
                   "--report", tmp_path / "r.json")
     assert run.returncode == 0, run.stderr
     assert json.loads((tmp_path / "r.json").read_text())["valid"] is True
@@ -245,7 +245,7 @@ def test_a_vector_direction_on_the_command_line(tmp_path: Path) -> None:
 @pytest.mark.parametrize("command", ["mesh", "fields"])
 def test_a_size_that_fails_inside_the_domain_is_named_by_its_option(tmp_path: Path, command: str) -> None:
     out = ["-o", tmp_path / "m.vtu"] if command == "mesh" else ["--plot", tmp_path / "m.png"]
-    run = run_cli(command, example_case("plate_hole"), "--size", "0.05 - x", *out)
+    run = run_cli(command, case_file("plate_hole"), "--size", "0.05 - x", *out)
     assert run.returncode == 2, run.stderr
     (line,) = run.stderr.strip().splitlines()
     assert line.startswith("squarepack: error: --size") and "0.05 - x" in line, line
@@ -253,7 +253,7 @@ def test_a_size_that_fails_inside_the_domain_is_named_by_its_option(tmp_path: Pa
 
 
 def test_fields_shows_the_estimate_of_an_overriding_size() -> None:
-    run = run_cli("fields", example_case("plate_hole"), "--size", "0.02")
+    run = run_cli("fields", case_file("plate_hole"), "--size", "0.02")
     assert run.returncode == 0, run.stderr
     assert "size d in [0.02, 0.02]" in run.stdout
 
@@ -279,7 +279,7 @@ def test_after_ctrl_c_only_the_interruption_is_printed(tmp_path: Path) -> None:
     """With the progress bar on (stderr a terminal), SIGINT: exit 130 and "interrupted" is the
     last thing said, with no "done in" and no table before it."""
     case = tmp_path / "big.json"
-    doc = json.loads(example_case("plate_hole").read_text())
+    doc = json.loads(case_file("plate_hole").read_text())
     doc["size"] = 0.0025
     case.write_text(json.dumps(doc))
     env = dict(os.environ)

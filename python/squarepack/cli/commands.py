@@ -39,9 +39,11 @@ def _named_by_option(args: argparse.Namespace, run: Any) -> Any:
         try:
             return run(*a, **kw)
         except InputError as e:
+            # The core names the case file first; a field from the command line is not in it.
+            msg = str(e).removeprefix(f"{args.case}: ")
             for option, value in (("--size", args.size), ("--direction", args.direction)):
-                if value is not None and str(e).startswith(option[2:]):
-                    raise InputError(f"{option}: {e}") from None
+                if value is not None and msg.startswith(option[2:]):
+                    raise InputError(f"{option}: {msg}") from None
             raise
 
     return wrapped
