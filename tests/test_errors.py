@@ -190,11 +190,13 @@ def test_missing_file(tmp_path: Path) -> None:
     with pytest.raises(squarepack.InputError) as info:
         squarepack.load_case(path)
     assert "nowhere.json" in str(info.value) and "cannot read" in str(info.value)
-    _assert_cli_refuses(path, str(info.value))
-    for cmd in (["fields", path], ["check", path, path]):
+    # The command checks its files before any work, in its own words.
+    for cmd in (["mesh", path, "-q"], ["fields", path], ["check", path, path]):
         run = run_cli(*cmd)
         assert run.returncode == 2 and len(run.stderr.strip().splitlines()) == 1
         assert "Traceback" not in run.stderr
+        assert str(path) in run.stderr and "no such file" in run.stderr, run.stderr
+        assert run.stdout == ""
 
 
 def test_not_utf8(tmp_path: Path) -> None:

@@ -59,12 +59,16 @@ def _mesh_writer(option: str, path: str, msh_version: str) -> Optional[str]:
 
 
 def check_mesh_reader(label: str, path: str) -> None:
-    from meshio._helpers import _filetypes_from_path, reader_map
+    import meshio
 
-    try:
-        kinds = [k for k in _filetypes_from_path(Path(path)) if k in reader_map]
-    except Exception:  # meshio's ReadError for an unknown extension
-        kinds = []
+    # As meshio.read picks a format: the longest run of trailing suffixes it knows (".vtu",
+    # ".tar.gz"-like compound names), through its public extension table.
+    suffixes = [x.lower() for x in Path(path).suffixes]
+    kinds: list = []
+    for k in range(len(suffixes)):
+        kinds = list(meshio.extension_to_filetypes.get("".join(suffixes[k:]), []))
+        if kinds:
+            break
     if not kinds:
         ext = "".join(Path(path).suffixes)
         what = f"the extension {ext!r}" if ext else "no extension"
