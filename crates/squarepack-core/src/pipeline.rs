@@ -3,8 +3,9 @@
 
 use crate::case::Case;
 use crate::error::{Error, Result};
+use crate::fields::direction::fold_angle;
 use crate::fields::{CrossField, Fields, SizeField};
-use crate::geometry::Domain;
+use crate::geometry::{Domain, Frame};
 use crate::merge::{merge_triangles, QuadDominant};
 use crate::mesh::{Mesh, Point};
 use crate::packing::{pack, Packing, PackingStats, WarmStart};
@@ -69,7 +70,7 @@ fn prepare_from(case: &Case, params: &Params, previous: Option<&MeshResult>) -> 
     let same_domain = previous.filter(|p| p.case.domain == case.domain);
     let domain = match same_domain {
         Some(p) => p.domain.clone(),
-        None => Domain::build(&case.domain)?,
+        None => Domain::build_in_frame(&case.domain)?,
     };
     let kind = params.mesh.unwrap_or(case.mesh);
     let factor = kind.spacing_factor();
@@ -78,14 +79,14 @@ fn prepare_from(case: &Case, params: &Params, previous: Option<&MeshResult>) -> 
     let same_grids = same_domain.filter(|p| p.kind == kind);
     let size = match same_grids.filter(|p| p.case.size == case.size) {
         Some(p) => p.fields.size.clone(),
-        None => SizeField::build(&domain, &case.size, factor)?,
+        None => SizeField::build_in_frame(&domain, &case.size, factor)?,
     };
     // The direction grid's follows the smallest size (of either kind).
     let direction = match same_domain
         .filter(|p| p.case.direction == case.direction && p.fields.size.min() == size.min())
     {
         Some(p) => p.fields.direction.clone(),
-        None => CrossField::build(&domain, &case.direction, size.min())?,
+        None => CrossField::build_in_frame(&domain, &case.direction, size.min())?,
     };
     let fields = Fields { size, direction };
     let estimate = fields.size.estimated_elements();
@@ -154,6 +155,7 @@ pub fn generate_unchecked(
         kind,
     } = prepare_from(case, params, previous)?;
     lap("fields", &mut timings)?;
+    let frame = domain.frame;
     let face_cells = previous.map(|p| {
         let face: Vec<usize> = (0..p.packing.points.len())
             .filter(|&i| p.packing.boundary[i].is_none())
@@ -162,8 +164,26 @@ pub fn generate_unchecked(
         let points: Vec<Point> = face.iter().map(|&i| p.packing.points[i]).collect();
         (points, pick(&p.packing.side), pick(&p.packing.angle))
     });
+    // Warm cells come in the caller's coordinates (a previous result's packing is kept in
+    // them too); the packing runs in the local frame.
+    let face_cells = match (warm_start, face_cells) {
+        (Some(Warm::Cells(w)), _) => Some(local_cells(&frame, w)),
+        (_, Some((cells, sides, angles))) => Some(local_cells(
+            &frame,
+            WarmStart {
+                cells: &cells,
+                sides: Some(&sides),
+                angles: Some(&angles),
+            },
+        )),
+        _ => None,
+    };
     let cells = match (warm_start, &face_cells) {
-        (Some(Warm::Cells(w)), _) => Some(w),
+        (Some(Warm::Cells(w)), Some((cells, sides, angles))) => Some(WarmStart {
+            cells,
+            sides: w.sides.and(Some(sides.as_slice())),
+            angles: w.angles.and(Some(angles.as_slice())),
+        }),
         (_, Some((cells, sides, angles))) => Some(WarmStart {
             cells,
             sides: Some(sides),
@@ -181,12 +201,14 @@ pub fn generate_unchecked(
         params.seed,
         cells,
         progress,
-    )?;
+    )
+    .map_err(|e| frame.user_error(e))?;
     drop_nodes_outside_chords(&mut packing, &domain);
     lap("packing", &mut timings)?;
 
     progress.stage("triangulate");
-    let triangulation = triangulate(&packing.points, &packing.loops)?;
+    let triangulation =
+        triangulate(&packing.points, &packing.loops).map_err(|e| frame.user_error(e))?;
     lap("triangulate", &mut timings)?;
 
     progress.stage("merge");
@@ -228,8 +250,10 @@ pub fn generate_unchecked(
     lap("smooth", &mut timings)?;
 
     progress.stage("quality");
-    let report = quality_of(&mesh, &domain, &fields);
+    let report = user_report(&frame, local_quality(&mesh, &domain, &fields));
     lap("quality", &mut timings)?;
+    let mesh = user_mesh(&domain, mesh);
+    let packing = user_packing(&domain, packing);
     Ok(MeshResult {
         case: case.clone(),
         kind,
@@ -245,8 +269,22 @@ pub fn generate_unchecked(
     })
 }
 
-/// The quality report of any mesh against a case's domain and fields.
+/// The quality report of any mesh (in the caller's coordinates) against a case's domain and
+/// fields: measured in the domain's frame, reported in the caller's units.
 pub fn quality_of(mesh: &Mesh, domain: &Domain, fields: &Fields) -> QualityReport {
+    let frame = domain.frame;
+    if frame.is_identity() {
+        return local_quality(mesh, domain, fields);
+    }
+    let local = Mesh {
+        points: mesh.points.iter().map(|&p| frame.to_local(p)).collect(),
+        ..mesh.clone()
+    };
+    user_report(&frame, local_quality(&local, domain, fields))
+}
+
+/// The quality report of a mesh in the domain's own coordinates.
+fn local_quality(mesh: &Mesh, domain: &Domain, fields: &Fields) -> QualityReport {
     let angle = |p: Point| fields.angle_at(p);
     let size = |p: Point| fields.size_at(p);
     let distance = |p: Point| domain.distance_to_boundary(p);
@@ -339,4 +377,68 @@ fn drop_nodes_outside_chords(packing: &mut Packing, domain: &Domain) {
             *id = new_index[*id as usize];
         }
     }
+}
+
+/// Warm cells of the caller's in the local frame: positions by T⁻¹, sides / k, angles − φ.
+fn local_cells(frame: &Frame, w: WarmStart) -> (Vec<Point>, Vec<f64>, Vec<f64>) {
+    let cells = w.cells.iter().map(|&p| frame.to_local(p)).collect();
+    let sides = w.sides.map_or_else(Vec::new, |s| {
+        s.iter().map(|&d| frame.length_to_local(d)).collect()
+    });
+    let angles = w.angles.map_or_else(Vec::new, |a| {
+        a.iter().map(|&t| fold_angle(t - frame.angle)).collect()
+    });
+    (cells, sides, angles)
+}
+
+/// The mesh in the caller's coordinates: boundary nodes on the caller's curves, the others by
+/// T; arc lengths × k.
+fn user_mesh(domain: &Domain, mut mesh: Mesh) -> Mesh {
+    let frame = domain.frame;
+    if frame.is_identity() {
+        return mesh;
+    }
+    for (p, b) in mesh.points.iter_mut().zip(&mut mesh.boundary) {
+        *p = domain.user_point(*p, *b);
+        if let Some(b) = b {
+            b.s = frame.length_to_user(b.s);
+        }
+    }
+    mesh
+}
+
+/// The packing in the caller's coordinates: centres as [`user_mesh`] carries nodes, sides and
+/// arc lengths × k, angles + φ.
+fn user_packing(domain: &Domain, mut packing: Packing) -> Packing {
+    let frame = domain.frame;
+    if frame.is_identity() {
+        return packing;
+    }
+    for (p, b) in packing.points.iter_mut().zip(&packing.boundary) {
+        *p = domain.user_point(*p, *b);
+    }
+    for d in &mut packing.side {
+        *d = frame.length_to_user(*d);
+    }
+    for a in &mut packing.angle {
+        *a = fold_angle(frame.angle_to_user(*a));
+    }
+    for b in packing.boundary.iter_mut().flatten() {
+        b.s = frame.length_to_user(b.s);
+    }
+    packing
+}
+
+/// A report measured in the local frame, in the caller's units: its measures are ratios and
+/// angles, except the boundary distance (a length) and the area; its problems name points.
+fn user_report(frame: &Frame, mut report: QualityReport) -> QualityReport {
+    if frame.is_identity() {
+        return report;
+    }
+    report.boundary_distance_max = frame.length_to_user(report.boundary_distance_max);
+    report.area *= frame.scale * frame.scale;
+    for p in &mut report.problems {
+        *p = frame.user_message(p);
+    }
+    report
 }

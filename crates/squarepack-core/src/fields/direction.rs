@@ -96,6 +96,65 @@ impl CrossField {
         }
     }
 
+    /// [`build`](Self::build) for a domain in a local frame (`domain.frame`): `spec` is in the
+    /// caller's coordinates and axes, so angles are turned by −φ, vectors by R(−φ), and an
+    /// expression or a caller's grid is evaluated at T(p) (all rounded, see [`crate::geometry::Frame`]).
+    pub fn build_in_frame(domain: &Domain, spec: &DirectionSpec, d_min: f64) -> Result<CrossField> {
+        // Rounded as in any other frame, the identity included: a case at the origin and
+        // the same case moved must see the same numbers.
+        let frame = domain.frame;
+        let grid = || grid_over(domain, d_min / NODES_PER_SPACING, MAX_DIRECTION_GRID_NODES);
+        let built = match spec {
+            DirectionSpec::Angle(deg) if deg.is_finite() => {
+                Ok(CrossField::uniform(frame.angle_to_local(deg.to_radians())))
+            }
+            DirectionSpec::VectorExpr(ex, ey) => {
+                let g = grid();
+                let v = (0..g.len())
+                    .into_par_iter()
+                    .map(|k| {
+                        let q = frame.to_user(g.node(k % g.nx, k / g.nx));
+                        frame.vector_to_local([ex.eval(q[0], q[1]), ey.eval(q[0], q[1])])
+                    })
+                    .collect();
+                from_vectors(
+                    domain,
+                    g,
+                    v,
+                    &format!("vector_expr ['{}', '{}']", ex.source(), ey.source()),
+                )
+            }
+            DirectionSpec::Samples(samples) => {
+                let local: Vec<(Point, f64)> = samples
+                    .iter()
+                    .map(|(p, deg)| {
+                        let a = frame.angle_to_local(deg.to_radians());
+                        (frame.point_to_local(*p), a.to_degrees())
+                    })
+                    .collect();
+                from_samples(domain, grid(), &local)
+            }
+            DirectionSpec::Grid(values) => {
+                let pair = GridPair::from_angles(values);
+                let g = grid();
+                let angles: Vec<f64> = (0..g.len())
+                    .into_par_iter()
+                    .map(|k| {
+                        let q = frame.to_user(g.node(k % g.nx, k / g.nx));
+                        let c = super::grid::bilinear(&pair.grid, &pair.c, q);
+                        let s = super::grid::bilinear(&pair.grid, &pair.s, q);
+                        frame.angle_to_local(s.atan2(c) / 4.0)
+                    })
+                    .collect();
+                let c = angles.iter().map(|a| (4.0 * a).cos()).collect();
+                let s = angles.iter().map(|a| (4.0 * a).sin()).collect();
+                Ok(finish(g, c, s))
+            }
+            _ => Self::build(domain, spec, d_min),
+        };
+        built.map_err(|e| frame.user_error(e))
+    }
+
     /// The "boundary" field with its Laplace solve stopped at `tolerance` (relative residual)
     /// instead of the built-in one: a tight solve is the reference the looser one is measured
     /// against (examples/bench_fields).

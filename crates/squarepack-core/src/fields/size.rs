@@ -64,6 +64,54 @@ impl SizeField {
         }
     }
 
+    /// [`build`](Self::build) for a domain in a local frame (`domain.frame`): `spec` is in the
+    /// caller's coordinates and units, so an expression or a caller's grid is evaluated at
+    /// T(p) and its sizes divided by the scale k (rounded, see [`crate::geometry::Frame::size_to_local`]).
+    pub fn build_in_frame(
+        domain: &Domain,
+        spec: &SizeSpec,
+        spacing_factor: f64,
+    ) -> Result<SizeField> {
+        // Rounded as in any other frame, the identity included: a case at the origin and
+        // the same case moved must see the same numbers.
+        let frame = domain.frame;
+        let step = spacing_factor / NODES_PER_SPACING;
+        let local = |v: f64| {
+            if v.is_finite() && v > 0.0 {
+                frame.size_to_local(v)
+            } else {
+                v
+            }
+        };
+        let built = match spec {
+            SizeSpec::Constant(d) if d.is_finite() && *d > 0.0 => Self::build(
+                domain,
+                &SizeSpec::Constant(frame.size_to_local(*d)),
+                spacing_factor,
+            ),
+            SizeSpec::Expr(e) => {
+                let f = |grid: &Grid| {
+                    sample_on(grid, &|p| {
+                        let q = frame.to_user(p);
+                        local(e.eval(q[0], q[1]))
+                    })
+                };
+                Self::sample(
+                    domain,
+                    &f,
+                    step,
+                    &format!("size expression '{}'", e.source()),
+                )
+            }
+            SizeSpec::Grid(g) => {
+                let f = |grid: &Grid| sample_on(grid, &|p| local(g.at(frame.to_user(p))));
+                Self::sample(domain, &f, step, "size grid")
+            }
+            _ => Self::build(domain, spec, spacing_factor),
+        };
+        built.map_err(|e| frame.user_error(e))
+    }
+
     /// Sample a field on a grid of spacing `step` times its smallest value inside the domain;
     /// `f` gives the field's values at the nodes of a grid.
     fn sample(

@@ -3,12 +3,12 @@
 //! asks: area, point-in-domain, distance and nearest point on the boundary, positions by arc
 //! length along a loop.
 
-use crate::case::DomainSpec;
+use crate::case::{DomainSpec, LoopSpec};
 use crate::error::{Error, Result};
 use crate::geometry::index::{flatten, Seg, SegIndex};
 use crate::geometry::spec::{extent, loop_curves};
 use crate::geometry::vec2::{cross, dist, sub};
-use crate::geometry::{validate, Curve};
+use crate::geometry::{validate, Curve, Frame};
 use crate::mesh::{BoundaryPos, Point};
 
 /// An SVG join is a corner where the tangent turns by more than this (radians, = 1°).
@@ -161,6 +161,14 @@ pub struct Domain {
     /// Chord error of the indexing polyline (absolute).
     chord: f64,
     bbox: (Point, Point),
+    /// From this domain's coordinates to the caller's: the identity for [`Domain::build`],
+    /// the local frame for [`Domain::build_in_frame`]. Queries stay in the domain's own
+    /// coordinates; the frame only says how to carry their answers to the caller.
+    pub frame: Frame,
+    /// Each loop's curves in the caller's coordinates, built from the caller's numbers, piece
+    /// for piece and in the same direction as `loops` (empty in the identity frame, or where
+    /// the pieces do not match): boundary nodes are carried back onto them exactly.
+    user_curves: Vec<Vec<Curve>>,
 }
 
 /// What the query code needs of a nearest point: where, and which curve and parameter.
@@ -182,6 +190,52 @@ pub(crate) fn loop_label(k: usize) -> String {
 }
 
 impl Domain {
+    /// [`build`](Self::build) in the local frame of `spec` (see [`Frame`]): the loops moved to
+    /// the origin, scaled to unit size and turned to a canonical orientation, so the result
+    /// does not depend on where the caller's axes are. Errors speak the caller's coordinates.
+    pub fn build_in_frame(spec: &DomainSpec) -> Result<Domain> {
+        let frame = Frame::of_domain(spec)?;
+        let local = frame.local_domain(spec)?;
+        let mut domain = Domain::build(&local).map_err(|e| frame.user_error(e))?;
+        domain.frame = frame;
+        let user_specs = std::iter::once(&spec.outer).chain(&spec.holes);
+        let local_specs = std::iter::once(&local.outer).chain(&local.holes);
+        domain.user_curves = user_specs
+            .zip(local_specs)
+            .zip(&domain.loops)
+            .map(|((user, local), lp)| {
+                let Ok((curves, _)) = user_loop_curves(user, &frame) else {
+                    return Vec::new();
+                };
+                let Ok((as_given, _)) = loop_curves(local) else {
+                    return Vec::new();
+                };
+                if curves.len() != lp.curves.len() || as_given.len() != lp.curves.len() {
+                    return Vec::new();
+                }
+                let n = curves.len();
+                if as_given[0].shape == lp.curves[0].shape {
+                    curves
+                } else {
+                    Loop::new("", curves, vec![false; n]).reversed().curves
+                }
+            })
+            .collect();
+        Ok(domain)
+    }
+
+    /// A point of this domain in the caller's coordinates: a boundary point (`pos`) on the
+    /// caller's own curves where they are known, any other by the frame.
+    pub fn user_point(&self, p: Point, pos: Option<BoundaryPos>) -> Point {
+        if let Some(pos) = pos {
+            let (l, c, t) = self.curve_at(pos);
+            if let Some(curve) = self.user_curves.get(l).and_then(|cs| cs.get(c)) {
+                return curve.point(t);
+            }
+        }
+        self.frame.to_user(p)
+    }
+
     /// Build and validate. Errors name the loop (`outer loop`, `hole 2`) and the problem.
     pub fn build(spec: &DomainSpec) -> Result<Domain> {
         let mut loops = Vec::with_capacity(1 + spec.holes.len());
@@ -279,6 +333,8 @@ impl Domain {
             index,
             chord,
             bbox: (lo, hi),
+            frame: Frame::identity(),
+            user_curves: Vec::new(),
         })
     }
 
@@ -552,5 +608,29 @@ impl Domain {
                 pts
             })
             .collect()
+    }
+}
+
+/// The curves of a loop spec in the caller's coordinates. A circle starts where its local
+/// copy does, at local angle 0, which is the caller's angle φ.
+fn user_loop_curves(spec: &LoopSpec, frame: &Frame) -> Result<(Vec<Curve>, Vec<bool>)> {
+    match spec {
+        LoopSpec::Circle { center, radius } => {
+            let pi = std::f64::consts::PI;
+            let half = |start: f64| {
+                Curve::new(crate::geometry::CurveShape::Arc {
+                    center: *center,
+                    radii: [*radius; 2],
+                    rotation: 0.0,
+                    start,
+                    sweep: pi,
+                })
+            };
+            Ok((
+                vec![half(frame.angle), half(frame.angle + pi)],
+                vec![false; 2],
+            ))
+        }
+        _ => loop_curves(spec),
     }
 }

@@ -5,6 +5,7 @@
 pub mod curve;
 mod curve_props;
 pub mod domain;
+pub mod frame;
 mod index;
 mod spec;
 pub mod svg;
@@ -13,3 +14,4 @@ pub(crate) mod vec2;
 
 pub use curve::{Curve, CurveShape};
 pub use domain::{BoundaryPoint, Domain, Loop};
+pub use frame::Frame;

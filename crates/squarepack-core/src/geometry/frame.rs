@@ -1,0 +1,547 @@
+//! The local frame the pipeline meshes in (issue 20): a similarity T(p) = c + k·R(φ)·p from
+//! local to the caller's coordinates, chosen from the outer loop alone so that a case and the
+//! same case moved, scaled or rotated have the same local problem.
+//!
+//! - c is the mean of the outer loop's vertices, k their largest distance from c, φ the
+//!   direction from the loop's start to its first other vertex (0 for a circle, which has no
+//!   orientation: in the local frame every circle starts at local angle 0). All three turn,
+//!   scale and move with the loop, so the local loop is the same whatever the caller's axes.
+//! - The local numbers are rounded to a fixed quantum ([`GEOMETRY_QUANTUM`], [`FIELD_BITS`]):
+//!   the round-off of the caller's transform (a point rotated by 30° is not exactly
+//!   representable) would otherwise reach the packing, whose outcome depends on every bit of
+//!   its input. Only values within round-off of a rounding boundary still tell the frames apart.
+//! - What cannot be represented in double precision is refused here, in the caller's units:
+//!   a loop finer than [`MIN_EXTENT_REL`] of its distance from the origin, or coordinates
+//!   beyond [`MAX_COORDINATE`].
+
+use crate::case::{DomainSpec, LoopSpec};
+use crate::error::{Error, Result};
+use crate::geometry::domain::loop_label;
+use crate::geometry::vec2::{dist, rotate, scale, sub};
+use crate::mesh::Point;
+use svgtypes::{PathParser, PathSegment};
+
+/// Local coordinates are multiples of this (the local domain spans about [−1, 1]): far below
+/// the geometry's chord error (1e-5 of the diagonal) and any mesh size, far above the
+/// round-off (1e-16) of a caller's rotation or scaling.
+pub const GEOMETRY_QUANTUM: f64 = 1.0 / (1u64 << 32) as f64;
+/// Field values (sizes, vector lengths) keep this many significant bits in the local frame,
+/// and angles are multiples of 2^-FIELD_BITS radians: a size is a target, not a measurement.
+pub const FIELD_BITS: i32 = 24;
+/// A loop whose extent is below this fraction of its distance from the origin cannot be
+/// represented: its points differ from each other in the last few bits of their coordinates
+/// only (a unit square at 10¹⁰⁰ is one point). 1e-9 keeps ten million ulps across the loop.
+pub const MIN_EXTENT_REL: f64 = 1e-9;
+/// Coordinates beyond this overflow when squared (10³⁰⁸ is the largest double): distances,
+/// areas and the quality measures of the caller's units could not be computed.
+pub const MAX_COORDINATE: f64 = 1e150;
+
+/// Where the quarter turn of [`Frame::angle_to_local`] starts (radians, about −28°): far from
+/// every angle a case is likely to give exactly (0°, ±30°, ±45°, ±60°).
+const FOLD_START: f64 = -0.4853981633974483;
+
+/// The similarity from local to the caller's coordinates, T(p) = c + k·R(φ)·p.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    pub centre: Point,
+    pub scale: f64,
+    /// φ, radians.
+    pub angle: f64,
+}
+
+impl Default for Frame {
+    fn default() -> Self {
+        Frame::identity()
+    }
+}
+
+impl Frame {
+    pub fn identity() -> Frame {
+        Frame {
+            centre: [0.0, 0.0],
+            scale: 1.0,
+            angle: 0.0,
+        }
+    }
+    pub fn is_identity(&self) -> bool {
+        *self == Frame::identity()
+    }
+
+    /// The frame of a domain spec, after checking that every loop can be represented.
+    pub fn of_domain(spec: &DomainSpec) -> Result<Frame> {
+        let mut outer = None;
+        for (k, ls) in std::iter::once(&spec.outer).chain(&spec.holes).enumerate() {
+            let label = loop_label(k);
+            let shape = Outline::of(ls).map_err(|e| e.context(&label))?;
+            shape.check_representable(&label)?;
+            if k == 0 {
+                outer = Some(shape);
+            }
+        }
+        let outer = outer.expect("the outer loop is always there");
+        let n = outer.vertices.len() as f64;
+        let sum = outer
+            .vertices
+            .iter()
+            .fold([0.0, 0.0], |s, p| [s[0] + p[0], s[1] + p[1]]);
+        let centre = outer.centre.unwrap_or([sum[0] / n, sum[1] / n]);
+        let scale = outer.radius.unwrap_or_else(|| {
+            outer
+                .vertices
+                .iter()
+                .map(|&p| dist(p, centre))
+                .fold(0.0, f64::max)
+        });
+        let start = outer.vertices[0];
+        let angle = match outer.radius {
+            Some(_) => 0.0,
+            None => outer
+                .vertices
+                .iter()
+                .find(|&&p| p != start)
+                .map_or(0.0, |p| (p[1] - start[1]).atan2(p[0] - start[0])),
+        };
+        if !(scale > 0.0 && scale.is_finite()) {
+            return Err(Error::input("outer loop has no extent"));
+        }
+        Ok(Frame {
+            centre,
+            scale,
+            angle,
+        })
+    }
+
+    /// T(p): local to the caller's coordinates.
+    #[inline]
+    pub fn to_user(&self, p: Point) -> Point {
+        if self.is_identity() {
+            return p;
+        }
+        let q = rotate(scale(p, self.scale), self.angle);
+        [self.centre[0] + q[0], self.centre[1] + q[1]]
+    }
+    /// T⁻¹(p), not rounded.
+    #[inline]
+    pub fn to_local(&self, p: Point) -> Point {
+        if self.is_identity() {
+            return p;
+        }
+        scale(rotate(sub(p, self.centre), -self.angle), 1.0 / self.scale)
+    }
+    /// T⁻¹(p) rounded to [`GEOMETRY_QUANTUM`].
+    pub fn point_to_local(&self, p: Point) -> Point {
+        let q = self.to_local(p);
+        [snap(q[0], GEOMETRY_QUANTUM), snap(q[1], GEOMETRY_QUANTUM)]
+    }
+    pub fn length_to_user(&self, l: f64) -> f64 {
+        l * self.scale
+    }
+    pub fn length_to_local(&self, l: f64) -> f64 {
+        l / self.scale
+    }
+    /// A cross angle (radians) of the caller's axes in the local frame: turned by −φ, folded
+    /// into one quarter turn (a cross repeats every quarter turn) and rounded. The quarter
+    /// turn starts at [`FOLD_START`], not at a round angle: a field that points exactly along
+    /// a fold (the vortex's diagonals are at 45°) would fold to either end by round-off.
+    pub fn angle_to_local(&self, a: f64) -> f64 {
+        let q = std::f64::consts::FRAC_PI_2;
+        let folded = (a - self.angle - FOLD_START).rem_euclid(q) + FOLD_START;
+        snap(folded, (-FIELD_BITS as f64).exp2())
+    }
+    pub fn angle_to_user(&self, a: f64) -> f64 {
+        a + self.angle
+    }
+    /// A size of the caller's (a length) in the local frame, rounded to [`FIELD_BITS`].
+    pub fn size_to_local(&self, d: f64) -> f64 {
+        snap_relative(d / self.scale)
+    }
+    /// A vector of the caller's axes in the local frame, its length and angle rounded.
+    pub fn vector_to_local(&self, v: Point) -> Point {
+        let (m, a) = (v[0].hypot(v[1]), v[1].atan2(v[0]));
+        if !(m.is_finite() && a.is_finite()) || m == 0.0 {
+            return v;
+        }
+        let (m, a) = (snap_relative(m), self.angle_to_local(a));
+        [m * a.cos(), m * a.sin()]
+    }
+
+    /// The domain spec in the local frame, every number rounded ([`GEOMETRY_QUANTUM`]).
+    pub fn local_domain(&self, spec: &DomainSpec) -> Result<DomainSpec> {
+        let map = |k: usize, ls: &LoopSpec| -> Result<LoopSpec> {
+            Ok(match ls {
+                LoopSpec::Polygon(pts) => {
+                    LoopSpec::Polygon(pts.iter().map(|&p| self.point_to_local(p)).collect())
+                }
+                LoopSpec::Circle { center, radius } => LoopSpec::Circle {
+                    center: self.point_to_local(*center),
+                    radius: snap(self.length_to_local(*radius), GEOMETRY_QUANTUM),
+                },
+                LoopSpec::Svg(data) => LoopSpec::Svg(
+                    self.local_svg(data)
+                        .map_err(|e| e.context(&loop_label(k)))?,
+                ),
+            })
+        };
+        Ok(DomainSpec {
+            outer: map(0, &spec.outer)?,
+            holes: spec
+                .holes
+                .iter()
+                .enumerate()
+                .map(|(i, h)| map(i + 1, h))
+                .collect::<Result<_>>()?,
+        })
+    }
+
+    /// SVG path data with every point in the local frame, all commands absolute (H and V
+    /// become L: they are not horizontal or vertical once turned), one command for each
+    /// command of `data`, so messages still count commands as the caller wrote them.
+    fn local_svg(&self, data: &str) -> Result<String> {
+        use std::fmt::Write;
+        let mut out = String::new();
+        let pt = |out: &mut String, p: Point| {
+            let q = self.point_to_local(p);
+            let _ = write!(out, " {:?} {:?}", q[0], q[1]);
+        };
+        walk_svg(data, |seg| {
+            match seg {
+                Segment::Move(p) => {
+                    out.push_str(" M");
+                    pt(&mut out, p);
+                }
+                Segment::Line(p) => {
+                    out.push_str(" L");
+                    pt(&mut out, p);
+                }
+                Segment::Cubic(c1, c2, p) => {
+                    out.push_str(" C");
+                    pt(&mut out, c1);
+                    pt(&mut out, c2);
+                    pt(&mut out, p);
+                }
+                Segment::SmoothCubic(c2, p) => {
+                    out.push_str(" S");
+                    pt(&mut out, c2);
+                    pt(&mut out, p);
+                }
+                Segment::Quadratic(c, p) => {
+                    out.push_str(" Q");
+                    pt(&mut out, c);
+                    pt(&mut out, p);
+                }
+                Segment::SmoothQuadratic(p) => {
+                    out.push_str(" T");
+                    pt(&mut out, p);
+                }
+                Segment::Arc {
+                    radii,
+                    rotation_deg,
+                    large_arc,
+                    sweep,
+                    end,
+                } => {
+                    let r = radii.map(|r| snap(self.length_to_local(r), GEOMETRY_QUANTUM));
+                    // Folded to [−180°, 180°) before rounding, so that a turn by a whole
+                    // revolution more or less gives the same number.
+                    let turned = rotation_deg - self.angle.to_degrees();
+                    let rot = snap((turned + 180.0).rem_euclid(360.0) - 180.0, GEOMETRY_QUANTUM);
+                    let _ = write!(
+                        out,
+                        " A {:?} {:?} {:?} {} {}",
+                        r[0], r[1], rot, large_arc as u8, sweep as u8
+                    );
+                    pt(&mut out, end);
+                }
+                Segment::Close => out.push_str(" Z"),
+            }
+            Ok(())
+        })?;
+        Ok(out)
+    }
+
+    /// A message of the local pipeline with every point "(x, y)" in the caller's coordinates.
+    pub fn user_message(&self, msg: &str) -> String {
+        if self.is_identity() {
+            return msg.to_string();
+        }
+        rewrite_points(msg, self.scale, |p| self.to_user(p))
+    }
+    pub fn user_error(&self, e: Error) -> Error {
+        match e {
+            Error::Input(m) => Error::Input(self.user_message(&m)),
+            Error::Mesh(m) => Error::Mesh(self.user_message(&m)),
+            Error::Cancelled => Error::Cancelled,
+        }
+    }
+}
+
+/// Rounding grids sit this fraction of a step off the multiples of the step (and relative
+/// rounding changes step this factor off the powers of two): a round number, which has few
+/// binary digits, never lies on a rounding boundary then, where round-off would send it to
+/// either side (the vortex's vector length at a diagonal node is such a number).
+const GRID_OFFSET: f64 = 0.3;
+const STEP_OFFSET: f64 = 1.3;
+
+/// `x` rounded to the grid (N + [`GRID_OFFSET`])·q, q a power of two.
+fn snap(x: f64, q: f64) -> f64 {
+    ((x / q - GRID_OFFSET).round() + GRID_OFFSET) * q
+}
+
+/// `x` rounded to about [`FIELD_BITS`] significant bits.
+fn snap_relative(x: f64) -> f64 {
+    if !x.is_finite() || x == 0.0 {
+        return x;
+    }
+    let q = ((STEP_OFFSET * x.abs()).log2().floor() - FIELD_BITS as f64 + 1.0).exp2();
+    snap(x, q)
+}
+
+/// What the frame needs of one loop spec, in the caller's coordinates: its vertices (and for a
+/// circle its centre and radius), and every point that bounds it.
+struct Outline {
+    vertices: Vec<Point>,
+    bounds: Vec<Point>,
+    centre: Option<Point>,
+    radius: Option<f64>,
+}
+
+impl Outline {
+    fn of(ls: &LoopSpec) -> Result<Outline> {
+        match ls {
+            LoopSpec::Polygon(pts) => {
+                if let Some(i) = pts
+                    .iter()
+                    .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+                {
+                    return Err(Error::input(format!(
+                        "polygon point {} is not finite",
+                        i + 1
+                    )));
+                }
+                Ok(Outline {
+                    vertices: pts.clone(),
+                    bounds: pts.clone(),
+                    centre: None,
+                    radius: None,
+                })
+            }
+            LoopSpec::Circle { center, radius } => {
+                if !(center[0].is_finite() && center[1].is_finite() && radius.is_finite()) {
+                    return Err(Error::input("circle centre and radius must be finite"));
+                }
+                if *radius <= 0.0 {
+                    return Err(Error::input(format!(
+                        "circle radius must be > 0, not {radius}"
+                    )));
+                }
+                let r = *radius;
+                Ok(Outline {
+                    vertices: vec![[center[0] + r, center[1]]],
+                    bounds: vec![
+                        [center[0] - r, center[1] - r],
+                        [center[0] + r, center[1] + r],
+                    ],
+                    centre: Some(*center),
+                    radius: Some(r),
+                })
+            }
+            LoopSpec::Svg(data) => {
+                let (mut vertices, mut bounds) = (Vec::new(), Vec::new());
+                walk_svg(data, |seg| {
+                    let (end, controls): (Option<Point>, Vec<Point>) = match seg {
+                        Segment::Move(p) | Segment::Line(p) | Segment::SmoothQuadratic(p) => {
+                            (Some(p), vec![])
+                        }
+                        Segment::Cubic(a, b, p) => (Some(p), vec![a, b]),
+                        Segment::SmoothCubic(b, p) => (Some(p), vec![b]),
+                        Segment::Quadratic(a, p) => (Some(p), vec![a]),
+                        Segment::Arc { radii, end, .. } => {
+                            (Some(end), vec![[end[0] + radii[0], end[1] + radii[1]]])
+                        }
+                        Segment::Close => (None, vec![]),
+                    };
+                    for p in end.iter().chain(&controls) {
+                        if !(p[0].is_finite() && p[1].is_finite()) {
+                            return Err(Error::input("SVG path has a non-finite number"));
+                        }
+                    }
+                    vertices.extend(end);
+                    bounds.extend(end);
+                    bounds.extend(controls);
+                    Ok(())
+                })?;
+                if vertices.is_empty() {
+                    return Err(Error::input("SVG path is empty"));
+                }
+                Ok(Outline {
+                    vertices,
+                    bounds,
+                    centre: None,
+                    radius: None,
+                })
+            }
+        }
+    }
+
+    /// Refuse a loop double precision cannot hold: coordinates so large that their squares
+    /// overflow, or a loop so small for its distance from the origin that its points are
+    /// a few ulps apart.
+    fn check_representable(&self, label: &str) -> Result<()> {
+        let magnitude = self
+            .bounds
+            .iter()
+            .fold(0.0f64, |m, p| m.max(p[0].abs()).max(p[1].abs()));
+        if magnitude > MAX_COORDINATE {
+            return Err(Error::input(format!(
+                "{label}: coordinates up to {magnitude:.3e} are beyond {MAX_COORDINATE:.0e}, \
+                 where squared lengths overflow double precision (scale the case down)"
+            )));
+        }
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in &self.bounds {
+            lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+            hi = [hi[0].max(p[0]), hi[1].max(p[1])];
+        }
+        let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        if extent <= MIN_EXTENT_REL * magnitude {
+            return Err(Error::input(format!(
+                "{label} is too small for where it is: {extent:.3e} across at {magnitude:.3e} \
+                 from the origin, finer than double precision can resolve there (its size \
+                 must be at least {MIN_EXTENT_REL:.0e} of its distance from the origin; \
+                 move the case nearer the origin)"
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// One SVG command with its points absolute, in the caller's coordinates.
+enum Segment {
+    Move(Point),
+    Line(Point),
+    Cubic(Point, Point, Point),
+    SmoothCubic(Point, Point),
+    Quadratic(Point, Point),
+    SmoothQuadratic(Point),
+    Arc {
+        radii: [f64; 2],
+        rotation_deg: f64,
+        large_arc: bool,
+        sweep: bool,
+        end: Point,
+    },
+    Close,
+}
+
+/// The commands of SVG path data with relative coordinates resolved as `geometry::svg` does
+/// (the first moveto is absolute; Z returns to the subpath's start).
+fn walk_svg(data: &str, mut f: impl FnMut(Segment) -> Result<()>) -> Result<()> {
+    let (mut cur, mut start) = ([0.0, 0.0], [0.0, 0.0]);
+    for seg in PathParser::from(data) {
+        let seg = seg.map_err(|e| Error::input(format!("SVG path data is malformed: {e}")))?;
+        let base = cur;
+        let pt = |abs: bool, x: f64, y: f64| {
+            if abs {
+                [x, y]
+            } else {
+                [base[0] + x, base[1] + y]
+            }
+        };
+        let s = match seg {
+            PathSegment::MoveTo { abs, x, y } => {
+                start = pt(abs, x, y);
+                Segment::Move(start)
+            }
+            PathSegment::LineTo { abs, x, y } => Segment::Line(pt(abs, x, y)),
+            PathSegment::HorizontalLineTo { abs, x } => {
+                Segment::Line([if abs { x } else { base[0] + x }, base[1]])
+            }
+            PathSegment::VerticalLineTo { abs, y } => {
+                Segment::Line([base[0], if abs { y } else { base[1] + y }])
+            }
+            PathSegment::CurveTo {
+                abs,
+                x1,
+                y1,
+                x2,
+                y2,
+                x,
+                y,
+            } => Segment::Cubic(pt(abs, x1, y1), pt(abs, x2, y2), pt(abs, x, y)),
+            PathSegment::SmoothCurveTo { abs, x2, y2, x, y } => {
+                Segment::SmoothCubic(pt(abs, x2, y2), pt(abs, x, y))
+            }
+            PathSegment::Quadratic { abs, x1, y1, x, y } => {
+                Segment::Quadratic(pt(abs, x1, y1), pt(abs, x, y))
+            }
+            PathSegment::SmoothQuadratic { abs, x, y } => Segment::SmoothQuadratic(pt(abs, x, y)),
+            PathSegment::EllipticalArc {
+                abs,
+                rx,
+                ry,
+                x_axis_rotation,
+                large_arc,
+                sweep,
+                x,
+                y,
+            } => Segment::Arc {
+                radii: [rx, ry],
+                rotation_deg: x_axis_rotation,
+                large_arc,
+                sweep,
+                end: pt(abs, x, y),
+            },
+            PathSegment::ClosePath { .. } => Segment::Close,
+        };
+        cur = match &s {
+            Segment::Move(p)
+            | Segment::Line(p)
+            | Segment::Cubic(_, _, p)
+            | Segment::SmoothCubic(_, p)
+            | Segment::Quadratic(_, p)
+            | Segment::SmoothQuadratic(p)
+            | Segment::Arc { end: p, .. } => *p,
+            Segment::Close => start,
+        };
+        f(s)?;
+    }
+    Ok(())
+}
+
+/// `msg` with every "(x, y)" of two numbers replaced by `map`'s point, printed for a scale `k`.
+fn rewrite_points(msg: &str, k: f64, map: impl Fn(Point) -> Point) -> String {
+    let mut out = String::with_capacity(msg.len());
+    let mut rest = msg;
+    while let Some(open) = rest.find('(') {
+        out.push_str(&rest[..open]);
+        let after = &rest[open + 1..];
+        let parsed = after.find(')').and_then(|close| {
+            let (a, b) = after[..close].split_once(", ")?;
+            let p = [a.trim().parse::<f64>().ok()?, b.trim().parse::<f64>().ok()?];
+            Some((p, close))
+        });
+        match parsed {
+            Some((p, close)) => {
+                let q = map(p);
+                out.push_str(&format!("({}, {})", number(q[0], k), number(q[1], k)));
+                rest = &after[close + 1..];
+            }
+            None => {
+                out.push('(');
+                rest = after;
+            }
+        }
+    }
+    out.push_str(rest);
+    out
+}
+
+/// A coordinate to the resolution of the local messages (six decimals of the unit-size local
+/// domain): six decimals of the scale `k`, or every digit where fixed notation would be long.
+fn number(x: f64, k: f64) -> String {
+    if x.abs() >= 1e15 {
+        return format!("{x:e}");
+    }
+    let decimals = (6.0 - k.log10().floor()).clamp(0.0, 20.0) as usize;
+    format!("{x:.decimals$}")
+}
