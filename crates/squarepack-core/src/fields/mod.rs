@@ -64,6 +64,26 @@ impl Fields {
     }
 }
 
+impl Fields {
+    /// [`size_at`](Self::size_at) of the fields of a domain in the local frame `frame`, at a
+    /// point and in the units of the caller.
+    pub fn user_size_at(&self, frame: &crate::geometry::Frame, p: Point) -> f64 {
+        frame.length_to_user(self.size_at(frame.to_local(p)))
+    }
+    /// [`angle_at`](Self::angle_at) of the fields of a domain in the local frame `frame`, at
+    /// a point and on the axes of the caller.
+    pub fn user_angle_at(&self, frame: &crate::geometry::Frame, p: Point) -> f64 {
+        direction::fold_angle(frame.angle_to_user(self.angle_at(frame.to_local(p))))
+    }
+    /// The smallest and largest size, in the caller's units.
+    pub fn user_size_range(&self, frame: &crate::geometry::Frame) -> (f64, f64) {
+        (
+            frame.length_to_user(self.size.min()),
+            frame.length_to_user(self.size.max()),
+        )
+    }
+}
+
 /// A grid of spacing close to `h` over the domain's bounding box with a margin of two nodes, so
 /// that lookups on the boundary are interior to the grid, and at most `max_nodes` nodes.
 pub fn grid_over(domain: &Domain, h: f64, max_nodes: usize) -> Grid {

@@ -224,6 +224,50 @@ impl Domain {
         Ok(domain)
     }
 
+    /// [`area`](Self::area) in the caller's units.
+    pub fn user_area(&self) -> f64 {
+        self.area() * self.frame.scale * self.frame.scale
+    }
+    /// [`polylines`](Self::polylines) in the caller's coordinates, `tolerance` in their units.
+    pub fn user_polylines(&self, tolerance: f64) -> Vec<Vec<Point>> {
+        let mut lines = self.polylines(self.frame.length_to_local(tolerance));
+        for p in lines.iter_mut().flatten() {
+            *p = self.frame.to_user(*p);
+        }
+        lines
+    }
+    /// [`bbox`](Self::bbox) in the caller's coordinates: of the caller's curves where known,
+    /// else of the polylines at the indexing chord error.
+    pub fn user_bbox(&self) -> (Point, Point) {
+        if self.frame.is_identity() {
+            return self.bbox;
+        }
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        let mut grow = |a: Point, b: Point| {
+            lo = [lo[0].min(a[0]), lo[1].min(a[1])];
+            hi = [hi[0].max(b[0]), hi[1].max(b[1])];
+        };
+        for k in 0..self.loops.len() {
+            match self.user_curves.get(k).filter(|c| !c.is_empty()) {
+                Some(curves) => curves.iter().for_each(|c| {
+                    let (a, b) = c.bbox();
+                    grow(a, b)
+                }),
+                None => {
+                    let chord = self.frame.length_to_user(self.chord);
+                    for p in &self.user_polylines(chord)[k] {
+                        grow(*p, *p)
+                    }
+                }
+            }
+        }
+        (lo, hi)
+    }
+    /// [`contains`](Self::contains) of a point in the caller's coordinates.
+    pub fn user_contains(&self, p: Point) -> bool {
+        self.contains(self.frame.to_local(p))
+    }
     /// A point of this domain in the caller's coordinates: a boundary point (`pos`) on the
     /// caller's own curves where they are known, any other by the frame.
     pub fn user_point(&self, p: Point, pos: Option<BoundaryPos>) -> Point {

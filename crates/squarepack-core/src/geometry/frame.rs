@@ -26,8 +26,11 @@ use svgtypes::{PathParser, PathSegment};
 /// round-off (1e-16) of a caller's rotation or scaling.
 pub const GEOMETRY_QUANTUM: f64 = 1.0 / (1u64 << 32) as f64;
 /// Field values (sizes, vector lengths) keep this many significant bits in the local frame,
-/// and angles are multiples of 2^-FIELD_BITS radians: a size is a target, not a measurement.
-pub const FIELD_BITS: i32 = 24;
+/// and angles are multiples of 2^-FIELD_BITS radians (1.5e-5): a size is a target, not a
+/// measurement. Coarser than the geometry's quantum because a field amplifies the round-off
+/// of the point it is evaluated at: a vector field's angle near its zero (the vortex's
+/// centre) turns as 1/r.
+pub const FIELD_BITS: i32 = 16;
 /// A loop whose extent is below this fraction of its distance from the origin cannot be
 /// represented: its points differ from each other in the last few bits of their coordinates
 /// only (a unit square at 10¹⁰⁰ is one point). 1e-9 keeps ten million ulps across the loop.
