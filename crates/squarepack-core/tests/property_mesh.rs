@@ -238,7 +238,7 @@ fn runner(cases: u32) -> TestRunner {
 
 /// What every generated case must satisfy.
 fn check(case: &Case, r: &MeshResult) -> Result<(), TestCaseError> {
-    let area = r.domain.area();
+    let area = r.domain.user_area();
     let rep = &r.report;
     prop_assert!(rep.valid, "invalid mesh: {:?}", rep.problems);
     prop_assert!(
@@ -271,7 +271,7 @@ fn check(case: &Case, r: &MeshResult) -> Result<(), TestCaseError> {
     for q in &r.mesh.quads {
         let c = centroid(q.iter().map(|&v| r.mesh.points[v as usize]));
         prop_assert!(
-            r.domain.contains(c),
+            r.domain.user_contains(c),
             "quad {:?} has its centroid {:?} outside the domain",
             q,
             c
