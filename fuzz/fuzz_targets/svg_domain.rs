@@ -1,5 +1,6 @@
-//! The SVG path reader on arbitrary UTF-8, then the domain built from the path as outer loop:
-//! each step either succeeds or refuses with an input error, and a built domain answers queries.
+//! The SVG path reader on arbitrary UTF-8, then the domain built from the path as outer loop,
+//! as given and in its local frame (issue 20): each step either succeeds or refuses with an
+//! input error, and a built domain answers queries.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -27,6 +28,13 @@ fuzz_target!(|data: &[u8]| {
         outer: LoopSpec::Svg(text.to_string()),
         holes: vec![],
     };
+    if let Some(f) = input_only(Domain::build_in_frame(&spec), "Domain::build_in_frame") {
+        let area = f.user_area();
+        assert!(area.is_finite() && area > 0.0, "framed domain with area {area}");
+        let (lo, hi) = f.user_bbox();
+        let c = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
+        let _ = (f.user_contains(c), f.user_polylines((hi[0] - lo[0]).max(hi[1] - lo[1]) * 1e-3));
+    }
     let Some(d) = input_only(Domain::build(&spec), "Domain::build") else {
         return;
     };

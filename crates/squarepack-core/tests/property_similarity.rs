@@ -396,6 +396,12 @@ fn what_double_precision_cannot_hold_is_refused_in_the_callers_units() {
         m.starts_with("outer loop: coordinates up to 2.000e154 are beyond 1e150"),
         "{m}"
     );
+    // Areas of a part 1e-160 across underflow.
+    let m = input_error(&square(0.0, 1e-160));
+    assert!(
+        m.starts_with("outer loop is 1.000e-160 across, below 1e-150"),
+        "{m}"
+    );
     // A hole of a micrometre in a part at 1e7 (ten orders of magnitude) is named.
     let mut case = square(1e7, 1.0);
     case.domain.holes.push(LoopSpec::Circle {

@@ -87,7 +87,10 @@ impl Fields {
 /// A grid of spacing close to `h` over the domain's bounding box with a margin of two nodes, so
 /// that lookups on the boundary are interior to the grid, and at most `max_nodes` nodes.
 pub fn grid_over(domain: &Domain, h: f64, max_nodes: usize) -> Grid {
-    let (lo, hi) = domain.bbox();
+    grid_over_box(domain.bbox(), h, max_nodes)
+}
+
+fn grid_over_box((lo, hi): (Point, Point), h: f64, max_nodes: usize) -> Grid {
     let (w, ht) = (hi[0] - lo[0], hi[1] - lo[1]);
     // Cells across the larger side: at least 16 so tiny cases still smooth, at most the budget.
     let h_budget = ((w + 4.0 * h) * (ht + 4.0 * h) / max_nodes as f64).sqrt();
@@ -100,6 +103,12 @@ pub fn grid_over(domain: &Domain, h: f64, max_nodes: usize) -> Grid {
         nx,
         ny,
     }
+}
+
+/// [`grid_over`] in the caller's coordinates of a domain in a local frame (for a caller who
+/// samples a field on it): axis-aligned over the caller's bounding box, `h` in their units.
+pub fn user_grid_over(domain: &Domain, h: f64, max_nodes: usize) -> Grid {
+    grid_over_box(domain.user_bbox(), h, max_nodes)
 }
 
 /// An expression at the nodes of `grid`, by the batch interpreter: the same values as

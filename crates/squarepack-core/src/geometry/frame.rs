@@ -11,8 +11,8 @@
 //!   representable) would otherwise reach the packing, whose outcome depends on every bit of
 //!   its input. Only values within round-off of a rounding boundary still tell the frames apart.
 //! - What cannot be represented in double precision is refused here, in the caller's units:
-//!   a loop finer than [`MIN_EXTENT_REL`] of its distance from the origin, or coordinates
-//!   beyond [`MAX_COORDINATE`].
+//!   a loop finer than [`MIN_EXTENT_REL`] of its distance from the origin, coordinates beyond
+//!   [`MAX_COORDINATE`], or a loop smaller than [`MIN_EXTENT`].
 
 use crate::case::{DomainSpec, LoopSpec};
 use crate::error::{Error, Result};
@@ -42,6 +42,12 @@ pub const MAX_COORDINATE: f64 = 1e150;
 /// Where the quarter turn of [`Frame::angle_to_local`] starts (radians, about −28°): far from
 /// every angle a case is likely to give exactly (0°, ±30°, ±45°, ±60°).
 const FOLD_START: f64 = -0.4853981633974483;
+
+/// Beyond this (2⁵³) not every integer is a double: a loop whose points are all one point
+/// there has most likely collapsed in the caller's numbers, and is refused as too small.
+const COLLAPSE_MAGNITUDE: f64 = 9007199254740992.0;
+/// A loop smaller than this across has areas below the smallest double (scale² underflows).
+pub const MIN_EXTENT: f64 = 1e-150;
 
 /// The similarity from local to the caller's coordinates, T(p) = c + k·R(φ)·p.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -406,12 +412,23 @@ impl Outline {
             hi = [hi[0].max(p[0]), hi[1].max(p[1])];
         }
         let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        if extent == 0.0 && magnitude < COLLAPSE_MAGNITUDE {
+            // One point as written: the loop's own check says so ("polygon has 1 distinct
+            // point(s)").
+            return Ok(());
+        }
         if extent <= MIN_EXTENT_REL * magnitude {
             return Err(Error::input(format!(
                 "{label} is too small for where it is: {extent:.3e} across at {magnitude:.3e} \
                  from the origin, finer than double precision can resolve there (its size \
                  must be at least {MIN_EXTENT_REL:.0e} of its distance from the origin; \
                  move the case nearer the origin)"
+            )));
+        }
+        if extent < MIN_EXTENT {
+            return Err(Error::input(format!(
+                "{label} is {extent:.3e} across, below {MIN_EXTENT:.0e}, where squared lengths \
+                 underflow double precision (scale the case up)"
             )));
         }
         Ok(())
