@@ -19,7 +19,8 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use squarepack_core::case::{DirectionSpec, DomainSpec, LoopSpec, SizeSpec};
 use squarepack_core::expr::Expr;
-use squarepack_core::pipeline::{generate, MeshResult};
+use squarepack_core::packing::WarmStart;
+use squarepack_core::pipeline::{generate, generate_from, MeshResult, Warm};
 use squarepack_core::progress::Silent;
 use squarepack_core::{Case, Error, MeshKind, Params, Point};
 use svgtypes::{PathParser, PathSegment};
@@ -432,6 +433,41 @@ fn problems_found_in_the_local_frame_name_the_callers_points() {
     };
     let inside = |v: f64| (1e7 + 0.2..=1e7 + 0.8).contains(&v);
     assert!(inside(p[0]) && inside(p[1]), "{m}");
+}
+
+#[test]
+fn warm_starts_far_from_the_origin_come_and_go_in_the_callers_coordinates() {
+    let case = square(1e7, 1.0);
+    let first = mesh(&case, MeshKind::AllQuad).unwrap();
+    let packing = &first.packing;
+    let inside = |v: f64| (1e7..=1e7 + 1.0).contains(&v);
+    assert!(packing.points.iter().all(|p| inside(p[0]) && inside(p[1])));
+    assert!(
+        packing.side.iter().all(|&s| (s - 0.1).abs() < 1e-3),
+        "sides in the caller's units"
+    );
+    let face: Vec<usize> = (0..packing.points.len())
+        .filter(|&i| packing.boundary[i].is_none())
+        .collect();
+    let cells: Vec<Point> = face.iter().map(|&i| packing.points[i]).collect();
+    let sides: Vec<f64> = face.iter().map(|&i| packing.side[i]).collect();
+    let angles: Vec<f64> = face.iter().map(|&i| packing.angle[i]).collect();
+    let params = Params::default();
+    let warm = [
+        Warm::Result(&first),
+        Warm::Cells(WarmStart {
+            cells: &cells,
+            sides: Some(&sides),
+            angles: Some(&angles),
+        }),
+    ];
+    for w in warm {
+        let again = generate_from(&case, &params, Some(w), &Silent).unwrap();
+        assert!(again.report.valid, "{:?}", again.report.problems);
+        assert_eq!(again.mesh.element_count(), first.mesh.element_count());
+        // Started from an equilibrium, the packing stays near it.
+        assert!(again.packing_stats.iterations < first.packing_stats.iterations);
+    }
 }
 
 /// Every benchmark case meshed at the origin, in both kinds (shared by the properties).
