@@ -436,6 +436,22 @@ fn problems_found_in_the_local_frame_name_the_callers_points() {
 }
 
 #[test]
+fn the_callers_area_and_box_come_from_the_callers_numbers() {
+    let case = &references()[5].0;
+    assert_eq!(case.name, "plate_hole");
+    let prepared = squarepack_core::pipeline::prepare(case, &Params::default()).unwrap();
+    let d = &prepared.domain;
+    let exact = 2.0 - std::f64::consts::PI / 16.0;
+    assert!(
+        (d.user_area() - exact).abs() <= 1e-14 * exact,
+        "{}",
+        d.user_area()
+    );
+    let (lo, hi) = d.user_bbox();
+    assert!(lo == [0.0, 0.0] && (hi[0] - 2.0).abs() < 1e-15 && (hi[1] - 1.0).abs() < 1e-15);
+}
+
+#[test]
 fn warm_starts_far_from_the_origin_come_and_go_in_the_callers_coordinates() {
     let case = square(1e7, 1.0);
     let first = mesh(&case, MeshKind::AllQuad).unwrap();

@@ -224,9 +224,46 @@ impl Domain {
         Ok(domain)
     }
 
-    /// [`area`](Self::area) in the caller's units.
+    /// [`area`](Self::area) in the caller's units: of the caller's own curves where known
+    /// (as exact as their numbers; the local loops are rounded to the frame's quantum), taken
+    /// about the frame's centre so that far from the origin no large products cancel.
     pub fn user_area(&self) -> f64 {
-        self.area() * self.frame.scale * self.frame.scale
+        let known = self.user_curves.len() == self.loops.len()
+            && self.user_curves.iter().all(|c| !c.is_empty());
+        if !known {
+            return self.area() * self.frame.scale * self.frame.scale;
+        }
+        let c = self.frame.centre;
+        let about = |p: Point| sub(p, c);
+        self.user_curves
+            .iter()
+            .flatten()
+            .map(|curve| {
+                use crate::geometry::CurveShape::*;
+                let shape = match &curve.shape {
+                    Line { a, b } => Line {
+                        a: about(*a),
+                        b: about(*b),
+                    },
+                    Arc {
+                        center,
+                        radii,
+                        rotation,
+                        start,
+                        sweep,
+                    } => Arc {
+                        center: about(*center),
+                        radii: *radii,
+                        rotation: *rotation,
+                        start: *start,
+                        sweep: *sweep,
+                    },
+                    Quadratic { p } => Quadratic { p: p.map(about) },
+                    Cubic { p } => Cubic { p: p.map(about) },
+                };
+                Curve::new(shape).area_term()
+            })
+            .sum()
     }
     /// [`polylines`](Self::polylines) in the caller's coordinates, `tolerance` in their units.
     pub fn user_polylines(&self, tolerance: f64) -> Vec<Vec<Point>> {
