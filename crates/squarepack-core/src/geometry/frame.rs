@@ -6,7 +6,8 @@
 //!   direction from the loop's start to its first other vertex (0 for a circle, which has no
 //!   orientation: in the local frame every circle starts at local angle 0). All three turn,
 //!   scale and move with the loop, so the local loop is the same whatever the caller's axes.
-//! - The local numbers are rounded to a fixed quantum ([`GEOMETRY_QUANTUM`], [`FIELD_BITS`]):
+//! - The local numbers are rounded to a fixed quantum ([`GEOMETRY_QUANTUM`], [`SIZE_BITS`],
+//!   [`ANGLE_BITS`]):
 //!   the round-off of the caller's transform (a point rotated by 30° is not exactly
 //!   representable) would otherwise reach the packing, whose outcome depends on every bit of
 //!   its input. Only values within round-off of a rounding boundary still tell the frames apart.
@@ -25,12 +26,14 @@ use svgtypes::{PathParser, PathSegment};
 /// the geometry's chord error (1e-5 of the diagonal) and any mesh size, far above the
 /// round-off (1e-16) of a caller's rotation or scaling.
 pub const GEOMETRY_QUANTUM: f64 = 1.0 / (1u64 << 32) as f64;
-/// Field values (sizes, vector lengths) keep this many significant bits in the local frame,
-/// and angles are multiples of 2^-FIELD_BITS radians (1.5e-5): a size is a target, not a
-/// measurement. Coarser than the geometry's quantum because a field amplifies the round-off
-/// of the point it is evaluated at: a vector field's angle near its zero (the vortex's
-/// centre) turns as 1/r.
-pub const FIELD_BITS: i32 = 16;
+/// Sizes keep this many significant bits in the local frame (3e-8 relative: the caller who
+/// asks for d = 0.1 reads back 0.1 to seven digits).
+pub const SIZE_BITS: i32 = 24;
+/// Directions are multiples of 2^-ANGLE_BITS radians (1.5e-5, a thousandth of a degree), and
+/// vector lengths keep as many bits. Coarser than sizes because a direction field amplifies
+/// the round-off of the point it is evaluated at: a vector field's angle near its zero (the
+/// vortex's centre) turns as 1/r.
+pub const ANGLE_BITS: i32 = 16;
 /// A loop whose extent is below this fraction of its distance from the origin cannot be
 /// represented: its points differ from each other in the last few bits of their coordinates
 /// only (a unit square at 10¹⁰⁰ is one point). 1e-9 keeps ten million ulps across the loop.
@@ -155,14 +158,14 @@ impl Frame {
     pub fn angle_to_local(&self, a: f64) -> f64 {
         let q = std::f64::consts::FRAC_PI_2;
         let folded = (a - self.angle - FOLD_START).rem_euclid(q) + FOLD_START;
-        snap(folded, (-FIELD_BITS as f64).exp2())
+        snap(folded, (-ANGLE_BITS as f64).exp2())
     }
     pub fn angle_to_user(&self, a: f64) -> f64 {
         a + self.angle
     }
-    /// A size of the caller's (a length) in the local frame, rounded to [`FIELD_BITS`].
+    /// A size of the caller's (a length) in the local frame, rounded to [`SIZE_BITS`].
     pub fn size_to_local(&self, d: f64) -> f64 {
-        snap_relative(d / self.scale)
+        snap_relative(d / self.scale, SIZE_BITS)
     }
     /// A vector of the caller's axes in the local frame, its length and angle rounded.
     pub fn vector_to_local(&self, v: Point) -> Point {
@@ -170,7 +173,7 @@ impl Frame {
         if !(m.is_finite() && a.is_finite()) || m == 0.0 {
             return v;
         }
-        let (m, a) = (snap_relative(m), self.angle_to_local(a));
+        let (m, a) = (snap_relative(m, ANGLE_BITS), self.angle_to_local(a));
         [m * a.cos(), m * a.sin()]
     }
 
@@ -296,12 +299,12 @@ fn snap(x: f64, q: f64) -> f64 {
     ((x / q - GRID_OFFSET).round() + GRID_OFFSET) * q
 }
 
-/// `x` rounded to about [`FIELD_BITS`] significant bits.
-fn snap_relative(x: f64) -> f64 {
+/// `x` rounded to about `bits` significant bits.
+fn snap_relative(x: f64, bits: i32) -> f64 {
     if !x.is_finite() || x == 0.0 {
         return x;
     }
-    let q = ((STEP_OFFSET * x.abs()).log2().floor() - FIELD_BITS as f64 + 1.0).exp2();
+    let q = ((STEP_OFFSET * x.abs()).log2().floor() - bits as f64 + 1.0).exp2();
     snap(x, q)
 }
 
