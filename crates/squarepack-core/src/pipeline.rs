@@ -16,7 +16,9 @@ use crate::split::{smooth_interior, split_all_quad};
 use crate::triangulate::{triangulate, Triangulation};
 use std::time::Instant;
 
-/// The domain and fields of a case, validated, with the element estimate checked.
+/// The domain and fields of a case, validated, with the element estimate checked. Both are in
+/// the case's local frame; `domain.frame` carries points to the caller's coordinates, and the
+/// `user_*` queries of [`Domain`] and [`Fields`] answer in them.
 pub struct Prepared {
     pub domain: Domain,
     pub fields: Fields,
@@ -28,8 +30,10 @@ pub struct MeshResult {
     /// The case it meshed (a warm start compares the next case with it).
     pub case: Case,
     pub kind: MeshKind,
+    /// In the local frame, as in [`Prepared`].
     pub domain: Domain,
     pub fields: Fields,
+    /// In the caller's coordinates, like `mesh` (what a warm start is given).
     pub packing: Packing,
     pub packing_stats: PackingStats,
     pub triangulation: Triangulation,
