@@ -452,6 +452,46 @@ fn the_callers_area_and_box_come_from_the_callers_numbers() {
 }
 
 #[test]
+fn a_disc_turns_with_its_first_hole() {
+    // A circular outer loop has no direction of its own; its off-centre hole gives one, so a
+    // uniform direction field turned with the case gives the same mesh.
+    let case = Case {
+        name: "disc".into(),
+        description: String::new(),
+        domain: DomainSpec {
+            outer: LoopSpec::Circle {
+                center: [0.3, -0.2],
+                radius: 1.0,
+            },
+            holes: vec![
+                LoopSpec::Circle {
+                    center: [0.7, 0.1],
+                    radius: 0.2,
+                },
+                LoopSpec::Polygon(vec![[-0.4, -0.5], [-0.1, -0.6], [-0.2, -0.3]]),
+            ],
+        },
+        size: SizeSpec::Constant(0.08),
+        direction: DirectionSpec::Angle(20.0),
+        mesh: MeshKind::AllQuad,
+    };
+    let reference = mesh(&case, MeshKind::AllQuad).unwrap();
+    for (angle, scale, shift) in [
+        (0.7, 3.0, [10.0, -4.0]),
+        (2.9, 1e-4, [2e-4, 1e-4]),
+        (4.4, 250.0, [-1e4, 3e4]),
+    ] {
+        let t = Similarity {
+            shift,
+            scale,
+            angle,
+        };
+        let moved = mesh(&t.case(&case), MeshKind::AllQuad).unwrap();
+        assert_same(&reference, &moved, &format!("disc under {t:?}"));
+    }
+}
+
+#[test]
 fn warm_starts_far_from_the_origin_come_and_go_in_the_callers_coordinates() {
     let case = square(1e7, 1.0);
     let first = mesh(&case, MeshKind::AllQuad).unwrap();

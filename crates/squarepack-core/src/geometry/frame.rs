@@ -3,9 +3,10 @@
 //! same case moved, scaled or rotated have the same local problem.
 //!
 //! - c is the mean of the outer loop's vertices, k their largest distance from c, φ the
-//!   direction from the loop's start to its first other vertex (0 for a circle, which has no
-//!   orientation: in the local frame every circle starts at local angle 0). All three turn,
-//!   scale and move with the loop, so the local loop is the same whatever the caller's axes.
+//!   direction from the loop's start to its first other vertex. A circle has no orientation:
+//!   for a circular outer loop φ points to the first hole off its centre, or is 0, and in the
+//!   local frame every circle starts at local angle 0. All three turn, scale and move with the
+//!   loops, so the local problem is the same whatever the caller's axes.
 //! - The local numbers are rounded to a fixed quantum ([`GEOMETRY_QUANTUM`], [`SIZE_BITS`],
 //!   [`ANGLE_BITS`]):
 //!   the round-off of the caller's transform (a point rotated by 30° is not exactly
@@ -49,6 +50,9 @@ const FOLD_START: f64 = -0.4853981633974483;
 /// Beyond this (2⁵³) not every integer is a double: a loop whose points are all one point
 /// there has most likely collapsed in the caller's numbers, and is refused as too small.
 const COLLAPSE_MAGNITUDE: f64 = 9007199254740992.0;
+/// A hole orients a circular outer loop when it lies this far (relative to the radius) off
+/// its centre: nearer, round-off of the caller's numbers would turn the frame visibly.
+const ANCHOR_REL: f64 = 1e-3;
 /// A loop smaller than this across has areas below the smallest double (scale² underflows).
 pub const MIN_EXTENT: f64 = 1e-150;
 
@@ -81,16 +85,14 @@ impl Frame {
 
     /// The frame of a domain spec, after checking that every loop can be represented.
     pub fn of_domain(spec: &DomainSpec) -> Result<Frame> {
-        let mut outer = None;
+        let mut outlines = Vec::with_capacity(1 + spec.holes.len());
         for (k, ls) in std::iter::once(&spec.outer).chain(&spec.holes).enumerate() {
             let label = loop_label(k);
             let shape = Outline::of(ls).map_err(|e| e.context(&label))?;
             shape.check_representable(&label)?;
-            if k == 0 {
-                outer = Some(shape);
-            }
+            outlines.push(shape);
         }
-        let outer = outer.expect("the outer loop is always there");
+        let outer = &outlines[0];
         let n = outer.vertices.len() as f64;
         let sum = outer
             .vertices
@@ -106,7 +108,13 @@ impl Frame {
         });
         let start = outer.vertices[0];
         let angle = match outer.radius {
-            Some(_) => 0.0,
+            // A circle has no direction of its own: the first hole clearly off its centre
+            // gives one (its centre, or its first vertex), else there is none to follow.
+            Some(r) => outlines[1..]
+                .iter()
+                .map(|h| h.centre.unwrap_or(h.vertices[0]))
+                .find(|&a| dist(a, centre) > ANCHOR_REL * r)
+                .map_or(0.0, |a| (a[1] - centre[1]).atan2(a[0] - centre[0])),
             None => outer
                 .vertices
                 .iter()
