@@ -90,7 +90,9 @@ pub use fields::{
     angles_from_vectors, caller_grid, fold_angle, grid_over, sample_by_caller, CrossField, Fields,
     SizeField, MAX_GRID_NODES, NODES_PER_SPACING,
 };
-pub use geometry::{parse_svg_loop, BoundaryPoint, Curve, CurveShape, Domain, Loop, CORNER_ANGLE};
+pub use geometry::{
+    parse_svg_loop, BoundaryPoint, Curve, CurveShape, Domain, Frame, Loop, CORNER_ANGLE,
+};
 pub use merge::{is_mergeable_quad, merge_triangles, QuadDominant, MAX_QUAD_CORNER_ANGLE_DEG};
 pub use packing::{
     arm_deviation_deg, face_cells, lattice_stats, pack, LatticeStats, Packing, PackingStats,

@@ -21,11 +21,11 @@ impl PyPrepared {
     }
     #[getter]
     fn size_range(&self) -> (f64, f64) {
-        (self.inner.fields.size.min(), self.inner.fields.size.max())
+        self.inner.fields.user_size_range(&self.inner.domain.frame)
     }
     #[getter]
     fn area(&self) -> f64 {
-        self.inner.domain.area()
+        self.inner.domain.user_area()
     }
     #[getter]
     fn kind(&self) -> &'static str {
@@ -33,7 +33,7 @@ impl PyPrepared {
     }
     #[getter]
     fn bbox(&self) -> ([f64; 2], [f64; 2]) {
-        self.inner.domain.bbox()
+        self.inner.domain.user_bbox()
     }
     #[getter]
     fn loop_names(&self) -> Vec<String> {
@@ -50,7 +50,8 @@ impl PyPrepared {
         x: PyReadonlyArray1<f64>,
         y: PyReadonlyArray1<f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        query(py, x, y, |p| self.inner.fields.size_at(p))
+        let frame = self.inner.domain.frame;
+        query(py, x, y, |p| self.inner.fields.user_size_at(&frame, p))
     }
     /// Cross angle (radians, in (−π/4, π/4]) at the points.
     fn angle_at<'py>(
@@ -59,7 +60,8 @@ impl PyPrepared {
         x: PyReadonlyArray1<f64>,
         y: PyReadonlyArray1<f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        query(py, x, y, |p| self.inner.fields.angle_at(p))
+        let frame = self.inner.domain.frame;
+        query(py, x, y, |p| self.inner.fields.user_angle_at(&frame, p))
     }
     fn contains<'py>(
         &self,
@@ -67,13 +69,13 @@ impl PyPrepared {
         x: PyReadonlyArray1<f64>,
         y: PyReadonlyArray1<f64>,
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
-        query(py, x, y, |p| self.inner.domain.contains(p))
+        query(py, x, y, |p| self.inner.domain.user_contains(p))
     }
     /// Each loop as a closed polyline within `tolerance` of the true curves.
     fn polylines<'py>(&self, py: Python<'py>, tolerance: f64) -> Vec<Bound<'py, PyArray2<f64>>> {
         self.inner
             .domain
-            .polylines(tolerance)
+            .user_polylines(tolerance)
             .iter()
             .map(|p| points_array(py, p))
             .collect()

@@ -130,7 +130,7 @@ impl PyResult_ {
     fn polylines<'py>(&self, py: Python<'py>, tolerance: f64) -> Vec<Bound<'py, PyArray2<f64>>> {
         self.inner
             .domain
-            .polylines(tolerance)
+            .user_polylines(tolerance)
             .iter()
             .map(|p| points_array(py, p))
             .collect()
@@ -141,7 +141,8 @@ impl PyResult_ {
         x: PyReadonlyArray1<f64>,
         y: PyReadonlyArray1<f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        query(py, x, y, |p| self.inner.fields.size_at(p))
+        let frame = self.inner.domain.frame;
+        query(py, x, y, |p| self.inner.fields.user_size_at(&frame, p))
     }
     /// Cross angle (radians, in (−π/4, π/4]) at the points.
     fn angle_at<'py>(
@@ -150,6 +151,7 @@ impl PyResult_ {
         x: PyReadonlyArray1<f64>,
         y: PyReadonlyArray1<f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        query(py, x, y, |p| self.inner.fields.angle_at(p))
+        let frame = self.inner.domain.frame;
+        query(py, x, y, |p| self.inner.fields.user_angle_at(&frame, p))
     }
 }

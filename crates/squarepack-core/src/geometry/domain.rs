@@ -3,12 +3,12 @@
 //! asks: area, point-in-domain, distance and nearest point on the boundary, positions by arc
 //! length along a loop.
 
-use crate::case::DomainSpec;
+use crate::case::{DomainSpec, LoopSpec};
 use crate::error::{Error, Result};
 use crate::geometry::index::{flatten, Seg, SegIndex};
 use crate::geometry::spec::{extent, loop_curves};
 use crate::geometry::validate::{self, loop_label, SelfCrossing};
-use crate::geometry::Curve;
+use crate::geometry::{Curve, Frame};
 use crate::mesh::{BoundaryPos, Point};
 use crate::vec2::{cross, dist, sub};
 
@@ -161,6 +161,14 @@ pub struct Domain {
     /// Chord error of the indexing polyline (absolute).
     chord: f64,
     bbox: (Point, Point),
+    /// From this domain's coordinates to the caller's: the identity for [`Domain::build`],
+    /// the local frame for [`Domain::build_in_frame`]. Queries stay in the domain's own
+    /// coordinates; the frame only says how to carry their answers to the caller.
+    pub frame: Frame,
+    /// Each loop's curves in the caller's coordinates, built from the caller's numbers, piece
+    /// for piece and in the same direction as `loops` (empty in the identity frame, or where
+    /// the pieces do not match): boundary nodes are carried back onto them exactly.
+    user_curves: Vec<Vec<Curve>>,
 }
 
 /// What the query code needs of a nearest point: where, and which curve and parameter.
@@ -173,6 +181,133 @@ struct Nearest {
 }
 
 impl Domain {
+    /// [`build`](Self::build) in the local frame of `spec` (see [`Frame`]): the loops moved to
+    /// the origin, scaled to unit size and turned to a canonical orientation, so the result
+    /// does not depend on where the caller's axes are. Errors speak the caller's coordinates.
+    pub fn build_in_frame(spec: &DomainSpec) -> Result<Domain> {
+        let frame = Frame::of_domain(spec)?;
+        let local = frame.local_domain(spec)?;
+        let mut domain = Domain::build(&local).map_err(|e| frame.user_error(e))?;
+        domain.frame = frame;
+        let user_specs = std::iter::once(&spec.outer).chain(&spec.holes);
+        let local_specs = std::iter::once(&local.outer).chain(&local.holes);
+        domain.user_curves = user_specs
+            .zip(local_specs)
+            .zip(&domain.loops)
+            .map(|((user, local), lp)| {
+                let Ok((curves, _)) = user_loop_curves(user, &frame) else {
+                    return Vec::new();
+                };
+                let Ok((as_given, _)) = loop_curves(local) else {
+                    return Vec::new();
+                };
+                if curves.len() != lp.curves.len() || as_given.len() != lp.curves.len() {
+                    return Vec::new();
+                }
+                let n = curves.len();
+                if as_given[0].shape == lp.curves[0].shape {
+                    curves
+                } else {
+                    Loop::new("", curves, vec![false; n]).reversed().curves
+                }
+            })
+            .collect();
+        Ok(domain)
+    }
+
+    /// [`area`](Self::area) in the caller's units: of the caller's own curves where known
+    /// (as exact as their numbers; the local loops are rounded to the frame's quantum), taken
+    /// about the frame's centre so that far from the origin no large products cancel.
+    pub fn user_area(&self) -> f64 {
+        let known = self.user_curves.len() == self.loops.len()
+            && self.user_curves.iter().all(|c| !c.is_empty());
+        if !known {
+            return self.area() * self.frame.scale * self.frame.scale;
+        }
+        let c = self.frame.centre;
+        let about = |p: Point| sub(p, c);
+        self.user_curves
+            .iter()
+            .flatten()
+            .map(|curve| {
+                use crate::geometry::CurveShape::*;
+                let shape = match &curve.shape {
+                    Line { a, b } => Line {
+                        a: about(*a),
+                        b: about(*b),
+                    },
+                    Arc {
+                        center,
+                        radii,
+                        rotation,
+                        start,
+                        sweep,
+                    } => Arc {
+                        center: about(*center),
+                        radii: *radii,
+                        rotation: *rotation,
+                        start: *start,
+                        sweep: *sweep,
+                    },
+                    Quadratic { p } => Quadratic { p: p.map(about) },
+                    Cubic { p } => Cubic { p: p.map(about) },
+                };
+                Curve::new(shape).area_term()
+            })
+            .sum()
+    }
+    /// [`polylines`](Self::polylines) in the caller's coordinates, `tolerance` in their units.
+    pub fn user_polylines(&self, tolerance: f64) -> Vec<Vec<Point>> {
+        let mut lines = self.polylines(self.frame.length_to_local(tolerance));
+        for p in lines.iter_mut().flatten() {
+            *p = self.frame.to_user(*p);
+        }
+        lines
+    }
+    /// [`bbox`](Self::bbox) in the caller's coordinates: of the caller's curves where known,
+    /// else of the polylines at the indexing chord error.
+    pub fn user_bbox(&self) -> (Point, Point) {
+        if self.frame.is_identity() {
+            return self.bbox;
+        }
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        let mut grow = |a: Point, b: Point| {
+            lo = [lo[0].min(a[0]), lo[1].min(a[1])];
+            hi = [hi[0].max(b[0]), hi[1].max(b[1])];
+        };
+        for k in 0..self.loops.len() {
+            match self.user_curves.get(k).filter(|c| !c.is_empty()) {
+                Some(curves) => curves.iter().for_each(|c| {
+                    let (a, b) = c.bbox();
+                    grow(a, b)
+                }),
+                None => {
+                    let chord = self.frame.length_to_user(self.chord);
+                    for p in &self.user_polylines(chord)[k] {
+                        grow(*p, *p)
+                    }
+                }
+            }
+        }
+        (lo, hi)
+    }
+    /// [`contains`](Self::contains) of a point in the caller's coordinates.
+    pub fn user_contains(&self, p: Point) -> bool {
+        self.contains(self.frame.to_local(p))
+    }
+    /// A point of this domain in the caller's coordinates: a boundary point (`pos`) on the
+    /// caller's own curves where they are known, any other by the frame.
+    pub fn user_point(&self, p: Point, pos: Option<BoundaryPos>) -> Point {
+        if let Some(pos) = pos {
+            let (l, c, t) = self.curve_at(pos);
+            if let Some(curve) = self.user_curves.get(l).and_then(|cs| cs.get(c)) {
+                return curve.point(t);
+            }
+        }
+        self.frame.to_user(p)
+    }
+
     /// Build and validate. Errors name the loop (`outer loop`, `hole 2`) and the problem.
     pub fn build(spec: &DomainSpec) -> Result<Domain> {
         let mut loops = Vec::with_capacity(1 + spec.holes.len());
@@ -244,6 +379,8 @@ impl Domain {
             index,
             chord,
             bbox: (lo, hi),
+            frame: Frame::identity(),
+            user_curves: Vec::new(),
         })
     }
 
@@ -560,4 +697,28 @@ fn polyline(loops: &[Loop], chord: f64) -> (Vec<Seg>, Vec<Vec<Seg>>) {
         per_loop.push(segs[first..].to_vec());
     }
     (segs, per_loop)
+}
+
+/// The curves of a loop spec in the caller's coordinates. A circle starts where its local
+/// copy does, at local angle 0, which is the caller's angle φ.
+fn user_loop_curves(spec: &LoopSpec, frame: &Frame) -> Result<(Vec<Curve>, Vec<bool>)> {
+    match spec {
+        LoopSpec::Circle { center, radius } => {
+            let pi = std::f64::consts::PI;
+            let half = |start: f64| {
+                Curve::new(crate::geometry::CurveShape::Arc {
+                    center: *center,
+                    radii: [*radius; 2],
+                    rotation: 0.0,
+                    start,
+                    sweep: pi,
+                })
+            };
+            Ok((
+                vec![half(frame.angle), half(frame.angle + pi)],
+                vec![false; 2],
+            ))
+        }
+        _ => loop_curves(spec),
+    }
 }

@@ -5,6 +5,7 @@
 pub mod curve;
 mod curve_props;
 pub mod domain;
+pub mod frame;
 mod index;
 mod spec;
 pub mod svg;
@@ -12,5 +13,6 @@ mod validate;
 
 pub use curve::{Curve, CurveShape};
 pub use domain::{BoundaryPoint, Domain, Loop};
+pub use frame::Frame;
 pub use spec::CORNER_ANGLE;
 pub use svg::parse_svg_loop;
