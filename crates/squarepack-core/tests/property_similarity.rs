@@ -422,7 +422,7 @@ fn problems_found_in_the_local_frame_name_the_callers_points() {
     )];
     let m = input_error(&case);
     let point = m
-        .strip_prefix("hole 1 intersects itself near (")
+        .strip_prefix("hole 1 crosses itself at (")
         .and_then(|rest| rest.split_once(')'))
         .and_then(|(p, _)| p.split_once(", "))
         .map(|(x, y)| [x.parse::<f64>().unwrap(), y.parse::<f64>().unwrap()]);

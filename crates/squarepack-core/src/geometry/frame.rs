@@ -576,11 +576,21 @@ fn rewrite_points(msg: &str, k: f64, map: impl Fn(Point) -> Point) -> String {
 }
 
 /// A coordinate to the resolution of the local messages (six decimals of the unit-size local
-/// domain): six decimals of the scale `k`, or every digit where fixed notation would be long.
+/// domain): six decimals of the scale `k`, or every digit where fixed notation would be long;
+/// trailing zeros dropped, so a point reads as the caller wrote it (`(1, 1)`, `(1.5, 0.5)`).
 fn number(x: f64, k: f64) -> String {
     if x.abs() >= 1e15 {
         return format!("{x:e}");
     }
     let decimals = (6.0 - k.log10().floor()).clamp(0.0, 20.0) as usize;
-    format!("{x:.decimals$}")
+    let fixed = format!("{x:.decimals$}");
+    let trimmed = if fixed.contains('.') {
+        fixed.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        &fixed
+    };
+    match trimmed {
+        "-0" => "0".to_string(),
+        t => t.to_string(),
+    }
 }
