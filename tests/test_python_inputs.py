@@ -64,7 +64,8 @@ def test_numpy_scalars_are_numbers() -> None:
     case = squarepack.Case(SQUARE, size=np.float32(0.1), direction=np.int64(30))
     prep = squarepack.prepare(case)
     assert prep.size_range == pytest.approx((0.1, 0.1), rel=1e-6)
-    assert np.degrees(prep.angle_at([0.5], [0.5]))[0] == pytest.approx(30.0, abs=1e-9)
+    # Directions are kept to 2⁻¹⁶ rad (0.001°) in the local frame (geometry/frame.rs ANGLE_BITS).
+    assert np.degrees(prep.angle_at([0.5], [0.5]))[0] == pytest.approx(30.0, abs=1e-3)
 
 
 # ---------------------------------------------------------------------------------------------
