@@ -159,7 +159,12 @@ def test_a_vector_callable_vanishing_at_a_point_is_a_field() -> None:
     X, Y = np.meshgrid(x, x)
     got = squarepack.prepare(vortex).angle_at(X, Y)
     want = squarepack.prepare(expr).angle_at(X, Y)
-    np.testing.assert_allclose(got, want, atol=1e-9)
+    # As crosses (θ and θ + 90° are one direction), to the frame's angle quantum, away from the
+    # centre itself, where the field has no direction and either filling is right.
+    turn = np.angle(np.exp(4j * (got - want))) / 4
+    away = (np.hypot(X - 0.5, Y - 0.5) > 1e-9).ravel()
+    turn = turn.ravel()
+    assert np.abs(turn[away]).max() < 1e-3, np.degrees(np.abs(turn[away]).max())
     assert squarepack.mesh(vortex).report["valid"]
 
 
