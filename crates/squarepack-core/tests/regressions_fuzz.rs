@@ -69,3 +69,76 @@ fn small_loops_that_double_precision_resolves_still_build() {
         assert!(((d.area() - exact) / exact).abs() < 1e-6, "{}", d.area());
     }
 }
+
+fn build_in_frame(outer: LoopSpec, holes: Vec<LoopSpec>) -> Result<Domain, Error> {
+    Domain::build_in_frame(&DomainSpec { outer, holes })
+}
+
+/// fuzz target `domain` (fuzz/regressions/domain_tiny_circle_one_point_in_frame): a circle of
+/// radius 3.4e-299 at (10.625, 10.625) has bounds that round to one point, which the frame's
+/// representability check let through as "one point as written" (for a polygon, the loop's
+/// own check says so; a circle never reaches it). The frame then scaled a sound unit circle
+/// by the radius, and the caller's area underflowed to 0. Now a circle's extent is its
+/// diameter, and the circle is refused as too small for where it is.
+#[test]
+fn tiny_circle_one_point_in_frame_is_refused_as_too_small() {
+    let tiny = |center: [f64; 2], radius: f64| LoopSpec::Circle { center, radius };
+    for radius in [3.378803158822691e-299, 1e-200, 1e-20] {
+        let m = input_message(build_in_frame(tiny([10.625, 10.625], radius), vec![]));
+        assert!(
+            m.starts_with("outer loop is too small for where it is"),
+            "{radius}: {m}"
+        );
+    }
+    // At the origin nothing rounds away, but the area underflows: refused as below 1e-150.
+    let m = input_message(build_in_frame(tiny([0.0, 0.0], 1e-299), vec![]));
+    assert!(
+        m.starts_with("outer loop is 2.000e-299 across, below"),
+        "{m}"
+    );
+    let square = LoopSpec::Polygon(vec![[0.0, 0.0], [20.0, 0.0], [20.0, 20.0], [0.0, 20.0]]);
+    let m = input_message(build_in_frame(square, vec![tiny([10.625, 10.625], 1e-299)]));
+    assert!(m.starts_with("hole 1 is too small for where it is"), "{m}");
+    // A small circle double precision resolves there still builds, with its area.
+    let radius = 1e-6;
+    let d = build_in_frame(tiny([10.625, 10.625], radius), vec![]).unwrap();
+    let exact = std::f64::consts::PI * radius * radius;
+    assert!(
+        ((d.user_area() - exact) / exact).abs() < 1e-6,
+        "{}",
+        d.user_area()
+    );
+}
+
+/// fuzz target `svg_domain` (fuzz/regressions/svg_domain_zero_arc_radius_in_frame): an SVG
+/// arc with a zero radius is a straight line (SVG F.6.2), but the local frame snapped the zero
+/// to a tiny radius, which F.6.6 then scaled up to a vast ellipse: the local loop was another
+/// shape, and the caller's area, taken from the caller's curves in the local loop's direction,
+/// came out negative. Now a zero radius stays zero and the loop is the same in both frames.
+#[test]
+fn svg_zero_arc_radius_in_frame_stays_a_line() {
+    for path in [
+        // as the fuzzer minimised it (compact flags "10", radius "00")
+        "M 0\t 0 A1 1 0 0 1 \t 0 1 1 0 \t00\t 10\t 0 0 Z",
+        "M 0 0 A 1 1 0 0 1 0 1 A 1 0 0 0 0 0 0 Z",
+        "M 0 0 A 1 1 0 0 1 0 1 A 0 1 0 0 0 0 0 Z",
+    ] {
+        let spec = DomainSpec {
+            outer: LoopSpec::Svg(path.to_string()),
+            holes: vec![],
+        };
+        let plain = Domain::build(&spec).unwrap();
+        let framed = Domain::build_in_frame(&spec).unwrap();
+        let k = framed.frame.scale;
+        for (what, area) in [
+            ("user_area", framed.user_area()),
+            ("local area × k²", framed.area() * k * k),
+        ] {
+            assert!(
+                (area - plain.area()).abs() <= 1e-6 * plain.area(),
+                "{path:?}: {what} {area}, as given {}",
+                plain.area()
+            );
+        }
+    }
+}

@@ -267,7 +267,16 @@ impl Frame {
                     sweep,
                     end,
                 } => {
-                    let r = radii.map(|r| snap(self.length_to_local(r), GEOMETRY_QUANTUM));
+                    // A zero radius makes the arc a straight line (SVG F.6.2), and stays zero:
+                    // snapped it would become a tiny radius that F.6.6 scales up to a vast
+                    // ellipse. Snapping never sends a radius that is not zero to zero.
+                    let r = radii.map(|r| {
+                        if r == 0.0 {
+                            0.0
+                        } else {
+                            snap(self.length_to_local(r), GEOMETRY_QUANTUM)
+                        }
+                    });
                     // Folded to [−180°, 180°) before rounding, so that a turn by a whole
                     // revolution more or less gives the same number.
                     let turned = rotation_deg - self.angle.to_degrees();
@@ -430,7 +439,12 @@ impl Outline {
             lo = [lo[0].min(p[0]), lo[1].min(p[1])];
             hi = [hi[0].max(p[0]), hi[1].max(p[1])];
         }
-        let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        // A circle's extent is its diameter as given: below the centre's ulp its bounds round
+        // to one point, which for a polygon the loop's own check reports, but a circle has no
+        // points to count and its local copy is sound.
+        let extent = self
+            .radius
+            .map_or((hi[0] - lo[0]).max(hi[1] - lo[1]), |r| 2.0 * r);
         if extent == 0.0 && magnitude < COLLAPSE_MAGNITUDE {
             // One point as written: the loop's own check says so ("polygon has 1 distinct
             // point(s)").
