@@ -142,3 +142,39 @@ fn svg_zero_arc_radius_in_frame_stays_a_line() {
         }
     }
 }
+
+/// fuzz target `svg_domain` (fuzz/regressions/svg_domain_tiny_arc_radii_lose_their_ratio_in_frame):
+/// an arc of radii 2 × 91 across 7.8e11 is, by F.6.6, a half ellipse scaled up to reach, of
+/// proportions 2 : 91. In the local frame both radii are far below the quantum and snapped to
+/// the same value, so the reader made a half circle of it: the local loop was another shape,
+/// and the caller's area came out negative. Now radii too small to reach are scaled up to reach
+/// in the caller's numbers before they are snapped, and keep their proportions.
+#[test]
+fn svg_tiny_arc_radii_lose_their_ratio_in_frame_keep_it() {
+    for path in [
+        // as the fuzzer minimised it
+        "M1 2 A1 1 0 0 1777777777771 0 2 91 1 0 0 1 7A1 1 0 010 0 Z",
+        "M 1 2 A 1 1 0 0 1 777777777771 0 A 2 91 1 0 0 1 7 Z",
+        "M 0 0 A 1 1 0 0 1 1000 0 A 1 3 30 0 1 0 0 Z",
+    ] {
+        let spec = DomainSpec {
+            outer: LoopSpec::Svg(path.to_string()),
+            holes: vec![],
+        };
+        let plain = Domain::build(&spec).unwrap();
+        let framed = Domain::build_in_frame(&spec).unwrap();
+        let k = framed.frame.scale;
+        // The caller's area comes from the caller's curves; the local loop's is of the same
+        // shape, to the local quantum (the rotation's rounding moves a thin ellipse most).
+        for (what, area, tolerance) in [
+            ("user_area", framed.user_area(), 1e-9),
+            ("local area × k²", framed.area() * k * k, 1e-5),
+        ] {
+            assert!(
+                (area - plain.area()).abs() <= tolerance * plain.area(),
+                "{path:?}: {what} {area}, as given {}",
+                plain.area()
+            );
+        }
+    }
+}

@@ -261,12 +261,14 @@ impl Frame {
                     pt(&mut out, p);
                 }
                 Segment::Arc {
+                    from,
                     radii,
                     rotation_deg,
                     large_arc,
                     sweep,
                     end,
                 } => {
+                    let radii = reaching_radii(from, end, radii, rotation_deg);
                     // A zero radius makes the arc a straight line (SVG F.6.2), and stays zero:
                     // snapped it would become a tiny radius that F.6.6 scales up to a vast
                     // ellipse. Snapping never sends a radius that is not zero to zero.
@@ -318,6 +320,25 @@ impl Frame {
 /// either side (the vortex's vector length at a diagonal node is such a number).
 const GRID_OFFSET: f64 = 0.3;
 const STEP_OFFSET: f64 = 1.3;
+
+/// An SVG arc's radii scaled up as F.6.6 does when they are too small to reach from `from` to
+/// `to`, in the caller's numbers: radii far below the local quantum would otherwise all snap
+/// to the same value, and the ellipse the reader scales them up to would lose its proportions.
+/// Radii that reach, are zero, or cannot be scaled in double precision are kept as given.
+fn reaching_radii(from: Point, to: Point, radii: [f64; 2], rotation_deg: f64) -> [f64; 2] {
+    let [rx, ry] = radii.map(f64::abs);
+    if rx == 0.0 || ry == 0.0 {
+        return radii;
+    }
+    let h = rotate(scale(sub(from, to), 0.5), -rotation_deg.to_radians());
+    let reach = (h[0] / rx).hypot(h[1] / ry);
+    let scaled = [rx * reach, ry * reach];
+    if reach > 1.0 && scaled.iter().all(|r| r.is_finite()) {
+        scaled
+    } else {
+        radii
+    }
+}
 
 /// `x` rounded to the grid (N + [`GRID_OFFSET`])·q, q a power of two.
 fn snap(x: f64, q: f64) -> f64 {
@@ -477,6 +498,8 @@ enum Segment {
     Quadratic(Point, Point),
     SmoothQuadratic(Point),
     Arc {
+        /// The current point, where the arc starts.
+        from: Point,
         radii: [f64; 2],
         rotation_deg: f64,
         large_arc: bool,
@@ -538,6 +561,7 @@ fn walk_svg(data: &str, mut f: impl FnMut(Segment) -> Result<()>) -> Result<()> 
                 x,
                 y,
             } => Segment::Arc {
+                from: base,
                 radii: [rx, ry],
                 rotation_deg: x_axis_rotation,
                 large_arc,
