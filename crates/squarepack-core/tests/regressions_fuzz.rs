@@ -178,3 +178,33 @@ fn svg_tiny_arc_radii_lose_their_ratio_in_frame_keep_it() {
         }
     }
 }
+
+/// fuzz target `svg_domain` (fuzz/regressions/svg_domain_extreme_ellipse_arc_length_table_never_ends):
+/// in its local frame, `m1 1 l1 5a0.5 5.4e43 0 0 1 0 1 z` has an arc of radii 0.134 × 1.46e43
+/// whose chord is no longer exactly along the long axis. Its arc-length table never met the
+/// tolerance and halved to the depth limit everywhere (8 · 2³⁰ pieces): `Domain::build_in_frame`
+/// never returned, nor did the reader on the local path written out by hand. The table now
+/// stops halving at a fixed number of pieces; both answer (this test ends).
+#[test]
+fn svg_extreme_ellipse_arc_length_table_never_ends_is_bounded() {
+    let fuzzed = "m1 1 l1 5a0.5 54444444444444444444444444444444444444444444 0 01 0 1 z";
+    let local = "M -0.9998461419483646 -0.017541160271503032 L 0.36836436816956847 \
+                 -0.017541160271503032 A 0.13416407869663088 1.4608977452998624e43 \
+                 -78.69006752588321 0 1 0.6314817739883438 0.035082320752553645 Z";
+    let spec = |path: &str| DomainSpec {
+        outer: LoopSpec::Svg(path.to_string()),
+        holes: vec![],
+    };
+    let plain = Domain::build(&spec(fuzzed)).unwrap();
+    assert!((plain.area() - 0.5).abs() < 1e-9, "{}", plain.area());
+    for r in [
+        Domain::build_in_frame(&spec(fuzzed)),
+        Domain::build(&spec(local)),
+    ] {
+        let m = input_message(r);
+        assert!(
+            m.starts_with("outer loop: SVG path has 1 drawable segment"),
+            "{m}"
+        );
+    }
+}
