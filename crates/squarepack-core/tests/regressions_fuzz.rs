@@ -184,7 +184,7 @@ fn svg_tiny_arc_radii_lose_their_ratio_in_frame_keep_it() {
 /// whose chord is no longer exactly along the long axis. Its arc-length table never met the
 /// tolerance and halved to the depth limit everywhere (8 · 2³⁰ pieces): `Domain::build_in_frame`
 /// never returned, nor did the reader on the local path written out by hand. The table now
-/// stops halving at a fixed number of pieces; both answer (this test ends).
+/// stops halving at a fixed number of knots; both answer (this test ends).
 #[test]
 fn svg_extreme_ellipse_arc_length_table_never_ends_is_bounded() {
     let fuzzed = "m1 1 l1 5a0.5 54444444444444444444444444444444444444444444 0 01 0 1 z";

@@ -66,10 +66,10 @@ const LENGTH_REL_TOL: f64 = 1e-14;
 /// Halving depth limit: only reached at a cusp (speed zero with a kink), where the table is
 /// already far below the tolerance.
 const MAX_DEPTH: u32 = 30;
-/// Most pieces a length table has: halving stops everywhere once this many are made. Smooth
-/// curves need a few dozen; an arc of an ellipse 10⁴³ times taller than wide (an SVG arc as
-/// written) never meets the tolerance and would otherwise halve to `MAX_DEPTH` everywhere.
-const MAX_PIECES: usize = 1 << 14;
+/// Halving stops everywhere once the length table has this many knots: far more than a smooth
+/// curve needs, but an arc of an ellipse 10⁴³ times taller than wide (an SVG arc as written)
+/// never meets the tolerance and would otherwise halve to `MAX_DEPTH` everywhere.
+const MAX_KNOTS: usize = 1 << 15;
 /// Two radii this close (relative) make a circular arc, whose length is closed-form.
 const CIRCLE_REL_TOL: f64 = 1e-14;
 /// Samples for the global part of `closest` on curves without a closed form.
@@ -272,7 +272,7 @@ impl Curve {
         let (l, r) = (self.gauss_length(a, m), self.gauss_length(m, b));
         let diff = (l + r - whole).abs();
         // A NaN (non-finite input, rejected later by the domain) must stop the halving too.
-        let full = knots.len() >= 2 * MAX_PIECES;
+        let full = knots.len() >= MAX_KNOTS;
         if depth >= MAX_DEPTH || diff <= tol || diff.is_nan() || full {
             let base = *cum.last().unwrap_or(&0.0);
             knots.push(m);
