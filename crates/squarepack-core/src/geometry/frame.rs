@@ -261,13 +261,24 @@ impl Frame {
                     pt(&mut out, p);
                 }
                 Segment::Arc {
+                    from,
                     radii,
                     rotation_deg,
                     large_arc,
                     sweep,
                     end,
                 } => {
-                    let r = radii.map(|r| snap(self.length_to_local(r), GEOMETRY_QUANTUM));
+                    let radii = reaching_radii(from, end, radii, rotation_deg);
+                    // A zero radius makes the arc a straight line (SVG F.6.2), and stays zero:
+                    // snapped it would become a tiny radius that F.6.6 scales up to a vast
+                    // ellipse. Snapping never sends a radius that is not zero to zero.
+                    let r = radii.map(|r| {
+                        if r == 0.0 {
+                            0.0
+                        } else {
+                            snap(self.length_to_local(r), GEOMETRY_QUANTUM)
+                        }
+                    });
                     // Folded to [−180°, 180°) before rounding, so that a turn by a whole
                     // revolution more or less gives the same number.
                     let turned = rotation_deg - self.angle.to_degrees();
@@ -309,6 +320,25 @@ impl Frame {
 /// either side (the vortex's vector length at a diagonal node is such a number).
 const GRID_OFFSET: f64 = 0.3;
 const STEP_OFFSET: f64 = 1.3;
+
+/// An SVG arc's radii scaled up as F.6.6 does when they are too small to reach from `from` to
+/// `to`, in the caller's numbers: radii far below the local quantum would otherwise all snap
+/// to the same value, and the ellipse the reader scales them up to would lose its proportions.
+/// Radii that reach, are zero, or cannot be scaled in double precision are kept as given.
+fn reaching_radii(from: Point, to: Point, radii: [f64; 2], rotation_deg: f64) -> [f64; 2] {
+    let [rx, ry] = radii.map(f64::abs);
+    if rx == 0.0 || ry == 0.0 {
+        return radii;
+    }
+    let h = rotate(scale(sub(from, to), 0.5), -rotation_deg.to_radians());
+    let reach = (h[0] / rx).hypot(h[1] / ry);
+    let scaled = [rx * reach, ry * reach];
+    if reach > 1.0 && scaled.iter().all(|r| r.is_finite()) {
+        scaled
+    } else {
+        radii
+    }
+}
 
 /// `x` rounded to the grid (N + [`GRID_OFFSET`])·q, q a power of two.
 fn snap(x: f64, q: f64) -> f64 {
@@ -430,7 +460,12 @@ impl Outline {
             lo = [lo[0].min(p[0]), lo[1].min(p[1])];
             hi = [hi[0].max(p[0]), hi[1].max(p[1])];
         }
-        let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        // A circle's extent is its diameter as given: below the centre's ulp its bounds round
+        // to one point, which for a polygon the loop's own check reports, but a circle has no
+        // points to count and its local copy is sound.
+        let extent = self
+            .radius
+            .map_or((hi[0] - lo[0]).max(hi[1] - lo[1]), |r| 2.0 * r);
         if extent == 0.0 && magnitude < COLLAPSE_MAGNITUDE {
             // One point as written: the loop's own check says so ("polygon has 1 distinct
             // point(s)").
@@ -463,6 +498,8 @@ enum Segment {
     Quadratic(Point, Point),
     SmoothQuadratic(Point),
     Arc {
+        /// The current point, where the arc starts.
+        from: Point,
         radii: [f64; 2],
         rotation_deg: f64,
         large_arc: bool,
@@ -524,6 +561,7 @@ fn walk_svg(data: &str, mut f: impl FnMut(Segment) -> Result<()>) -> Result<()> 
                 x,
                 y,
             } => Segment::Arc {
+                from: base,
                 radii: [rx, ry],
                 rotation_deg: x_axis_rotation,
                 large_arc,
