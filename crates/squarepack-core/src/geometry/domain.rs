@@ -185,7 +185,13 @@ impl Domain {
     /// the origin, scaled to unit size and turned to a canonical orientation, so the result
     /// does not depend on where the caller's axes are. Errors speak the caller's coordinates.
     pub fn build_in_frame(spec: &DomainSpec) -> Result<Domain> {
-        let frame = Frame::of_domain(spec)?;
+        Domain::build_in(spec, Frame::of_domain(spec)?)
+    }
+
+    /// [`build_in_frame`](Self::build_in_frame) in a given frame: the regions of one case are
+    /// each built in the frame of the whole, so that the curves they share are the same local
+    /// curves.
+    pub fn build_in(spec: &DomainSpec, frame: Frame) -> Result<Domain> {
         let local = frame.local_domain(spec)?;
         let mut domain = Domain::build(&local).map_err(|e| frame.user_error(e))?;
         domain.frame = frame;
