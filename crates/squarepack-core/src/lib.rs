@@ -76,11 +76,15 @@ pub use progress::{Progress, Silent};
 
 // The whole chain.
 pub use pipeline::{
-    generate, generate_from, generate_unchecked, prepare, quality_of, MeshResult, Prepared, Warm,
+    generate, generate_from, generate_unchecked, prepare, quality_of, MeshResult, Prepared,
+    RegionsOutput, Warm,
 };
 
 // The input: a case and what it is made of.
-pub use case::{Case, DirectionSpec, DomainSpec, LoopSpec, SizeSpec, FORMAT};
+pub use case::{
+    Case, CurveSpec, CurveUse, DirectionSpec, DomainSpec, LoopSpec, RegionSpec, RegionsSpec,
+    SizeSpec, FORMAT, FORMAT_V2,
+};
 pub use expr::Expr;
 pub use grid::{Grid, GridValues};
 
@@ -91,7 +95,8 @@ pub use fields::{
     SizeField, MAX_GRID_NODES, NODES_PER_SPACING,
 };
 pub use geometry::{
-    parse_svg_loop, BoundaryPoint, Curve, CurveShape, Domain, Frame, Loop, CORNER_ANGLE,
+    parse_svg_loop, BoundaryPoint, Curve, CurveOnLoop, CurveShape, Domain, Face, Frame, Loop,
+    NamedCurve, Regions, CORNER_ANGLE,
 };
 pub use merge::{is_mergeable_quad, merge_triangles, QuadDominant, MAX_QUAD_CORNER_ANGLE_DEG};
 pub use packing::{
@@ -104,5 +109,5 @@ pub use quality::{
     BOUNDARY_TOL_REL, CHORD_ALLOWANCE_FACTOR, SIZE_RANGE,
 };
 pub use smooth::smooth_interior;
-pub use split::split_all_quad;
+pub use split::{split_all_quad, split_all_quad_along};
 pub use triangulate::{triangulate, Triangulation, NONE as NO_TWIN};

@@ -46,6 +46,24 @@ pub fn split_all_quad(
     qd: &QuadDominant,
     midpoint: &dyn Fn(BoundaryPos, BoundaryPos) -> (Point, BoundaryPos),
 ) -> Mesh {
+    let on_curve = |a: u32, b: u32, boundary_edge: bool| {
+        let (pa, pb) = (boundary[a as usize]?, boundary[b as usize]?);
+        boundary_edge.then(|| midpoint(pa, pb))
+    };
+    split_all_quad_along(points, boundary, qd, &on_curve)
+}
+
+/// [`split_all_quad`] where the caller says which edges run along a curve:
+/// `on_curve(a, b, boundary_edge)` is asked for every edge whose two ends have boundary
+/// positions (`boundary_edge`: one element uses it) and gives its midpoint on the curve, or
+/// `None` for the chord midpoint. A mesh of several regions puts the midpoints of the edges
+/// along a curve they share (used by two elements) on that curve this way.
+pub fn split_all_quad_along(
+    points: &[Point],
+    boundary: &[Option<BoundaryPos>],
+    qd: &QuadDominant,
+    on_curve: &dyn Fn(u32, u32, bool) -> Option<(Point, BoundaryPos)>,
+) -> Mesh {
     let n_elem = qd.quads.len() + qd.triangles.len();
     let n_sides = 4 * qd.quads.len() + 3 * qd.triangles.len();
     let side_ends = |s: usize| -> (u32, u32) {
@@ -97,12 +115,11 @@ pub fn split_all_quad(
     // Chord midpoint of every curved boundary edge, kept for the pull-back fallback.
     let mut chord: Vec<Option<Point>> = vec![None; n_edges];
     for e in 0..n_edges {
-        if edge_uses[e] != 1 {
+        let (a, b) = side_ends(edge_first_side[e] as usize);
+        if bnd[a as usize].is_none() || bnd[b as usize].is_none() {
             continue;
         }
-        let (a, b) = side_ends(edge_first_side[e] as usize);
-        if let (Some(pa), Some(pb)) = (bnd[a as usize], bnd[b as usize]) {
-            let (p, pos) = midpoint(pa, pb);
+        if let Some((p, pos)) = on_curve(a, b, edge_uses[e] == 1) {
             chord[e] = Some(pts[n_pts + e]);
             pts[n_pts + e] = p;
             bnd[n_pts + e] = Some(pos);

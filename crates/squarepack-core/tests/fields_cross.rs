@@ -236,6 +236,7 @@ fn the_element_estimate_is_refused_past_the_limit() {
         direction: DirectionSpec::Angle(0.0),
         mesh: Default::default(),
         source: String::new(),
+        regions: None,
     };
     let Err(Error::Input(msg)) = squarepack_core::prepare(&case, &Params::default()) else {
         panic!()

@@ -219,6 +219,7 @@ fn build_case(g: &CaseGen) -> Case {
         },
         mesh: g.kind,
         source: String::new(),
+        regions: None,
     }
 }
 

@@ -19,6 +19,7 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use squarepack_core::{generate, generate_from, MeshResult, Silent, Warm, WarmStart};
 use squarepack_core::{Case, Error, MeshKind, Params, Point};
+use squarepack_core::{CurveSpec, CurveUse, RegionSpec, RegionsSpec};
 use squarepack_core::{DirectionSpec, DomainSpec, Expr, LoopSpec, SizeSpec};
 use svgtypes::{PathParser, PathSegment};
 
@@ -55,44 +56,85 @@ impl Similarity {
 
     fn case(&self, case: &Case) -> Case {
         Case {
-            domain: DomainSpec {
-                outer: self.loop_spec(&case.domain.outer),
-                holes: case
-                    .domain
-                    .holes
+            domain: self.domain(&case.domain),
+            size: self.size(&case.size),
+            direction: self.direction(&case.direction),
+            regions: case.regions.as_ref().map(|r| RegionsSpec {
+                curves: r
+                    .curves
                     .iter()
-                    .map(|h| self.loop_spec(h))
+                    .map(|(n, c)| (n.clone(), self.curve_spec(c)))
                     .collect(),
-            },
-            size: match &case.size {
-                SizeSpec::Constant(d) => SizeSpec::Constant(self.scale * d),
-                SizeSpec::Expr(e) => SizeSpec::Expr(self.expr(&format!(
-                    "{}*({})",
-                    num(self.scale),
-                    self.substituted(e)
-                ))),
-                other => panic!("no transform for the size {other:?}"),
-            },
-            direction: match &case.direction {
-                DirectionSpec::Boundary => DirectionSpec::Boundary,
-                DirectionSpec::Angle(a) => DirectionSpec::Angle(a + self.degrees()),
-                DirectionSpec::VectorExpr(ex, ey) => {
-                    let (s, c) = self.angle.sin_cos();
-                    let (x, y) = (self.substituted(ex), self.substituted(ey));
-                    DirectionSpec::VectorExpr(
-                        self.expr(&format!("{}*({x}) - {}*({y})", num(c), num(s))),
-                        self.expr(&format!("{}*({x}) + {}*({y})", num(s), num(c))),
-                    )
-                }
-                DirectionSpec::Samples(samples) => DirectionSpec::Samples(
-                    samples
-                        .iter()
-                        .map(|(p, deg)| (self.point(*p), deg + self.degrees()))
-                        .collect(),
-                ),
-                other => panic!("no transform for the direction {other:?}"),
-            },
+                regions: r
+                    .regions
+                    .iter()
+                    .map(|g| RegionSpec {
+                        name: g.name.clone(),
+                        domain: self.domain(&g.domain),
+                        size: g.size.as_ref().map(|x| self.size(x)),
+                        direction: g.direction.as_ref().map(|x| self.direction(x)),
+                    })
+                    .collect(),
+                embedded_curves: r.embedded_curves.clone(),
+                embedded_points: r
+                    .embedded_points
+                    .iter()
+                    .map(|(n, p)| (n.clone(), self.point(*p)))
+                    .collect(),
+            }),
             ..case.clone()
+        }
+    }
+
+    fn domain(&self, d: &DomainSpec) -> DomainSpec {
+        DomainSpec {
+            outer: self.loop_spec(&d.outer),
+            holes: d.holes.iter().map(|h| self.loop_spec(h)).collect(),
+        }
+    }
+
+    fn size(&self, size: &SizeSpec) -> SizeSpec {
+        match size {
+            SizeSpec::Constant(d) => SizeSpec::Constant(self.scale * d),
+            SizeSpec::Expr(e) => {
+                SizeSpec::Expr(self.expr(&format!("{}*({})", num(self.scale), self.substituted(e))))
+            }
+            other => panic!("no transform for the size {other:?}"),
+        }
+    }
+
+    fn direction(&self, direction: &DirectionSpec) -> DirectionSpec {
+        match direction {
+            DirectionSpec::Boundary => DirectionSpec::Boundary,
+            DirectionSpec::Angle(a) => DirectionSpec::Angle(a + self.degrees()),
+            DirectionSpec::VectorExpr(ex, ey) => {
+                let (s, c) = self.angle.sin_cos();
+                let (x, y) = (self.substituted(ex), self.substituted(ey));
+                DirectionSpec::VectorExpr(
+                    self.expr(&format!("{}*({x}) - {}*({y})", num(c), num(s))),
+                    self.expr(&format!("{}*({x}) + {}*({y})", num(s), num(c))),
+                )
+            }
+            DirectionSpec::Samples(samples) => DirectionSpec::Samples(
+                samples
+                    .iter()
+                    .map(|(p, deg)| (self.point(*p), deg + self.degrees()))
+                    .collect(),
+            ),
+            other => panic!("no transform for the direction {other:?}"),
+        }
+    }
+
+    fn curve_spec(&self, c: &CurveSpec) -> CurveSpec {
+        match c {
+            CurveSpec::Polyline(pts) => {
+                CurveSpec::Polyline(pts.iter().map(|&p| self.point(p)).collect())
+            }
+            CurveSpec::Circle { center, radius } => CurveSpec::Circle {
+                center: self.point(*center),
+                radius: self.scale * radius,
+            },
+            CurveSpec::Svg(data) => CurveSpec::Svg(self.svg(data)),
         }
     }
 
@@ -106,6 +148,14 @@ impl Similarity {
                 radius: self.scale * radius,
             },
             LoopSpec::Svg(data) => LoopSpec::Svg(self.svg(data)),
+            LoopSpec::Chain(uses) => LoopSpec::Chain(
+                uses.iter()
+                    .map(|u| CurveUse {
+                        spec: self.curve_spec(&u.spec),
+                        ..u.clone()
+                    })
+                    .collect(),
+            ),
         }
     }
 
@@ -324,6 +374,7 @@ fn square(at: f64, side: f64) -> Case {
         name: format!("square at {at:e}"),
         description: String::new(),
         source: String::new(),
+        regions: None,
         domain: DomainSpec {
             outer: LoopSpec::Polygon(vec![
                 [at, at],
@@ -435,8 +486,12 @@ fn problems_found_in_the_local_frame_name_the_callers_points() {
 
 #[test]
 fn the_callers_area_and_box_come_from_the_callers_numbers() {
-    let case = &references()[5].0;
-    assert_eq!(case.name, "plate_hole");
+    let refs = references();
+    let case = &refs
+        .iter()
+        .find(|r| r.0.name == "plate_hole")
+        .expect("plate_hole is a benchmark case")
+        .0;
     let prepared = squarepack_core::prepare(case, &Params::default()).unwrap();
     let d = &prepared.domain;
     let exact = 2.0 - std::f64::consts::PI / 16.0;
@@ -457,6 +512,7 @@ fn a_disc_turns_with_its_first_hole() {
         name: "disc".into(),
         description: String::new(),
         source: String::new(),
+        regions: None,
         domain: DomainSpec {
             outer: LoopSpec::Circle {
                 center: [0.3, -0.2],

@@ -1,5 +1,5 @@
-//! The input: a `squarepack-case/1` document (format in `docs/case-format.md`), read into plain
-//! data. Nothing is built here: geometry turns [`DomainSpec`] into a `Domain`, fields turn the
+//! The input: a `squarepack-case/1` or `/2` document (format in `docs/case-format.md`), read
+//! into plain data. Nothing is built here: geometry turns [`DomainSpec`] into a `Domain`, fields turn the
 //! field specs into background grids.
 
 use crate::error::{Error, Result};
@@ -11,9 +11,15 @@ use std::path::Path;
 
 mod json;
 mod parse;
+mod parse_v2;
+mod regions;
 
-/// The value of a case document's `format` key; any other is refused.
+pub use regions::{CurveSpec, CurveUse, RegionSpec, RegionsSpec};
+
+/// The `format` of a one-face document (an outer loop and its holes).
 pub const FORMAT: &str = "squarepack-case/1";
+/// The `format` of a document of named curves and regions built from them.
+pub const FORMAT_V2: &str = "squarepack-case/2";
 
 /// One closed boundary curve, as written in the case.
 #[derive(Clone, Debug, PartialEq)]
@@ -29,6 +35,8 @@ pub enum LoopSpec {
     },
     /// One closed subpath of SVG path data, y up.
     Svg(String),
+    /// Named curves end to end (format 2): each runs as written, or backwards.
+    Chain(Vec<CurveUse>),
 }
 
 /// The domain as written: an outer loop and the holes inside it, in case order.
@@ -95,8 +103,12 @@ pub struct Case {
     pub name: String,
     /// Free text from the case, for people.
     pub description: String,
-    /// The region to mesh.
+    /// The domain to mesh: for a case of regions, the boundary of their union (its loops as
+    /// [`LoopSpec::Chain`]s, the largest taken as the outer one when it is built).
     pub domain: DomainSpec,
+    /// The regions of a format-2 case (`None` for one face): the curves, the regions built from
+    /// them, each with its own fields or the case's (`size`, `direction` below).
+    pub regions: Option<RegionsSpec>,
     /// The target edge length d(x).
     pub size: SizeSpec,
     /// The direction cross v(x).

@@ -3,7 +3,7 @@
 //! value (`domain.holes[1].circle.center`) and say what was expected there, which derive-based
 //! deserialisation cannot do well for tagged alternatives like LOOP or SCALAR_FIELD.
 
-use super::{Case, DirectionSpec, DomainSpec, LoopSpec, SizeSpec, FORMAT};
+use super::{Case, DirectionSpec, DomainSpec, LoopSpec, SizeSpec, FORMAT, FORMAT_V2};
 use crate::error::{Error, Result};
 use crate::expr::Expr;
 use crate::mesh::Point;
@@ -53,9 +53,12 @@ pub(super) fn case_from_json(text: &str, default_name: &str) -> Result<Case> {
             )))
         }
         Some(Value::String(f)) if f == FORMAT => {}
+        Some(Value::String(f)) if f == FORMAT_V2 => {
+            return super::parse_v2::case_from_json(top, default_name)
+        }
         Some(Value::String(f)) => {
             return Err(Error::input(format!(
-                "unsupported format '{f}'; this version reads {FORMAT}"
+                "unsupported format '{f}'; this version reads {FORMAT} and {FORMAT_V2}"
             )))
         }
         Some(other) => {
@@ -66,7 +69,18 @@ pub(super) fn case_from_json(text: &str, default_name: &str) -> Result<Case> {
         }
     }
     check_keys(top, "", TOP_KEYS)?;
+    let domain = domain(required(top, "", "domain")?)?;
+    common(top, default_name, domain, None)
+}
 
+/// The case from the keys both formats share (name, description, size, direction, mesh) and
+/// the geometry each format writes its own way.
+pub(super) fn common(
+    top: &Map<String, Value>,
+    default_name: &str,
+    domain: DomainSpec,
+    regions: Option<super::RegionsSpec>,
+) -> Result<Case> {
     let name = match top.get("name") {
         None => default_name.to_string(),
         Some(v) => {
@@ -81,9 +95,8 @@ pub(super) fn case_from_json(text: &str, default_name: &str) -> Result<Case> {
         None => String::new(),
         Some(v) => string(v, "description")?.to_string(),
     };
-    let domain = domain(required(top, "", "domain")?)?;
-    let size = size(required(top, "", "size")?)?;
-    let direction = direction(required(top, "", "direction")?)?;
+    let size = size(required(top, "", "size")?, "size")?;
+    let direction = direction(required(top, "", "direction")?, "direction")?;
     let mesh = match top.get("mesh") {
         None => MeshKind::default(),
         Some(v) => {
@@ -104,6 +117,7 @@ pub(super) fn case_from_json(text: &str, default_name: &str) -> Result<Case> {
         name,
         description,
         domain,
+        regions,
         size,
         direction,
         mesh,
@@ -126,7 +140,7 @@ fn domain(v: &Value) -> Result<DomainSpec> {
     Ok(DomainSpec { outer, holes })
 }
 
-fn loop_spec(v: &Value, path: &str) -> Result<LoopSpec> {
+pub(super) fn loop_spec(v: &Value, path: &str) -> Result<LoopSpec> {
     let m = object(v, path)?;
     match variant(m, path, LOOP_VARIANTS, "a loop")? {
         "polygon" => {
@@ -165,8 +179,7 @@ fn loop_spec(v: &Value, path: &str) -> Result<LoopSpec> {
     }
 }
 
-fn size(v: &Value) -> Result<SizeSpec> {
-    let path = "size";
+pub(super) fn size(v: &Value, path: &str) -> Result<SizeSpec> {
     let m = match v {
         Value::Number(_) => {
             let d = number(v, path)?;
@@ -208,8 +221,7 @@ fn size(v: &Value) -> Result<SizeSpec> {
     }
 }
 
-fn direction(v: &Value) -> Result<DirectionSpec> {
-    let path = "direction";
+pub(super) fn direction(v: &Value, path: &str) -> Result<DirectionSpec> {
     let m = match v {
         Value::String(s) if s == "boundary" => return Ok(DirectionSpec::Boundary),
         Value::String(s) => {
@@ -236,10 +248,10 @@ fn direction(v: &Value) -> Result<DirectionSpec> {
     match variant(m, path, DIRECTION_VARIANTS, "a direction field")? {
         "angle" => Ok(DirectionSpec::Angle(number(
             &m["angle"],
-            "direction.angle",
+            &join(path, "angle"),
         )?)),
         "vector_expr" => {
-            let vp = "direction.vector_expr";
+            let vp = &join(path, "vector_expr");
             let items = array(&m["vector_expr"], vp)?;
             let [ex, ey] = items.as_slice() else {
                 return Err(at(
@@ -261,7 +273,7 @@ fn direction(v: &Value) -> Result<DirectionSpec> {
             Ok(DirectionSpec::VectorExpr(ex, ey))
         }
         "samples" => {
-            let sp = "direction.samples";
+            let sp = &join(path, "samples");
             let items = array(&m["samples"], sp)?;
             if items.is_empty() {
                 return Err(at(sp, "needs at least one sample [x, y, degrees]"));
@@ -317,7 +329,7 @@ fn expr(v: &Value, path: &str) -> Result<Expr> {
 
 /// Which alternative of `variants` the object `m` is; unknown keys, mixed alternatives and
 /// missing keys of the chosen one are errors.
-fn variant(
+pub(super) fn variant(
     m: &Map<String, Value>,
     path: &str,
     variants: Variants,
@@ -357,7 +369,7 @@ fn variant(
     }
 }
 
-fn check_keys(m: &Map<String, Value>, path: &str, allowed: &[&str]) -> Result<()> {
+pub(super) fn check_keys(m: &Map<String, Value>, path: &str, allowed: &[&str]) -> Result<()> {
     for key in m.keys() {
         if !allowed.contains(&key.as_str()) {
             let hint = allowed
@@ -375,29 +387,29 @@ fn check_keys(m: &Map<String, Value>, path: &str, allowed: &[&str]) -> Result<()
     Ok(())
 }
 
-fn required<'a>(m: &'a Map<String, Value>, path: &str, key: &str) -> Result<&'a Value> {
+pub(super) fn required<'a>(m: &'a Map<String, Value>, path: &str, key: &str) -> Result<&'a Value> {
     m.get(key)
         .ok_or_else(|| Error::input(format!("missing key '{key}' in {}", where_(path))))
 }
 
-fn object<'a>(v: &'a Value, path: &str) -> Result<&'a Map<String, Value>> {
+pub(super) fn object<'a>(v: &'a Value, path: &str) -> Result<&'a Map<String, Value>> {
     v.as_object()
         .ok_or_else(|| at(path, format!("expected an object, got {}", describe(v))))
 }
 
-fn array<'a>(v: &'a Value, path: &str) -> Result<&'a Vec<Value>> {
+pub(super) fn array<'a>(v: &'a Value, path: &str) -> Result<&'a Vec<Value>> {
     v.as_array()
         .ok_or_else(|| at(path, format!("expected an array, got {}", describe(v))))
 }
 
-fn string<'a>(v: &'a Value, path: &str) -> Result<&'a str> {
+pub(super) fn string<'a>(v: &'a Value, path: &str) -> Result<&'a str> {
     v.as_str()
         .ok_or_else(|| at(path, format!("expected a string, got {}", describe(v))))
 }
 
 /// A finite number. serde_json already refuses literals like 1e999, but the check stays so a
 /// `Value` built some other way (or a future serde_json feature) cannot smuggle in inf/NaN.
-fn number(v: &Value, path: &str) -> Result<f64> {
+pub(super) fn number(v: &Value, path: &str) -> Result<f64> {
     match v.as_f64() {
         Some(x) if x.is_finite() => Ok(x),
         Some(x) => Err(at(path, format!("expected a finite number, got {x}"))),
@@ -405,7 +417,7 @@ fn number(v: &Value, path: &str) -> Result<f64> {
     }
 }
 
-fn point(v: &Value, path: &str) -> Result<Point> {
+pub(super) fn point(v: &Value, path: &str) -> Result<Point> {
     match v.as_array().map(Vec::as_slice) {
         Some([x, y]) => Ok([
             number(x, &format!("{path}[0]"))?,
@@ -418,7 +430,7 @@ fn point(v: &Value, path: &str) -> Result<Point> {
     }
 }
 
-fn at(path: &str, msg: impl std::fmt::Display) -> Error {
+pub(super) fn at(path: &str, msg: impl std::fmt::Display) -> Error {
     if path.is_empty() {
         Error::input(msg.to_string())
     } else {
@@ -426,7 +438,7 @@ fn at(path: &str, msg: impl std::fmt::Display) -> Error {
     }
 }
 
-fn join(path: &str, key: &str) -> String {
+pub(super) fn join(path: &str, key: &str) -> String {
     if path.is_empty() {
         key.to_string()
     } else {
@@ -443,7 +455,7 @@ fn where_(path: &str) -> &str {
 }
 
 /// A short description of a JSON value for "expected X, got Y" messages.
-fn describe(v: &Value) -> String {
+pub(super) fn describe(v: &Value) -> String {
     match v {
         Value::Null => "null".to_string(),
         Value::Bool(b) => format!("{b}"),

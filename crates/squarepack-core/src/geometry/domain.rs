@@ -185,6 +185,7 @@ impl Domain {
     /// the origin, scaled to unit size and turned to a canonical orientation, so the result
     /// does not depend on where the caller's axes are. Errors speak the caller's coordinates.
     pub fn build_in_frame(spec: &DomainSpec) -> Result<Domain> {
+        let spec = &largest_first(spec)?;
         Domain::build_in(spec, Frame::of_domain(spec)?)
     }
 
@@ -316,6 +317,7 @@ impl Domain {
 
     /// Build and validate. Errors name the loop (`outer loop`, `hole 2`) and the problem.
     pub fn build(spec: &DomainSpec) -> Result<Domain> {
+        let spec = &largest_first(spec)?;
         let mut loops = Vec::with_capacity(1 + spec.holes.len());
         for (k, ls) in std::iter::once(&spec.outer).chain(&spec.holes).enumerate() {
             let label = loop_label(k);
@@ -727,4 +729,28 @@ fn user_loop_curves(spec: &LoopSpec, frame: &Frame) -> Result<(Vec<Curve>, Vec<b
         }
         _ => loop_curves(spec),
     }
+}
+
+/// The union of a case's regions comes as loops in no particular order (`Case::domain`): the
+/// one of largest area is its outer loop. Loops of format 1 stay as written.
+fn largest_first(spec: &DomainSpec) -> Result<DomainSpec> {
+    let loops: Vec<&LoopSpec> = std::iter::once(&spec.outer).chain(&spec.holes).collect();
+    if !loops.iter().any(|l| matches!(l, LoopSpec::Chain(_))) || loops.len() == 1 {
+        return Ok(spec.clone());
+    }
+    let mut areas = Vec::with_capacity(loops.len());
+    for (k, l) in loops.iter().enumerate() {
+        let (curves, corner) = loop_curves(l).map_err(|e| e.context(&loop_label(k)))?;
+        areas.push(Loop::new("", curves, corner).signed_area().abs());
+    }
+    let outer = (0..loops.len())
+        .max_by(|&a, &b| areas[a].total_cmp(&areas[b]))
+        .unwrap_or(0);
+    Ok(DomainSpec {
+        outer: loops[outer].clone(),
+        holes: (0..loops.len())
+            .filter(|&k| k != outer)
+            .map(|k| loops[k].clone())
+            .collect(),
+    })
 }

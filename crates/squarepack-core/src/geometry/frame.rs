@@ -18,6 +18,7 @@
 
 use crate::case::{DomainSpec, LoopSpec};
 use crate::error::{Error, Result};
+use crate::geometry::spec::chain_svg;
 use crate::geometry::validate::loop_label;
 use crate::mesh::Point;
 use crate::vec2::{dist, rotate, scale, sub};
@@ -196,6 +197,10 @@ impl Frame {
     pub fn local_domain(&self, spec: &DomainSpec) -> Result<DomainSpec> {
         let map = |k: usize, ls: &LoopSpec| -> Result<LoopSpec> {
             Ok(match ls {
+                LoopSpec::Chain(chain) => LoopSpec::Svg(
+                    self.local_svg(&chain_svg(chain).map_err(|e| e.context(&loop_label(k)))?)
+                        .map_err(|e| e.context(&loop_label(k)))?,
+                ),
                 LoopSpec::Polygon(pts) => {
                     LoopSpec::Polygon(pts.iter().map(|&p| self.point_to_local(p)).collect())
                 }
@@ -366,6 +371,7 @@ struct Outline {
 impl Outline {
     fn of(ls: &LoopSpec) -> Result<Outline> {
         match ls {
+            LoopSpec::Chain(chain) => Outline::of(&LoopSpec::Svg(chain_svg(chain)?)),
             LoopSpec::Polygon(pts) => {
                 if let Some(i) = pts
                     .iter()

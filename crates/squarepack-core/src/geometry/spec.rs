@@ -1,6 +1,6 @@
 //! Loop specs of the case (polygon, circle, SVG path) into curves and corner flags.
 
-use crate::case::LoopSpec;
+use crate::case::{CurveSpec, CurveUse, LoopSpec};
 use crate::error::{Error, Result};
 use crate::geometry::curve::CurveShape;
 use crate::geometry::{svg, Curve};
@@ -90,6 +90,7 @@ pub(crate) fn loop_curves(spec: &LoopSpec) -> Result<(Vec<Curve>, Vec<bool>)> {
             };
             Ok((vec![half(0.0), half(pi)], vec![false, false]))
         }
+        LoopSpec::Chain(chain) => loop_curves(&LoopSpec::Svg(chain_svg(chain)?)),
         LoopSpec::Svg(data) => {
             let curves = svg::parse_svg_curves(data)?;
             if curves.iter().any(|c| !c.is_finite()) {
@@ -105,4 +106,132 @@ pub(crate) fn loop_curves(spec: &LoopSpec) -> Result<(Vec<Curve>, Vec<bool>)> {
             Ok((curves, corner))
         }
     }
+}
+
+/// Junctions of a chain whose ends miss each other by more than this (relative to the loop's
+/// extent) are a gap in the loop; closer ends are one point, snapped together.
+const JOIN_REL: f64 = 1e-9;
+
+/// The exact pieces of one named curve, as written.
+pub(crate) fn named_curve_pieces(spec: &CurveSpec) -> Result<Vec<Curve>> {
+    match spec {
+        CurveSpec::Polyline(pts) => {
+            if let Some(i) = pts
+                .iter()
+                .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+            {
+                return Err(Error::input(format!(
+                    "polyline point {} is not finite",
+                    i + 1
+                )));
+            }
+            let tol = DUPLICATE_REL * extent(pts);
+            let mut clean: Vec<Point> = Vec::with_capacity(pts.len());
+            for p in pts {
+                if clean.last().is_none_or(|q| dist(*q, *p) > tol) {
+                    clean.push(*p);
+                }
+            }
+            if clean.len() < 2 {
+                return Err(Error::input("polyline has no length"));
+            }
+            Ok(clean
+                .windows(2)
+                .map(|w| Curve::new(CurveShape::Line { a: w[0], b: w[1] }))
+                .collect())
+        }
+        CurveSpec::Circle { center, radius } => loop_curves(&LoopSpec::Circle {
+            center: *center,
+            radius: *radius,
+        })
+        .map(|(c, _)| c),
+        CurveSpec::Svg(data) if spec.is_closed() => {
+            loop_curves(&LoopSpec::Svg(data.clone())).map(|(c, _)| c)
+        }
+        CurveSpec::Svg(data) => {
+            let curves = svg::parse_svg_open(data)?;
+            if curves.iter().any(|c| !c.is_finite()) {
+                return Err(Error::input("SVG path has non-finite coordinates"));
+            }
+            Ok(curves)
+        }
+    }
+}
+
+/// The pieces of one use of a named curve: as written, or backwards.
+pub(crate) fn use_pieces(u: &CurveUse) -> Result<Vec<Curve>> {
+    let pieces =
+        named_curve_pieces(&u.spec).map_err(|e| e.context(&format!("curve '{}'", u.name)))?;
+    Ok(if u.reversed {
+        pieces.iter().rev().map(Curve::reversed).collect()
+    } else {
+        pieces
+    })
+}
+
+/// A chain of named curves as one closed SVG path of their exact pieces, so that every later
+/// step (the local frame, the loop builder) reads it as it reads a loop of format 1. Each
+/// curve must start where the previous one ends.
+pub(crate) fn chain_svg(chain: &[CurveUse]) -> Result<String> {
+    let mut pieces: Vec<(usize, Curve)> = Vec::new();
+    for (k, u) in chain.iter().enumerate() {
+        pieces.extend(use_pieces(u)?.into_iter().map(|c| (k, c)));
+    }
+    let ends: Vec<Point> = pieces
+        .iter()
+        .flat_map(|(_, c)| [c.point(0.0), c.point(1.0)])
+        .collect();
+    let tol = JOIN_REL * extent(&ends);
+    let mut path = String::new();
+    let start = pieces[0].1.point(0.0);
+    path.push_str(&format!("M {} {}", start[0], start[1]));
+    for (i, (k, c)) in pieces.iter().enumerate() {
+        let (next_k, next) = &pieces[(i + 1) % pieces.len()];
+        let (end, next_start) = (c.point(1.0), next.point(0.0));
+        if dist(end, next_start) > tol {
+            let (a, b) = (&chain[*k], &chain[*next_k]);
+            return Err(Error::input(format!(
+                "curve '{}'{} ends at ({}, {}) but curve '{}'{} starts at ({}, {}); the curves \
+                 of a loop must run end to end (prefix a name with '-' to run it backwards)",
+                a.name,
+                if a.reversed { " (backwards)" } else { "" },
+                end[0],
+                end[1],
+                b.name,
+                if b.reversed { " (backwards)" } else { "" },
+                next_start[0],
+                next_start[1],
+            )));
+        }
+        // Each piece ends exactly where the next starts: the writer uses the next start.
+        push_svg_piece(&mut path, &c.shape, next_start);
+    }
+    path.push_str(" Z");
+    Ok(path)
+}
+
+/// One piece as an SVG command ending at `end`; Rust prints every f64 so that it reads back
+/// to the same number.
+fn push_svg_piece(path: &mut String, shape: &CurveShape, end: Point) {
+    let pt = |p: Point| format!("{} {}", p[0], p[1]);
+    let cmd = match shape {
+        CurveShape::Line { .. } => format!(" L {}", pt(end)),
+        CurveShape::Quadratic { p } => format!(" Q {} {}", pt(p[1]), pt(end)),
+        CurveShape::Cubic { p } => format!(" C {} {} {}", pt(p[1]), pt(p[2]), pt(end)),
+        CurveShape::Arc {
+            radii,
+            rotation,
+            sweep,
+            ..
+        } => format!(
+            " A {} {} {} {} {} {}",
+            radii[0],
+            radii[1],
+            rotation.to_degrees(),
+            u8::from(sweep.abs() > std::f64::consts::PI),
+            u8::from(*sweep > 0.0),
+            pt(end)
+        ),
+    };
+    path.push_str(&cmd);
 }

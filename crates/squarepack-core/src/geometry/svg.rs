@@ -33,13 +33,36 @@ pub(crate) fn parse_svg_curves(data: &str) -> Result<Vec<Curve>> {
     parse(data, false)
 }
 
-fn parse(data: &str, check_area: bool) -> Result<Vec<Curve>> {
+/// The curves of one subpath that need not close (a named curve of format 2: its ends are
+/// where it joins the next curve of a loop), in path order.
+pub(crate) fn parse_svg_open(data: &str) -> Result<Vec<Curve>> {
+    let mut st = read(data)?;
+    if !st.moved {
+        return Err(Error::input("SVG path is empty"));
+    }
+    let extent = dist(st.lo, st.hi);
+    let curves: Vec<Curve> = std::mem::take(&mut st.shapes)
+        .into_iter()
+        .map(|(s, _, _)| Curve::new(s))
+        .filter(|c| c.length() > ZERO_LENGTH_REL * extent)
+        .collect();
+    if curves.is_empty() || !extent.is_finite() {
+        return Err(Error::input("SVG path has no drawable segment"));
+    }
+    Ok(curves)
+}
+
+fn read(data: &str) -> Result<State> {
     let mut st = State::default();
     for (k, seg) in PathParser::from(data).enumerate() {
         let seg = seg.map_err(|e| Error::input(format!("SVG path data is malformed: {e}")))?;
         st.command(k + 1, seg)?;
     }
-    st.finish(check_area)
+    Ok(st)
+}
+
+fn parse(data: &str, check_area: bool) -> Result<Vec<Curve>> {
+    read(data)?.finish(check_area)
 }
 
 #[derive(Default)]

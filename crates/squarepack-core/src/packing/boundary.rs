@@ -3,7 +3,7 @@
 
 use super::force::bubble_force;
 use crate::error::{Error, Result};
-use crate::geometry::Domain;
+use crate::geometry::{Domain, Loop};
 use crate::mesh::{BoundaryPos, Point};
 
 /// Samples per smallest spacing when integrating ∫ ds / s along a chain.
@@ -19,7 +19,9 @@ const MIN_SMOOTH_LOOP_CELLS: usize = 4;
 /// The boundary cells of every loop.
 #[derive(Clone, Debug, Default)]
 pub struct BoundaryCells {
+    /// Cell centres.
     pub points: Vec<Point>,
+    /// Where each sits along its loop.
     pub pos: Vec<BoundaryPos>,
     /// Cell indices around each loop, in loop order.
     pub loops: Vec<Vec<u32>>,
@@ -31,7 +33,7 @@ pub struct BoundaryCells {
 /// triangular wedges that cells s apart leave (fewer triangles, a lower ε_t and better
 /// alignment next to a boundary the cross meets at an angle). δ ≤ 45°, so boundary edges grow
 /// by at most √2.
-fn crossing_cosine(tangent: Point, cross_angle: f64) -> f64 {
+pub fn crossing_cosine(tangent: Point, cross_angle: f64) -> f64 {
     let delta =
         crate::packing::metrics::arm_deviation_deg(tangent[1].atan2(tangent[0]), cross_angle);
     delta.to_radians().cos()
@@ -93,6 +95,36 @@ pub fn pack_boundary_cells(
         out.loops.push(ids);
     }
     Ok(out)
+}
+
+/// Cells along one named curve `path` (step 2 for a curve two regions share, packed once for
+/// both): arc lengths along it, from 0, at the packing spacing `at(s)` there. An open curve's
+/// cells include both its ends and a cell at every corner; a closed one gets an even number
+/// of cells (at least four), like a smooth loop.
+pub fn pack_curve_positions(path: &Loop, closed: bool, at: &dyn Fn(f64) -> f64) -> Vec<f64> {
+    let length = path.length();
+    let mut corners = path.corners();
+    if closed && corners.is_empty() {
+        let chain = Chain::new(0.0, length, at);
+        let mut n = (chain.normalised_length().round() as usize).max(MIN_SMOOTH_LOOP_CELLS);
+        n += n % 2;
+        return chain.relaxed_positions(n, at);
+    }
+    if !closed {
+        corners.push(length);
+    } else {
+        corners.push(corners[0] + length);
+    }
+    let mut out = Vec::new();
+    for w in corners.windows(2) {
+        let chain = Chain::new(w[0], w[1], at);
+        let n = (chain.normalised_length().round() as usize).max(1);
+        out.extend(chain.relaxed_positions(n, at));
+    }
+    if !closed {
+        out.push(length);
+    }
+    out
 }
 
 /// One boundary chain between two corners (or a whole smooth loop), with the cumulative

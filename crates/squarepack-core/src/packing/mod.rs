@@ -27,7 +27,7 @@ pub mod neighbours;
 pub mod seed;
 pub mod warm;
 
-pub use boundary::pack_boundary_cells;
+pub use boundary::{crossing_cosine, pack_boundary_cells, pack_curve_positions, BoundaryCells};
 pub use face::{relax_face_cells, Fieldview, PackingStats};
 pub use metrics::{arm_deviation_deg, lattice_stats, LatticeStats};
 pub use seed::{seed_lattice, seed_quadtree};
@@ -58,11 +58,38 @@ pub fn pack(
 ) -> Result<(Packing, PackingStats)> {
     let spacing = |p: Point| spacing_factor * fields.size_at(p);
     let angle = |p: Point| fields.angle_at(p);
+    let boundary = pack_boundary_cells(domain, &spacing, &angle)?;
+    pack_face(
+        domain,
+        fields,
+        spacing_factor,
+        params,
+        seed,
+        warm_start,
+        progress,
+        boundary,
+    )
+}
+
+/// Steps 3–4 of [`pack`] against boundary cells given by the caller (the cells a region shares
+/// with its neighbours along their common curves, packed once for both).
+#[allow(clippy::too_many_arguments)]
+pub fn pack_face(
+    domain: &Domain,
+    fields: &Fields,
+    spacing_factor: f64,
+    params: &PackingParams,
+    seed: u64,
+    warm_start: Option<WarmStart>,
+    progress: &dyn Progress,
+    boundary: BoundaryCells,
+) -> Result<(Packing, PackingStats)> {
+    let spacing = |p: Point| spacing_factor * fields.size_at(p);
+    let angle = |p: Point| fields.angle_at(p);
     let view = Fieldview {
         spacing: &spacing,
         angle: &angle,
     };
-    let boundary = pack_boundary_cells(domain, &spacing, &angle)?;
     let seeding_started = std::time::Instant::now();
     let (initial, start) = match (warm_start, params.seeding) {
         (Some(previous), _) => (

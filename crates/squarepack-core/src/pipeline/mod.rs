@@ -17,6 +17,8 @@ use crate::split::split_all_quad;
 use crate::triangulate::{triangulate, Triangulation};
 use std::time::Instant;
 
+mod regions;
+
 /// The domain and fields of a case, validated, with the element estimate checked. Both are in
 /// the case's local frame; `domain.frame` carries points to the caller's coordinates, and the
 /// `user_*` queries of [`Domain`] and [`Fields`] answer in them.
@@ -54,6 +56,25 @@ pub struct MeshResult {
     pub report: QualityReport,
     /// Seconds per stage, in pipeline order.
     pub timings: Vec<(&'static str, f64)>,
+    /// For a case of several regions: which region each element is in, the named curves and
+    /// the edges along them, each region's quality. `None` for a case of one face.
+    pub regions: Option<RegionsOutput>,
+}
+
+/// What a mesh of several regions says beyond a mesh of one face.
+#[derive(Clone, Debug)]
+pub struct RegionsOutput {
+    /// The regions' names, in case order.
+    pub names: Vec<String>,
+    /// The region of each element of the mesh (quads first, then triangles).
+    pub element_region: Vec<u32>,
+    /// The named curves, in case order.
+    pub curve_names: Vec<String>,
+    /// Every mesh edge along a named curve (on the boundary, between two regions or embedded),
+    /// with the curve's index.
+    pub curve_edges: Vec<([u32; 2], u32)>,
+    /// The quality of each region's elements against its own domain and fields.
+    pub reports: Vec<QualityReport>,
 }
 
 /// Where a warm start comes from.
@@ -158,6 +179,14 @@ pub fn generate_unchecked(
     warm_start: Option<Warm>,
     progress: &dyn Progress,
 ) -> Result<MeshResult> {
+    if let Some(spec) = &case.regions {
+        if warm_start.is_some() {
+            return Err(Error::input(
+                "warm remeshing of a case of several regions is not supported; mesh it afresh",
+            ));
+        }
+        return regions::generate_regions(case, spec, params, progress);
+    }
     let mut timings = Vec::new();
     let mut clock = Instant::now();
     // Each stage ends here: its time is recorded and a cancellation asked for meanwhile (Ctrl-C,
@@ -287,6 +316,7 @@ pub fn generate_unchecked(
         mesh,
         report,
         timings,
+        regions: None,
     })
 }
 

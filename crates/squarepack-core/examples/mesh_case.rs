@@ -1,0 +1,38 @@
+//! Mesh one case file and print its report: `cargo run --release --example mesh_case -- FILE`.
+use squarepack_core::{generate_unchecked, Case, Params, Silent};
+
+fn main() {
+    let path = std::env::args().nth(1).expect("a case file");
+    let case = Case::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
+    let t = std::time::Instant::now();
+    match generate_unchecked(&case, &Params::default(), None, &Silent) {
+        Ok(r) => {
+            println!(
+                "{}: {} quads {} triangles valid {} eps_t {:.3} eps_g {:.3} sj_min {:.3} problems {:?} ({:.2} s)",
+                case.name,
+                r.mesh.quads.len(),
+                r.mesh.triangles.len(),
+                r.report.valid,
+                r.report.eps_t,
+                r.report.eps_g,
+                r.report.scaled_jacobian_min.unwrap_or(0.0),
+                r.report.problems,
+                t.elapsed().as_secs_f64()
+            );
+            if let Some(reg) = &r.regions {
+                for (n, rep) in reg.names.iter().zip(&reg.reports) {
+                    println!(
+                        "  {n}: {} elements valid {} area {:.6} align interior {:?} problems {:?}",
+                        rep.quads + rep.triangles,
+                        rep.valid,
+                        rep.area,
+                        rep.alignment_interior_mean_deg,
+                        rep.problems
+                    );
+                }
+                println!("  curve edges {}", reg.curve_edges.len());
+            }
+        }
+        Err(e) => println!("error: {e}"),
+    }
+}

@@ -1,0 +1,283 @@
+//! The geometry of a case of several regions: each region a [`Domain`] of its own, all in the
+//! frame of their union, and every named curve located on the loops that use it, so that the
+//! regions on its two sides can be given the same nodes along it.
+
+use crate::case::{CurveSpec, LoopSpec, RegionsSpec};
+use crate::error::{Error, Result};
+use crate::geometry::spec::{loop_curves, use_pieces, CORNER_ANGLE};
+use crate::geometry::{Curve, Domain, Frame, Loop};
+use crate::mesh::Point;
+use crate::vec2::{cross, dot};
+
+/// The regions' areas must add up to the union's to this relative accuracy; more apart, they
+/// overlap or leave a gap (the exact areas of the same curves agree to round-off).
+const AREA_REL: f64 = 1e-9;
+
+/// One region: its name and its domain (outer loop and holes, in the union's frame).
+#[derive(Clone, Debug)]
+pub struct Face {
+    /// The region's name (its output group).
+    pub name: String,
+    /// Its loops, in the union's frame.
+    pub domain: Domain,
+}
+
+/// Where one named curve runs along one loop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CurveOnLoop {
+    /// The loop's index in its domain.
+    pub loop_id: u32,
+    /// Arc length along the loop where the curve's stretch begins (in the loop's direction).
+    pub start: f64,
+    /// The stretch's length along the loop.
+    pub length: f64,
+    /// The loop runs the curve as written (from its first point), else backwards.
+    pub forward: bool,
+}
+
+impl CurveOnLoop {
+    /// Arc length along the loop of the point at fraction `f` ∈ [0, 1] of the curve, as
+    /// written.
+    pub fn loop_s(&self, f: f64, loop_length: f64) -> f64 {
+        let along = if self.forward { f } else { 1.0 - f };
+        (self.start + along * self.length).rem_euclid(loop_length)
+    }
+}
+
+/// A named curve and where it lies.
+#[derive(Clone, Debug)]
+pub struct NamedCurve {
+    /// Its name (its output group).
+    pub name: String,
+    /// The curve as written, in the local frame: its pieces, with corners (where a node must
+    /// sit) at the joins that turn.
+    pub path: Loop,
+    /// A closed curve (a circle) has no ends.
+    pub closed: bool,
+    /// The regions (face index) whose loops use it, and where.
+    pub faces: Vec<(usize, CurveOnLoop)>,
+    /// Where it runs along the union's boundary (a curve one region uses), if it does.
+    pub union: Option<CurveOnLoop>,
+}
+
+/// Every region, the union they make, and the named curves.
+#[derive(Clone, Debug)]
+pub struct Regions {
+    /// The domain of all regions together (its loops are the curves one region uses); its
+    /// frame is every region's.
+    pub union: Domain,
+    /// The regions in case order.
+    pub faces: Vec<Face>,
+    /// The named curves in case order.
+    pub curves: Vec<NamedCurve>,
+}
+
+impl Regions {
+    /// Build every region in the union's frame and check that they tile it: each region a
+    /// valid domain, every shared curve with one region on each side, the areas adding up.
+    pub fn build(spec: &RegionsSpec, union_spec: &crate::case::DomainSpec) -> Result<Regions> {
+        let union = Domain::build_in_frame(union_spec)
+            .map_err(|e| e.context("the boundary of all regions together"))?;
+        let frame = union.frame;
+        let mut faces = Vec::with_capacity(spec.regions.len());
+        for r in &spec.regions {
+            let label = format!("region '{}'", r.name);
+            let domain = Domain::build_in(&r.domain, frame).map_err(|e| e.context(&label))?;
+            faces.push(Face {
+                name: r.name.clone(),
+                domain,
+            });
+        }
+        let mut curves: Vec<NamedCurve> = Vec::with_capacity(spec.curves.len());
+        for (name, c) in &spec.curves {
+            curves.push(NamedCurve {
+                name: name.clone(),
+                path: Loop::new(name.clone(), Vec::new(), Vec::new()),
+                closed: c.is_closed(),
+                faces: Vec::new(),
+                union: None,
+            });
+        }
+        for (f, r) in spec.regions.iter().enumerate() {
+            let label = format!("region '{}'", r.name);
+            for (k, (given, built)) in loops_of(&r.domain).zip(&faces[f].domain.loops).enumerate() {
+                for (c, at, pieces) in
+                    locate(given, built, k, &frame).map_err(|e| e.context(&label))?
+                {
+                    if curves[c].path.curves.is_empty() {
+                        curves[c].path =
+                            stretch(built, &at, pieces, &spec.curves[c].1, &spec.curves[c].0);
+                    }
+                    curves[c].faces.push((f, at));
+                }
+            }
+        }
+        let ordered = union_spec_ordered(&union, union_spec)?;
+        for (k, (given, built)) in loops_of(&ordered).zip(&union.loops).enumerate() {
+            for (c, at, _) in locate(given, built, k, &frame)? {
+                curves[c].union = Some(at);
+            }
+        }
+        for c in &curves {
+            if let [(a, ua), (b, ub)] = c.faces.as_slice() {
+                if ua.forward == ub.forward {
+                    return Err(Error::input(format!(
+                        "regions '{}' and '{}' lie on the same side of curve '{}', so they \
+                         overlap; regions that share a curve must lie on either side of it",
+                        faces[*a].name, faces[*b].name, c.name
+                    )));
+                }
+            }
+        }
+        let sum: f64 = faces.iter().map(|f| f.domain.area()).sum();
+        let whole = union.area();
+        if (sum - whole).abs() > AREA_REL * whole.abs() {
+            let k2 = frame.scale * frame.scale;
+            return Err(Error::input(format!(
+                "the regions {} the domain: their areas add up to {:.6e}, the area inside \
+                 their outer boundary is {:.6e}; regions must tile the domain, sharing the \
+                 curves where they meet",
+                if sum > whole {
+                    "overlap within"
+                } else {
+                    "leave a gap in"
+                },
+                sum * k2,
+                whole * k2
+            )));
+        }
+        Ok(Regions {
+            union,
+            faces,
+            curves,
+        })
+    }
+}
+
+fn loops_of(d: &crate::case::DomainSpec) -> impl Iterator<Item = &LoopSpec> {
+    std::iter::once(&d.outer).chain(&d.holes)
+}
+
+/// The union's spec in the order its domain holds the loops (largest first).
+fn union_spec_ordered<'a>(
+    union: &Domain,
+    spec: &'a crate::case::DomainSpec,
+) -> Result<std::borrow::Cow<'a, crate::case::DomainSpec>> {
+    let loops: Vec<&LoopSpec> = loops_of(spec).collect();
+    if loops.len() == 1 {
+        return Ok(std::borrow::Cow::Borrowed(spec));
+    }
+    // The built outer loop is the one of largest area: find which spec it came from by area.
+    let outer_area = union.loops[0].signed_area().abs() * union.frame.scale.powi(2);
+    let mut best = (f64::INFINITY, 0);
+    for (k, l) in loops.iter().enumerate() {
+        let (c, corner) = loop_curves(l)?;
+        let a = Loop::new("", c, corner).signed_area().abs();
+        let d = (a - outer_area).abs();
+        if d < best.0 {
+            best = (d, k);
+        }
+    }
+    let outer = best.1;
+    Ok(std::borrow::Cow::Owned(crate::case::DomainSpec {
+        outer: loops[outer].clone(),
+        holes: (0..loops.len())
+            .filter(|&k| k != outer)
+            .map(|k| loops[k].clone())
+            .collect(),
+    }))
+}
+
+/// A curve's index, where it runs along a loop, and the loop's pieces it covers.
+type Located = (usize, CurveOnLoop, (usize, usize));
+
+/// Where each curve of the chain `given` runs along `built` (loop `loop_id` of its domain,
+/// in the local frame, perhaps turned around to put the domain on its left), and which of its
+/// pieces it covers.
+fn locate(given: &LoopSpec, built: &Loop, loop_id: usize, frame: &Frame) -> Result<Vec<Located>> {
+    let LoopSpec::Chain(chain) = given else {
+        return Ok(Vec::new());
+    };
+    let pieces: Vec<Vec<Curve>> = chain.iter().map(use_pieces).collect::<Result<_>>()?;
+    let n: usize = pieces.iter().map(Vec::len).sum();
+    if n != built.curves.len() {
+        return Err(Error::input(format!(
+            "a loop of {n} curve pieces was built with {}: a piece is too short to keep \
+             beside the others",
+            built.curves.len()
+        )));
+    }
+    // Turning a loop around keeps its start; its first piece is then the chain's last one,
+    // backwards: tell them apart by the middle of the first piece.
+    let mid = |c: &Curve| frame.to_local(c.point(0.5));
+    let first_mid = mid(&pieces[0][0]);
+    let last_mid = pieces[pieces.len() - 1].last().map_or(first_mid, mid);
+    let built_mid = built.curves[0].point(0.5);
+    let turned = dist2(built_mid, last_mid) < dist2(built_mid, first_mid);
+    let len = built.length();
+    let s_at = |piece: usize| {
+        if piece >= n {
+            len
+        } else {
+            built.arc_length_at(piece, 0.0)
+        }
+    };
+    let mut out = Vec::with_capacity(chain.len());
+    let mut offset = 0;
+    for (u, p) in chain.iter().zip(&pieces) {
+        let m = p.len();
+        let (lo, hi) = if turned {
+            (n - offset - m, n - offset)
+        } else {
+            (offset, offset + m)
+        };
+        offset += m;
+        let start = s_at(lo);
+        out.push((
+            u.curve,
+            CurveOnLoop {
+                loop_id: loop_id as u32,
+                start,
+                length: s_at(hi) - start,
+                forward: u.reversed == turned,
+            },
+            (lo, hi),
+        ));
+    }
+    Ok(out)
+}
+
+fn dist2(a: Point, b: Point) -> f64 {
+    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)
+}
+
+/// The pieces `lo..hi` of `built` that `at` covers, as the curve is written, with its
+/// corners: its ends (unless it is closed), and the joins inside that turn (every vertex of a
+/// polyline).
+fn stretch(
+    built: &Loop,
+    at: &CurveOnLoop,
+    (lo, hi): (usize, usize),
+    spec: &CurveSpec,
+    name: &str,
+) -> Loop {
+    let mut pieces: Vec<Curve> = built.curves[lo..hi].to_vec();
+    if !at.forward {
+        pieces = pieces.iter().rev().map(Curve::reversed).collect();
+    }
+    let corner = (0..pieces.len())
+        .map(|i| {
+            if i == 0 {
+                return !spec.is_closed();
+            }
+            match spec {
+                CurveSpec::Polyline(_) => true,
+                _ => {
+                    let (a, b) = (pieces[i - 1].tangent(1.0), pieces[i].tangent(0.0));
+                    cross(a, b).atan2(dot(a, b)).abs() > CORNER_ANGLE
+                }
+            }
+        })
+        .collect();
+    Loop::new(name, pieces, corner)
+}

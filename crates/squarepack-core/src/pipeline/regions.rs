@@ -1,0 +1,629 @@
+//! The chain for a case of several regions. The curves the regions share are packed once, so
+//! that both sides get the same boundary nodes; each region is then packed, triangulated and
+//! merged with its own fields against those nodes; the quad-dominant pieces are joined into one
+//! mesh, split (midpoints of every curve's edges on the curve, shared by the regions on its two
+//! sides) and smoothed as one, and measured as a whole and region by region.
+
+use super::{user_report, MeshResult, RegionsOutput};
+use crate::case::{Case, RegionsSpec};
+use crate::case::{DirectionSpec, SizeSpec};
+use crate::error::{Error, Result};
+use crate::fields::{caller_grid, sample_by_caller, CrossField, Fields, SizeField};
+use crate::geometry::{NamedCurve, Regions};
+use crate::grid::GridValues;
+use crate::merge::{merge_triangles, QuadDominant};
+use crate::mesh::{BoundaryPos, Mesh, Point};
+use crate::packing::{
+    crossing_cosine, pack_curve_positions, pack_face, BoundaryCells, Packing, PackingStats,
+};
+use crate::params::{MeshKind, Params};
+use crate::progress::Progress;
+use crate::quality::{report, QualityReport, Reference};
+use crate::smooth::smooth_interior;
+use crate::split::split_all_quad_along;
+use crate::triangulate::{triangulate, Triangulation, NONE};
+use crate::vec2::dist;
+use std::collections::HashMap;
+use std::time::Instant;
+
+/// Curve ends closer than this (relative to the union's diagonal) are one vertex.
+const VERTEX_REL: f64 = 1e-9;
+
+/// A mesh node on a named curve: which curve, and its arc length along it as written.
+#[derive(Clone, Copy)]
+struct OnCurve {
+    curve: u32,
+    u: f64,
+}
+
+/// The nodes along every named curve, shared by the regions on its sides.
+struct CurveNodes {
+    points: Vec<Point>,
+    at: Vec<OnCurve>,
+    /// Per curve: its nodes in order along it (for an open curve, both ends included).
+    chains: Vec<Vec<u32>>,
+}
+
+pub(super) fn generate_regions(
+    case: &Case,
+    spec: &RegionsSpec,
+    params: &Params,
+    progress: &dyn Progress,
+) -> Result<MeshResult> {
+    let mut timings = Vec::new();
+    let mut clock = Instant::now();
+    let mut lap = |name: &'static str, timings: &mut Vec<(&'static str, f64)>| {
+        timings.push((name, clock.elapsed().as_secs_f64()));
+        clock = Instant::now();
+        if progress.cancelled() {
+            Err(Error::Cancelled)
+        } else {
+            Ok(())
+        }
+    };
+    progress.stage("fields");
+    let regions = Regions::build(spec, &case.domain).map_err(|e| case.locate(e))?;
+    let kind = params.mesh.unwrap_or(case.mesh);
+    let factor = kind.spacing_factor();
+    let fields = face_fields(case, spec, &regions, factor, params).map_err(|e| case.locate(e))?;
+    let union_fields = union_fields(&regions, &fields, factor)?;
+    lap("fields", &mut timings)?;
+
+    progress.stage("packing");
+    let nodes = pack_curves(&regions, &fields, factor)?;
+    let mut points = nodes.points.clone();
+    let mut boundary: Vec<Option<BoundaryPos>> = nodes
+        .at
+        .iter()
+        .map(|a| {
+            Some(BoundaryPos {
+                loop_id: a.curve,
+                s: a.u,
+            })
+        })
+        .collect();
+    let mut packing = Packing::default();
+    let mut stats: Option<PackingStats> = None;
+    let mut triangulation = Triangulation::default();
+    let mut quads: Vec<([u32; 4], u32)> = Vec::new();
+    let mut triangles: Vec<([u32; 3], u32)> = Vec::new();
+    for (f, face) in regions.faces.iter().enumerate() {
+        let label = format!("region '{}'", face.name);
+        let (cells, ids) = face_boundary(&regions, f, &nodes).map_err(|e| e.context(&label))?;
+        let (p, s) = pack_face(
+            &face.domain,
+            &fields[f],
+            factor,
+            &params.packing,
+            params.seed,
+            None,
+            progress,
+            cells,
+        )
+        .map_err(|e| regions.union.frame.user_error(e.context(&label)))?;
+        let tri = triangulate(&p.points, &p.loops)
+            .map_err(|e| regions.union.frame.user_error(e.context(&label)))?;
+        let angle = |q: Point| fields[f].angle_at(q);
+        let qd = merge_triangles(&p.points, &tri, &angle, params.merge.resolve(kind));
+        // Face nodes after the boundary ones get new ids; boundary ones are the curves'.
+        let mut global: Vec<u32> = ids;
+        for i in global.len()..p.points.len() {
+            global.push(points.len() as u32);
+            points.push(p.points[i]);
+            boundary.push(None);
+        }
+        let g = |v: u32| global[v as usize];
+        let offset = 3 * triangulation.triangles.len() as u32;
+        triangulation
+            .triangles
+            .extend(tri.triangles.iter().map(|t| t.map(g)));
+        triangulation
+            .halfedges
+            .extend(
+                tri.halfedges
+                    .iter()
+                    .map(|&h| if h == NONE { NONE } else { h + offset }),
+            );
+        quads.extend(qd.quads.iter().map(|q| (q.map(g), f as u32)));
+        triangles.extend(qd.triangles.iter().map(|t| (t.map(g), f as u32)));
+        for (i, &gi) in global.iter().enumerate() {
+            if packing.points.len() <= gi as usize {
+                packing.points.resize(gi as usize + 1, [0.0; 2]);
+                packing.side.resize(gi as usize + 1, 0.0);
+                packing.angle.resize(gi as usize + 1, 0.0);
+                packing.boundary.resize(gi as usize + 1, None);
+            }
+            packing.points[gi as usize] = p.points[i];
+            packing.side[gi as usize] = p.side[i];
+            packing.angle[gi as usize] = p.angle[i];
+            packing.boundary[gi as usize] = boundary[gi as usize];
+        }
+        packing.loops.extend(
+            p.loops
+                .iter()
+                .map(|l| l.iter().map(|&v| g(v)).collect::<Vec<_>>()),
+        );
+        stats = Some(match stats {
+            None => s,
+            Some(mut acc) => {
+                acc.initial_cells += s.initial_cells;
+                acc.final_cells += s.final_cells;
+                acc.boundary_cells += s.boundary_cells;
+                acc.inserted += s.inserted;
+                acc.deleted += s.deleted;
+                acc.population_rounds += s.population_rounds;
+                acc.seconds_seeding += s.seconds_seeding;
+                acc.seconds_dynamics += s.seconds_dynamics;
+                // The run's story is the longest packing's.
+                if s.iterations > acc.iterations {
+                    acc.iterations = s.iterations;
+                    acc.converged = s.converged;
+                    acc.stagnated = s.stagnated;
+                    acc.residual = s.residual;
+                    acc.history = s.history;
+                }
+                acc
+            }
+        });
+    }
+    lap("packing", &mut timings)?;
+    lap("triangulate", &mut timings)?;
+    let quad_dominant = QuadDominant {
+        quads: quads.iter().map(|q| q.0).collect(),
+        triangles: triangles.iter().map(|t| t.0).collect(),
+    };
+    let qd_region: Vec<u32> = quads
+        .iter()
+        .map(|q| q.1)
+        .chain(triangles.iter().map(|t| t.1))
+        .collect();
+    lap("merge", &mut timings)?;
+
+    let segments = curve_segments(&regions, &nodes);
+    let (mut mesh, element_region) = match kind {
+        MeshKind::QuadDominant => (
+            Mesh {
+                points: points.clone(),
+                quads: quad_dominant.quads.clone(),
+                triangles: quad_dominant.triangles.clone(),
+                boundary: boundary.clone(),
+            },
+            qd_region.clone(),
+        ),
+        MeshKind::AllQuad => {
+            progress.stage("split");
+            let on_curve = |a: u32, b: u32, _boundary_edge: bool| {
+                let &(c, ua, ub) = segments.get(&edge_key(a, b))?;
+                let curve = &regions.curves[c as usize];
+                let u = curve_midpoint(curve, ua, ub);
+                Some((curve_point(curve, u), BoundaryPos { loop_id: c, s: u }))
+            };
+            let mesh = split_all_quad_along(&points, &boundary, &quad_dominant, &on_curve);
+            let per_element = quad_dominant
+                .quads
+                .iter()
+                .map(|_| 4)
+                .chain(quad_dominant.triangles.iter().map(|_| 3));
+            let region = qd_region
+                .iter()
+                .zip(per_element)
+                .flat_map(|(&r, n)| std::iter::repeat_n(r, n))
+                .collect();
+            (mesh, region)
+        }
+    };
+    lap("split", &mut timings)?;
+    if params.smoothing_iterations > 0 {
+        progress.stage("smooth");
+        smooth_interior(&mut mesh, params.smoothing_iterations);
+    }
+    lap("smooth", &mut timings)?;
+
+    progress.stage("quality");
+    let frame = regions.union.frame;
+    let face_of = |p: Point| {
+        regions
+            .faces
+            .iter()
+            .position(|f| f.domain.contains(p))
+            .unwrap_or_else(|| nearest_face(&regions, p))
+    };
+    let angle = |p: Point| fields[face_of(p)].angle_at(p);
+    let size = |p: Point| fields[face_of(p)].size_at(p);
+    let whole = measure(&mesh, &regions.union, &angle, &size, None);
+    let report = user_report(&frame, whole);
+    let reports = (0..regions.faces.len())
+        .map(|f| {
+            let d = &regions.faces[f].domain;
+            let angle = |p: Point| fields[f].angle_at(p);
+            let size = |p: Point| fields[f].size_at(p);
+            user_report(
+                &frame,
+                measure(&mesh, d, &angle, &size, Some((&element_region, f as u32))),
+            )
+        })
+        .collect();
+    lap("quality", &mut timings)?;
+
+    let curve_edges = curve_edges(&mesh, &regions, &nodes);
+    // Into the caller's coordinates: every node by the frame (boundary nodes then lie on the
+    // caller's curves to the frame's quantum, 2^-32 of the part's size), arc lengths × k.
+    for p in mesh.points.iter_mut().chain(packing.points.iter_mut()) {
+        *p = frame.to_user(*p);
+    }
+    for b in mesh
+        .boundary
+        .iter_mut()
+        .chain(packing.boundary.iter_mut())
+        .flatten()
+    {
+        b.s = frame.length_to_user(b.s);
+    }
+    for d in &mut packing.side {
+        *d = frame.length_to_user(*d);
+    }
+    for a in &mut packing.angle {
+        *a = crate::fields::direction::fold_angle(frame.angle_to_user(*a));
+    }
+    Ok(MeshResult {
+        case: case.clone(),
+        kind,
+        domain: regions.union.clone(),
+        fields: union_fields,
+        packing,
+        packing_stats: stats.unwrap_or_default(),
+        triangulation,
+        quad_dominant,
+        mesh,
+        report,
+        timings,
+        regions: Some(RegionsOutput {
+            names: regions.faces.iter().map(|f| f.name.clone()).collect(),
+            element_region,
+            curve_names: regions.curves.iter().map(|c| c.name.clone()).collect(),
+            curve_edges,
+            reports,
+        }),
+    })
+}
+
+/// Each region's size and direction fields (its own, else the case's), on grids over it; the
+/// direction grids all resolve the smallest size of any region.
+fn face_fields(
+    case: &Case,
+    spec: &RegionsSpec,
+    regions: &Regions,
+    factor: f64,
+    params: &Params,
+) -> Result<Vec<Fields>> {
+    let mut sizes = Vec::with_capacity(regions.faces.len());
+    for (r, face) in spec.regions.iter().zip(&regions.faces) {
+        let label = format!("region '{}'", r.name);
+        let s = r.size.as_ref().unwrap_or(&case.size);
+        sizes.push(
+            SizeField::build_in_frame(&face.domain, s, factor).map_err(|e| e.context(&label))?,
+        );
+    }
+    let d_min = sizes
+        .iter()
+        .map(SizeField::min)
+        .fold(f64::INFINITY, f64::min);
+    let estimate: f64 = sizes.iter().map(SizeField::estimated_elements).sum();
+    if estimate > params.max_elements {
+        return Err(Error::input(format!(
+            "size field: about {estimate:.3e} elements estimated, over the limit of {:.3e}; use a larger size or raise the limit (--max-elements)",
+            params.max_elements
+        )));
+    }
+    let mut out = Vec::with_capacity(sizes.len());
+    for ((r, face), size) in spec.regions.iter().zip(&regions.faces).zip(sizes) {
+        let label = format!("region '{}'", r.name);
+        let d = r.direction.as_ref().unwrap_or(&case.direction);
+        let direction =
+            CrossField::build_in_frame(&face.domain, d, d_min).map_err(|e| e.context(&label))?;
+        out.push(Fields { size, direction });
+    }
+    Ok(out)
+}
+
+/// The regions' fields as one pair over the union (for pictures and queries): each grid node
+/// takes the value of the region it lies in.
+fn union_fields(regions: &Regions, fields: &[Fields], factor: f64) -> Result<Fields> {
+    let union = &regions.union;
+    let face_of = |p: Point| {
+        regions
+            .faces
+            .iter()
+            .position(|f| f.domain.contains(p))
+            .unwrap_or_else(|| nearest_face(regions, p))
+    };
+    let at_nodes = |grid: &crate::grid::Grid, f: &dyn Fn(usize, Point) -> f64| -> Vec<f64> {
+        let mut v = Vec::with_capacity(grid.len());
+        for j in 0..grid.ny {
+            for i in 0..grid.nx {
+                let p = grid.node(i, j);
+                v.push(f(face_of(p), p));
+            }
+        }
+        v
+    };
+    let sizes = sample_by_caller(
+        union,
+        &|g: &crate::grid::Grid| at_nodes(g, &|f, p| fields[f].size_at(p)),
+        "size field",
+    )?;
+    let size = SizeField::build(union, &SizeSpec::Grid(sizes), factor)?;
+    let grid = caller_grid(union, size.min());
+    let angles = at_nodes(&grid, &|f, p| fields[f].angle_at(p));
+    let direction = CrossField::build(
+        union,
+        &DirectionSpec::Grid(GridValues {
+            grid,
+            values: angles,
+        }),
+        size.min(),
+    )?;
+    Ok(Fields { size, direction })
+}
+
+fn nearest_face(regions: &Regions, p: Point) -> usize {
+    (0..regions.faces.len())
+        .min_by(|&a, &b| {
+            let d = |f: usize| regions.faces[f].domain.distance_to_boundary(p);
+            d(a).total_cmp(&d(b))
+        })
+        .unwrap_or(0)
+}
+
+/// Step 2 once per named curve: cells at the smallest spacing any region beside it asks for.
+fn pack_curves(regions: &Regions, fields: &[Fields], factor: f64) -> Result<CurveNodes> {
+    let (lo, hi) = regions.union.bbox();
+    let tol = VERTEX_REL * dist(lo, hi);
+    let mut nodes = CurveNodes {
+        points: Vec::new(),
+        at: Vec::new(),
+        chains: Vec::with_capacity(regions.curves.len()),
+    };
+    let vertex = |p: Point, at: OnCurve, nodes: &mut CurveNodes| -> u32 {
+        if let Some(i) = (0..nodes.points.len())
+            .find(|&i| nodes.at[i].u.is_nan() && dist(nodes.points[i], p) <= tol)
+        {
+            return i as u32;
+        }
+        nodes.points.push(p);
+        // A vertex is marked by a NaN arc length until every curve is packed.
+        nodes.at.push(OnCurve {
+            curve: at.curve,
+            u: f64::NAN,
+        });
+        (nodes.points.len() - 1) as u32
+    };
+    let mut vertex_at: Vec<Option<OnCurve>> = Vec::new();
+    for (c, curve) in regions.curves.iter().enumerate() {
+        if curve.faces.is_empty() {
+            nodes.chains.push(Vec::new());
+            continue;
+        }
+        let path = &curve.path;
+        let spacing = |u: f64| {
+            let p = curve_point(curve, u);
+            let t = path.tangent_at(u.min(path.length() * (1.0 - 1e-12)));
+            curve
+                .faces
+                .iter()
+                .map(|&(f, _)| {
+                    factor * fields[f].size_at(p) / crossing_cosine(t, fields[f].angle_at(p))
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        let positions = pack_curve_positions(path, curve.closed, &spacing);
+        let last = positions.len().saturating_sub(1);
+        let mut chain = Vec::with_capacity(positions.len());
+        for (k, &u) in positions.iter().enumerate() {
+            let here = OnCurve { curve: c as u32, u };
+            let is_end = !curve.closed && (k == 0 || k == last);
+            let id = if is_end {
+                let id = vertex(curve_point(curve, u), here, &mut nodes);
+                if vertex_at.len() <= id as usize {
+                    vertex_at.resize(id as usize + 1, None);
+                }
+                vertex_at[id as usize].get_or_insert(here);
+                id
+            } else {
+                nodes.points.push(curve_point(curve, u));
+                nodes.at.push(here);
+                (nodes.points.len() - 1) as u32
+            };
+            chain.push(id);
+        }
+        nodes.chains.push(chain);
+    }
+    for (i, v) in vertex_at.iter().enumerate() {
+        if let Some(v) = v {
+            nodes.at[i] = *v;
+        }
+    }
+    Ok(nodes)
+}
+
+/// The point at arc length `u` along a named curve as written (its last point at its length).
+fn curve_point(curve: &NamedCurve, u: f64) -> Point {
+    let path = &curve.path;
+    if !curve.closed && u >= path.length() {
+        return path.curves.last().map_or([f64::NAN; 2], |c| c.point(1.0));
+    }
+    path.point_at(u)
+}
+
+/// The arc length halfway between two nodes of a curve (the short way round a closed one).
+fn curve_midpoint(curve: &NamedCurve, ua: f64, ub: f64) -> f64 {
+    let len = curve.path.length();
+    if curve.closed && (ub - ua).abs() > 0.5 * len {
+        (0.5 * (ua + ub + len)).rem_euclid(len)
+    } else {
+        0.5 * (ua + ub)
+    }
+}
+
+fn edge_key(a: u32, b: u32) -> u64 {
+    (u64::from(a.min(b)) << 32) | u64::from(a.max(b))
+}
+
+/// Every pair of neighbours along a curve, with the curve and their arc lengths along it.
+fn curve_segments(regions: &Regions, nodes: &CurveNodes) -> HashMap<u64, (u32, f64, f64)> {
+    let mut out = HashMap::new();
+    for (c, chain) in nodes.chains.iter().enumerate() {
+        let curve = &regions.curves[c];
+        let len = curve.path.length();
+        let u = |k: usize| node_u(nodes, chain[k], c, len);
+        for k in 1..chain.len() {
+            out.insert(edge_key(chain[k - 1], chain[k]), (c as u32, u(k - 1), u(k)));
+        }
+        if curve.closed && chain.len() > 2 {
+            let last = chain.len() - 1;
+            out.insert(edge_key(chain[last], chain[0]), (c as u32, u(last), len));
+        }
+    }
+    out
+}
+
+/// The boundary cells of region `f`: the curve nodes around each of its loops, in loop order,
+/// and their ids among all nodes.
+fn face_boundary(
+    regions: &Regions,
+    f: usize,
+    nodes: &CurveNodes,
+) -> Result<(BoundaryCells, Vec<u32>)> {
+    let face = &regions.faces[f];
+    let mut cells = BoundaryCells::default();
+    let mut ids = Vec::new();
+    for (k, lp) in face.domain.loops.iter().enumerate() {
+        let len = lp.length();
+        let mut around: Vec<(f64, u32)> = Vec::new();
+        for (c, curve) in regions.curves.iter().enumerate() {
+            for &(cf, at) in &curve.faces {
+                if cf != f || at.loop_id as usize != k {
+                    continue;
+                }
+                let cl = curve.path.length();
+                for &id in &nodes.chains[c] {
+                    let u = node_u(nodes, id, c, cl);
+                    around.push((at.loop_s(u / cl, len), id));
+                }
+            }
+        }
+        around.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut seen = std::collections::HashSet::new();
+        let mut loop_ids = Vec::new();
+        for (s, id) in around {
+            if !seen.insert(id) {
+                continue;
+            }
+            loop_ids.push(cells.points.len() as u32);
+            cells.points.push(nodes.points[id as usize]);
+            cells.pos.push(BoundaryPos {
+                loop_id: k as u32,
+                s,
+            });
+            ids.push(id);
+        }
+        if loop_ids.len() < 3 {
+            return Err(Error::mesh(format!(
+                "{}: only {} boundary cells fit along it; use a smaller size there",
+                lp.name,
+                loop_ids.len()
+            )));
+        }
+        cells.loops.push(loop_ids);
+    }
+    Ok((cells, ids))
+}
+
+/// Arc length along curve `c` of node `id` of its chain (a vertex may belong to another curve).
+fn node_u(nodes: &CurveNodes, id: u32, c: usize, length: f64) -> f64 {
+    let at = nodes.at[id as usize];
+    if at.curve as usize == c {
+        return at.u;
+    }
+    // A vertex recorded on another curve: this curve's first or last node.
+    let chain = &nodes.chains[c];
+    if chain.first() == Some(&id) {
+        0.0
+    } else {
+        length
+    }
+}
+
+/// Every mesh edge along a named curve, with the curve: the curve's nodes (its own and the
+/// midpoints the split put on it) in order along it, neighbour to neighbour.
+fn curve_edges(mesh: &Mesh, regions: &Regions, nodes: &CurveNodes) -> Vec<([u32; 2], u32)> {
+    let mut on: Vec<Vec<(f64, u32)>> = vec![Vec::new(); nodes.chains.len()];
+    for (c, chain) in nodes.chains.iter().enumerate() {
+        let len = regions.curves[c].path.length();
+        on[c].extend(chain.iter().map(|&id| (node_u(nodes, id, c, len), id)));
+    }
+    // The split's midpoints follow the input nodes; a midpoint on a curve knows which.
+    for (i, b) in mesh.boundary.iter().enumerate().skip(nodes.points.len()) {
+        if let Some(b) = b {
+            if let Some(list) = on.get_mut(b.loop_id as usize) {
+                list.push((b.s, i as u32));
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for (c, list) in on.iter_mut().enumerate() {
+        list.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for w in list.windows(2) {
+            out.push(([w[0].1, w[1].1], c as u32));
+        }
+        if regions.curves[c].closed && list.len() > 2 {
+            out.push(([list[list.len() - 1].1, list[0].1], c as u32));
+        }
+    }
+    out
+}
+
+/// The quality of `mesh` (or of the elements of one region) against a domain and fields.
+fn measure(
+    mesh: &Mesh,
+    domain: &crate::geometry::Domain,
+    angle: &(dyn Fn(Point) -> f64 + Sync),
+    size: &(dyn Fn(Point) -> f64 + Sync),
+    only: Option<(&[u32], u32)>,
+) -> QualityReport {
+    let distance = |p: Point| domain.distance_to_boundary(p);
+    let (lo, hi) = domain.bbox();
+    let reference = Reference {
+        cross_angle: angle,
+        size,
+        boundary_distance: &distance,
+        area: domain.area(),
+        holes: domain.loops.len() - 1,
+        scale: (hi[0] - lo[0]).hypot(hi[1] - lo[1]),
+    };
+    match only {
+        None => report(&mesh.points, &mesh.quads, &mesh.triangles, &reference),
+        Some((region, f)) => {
+            // The region's elements over its own nodes, renumbered.
+            let nq = mesh.quads.len();
+            let mut id = vec![u32::MAX; mesh.points.len()];
+            let mut points = Vec::new();
+            let mut take = |v: u32| {
+                if id[v as usize] == u32::MAX {
+                    id[v as usize] = points.len() as u32;
+                    points.push(mesh.points[v as usize]);
+                }
+                id[v as usize]
+            };
+            let quads: Vec<[u32; 4]> = (0..nq)
+                .filter(|&e| region[e] == f)
+                .map(|e| mesh.quads[e].map(&mut take))
+                .collect();
+            let triangles: Vec<[u32; 3]> = (0..mesh.triangles.len())
+                .filter(|&e| region[nq + e] == f)
+                .map(|e| mesh.triangles[e].map(&mut take))
+                .collect();
+            report(&points, &quads, &triangles, &reference)
+        }
+    }
+}
