@@ -61,19 +61,101 @@ impl PyResult_ {
         &self,
         py: Python<'py>,
     ) -> (Bound<'py, PyArray2<i64>>, Bound<'py, PyArray1<i64>>) {
-        let edges = self.inner.mesh.boundary_edges();
+        let edges = match &self.inner.regions {
+            // The outer boundary's edges are the curve edges one element uses.
+            Some(r) => {
+                let once: std::collections::HashSet<(u32, u32)> = self
+                    .inner
+                    .mesh
+                    .boundary_edges()
+                    .iter()
+                    .map(|(e, _)| (e[0].min(e[1]), e[0].max(e[1])))
+                    .collect();
+                let side: std::collections::HashMap<(u32, u32), [u32; 2]> = self
+                    .inner
+                    .mesh
+                    .boundary_edges()
+                    .iter()
+                    .map(|(e, _)| ((e[0].min(e[1]), e[0].max(e[1])), *e))
+                    .collect();
+                r.curve_edges
+                    .iter()
+                    .filter_map(|(e, c)| {
+                        let k = (e[0].min(e[1]), e[0].max(e[1]));
+                        once.contains(&k).then(|| (side[&k], Some(*c)))
+                    })
+                    .collect()
+            }
+            None => self.inner.mesh.boundary_edges(),
+        };
         let sides: Vec<[u32; 2]> = edges.iter().map(|(e, _)| *e).collect();
         let loops = edges.iter().map(|(_, l)| l.map_or(-1, i64::from)).collect();
         (index_array(py, &sides), PyArray1::from_vec(py, loops))
     }
+    /// What `node_loop` indexes: the loops of a case of one face, the named curves of a case
+    /// of regions.
     #[getter]
     fn loop_names(&self) -> Vec<String> {
+        match &self.inner.regions {
+            Some(r) => r.curve_names.clone(),
+            None => self
+                .inner
+                .domain
+                .loops
+                .iter()
+                .map(|l| l.name.clone())
+                .collect(),
+        }
+    }
+    /// The regions' names (empty for a case of one face).
+    #[getter]
+    fn region_names(&self) -> Vec<String> {
         self.inner
-            .domain
-            .loops
-            .iter()
-            .map(|l| l.name.clone())
-            .collect()
+            .regions
+            .as_ref()
+            .map_or_else(Vec::new, |r| r.names.clone())
+    }
+    /// The region of each element, quads first (zeros for a case of one face).
+    #[getter]
+    fn element_region<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        let n = self.inner.mesh.element_count();
+        let v = match &self.inner.regions {
+            Some(r) => r.element_region.iter().map(|&x| i64::from(x)).collect(),
+            None => vec![0; n],
+        };
+        PyArray1::from_vec(py, v)
+    }
+    /// The named curves (empty for a case of one face).
+    #[getter]
+    fn curve_names(&self) -> Vec<String> {
+        self.inner
+            .regions
+            .as_ref()
+            .map_or_else(Vec::new, |r| r.curve_names.clone())
+    }
+    /// Every mesh edge along a named curve, (e, 2), and the curve of each, (e,).
+    fn curve_edges<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyArray2<i64>>, Bound<'py, PyArray1<i64>>) {
+        let edges = self
+            .inner
+            .regions
+            .as_ref()
+            .map_or(&[][..], |r| r.curve_edges.as_slice());
+        let sides: Vec<[u32; 2]> = edges.iter().map(|(e, _)| *e).collect();
+        let curves = edges.iter().map(|(_, c)| i64::from(*c)).collect();
+        (index_array(py, &sides), PyArray1::from_vec(py, curves))
+    }
+    /// Each region's quality report, as JSON (empty for a case of one face).
+    #[getter]
+    fn region_reports_json(&self) -> Vec<String> {
+        self.inner.regions.as_ref().map_or_else(Vec::new, |r| {
+            r.reports
+                .iter()
+                .map(|q| serde_json::to_string(q).expect("report serialises"))
+                .collect()
+        })
     }
     #[getter]
     fn cell_centres<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
