@@ -203,7 +203,10 @@ impl RegionsSpec {
             union_loops.push(LoopSpec::Chain(chain));
         }
         if union_loops.is_empty() {
-            return Err(Error::input("the regions have no outer boundary"));
+            return Err(Error::input(
+                "every curve is used by two region loops, so the regions have no outer \
+                 boundary: two regions cover the same ground",
+            ));
         }
         let outer = union_loops.remove(0);
         Ok(DomainSpec {

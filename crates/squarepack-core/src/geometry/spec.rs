@@ -140,11 +140,26 @@ pub(crate) fn named_curve_pieces(spec: &CurveSpec) -> Result<Vec<Curve>> {
                 .map(|w| Curve::new(CurveShape::Line { a: w[0], b: w[1] }))
                 .collect())
         }
-        CurveSpec::Circle { center, radius } => loop_curves(&LoopSpec::Circle {
-            center: *center,
-            radius: *radius,
-        })
-        .map(|(c, _)| c),
+        CurveSpec::Circle { center, radius } => {
+            loop_curves(&LoopSpec::Circle {
+                center: *center,
+                radius: *radius,
+            })?;
+            // Quarters, not halves: a chain travels as SVG arcs by their ends, and the centre
+            // of a half circle is ill-conditioned in its ends (a square root of nearly zero).
+            let quarter = std::f64::consts::FRAC_PI_2;
+            Ok((0..4)
+                .map(|k| {
+                    Curve::new(CurveShape::Arc {
+                        center: *center,
+                        radii: [*radius; 2],
+                        rotation: 0.0,
+                        start: k as f64 * quarter,
+                        sweep: quarter,
+                    })
+                })
+                .collect())
+        }
         CurveSpec::Svg(data) if spec.is_closed() => {
             loop_curves(&LoopSpec::Svg(data.clone())).map(|(c, _)| c)
         }

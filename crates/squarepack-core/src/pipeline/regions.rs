@@ -62,6 +62,12 @@ pub(super) fn generate_regions(
         }
     };
     progress.stage("fields");
+    if !spec.embedded_curves.is_empty() || !spec.embedded_points.is_empty() {
+        return Err(case.locate(Error::input(
+            "embedded: embedded curves and points are read but not meshed yet; remove \
+             'embedded' from the case (or mesh without them)",
+        )));
+    }
     let regions = Regions::build(spec, &case.domain).map_err(|e| case.locate(e))?;
     let kind = params.mesh.unwrap_or(case.mesh);
     let factor = kind.spacing_factor();
