@@ -2,7 +2,9 @@
 
 Everything here works on plain numpy arrays, so it is usable (and tested) without meshing
 anything. Boundary loops become named physical groups that solvers can address:
-Gmsh physical groups (1D per loop, 2D "domain"), Abaqus node sets per loop.
+Gmsh physical groups (1D per loop, 2D "domain"), Abaqus node sets per loop; a case of
+regions adds a 2D group / element set per region, and its loops are its named curves
+(interfaces between regions included).
 
 Two formats are written here rather than by meshio, because meshio's output is not what a
 solver needs:
@@ -71,6 +73,8 @@ def to_meshio(
     boundary_edge_loop: np.ndarray,
     loop_names: Sequence[str],
     node_loop: np.ndarray,
+    element_region: np.ndarray | None = None,
+    region_names: Sequence[str] = (),
 ) -> meshio.Mesh:
     """A meshio mesh with the boundary loops as named groups.
 
@@ -81,6 +85,14 @@ def to_meshio(
     tag len(loop_names) + 1 and dimension 2; tags are distinct across dimensions so formats
     without dimensions stay unambiguous), ``cell_sets`` ``{name: [indices per block]}``, and
     ``point_sets`` ``{loop name: nodes with node_loop == i}``.
+
+    A case of regions passes ``element_region`` (the region index of each element, quads
+    first) and ``region_names``; then each region is a surface of its own (geometrical tag
+    j + 1) and a group of its own (tag len(loop_names) + 2 + j, dimension 2), besides
+    "domain", and the "loops" are its named curves: ``boundary_edges`` every mesh edge along
+    a curve (interfaces between regions included) and each curve's node set the nodes of its
+    edges (a node where curves meet is in each), since one ``node_loop`` per node cannot say
+    that. The elements keep their order.
     """
     pts = np.asarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] not in (2, 3):
@@ -111,18 +123,42 @@ def to_meshio(
             raise ValueError(f"{what} names loop {arr.max()} but there are {len(names)} names")
     if len(q) == 0 and len(t) == 0:
         raise ValueError("the mesh has no elements")
+    regions = list(region_names)
+    region = None
+    if regions:
+        region = np.asarray(element_region, dtype=np.int64).reshape(-1)
+        if len(region) != len(q) + len(t):
+            raise ValueError(f"element_region has {len(region)} entries for {len(q) + len(t)} elements")
+        if region.min() < 0 or region.max() >= len(regions):
+            raise ValueError(f"element_region names regions outside 0..{len(regions) - 1}")
+        groups = [*names, *regions]
+        if len(set(groups)) != len(groups) or DOMAIN_GROUP in regions or any(not s for s in regions):
+            raise ValueError(
+                f"region names must be distinct, non-empty, not {DOMAIN_GROUP!r} and not a curve's name: {regions}"
+            )
 
     domain_tag = len(names) + 1
     cells: list[tuple[str, np.ndarray]] = []
     physical: list[np.ndarray] = []
     geometrical: list[np.ndarray] = []
     block_group: list[str] = []
+    block_region: list[np.ndarray | None] = []
+    first = 0
     for kind, arr in (("quad", q), ("triangle", t)):
         if len(arr) or (kind == "quad" and len(t) == 0):
             cells.append((kind, arr))
-            physical.append(np.full(len(arr), domain_tag, dtype=np.int64))
-            geometrical.append(np.ones(len(arr), dtype=np.int64))
+            if region is None:
+                physical.append(np.full(len(arr), domain_tag, dtype=np.int64))
+                geometrical.append(np.ones(len(arr), dtype=np.int64))
+                block_region.append(None)
+            else:
+                # The region's tag per element; "domain" joins through its cell set.
+                of_block = region[first : first + len(arr)]
+                physical.append(domain_tag + 1 + of_block)
+                geometrical.append(of_block + 1)
+                block_region.append(of_block)
             block_group.append(DOMAIN_GROUP)
+        first += len(arr)
     for i, name in enumerate(names):
         edges = e[loop_of_edge == i]
         if len(edges):
@@ -140,7 +176,14 @@ def to_meshio(
         ]
         for group in [DOMAIN_GROUP, *names]
     }
-    point_sets = {name: np.flatnonzero(loops == i) for i, name in enumerate(names)}
+    for j, name in enumerate(regions):
+        field_data[name] = np.array([domain_tag + 1 + j, 2])
+        cell_sets[name] = [np.flatnonzero(of_block == j) for of_block in block_region if of_block is not None]
+        cell_sets[name] += [np.zeros(0, dtype=np.int64)] * (len(cells) - len(cell_sets[name]))
+    if regions:
+        point_sets = {name: np.unique(e[loop_of_edge == i]) for i, name in enumerate(names)}
+    else:
+        point_sets = {name: np.flatnonzero(loops == i) for i, name in enumerate(names)}
     pts3 = np.column_stack([pts[:, :2], np.zeros(n)]) if pts.shape[1] == 2 else pts.copy()
     return meshio.Mesh(
         pts3,
@@ -330,6 +373,19 @@ def _write_msh41(mesh: meshio.Mesh, path: Path) -> None:
             for tag in np.unique(phys[part]).tolist():
                 if tag not in tags:
                     tags.append(tag)
+    # A group holding cells of several entities (a case of regions' "domain", whose cells
+    # carry their region's tag) is given to each entity through its cell set.
+    for name, (tag, dim) in mesh.field_data.items():
+        per_block = mesh.cell_sets.get(name)
+        if per_block is None or len(per_block) != len(mesh.cells):
+            continue
+        for cb, idx, geo in zip(mesh.cells, per_block, geometrical, strict=True):
+            if int(cb.dim) != int(dim) or len(idx) == 0:
+                continue
+            for g in np.unique(geo[np.asarray(idx, dtype=np.int64)]).tolist():
+                tags = entity_phys[(int(cb.dim), int(g))]
+                if int(tag) not in tags:
+                    tags.append(int(tag))
     entities = sorted(entity_phys)
 
     # Each node goes in the node block of the lowest-dimension entity using it (Gmsh

@@ -229,6 +229,29 @@ class Result:
         self.node_loop: np.ndarray = core.node_loop
         self.loop_names: list[str] = core.loop_names
         self.timings: list[tuple[str, float]] = core.timings
+        #: The regions' names, in the case's order (empty for a case of one face).
+        self.region_names: list[str] = core.region_names
+        #: The named curves (empty for a case of one face); for a case of regions these are
+        #: also ``loop_names``, which ``node_loop`` and ``boundary_edges()`` index.
+        self.curve_names: list[str] = core.curve_names
+
+    @functools.cached_property
+    def element_region(self) -> np.ndarray:
+        """(m + k,) int64: the region index (into ``region_names``) of each element, quads
+        first, then triangles; zeros for a case of one face."""
+        return self._core.element_region
+
+    def curve_edges(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every mesh edge along a named curve, (e, 2), and the curve index (into
+        ``curve_names``) of each, (e,): edges on the outer boundary, between two regions and on
+        embedded curves. Empty for a case of one face (see :meth:`boundary_edges`)."""
+        return self._core.curve_edges()
+
+    @functools.cached_property
+    def region_reports(self) -> list[dict[str, Any]]:
+        """Each region's quality report (the measures of :attr:`report`, over the region's
+        elements and against its own fields), in ``region_names`` order; empty for one face."""
+        return [json.loads(text) for text in self._core.region_reports_json]
 
     # The report and the packing statistics are read from the core on first use: a remeshing
     # loop that never looks at them does not pay for writing and parsing their JSON.
@@ -247,13 +270,21 @@ class Result:
         return self._core.kind
 
     def boundary_edges(self) -> tuple[np.ndarray, np.ndarray]:
-        """Edges used by one element, (e, 2), and the loop index of each, (e,) (from the core)."""
+        """Edges used by one element, (e, 2), and the loop index of each, (e,) (from the core);
+        for a case of regions, the outer boundary's edges and the curve index of each."""
         return self._core.boundary_edges()
 
     def to_meshio(self) -> Any:
-        """A meshio.Mesh with the boundary loops as named physical groups / node sets."""
+        """A meshio.Mesh with the boundary loops as named physical groups / node sets; for a
+        case of regions, a group per region and one per named curve (interfaces included)."""
         from .io import to_meshio
 
+        if self.region_names:
+            edges, edge_curve = self.curve_edges()
+            return to_meshio(
+                self.points, self.quads, self.triangles, edges, edge_curve, self.curve_names,
+                self.node_loop, element_region=self.element_region, region_names=self.region_names,
+            )
         edges, edge_loop = self.boundary_edges()
         return to_meshio(self.points, self.quads, self.triangles, edges, edge_loop, self.loop_names, self.node_loop)
 
