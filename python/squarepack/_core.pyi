@@ -34,7 +34,7 @@ class CoreCase:
 
     @staticmethod
     def from_json(text: str, source: str) -> CoreCase:
-        """Read a `squarepack-case/1` document; `source` names it in error messages.
+        """Read a `squarepack-case/1` or `/2` document; `source` names it in error messages.
 
         Raises InputError."""
     @property
@@ -114,9 +114,31 @@ class MeshResult:
         """(n,) arc length along its loop of each boundary node, NaN inside."""
     def boundary_edges(self) -> tuple[IndexArray, IndexArray]:
         """Element sides no other element shares, (e, 2) as their element runs them (quads'
-        before triangles'), and the loop index of each, (e,) (−1 for none)."""
+        before triangles'), and the loop index of each, (e,) (−1 for none). For a case of
+        regions: the outer boundary's edges and the index into `loop_names` (the named
+        curves) of the curve each lies on."""
     @property
-    def loop_names(self) -> list[str]: ...
+    def loop_names(self) -> list[str]:
+        """What `node_loop` and `boundary_edges` index: the loops of a case of one face
+        (``["outer", "hole_1", ...]``), the named curves (`curve_names`) of a case of regions."""
+    @property
+    def region_names(self) -> list[str]:
+        """The regions' names, in the case's order (empty for a case of one face)."""
+    @property
+    def element_region(self) -> IndexArray:
+        """(m + k,) region index of each element, quads first, then triangles (zeros for a
+        case of one face)."""
+    @property
+    def curve_names(self) -> list[str]:
+        """The named curves (empty for a case of one face)."""
+    def curve_edges(self) -> tuple[IndexArray, IndexArray]:
+        """Every mesh edge along a named curve — on the outer boundary, between two regions,
+        or embedded — (e, 2), and the index into `curve_names` of each, (e,) (empty for a case
+        of one face)."""
+    @property
+    def region_reports_json(self) -> list[str]:
+        """Each region's quality report as JSON text, in `region_names` order (empty for a
+        case of one face)."""
     @property
     def cell_centres(self) -> FloatArray:
         """(c, 2) packed cell centres (steps 1–4): the nodes that were triangulated."""

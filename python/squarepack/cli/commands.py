@@ -17,7 +17,7 @@ from ..remesh import save_packing, warm_cells
 from ..result import mesh, prepare
 from .checks import MESH_OUTPUTS, check_files, check_mesh_args, check_mesh_reader, check_picture, outputs
 from .errors import EXIT_MESH_ERROR, OptionError, OutputError
-from .report import ProgressBar, format_report
+from .report import ProgressBar, format_region_lines, format_report
 
 
 def _writing(option: str, path: str, write: Any, *args: Any) -> None:
@@ -96,6 +96,8 @@ def mesh_command(args: argparse.Namespace) -> int:
             _writing("--plot-quality", path, pictures.quality_picture, result, path, measure)
     if not args.quiet:
         print(format_report(case.name, result.kind, result.report, result.timings, result.packing))
+        if result.region_names:
+            print(format_region_lines(result.region_names, result.region_reports))
         for _, path in outputs(args, MESH_OUTPUTS):
             print(f"wrote {path}")
     return 0
@@ -161,6 +163,7 @@ def _report_document(name: str, result: Any) -> dict:
         **result.report,
         "packing": {k: v for k, v in result.packing.items() if k != "history"},
         "timings": dict(result.timings),
+        **({"regions": dict(zip(result.region_names, result.region_reports, strict=True))} if result.region_names else {}),
     }
 
 

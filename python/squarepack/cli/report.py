@@ -84,3 +84,25 @@ def format_report(name: str, kind: str, r: dict, timings: list, packing: Optiona
     width = max(len(k) for k, _ in rows)
     lines = [f"{name} ({kind})"] + [f"  {k:<{width}}  {v}" for k, v in rows]
     return "\n".join(lines)
+
+
+def format_region_lines(names: list[str], reports: list[dict]) -> str:
+    """One line per region of a case of regions, under the quality table: its elements, eps_t,
+    eps_g, minimum scaled Jacobian and validity ("" for a case of one face)."""
+    if not names:
+        return ""
+
+    def g(r: dict, key: str, fmt: str) -> str:
+        v = r.get(key)
+        return "-" if v is None else fmt.format(v)
+
+    width = max(len(n) for n in names)
+    lines = ["  regions"]
+    for name, r in zip(names, reports, strict=True):
+        elements = int(r.get("quads", 0)) + int(r.get("triangles", 0))
+        lines.append(
+            f"    {name:<{width}}  {elements} elements, eps_t {g(r, 'eps_t', '{:.4f}')}, "
+            f"eps_g {g(r, 'eps_g', '{:.4f}')}, scaled Jacobian min {g(r, 'scaled_jacobian_min', '{:.3f}')}, "
+            f"valid {r.get('valid', '-')}"
+        )
+    return "\n".join(lines)
