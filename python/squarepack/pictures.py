@@ -87,11 +87,18 @@ def _bbox(points: np.ndarray) -> tuple:
     return (tuple(lo), tuple(hi))
 
 
+def _regions(result: Any) -> dict:
+    """plot_mesh's arguments that colour a case of regions' elements by region (none for one face)."""
+    if not result.region_names:
+        return {}
+    return {"element_region": result.element_region, "region_names": result.region_names}
+
+
 def mesh_picture(result: Any, path: str) -> Figure:
     bbox = _bbox(result.points)
     fig = Figure(figsize=_figsize(bbox), layout="constrained")
     ax = fig.subplots()
-    plot.plot_mesh(ax, result.points, result.quads, result.triangles, result.polylines())
+    plot.plot_mesh(ax, result.points, result.quads, result.triangles, result.polylines(), **_regions(result))
     ax.set_aspect("equal")
     ax.set_title(f"{len(result.quads)} quads, {len(result.triangles)} triangles")
     fig.savefig(path, dpi=150)
@@ -132,7 +139,7 @@ def stages_picture(result: Any, path: str) -> Figure:
         ax.set_aspect("equal")
 
     def final(ax: Any) -> None:
-        plot.plot_mesh(ax, result.points, result.quads, result.triangles)
+        plot.plot_mesh(ax, result.points, result.quads, result.triangles, **_regions(result))
         ax.set_aspect("equal")
 
     n_cells = len(centres)

@@ -107,19 +107,57 @@ def plot_mesh(
     quad_color: str = "#dce9f5",
     triangle_color: str = "#f5d9c4",
     edge_color: str = "k",
+    element_region: np.ndarray | None = None,
+    region_names: Sequence[str] = (),
 ) -> None:
     """Elements filled (triangles in a second colour, so a quad-dominant mesh shows them),
-    edges drawn, and optionally the true boundary on top."""
+    edges drawn, and optionally the true boundary on top.
+
+    With ``region_names`` (a case of regions) and ``element_region`` (the region index of each
+    element, quads first), each region is filled in a colour of its own, its triangles in a
+    lighter tint of it, and a legend names the regions."""
     xy = _xy(points)
     q, t = _indices(quads, 4), _indices(triangles, 3)
     width = _edge_width(len(q) + len(t))
-    for cells, color in ((q, quad_color), (t, triangle_color)):
-        if len(cells):
-            pc = _polygons(xy[cells], facecolors=color, edgecolors=edge_color, linewidths=width)
-            _add(ax, pc, len(cells))
+    if region_names:
+        _plot_regions(ax, xy, q, t, np.asarray(element_region, dtype=np.int64).reshape(-1), region_names, edge_color, width)
+    else:
+        for cells, color in ((q, quad_color), (t, triangle_color)):
+            if len(cells):
+                pc = _polygons(xy[cells], facecolors=color, edgecolors=edge_color, linewidths=width)
+                _add(ax, pc, len(cells))
     if boundary_polylines is not None:
         plot_polylines(ax, boundary_polylines, color="C3", linewidth=1.2)
     _finish(ax)
+
+
+REGION_COLORS = "tab10"
+"""Colour map of the regions' fills (cycled when there are more regions than colours)."""
+TRIANGLE_TINT = 0.5
+"""A region's triangles are its colour mixed this much with white."""
+
+
+def _plot_regions(
+    ax: Axes, xy: np.ndarray, q: np.ndarray, t: np.ndarray, region: np.ndarray,
+    names: Sequence[str], edge_color: str, width: float,
+) -> None:
+    from matplotlib.patches import Patch
+
+    if len(region) != len(q) + len(t):
+        raise ValueError(f"element_region has {len(region)} entries for {len(q) + len(t)} elements")
+    cmap = colormaps[REGION_COLORS]
+    count = getattr(cmap, "N", 10)
+    handles = []
+    for j, name in enumerate(names):
+        color = np.asarray(cmap(j % count))
+        tint = color + (1.0 - color) * TRIANGLE_TINT
+        for cells, of_cells, fill in ((q, region[: len(q)], color), (t, region[len(q) :], tint)):
+            mine = cells[of_cells == j]
+            if len(mine):
+                pc = _polygons(xy[mine], facecolors=[fill], edgecolors=edge_color, linewidths=width)
+                _add(ax, pc, len(mine))
+        handles.append(Patch(facecolor=color, edgecolor=edge_color, label=name))
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small", frameon=False)
 
 
 def plot_polylines(

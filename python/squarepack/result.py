@@ -314,13 +314,16 @@ class Result:
     def plot(self, ax: Any = None, *, boundary: bool = True, **style: Any) -> Any:
         """Draw the mesh (quads, triangles in a second colour, and the true boundary when
         ``boundary``) on ``ax``, a new figure's axes when None; returns the axes. ``style``:
-        ``quad_color``, ``triangle_color``, ``edge_color`` as for :func:`squarepack.plot.plot_mesh`."""
+        ``quad_color``, ``triangle_color``, ``edge_color`` as for :func:`squarepack.plot.plot_mesh`.
+        A case of regions is filled by region, with a legend of their names."""
         from .plot import plot_mesh
 
         if ax is None:
             import matplotlib.pyplot as plt
 
             _, ax = plt.subplots(figsize=REPR_INCHES)
+        if self.region_names:
+            style = {"element_region": self.element_region, "region_names": self.region_names, **style}
         plot_mesh(ax, self.points, self.quads, self.triangles, self.polylines() if boundary else None, **style)
         return ax
 
