@@ -1,0 +1,235 @@
+"""A case of several regions (format squarepack-case/2) from Python: the laminate strip of three
+plies meshes conforming across its interfaces, and every output names its regions and curves."""
+
+from __future__ import annotations
+
+import json
+import re
+from collections import defaultdict
+from pathlib import Path
+
+import meshio
+import numpy as np
+import pytest
+
+import squarepack
+from conftest import case_file, run_cli
+from squarepack.io import DOMAIN_GROUP
+
+PLIES = ["ply_0", "ply_45", "ply_m45"]
+#: Each ply is 4 × 0.5.
+PLY_AREA = 2.0
+
+
+def _case_document() -> dict:
+    return json.loads(case_file("laminate_3ply").read_text())
+
+
+def _curve_regions() -> dict[str, set[str]]:
+    """The regions whose loops use each curve, read from the case file."""
+    used: dict[str, set[str]] = defaultdict(set)
+    for region in _case_document()["regions"]:
+        for loop in [region["outer"], *region.get("holes", [])]:
+            for curve in loop:
+                used[curve.lstrip("-")].add(region["name"])
+    return used
+
+
+def _elements(result: squarepack.Result) -> list[np.ndarray]:
+    """Each element's nodes, quads first then triangles (the order of element_region)."""
+    return [*result.quads, *result.triangles]
+
+
+def _area(points: np.ndarray, nodes: np.ndarray) -> float:
+    x, y = points[nodes, 0], points[nodes, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+def _edge_elements(result: squarepack.Result) -> dict[tuple[int, int], list[int]]:
+    """Each mesh edge (sorted node pair) and the elements that use it."""
+    users: dict[tuple[int, int], list[int]] = defaultdict(list)
+    for k, nodes in enumerate(_elements(result)):
+        for a, b in zip(nodes, np.roll(nodes, -1), strict=True):
+            users[(min(int(a), int(b)), max(int(a), int(b)))].append(k)
+    return users
+
+
+@pytest.fixture(scope="module", params=["all-quad", "quad-dominant"])
+def laminate(request) -> squarepack.Result:
+    return squarepack.mesh(squarepack.load_case(str(case_file("laminate_3ply"))), mesh=request.param)
+
+
+@pytest.fixture(scope="module")
+def all_quad() -> squarepack.Result:
+    return squarepack.mesh(squarepack.load_case(str(case_file("laminate_3ply"))))
+
+
+def test_three_plies_mesh_valid_with_their_areas(laminate: squarepack.Result) -> None:
+    r = laminate
+    assert r.report["valid"] is True, r.report["problems"]
+    assert r.region_names == PLIES
+    if r.kind == "all-quad":
+        assert len(r.triangles) == 0 and len(r.quads) > 0
+    else:
+        assert r.kind == "quad-dominant"
+    region = r.element_region
+    assert region.shape == (len(r.quads) + len(r.triangles),)
+    assert set(np.unique(region).tolist()) == {0, 1, 2}
+    areas = np.zeros(3)
+    for k, nodes in enumerate(_elements(r)):
+        a = _area(r.points, nodes)
+        assert a > 0, f"element {k} is not counter-clockwise"
+        areas[region[k]] += a
+    np.testing.assert_allclose(areas, PLY_AREA, rtol=0, atol=1e-9)
+    assert abs(areas.sum() - 3 * PLY_AREA) <= 1e-9
+    # Each region's own report covers its elements and finds them valid.
+    assert len(r.region_reports) == 3
+    for j, rep in enumerate(r.region_reports):
+        assert rep["valid"] is True, (PLIES[j], rep["problems"])
+        assert rep["quads"] + rep["triangles"] == int(np.sum(region == j))
+        assert abs(rep["area"] - PLY_AREA) <= 1e-9
+
+
+def test_interfaces_are_conforming(laminate: squarepack.Result) -> None:
+    r = laminate
+    users = _edge_elements(r)
+    assert all(len(els) in (1, 2) for els in users.values())
+    # The edges one element uses are the outer boundary's, each on an outer curve.
+    outer = {e for e, els in users.items() if len(els) == 1}
+    b_edges, b_curve = r.boundary_edges()
+    assert {(min(a, b), max(a, b)) for a, b in b_edges.tolist()} == outer
+    curve_regions = _curve_regions()
+    assert sorted(r.curve_names) == sorted(curve_regions)
+    assert all(len(curve_regions[r.curve_names[c]]) == 1 for c in np.unique(b_curve))
+
+    edges, curve = r.curve_edges()
+    region = r.element_region
+    interfaces = {name: regs for name, regs in curve_regions.items() if len(regs) == 2}
+    assert set(interfaces) == {"ply_1_2", "ply_2_3"}
+    for name, regs in interfaces.items():
+        mine = edges[curve == r.curve_names.index(name)]
+        assert len(mine) > 0
+        for a, b in mine.tolist():
+            els = users[(min(a, b), max(a, b))]
+            # One element of each region beside the curve: no gap, overlap or hanging node.
+            assert sorted(PLIES[region[k]] for k in els) == sorted(regs), (name, a, b)
+        # The edges lie on the curve (y = 0.5 or 1), run its whole length, and every node on
+        # the curve's line is one of theirs (a node there on no edge would hang).
+        y = {"ply_1_2": 0.5, "ply_2_3": 1.0}[name]
+        ends = r.points[mine]
+        np.testing.assert_allclose(ends[:, :, 1], y, rtol=0, atol=1e-9)
+        length = float(np.abs(ends[:, 0, 0] - ends[:, 1, 0]).sum())
+        assert abs(length - 4.0) <= 1e-9
+        on_line = np.flatnonzero(np.abs(r.points[:, 1] - y) <= 1e-9)
+        assert set(on_line.tolist()) == set(np.unique(mine).tolist())
+
+
+def test_msh_reads_back_with_region_and_curve_groups(tmp_path: Path, all_quad: squarepack.Result) -> None:
+    r = all_quad
+    path = tmp_path / "laminate.msh"
+    r.write(str(path))
+    m = meshio.read(path)
+    dims = {name: int(dim) for name, (_, dim) in m.field_data.items()}
+    assert {n for n, d in dims.items() if d == 2} == {*PLIES, DOMAIN_GROUP}
+    assert {n for n, d in dims.items() if d == 1} == set(r.curve_names)
+    counts = np.bincount(r.element_region, minlength=3)
+    for j, ply in enumerate(PLIES):
+        assert sum(len(ix) for ix in m.cell_sets[ply]) == counts[j]
+    assert sum(len(ix) for ix in m.cell_sets[DOMAIN_GROUP]) == len(r.quads)
+    edges, curve = r.curve_edges()
+    for c, name in enumerate(r.curve_names):
+        got = [cb.data[ix] for cb, ix in zip(m.cells, m.cell_sets[name], strict=True) if len(ix)]
+        assert all(cb.type == "line" for cb, ix in zip(m.cells, m.cell_sets[name], strict=True) if len(ix))
+        got_set = {tuple(sorted(e)) for e in np.concatenate(got).tolist()}
+        assert got_set == {tuple(sorted(e)) for e in edges[curve == c].tolist()}, name
+    # The quads read back are the mesh's, region by region.
+    ply_quads = {
+        ply: {tuple(sorted(q)) for cb, ix in zip(m.cells, m.cell_sets[ply], strict=True) for q in cb.data[ix].tolist()}
+        for ply in PLIES
+    }
+    for j, ply in enumerate(PLIES):
+        assert ply_quads[ply] == {tuple(sorted(q)) for q in r.quads[r.element_region == j].tolist()}
+
+
+def test_msh_opens_in_gmsh_with_plies_and_named_curves(tmp_path: Path, all_quad: squarepack.Result) -> None:
+    import gmsh  # .ci/run installs it: this read-back must run, never skip
+
+    r = all_quad
+    path = tmp_path / "laminate.msh"
+    r.write(str(path))
+    gmsh.initialize(["-noenv"], readConfigFiles=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(str(path))
+        groups = {gmsh.model.getPhysicalName(d, t): (d, t) for d, t in gmsh.model.getPhysicalGroups()}
+        surfaces = {n for n, (d, _) in groups.items() if d == 2}
+        assert surfaces == {*PLIES, DOMAIN_GROUP}
+        assert {n for n, (d, _) in groups.items() if d == 1} == set(r.curve_names)
+        counts = np.bincount(r.element_region, minlength=3)
+        for j, ply in enumerate(PLIES):
+            entities = gmsh.model.getEntitiesForPhysicalGroup(*groups[ply])
+            assert len(entities) == 1
+            _, elems, _ = gmsh.model.mesh.getElements(2, int(entities[0]))
+            assert sum(len(e) for e in elems) == counts[j]
+        assert len(gmsh.model.getEntitiesForPhysicalGroup(*groups[DOMAIN_GROUP])) == 3
+        edges, curve = r.curve_edges()
+        for c, name in enumerate(r.curve_names):
+            lines = 0
+            for entity in gmsh.model.getEntitiesForPhysicalGroup(*groups[name]):
+                _, elems, _ = gmsh.model.mesh.getElements(1, int(entity))
+                lines += sum(len(e) for e in elems)
+            assert lines == int(np.sum(curve == c)), name
+    finally:
+        gmsh.finalize()
+
+
+def test_abaqus_has_an_element_set_per_ply(tmp_path: Path, all_quad: squarepack.Result) -> None:
+    r = all_quad
+    path = tmp_path / "laminate.inp"
+    r.write(str(path))
+    sets: dict[tuple[str, str], list[int]] = {}
+    current = None
+    for line in path.read_text().splitlines():
+        if line.startswith("*"):
+            head = re.match(r"\*(ELSET|NSET), (?:ELSET|NSET)=(\S+)$", line)
+            current = (head.group(1), head.group(2)) if head else None
+            if current:
+                assert current not in sets, f"{current} written twice"
+                sets[current] = []
+        elif current:
+            sets[current] += [int(v) for v in line.split(",")]
+    assert {name for kind, name in sets if kind == "ELSET"} == {*PLIES, DOMAIN_GROUP}
+    for j, ply in enumerate(PLIES):
+        assert sorted(sets[("ELSET", ply)]) == (np.flatnonzero(r.element_region == j) + 1).tolist()
+    # A node set per named curve: the nodes of its edges, both ends of the curve included.
+    edges, curve = r.curve_edges()
+    assert {name for kind, name in sets if kind == "NSET"} == set(r.curve_names)
+    for c, name in enumerate(r.curve_names):
+        assert sorted(sets[("NSET", name)]) == (np.unique(edges[curve == c]) + 1).tolist()
+
+
+def test_plot_fills_regions_with_a_legend(all_quad: squarepack.Result) -> None:
+    from matplotlib.figure import Figure
+
+    ax = Figure().add_subplot()
+    all_quad.plot(ax)
+    legend = ax.get_legend()
+    assert legend is not None
+    assert [t.get_text() for t in legend.get_texts()] == PLIES
+    fills = {tuple(np.round(c.get_facecolor()[0], 6)) for c in ax.collections if len(c.get_facecolor())}
+    assert len(fills) >= 3
+
+
+@pytest.mark.parametrize("kind", ["all-quad", "quad-dominant"])
+def test_cli_meshes_the_laminate_and_prints_its_regions(tmp_path: Path, kind: str) -> None:
+    out = tmp_path / "out.msh"
+    run = run_cli("mesh", case_file("laminate_3ply"), "-o", out, "--mesh", kind, cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    assert "Traceback" not in run.stderr
+    assert f"({kind})" in run.stdout
+    for ply in PLIES:
+        line = next((ln for ln in run.stdout.splitlines() if ln.split()[:1] == [ply]), None)
+        assert line is not None, run.stdout
+        assert re.search(r"\d+ elements, eps_t [\d.]+, eps_g [\d.]+, scaled Jacobian min [\d.]+, valid True", line), line
+    m = meshio.read(out)
+    assert set(PLIES) <= set(m.field_data)
