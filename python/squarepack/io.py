@@ -126,6 +126,8 @@ def to_meshio(
     regions = list(region_names)
     region = None
     if regions:
+        if element_region is None:
+            raise ValueError("region_names given without element_region (the region of each element)")
         region = np.asarray(element_region, dtype=np.int64).reshape(-1)
         if len(region) != len(q) + len(t):
             raise ValueError(f"element_region has {len(region)} entries for {len(q) + len(t)} elements")
