@@ -208,3 +208,77 @@ fn svg_extreme_ellipse_arc_length_table_never_ends_is_bounded() {
         );
     }
 }
+
+/// fuzz target `domain` (fuzz/regressions/domain_far_point_flips_local_orientation): a
+/// polygon with three points near (0, 10) and two far up the y axis (at 4.4e102 and 1.8e106)
+/// is a spike ten units wide and 1.8e106 long: no area for its size, which `Domain::build`
+/// refuses. In its local frame the near points round to one and the spike to a sliver whose
+/// area (2e-11 of the unit frame) is the rounding's, of either sign: it built, and the caller's
+/// area, from the caller's curves in the sliver's direction, came out negative. Now the frame
+/// compares each loop's area with the caller's, and a loop of no area as given is refused so.
+#[test]
+fn domain_far_point_flips_local_orientation_is_refused_as_zero_area() {
+    let spike = |far: f64| {
+        LoopSpec::Polygon(vec![
+            [-43.0 / 8.0, 85.0 / 8.0],
+            [87.0 / 8.0, 105.0 / 8.0],
+            [10.0 / 8.0, far],
+            [0.0, 4.4457686820506226e102],
+            [0.0, 0.0],
+        ])
+    };
+    // as the fuzzer found it, and the spike shorter (still of no area for its length)
+    for far in [1.834798892792057e106, 1e103] {
+        for r in [
+            build(spike(far), vec![]),
+            build_in_frame(spike(far), vec![]),
+        ] {
+            let m = input_message(r);
+            assert_eq!(m, "outer loop has zero area", "{far}");
+        }
+    }
+    // The same spike as a hole of a square around it.
+    let h = 1e107;
+    let square = LoopSpec::Polygon(vec![[-h, -h], [h, -h], [h, h], [-h, h]]);
+    let m = input_message(build_in_frame(square, vec![spike(1.834798892792057e106)]));
+    assert_eq!(m, "hole 1 has zero area");
+}
+
+/// fuzz target `svg_domain` (fuzz/regressions/svg_domain_long_thin_arc_flips_local_orientation):
+/// `m1 01 l1 0a0.5 444444444444444 0 01 0 1 z` is a triangle of area 0.5 whose third side is an
+/// arc of an ellipse 0.5 × 4.4e14 along its long axis, flat to 1e-30. In the local frame the
+/// arc's rotation is rounded to 7e-11° (a quantum), which turns the ellipse's far end 730 units
+/// across: its arc through the same two points bulges, the local loop had area −11 (the
+/// caller's area, in its direction, −0.5). Now a loop whose local area is not the caller's is
+/// refused, saying so in the caller's numbers; one of the caller's size still builds.
+#[test]
+fn svg_long_thin_arc_flips_local_orientation_is_refused_as_too_thin() {
+    let spec = |path: &str| DomainSpec {
+        outer: LoopSpec::Svg(path.to_string()),
+        holes: vec![],
+    };
+    let fuzzed = "m1 01 l1 0a0.5 444444444444444 0 01 0 1 z";
+    let plain = Domain::build(&spec(fuzzed)).unwrap();
+    assert!((plain.area() - 0.5).abs() < 1e-12, "{}", plain.area());
+    let m = input_message(Domain::build_in_frame(&spec(fuzzed)));
+    assert!(
+        m.starts_with(
+            "outer loop has parts thinner than the local frame resolves: its area is 5.000e-1 \
+             as given but"
+        ),
+        "{m}"
+    );
+    assert!(m.contains("resolution, 1.7e-10;"), "{m}");
+    // The same arc drawn as the line it is at that resolution, and a less flat ellipse,
+    // build in the frame with the caller's area.
+    for path in ["m1 1 l1 0 l0 1 z", "m1 1 l1 0 a0.5 4 0 0 1 0 1 z"] {
+        let plain = Domain::build(&spec(path)).unwrap();
+        let framed = Domain::build_in_frame(&spec(path)).unwrap();
+        assert!(
+            (framed.user_area() - plain.area()).abs() <= 1e-12 * plain.area(),
+            "{path}: {} as given {}",
+            framed.user_area(),
+            plain.area()
+        );
+    }
+}

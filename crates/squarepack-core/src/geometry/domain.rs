@@ -193,18 +193,31 @@ impl Domain {
     /// curves.
     pub fn build_in(spec: &DomainSpec, frame: Frame) -> Result<Domain> {
         let local = frame.local_domain(spec)?;
-        let mut domain = Domain::build(&local).map_err(|e| frame.user_error(e))?;
-        domain.frame = frame;
         let user_specs = std::iter::once(&spec.outer).chain(&spec.holes);
         let local_specs = std::iter::once(&local.outer).chain(&local.holes);
-        domain.user_curves = user_specs
+        // Each loop's curves in the caller's numbers and in the local ones, in the input's
+        // order (None where either cannot be made: the build below says why, or the caller's
+        // numbers alone cannot make them).
+        let pairs: Vec<Option<(Vec<Curve>, Vec<Curve>)>> = user_specs
             .zip(local_specs)
+            .map(|(user, local)| {
+                let (curves, _) = user_loop_curves(user, &frame).ok()?;
+                let (as_given, _) = loop_curves(local).ok()?;
+                Some((curves, as_given))
+            })
+            .collect();
+        for (k, pair) in pairs.iter().enumerate() {
+            if let Some((curves, as_given)) = pair {
+                frame.check_loop_kept(&loop_label(k), curves, as_given, ZERO_AREA_REL)?;
+            }
+        }
+        let mut domain = Domain::build(&local).map_err(|e| frame.user_error(e))?;
+        domain.frame = frame;
+        domain.user_curves = pairs
+            .into_iter()
             .zip(&domain.loops)
-            .map(|((user, local), lp)| {
-                let Ok((curves, _)) = user_loop_curves(user, &frame) else {
-                    return Vec::new();
-                };
-                let Ok((as_given, _)) = loop_curves(local) else {
+            .map(|(pair, lp)| {
+                let Some((curves, as_given)) = pair else {
                     return Vec::new();
                 };
                 if curves.len() != lp.curves.len() || as_given.len() != lp.curves.len() {

@@ -14,11 +14,14 @@
 //!   its input. Only values within round-off of a rounding boundary still tell the frames apart.
 //! - What cannot be represented in double precision is refused here, in the caller's units:
 //!   a loop finer than [`MIN_EXTENT_REL`] of its distance from the origin, coordinates beyond
-//!   [`MAX_COORDINATE`], or a loop smaller than [`MIN_EXTENT`].
+//!   [`MAX_COORDINATE`], or a loop smaller than [`MIN_EXTENT`]; and, once rounded, a loop whose
+//!   local copy is not the caller's shape (`Frame::check_loop_kept`: the area of the
+//!   caller's curves is the judge of the loop's area and orientation).
 
 use crate::case::{DomainSpec, LoopSpec};
 use crate::error::{Error, Result};
 use crate::geometry::validate::loop_label;
+use crate::geometry::{Curve, CurveShape};
 use crate::mesh::Point;
 use crate::vec2::{dist, rotate, scale, sub};
 use svgtypes::{PathParser, PathSegment};
@@ -55,6 +58,13 @@ const COLLAPSE_MAGNITUDE: f64 = 9007199254740992.0;
 const ANCHOR_REL: f64 = 1e-3;
 /// A loop smaller than this across has areas below the smallest double (scale² underflows).
 pub const MIN_EXTENT: f64 = 1e-150;
+/// A local loop whose area (× k²) differs from the caller's by more than this fraction is
+/// another shape: rounding every number to the quantum moves a loop by less than a quantum
+/// (its area by its length × 2^-32 of the domain's size, ~1e-9 of a unit loop's), so only a
+/// part thinner than the quantum (a spike, a sliver, a very flat ellipse arc, whose shape its
+/// rotation rounded by 4e-12 rad already turns) changes it by a hundredth, or flips its
+/// orientation (fuzz/regressions/svg_domain_long_thin_arc_flips_local_orientation).
+const KEPT_AREA_REL: f64 = 1e-2;
 
 /// The similarity from local to the caller's coordinates, T(p) = c + k·R(φ)·p.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -295,6 +305,89 @@ impl Frame {
             Ok(())
         })?;
         Ok(out)
+    }
+
+    /// Refuse a loop whose local copy is not the caller's shape: `user` are its curves in the
+    /// caller's numbers, `local` in the frame's (both in the input's order), `zero_area_rel`
+    /// the domain's "no area" threshold (|area| over extent²). Orientation and area are the
+    /// caller's to decide: a loop of no area by the caller's numbers has none, whatever area
+    /// the rounding gave its local copy (fuzz/regressions/domain_far_point_flips_local_orientation),
+    /// and a local copy whose area differs by more than [`KEPT_AREA_REL`] is another loop.
+    /// Called before the local build, which would otherwise refuse, if at all, for what the
+    /// rounding did (a crossing it made) rather than for what the caller gave.
+    pub(crate) fn check_loop_kept(
+        &self,
+        label: &str,
+        user: &[Curve],
+        local: &[Curve],
+        zero_area_rel: f64,
+    ) -> Result<()> {
+        let user_area = self.area_about_centre(user);
+        let local_area: f64 =
+            local.iter().map(|c| c.area_term()).sum::<f64>() * self.scale * self.scale;
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for (a, b) in user.iter().map(|c| c.bbox()) {
+            lo = [lo[0].min(a[0]), lo[1].min(a[1])];
+            hi = [hi[0].max(b[0]), hi[1].max(b[1])];
+        }
+        let size = dist(lo, hi);
+        if !(user_area.is_finite() && local_area.is_finite() && size.is_finite()) {
+            // The loop's own checks say what is not finite.
+            return Ok(());
+        }
+        let no_area = zero_area_rel * size * size;
+        if user_area.abs() <= no_area {
+            // Of no area as given: the local build says so, or why (a figure 8 crosses
+            // itself), if the local copy has none either.
+            return if local_area.abs() <= no_area {
+                Ok(())
+            } else {
+                Err(Error::input(format!("{label} has zero area")))
+            };
+        }
+        if (local_area - user_area).abs() > KEPT_AREA_REL * user_area.abs() {
+            let quantum = self.length_to_user(GEOMETRY_QUANTUM);
+            return Err(Error::input(format!(
+                "{label} has parts thinner than the local frame resolves: its area is \
+                 {user_area:.3e} as given but {local_area:.3e} with its numbers rounded to the \
+                 frame's resolution, {quantum:.1e}; a spike, sliver or very flat ellipse arc \
+                 that thin cannot be represented (widen it, or draw a flat arc as a line)"
+            )));
+        }
+        Ok(())
+    }
+
+    /// The signed area of a loop of the caller's `curves`, taken about the frame's centre so
+    /// that far from the origin no large products cancel.
+    pub(crate) fn area_about_centre(&self, curves: &[Curve]) -> f64 {
+        let about = |p: Point| sub(p, self.centre);
+        curves
+            .iter()
+            .map(|curve| {
+                let shape = match &curve.shape {
+                    CurveShape::Line { a, b } => CurveShape::Line {
+                        a: about(*a),
+                        b: about(*b),
+                    },
+                    CurveShape::Arc {
+                        center,
+                        radii,
+                        rotation,
+                        start,
+                        sweep,
+                    } => CurveShape::Arc {
+                        center: about(*center),
+                        radii: *radii,
+                        rotation: *rotation,
+                        start: *start,
+                        sweep: *sweep,
+                    },
+                    CurveShape::Quadratic { p } => CurveShape::Quadratic { p: p.map(about) },
+                    CurveShape::Cubic { p } => CurveShape::Cubic { p: p.map(about) },
+                };
+                Curve::new(shape).area_term()
+            })
+            .sum()
     }
 
     /// A message of the local pipeline with every point "(x, y)" in the caller's coordinates.
