@@ -18,7 +18,7 @@
 //!   local copy is not the caller's shape (`Frame::check_loop_kept`: the area of the
 //!   caller's curves is the judge of the loop's area and orientation).
 
-use crate::case::{DomainSpec, LoopSpec};
+use crate::case::{CurveSpec, CurveUse, DomainSpec, LoopSpec};
 use crate::error::{Error, Result};
 use crate::geometry::spec::chain_svg;
 use crate::geometry::validate::loop_label;
@@ -207,8 +207,18 @@ impl Frame {
     pub fn local_domain(&self, spec: &DomainSpec) -> Result<DomainSpec> {
         let map = |k: usize, ls: &LoopSpec| -> Result<LoopSpec> {
             Ok(match ls {
-                LoopSpec::Chain(chain) => LoopSpec::Svg(
-                    self.local_svg(&chain_svg(chain).map_err(|e| e.context(&loop_label(k)))?)
+                // Curve by curve, so that a circle is cut into its quarter arcs in the local
+                // frame, where a turned part's circle is cut at the same places.
+                LoopSpec::Chain(chain) => LoopSpec::Chain(
+                    chain
+                        .iter()
+                        .map(|u| {
+                            Ok(CurveUse {
+                                spec: self.local_curve(&u.spec)?,
+                                ..u.clone()
+                            })
+                        })
+                        .collect::<Result<_>>()
                         .map_err(|e| e.context(&loop_label(k)))?,
                 ),
                 LoopSpec::Polygon(pts) => {
@@ -238,6 +248,20 @@ impl Frame {
     /// SVG path data with every point in the local frame, all commands absolute (H and V
     /// become L: they are not horizontal or vertical once turned), one command for each
     /// command of `data`, so messages still count commands as the caller wrote them.
+    /// A named curve in the local frame, every number rounded as a loop's are.
+    pub fn local_curve(&self, c: &CurveSpec) -> Result<CurveSpec> {
+        Ok(match c {
+            CurveSpec::Polyline(pts) => {
+                CurveSpec::Polyline(pts.iter().map(|&p| self.point_to_local(p)).collect())
+            }
+            CurveSpec::Circle { center, radius } => CurveSpec::Circle {
+                center: self.point_to_local(*center),
+                radius: snap(self.length_to_local(*radius), GEOMETRY_QUANTUM),
+            },
+            CurveSpec::Svg(data) => CurveSpec::Svg(self.local_svg(data)?),
+        })
+    }
+
     fn local_svg(&self, data: &str) -> Result<String> {
         use std::fmt::Write;
         let mut out = String::new();

@@ -5,7 +5,7 @@
 use crate::case::{CurveSpec, LoopSpec, RegionsSpec};
 use crate::error::{Error, Result};
 use crate::geometry::spec::{loop_curves, use_pieces, CORNER_ANGLE};
-use crate::geometry::{Curve, Domain, Frame, Loop};
+use crate::geometry::{Curve, Domain, Loop};
 use crate::mesh::Point;
 use crate::vec2::{cross, dot};
 
@@ -100,10 +100,11 @@ impl Regions {
         }
         for (f, r) in spec.regions.iter().enumerate() {
             let label = format!("region '{}'", r.name);
-            for (k, (given, built)) in loops_of(&r.domain).zip(&faces[f].domain.loops).enumerate() {
-                for (c, at, pieces) in
-                    locate(given, built, k, &frame).map_err(|e| e.context(&label))?
-                {
+            let local = frame
+                .local_domain(&r.domain)
+                .map_err(|e| e.context(&label))?;
+            for (k, (given, built)) in loops_of(&local).zip(&faces[f].domain.loops).enumerate() {
+                for (c, at, pieces) in locate(given, built, k).map_err(|e| e.context(&label))? {
                     if curves[c].path.curves.is_empty() {
                         curves[c].path =
                             stretch(built, &at, pieces, &spec.curves[c].1, &spec.curves[c].0);
@@ -112,9 +113,9 @@ impl Regions {
                 }
             }
         }
-        let ordered = union_spec_ordered(&union, union_spec)?;
+        let ordered = frame.local_domain(union_spec_ordered(&union, union_spec)?.as_ref())?;
         for (k, (given, built)) in loops_of(&ordered).zip(&union.loops).enumerate() {
-            for (c, at, _) in locate(given, built, k, &frame)? {
+            for (c, at, _) in locate(given, built, k)? {
                 curves[c].union = Some(at);
             }
         }
@@ -194,7 +195,7 @@ type Located = (usize, CurveOnLoop, (usize, usize));
 /// Where each curve of the chain `given` runs along `built` (loop `loop_id` of its domain,
 /// in the local frame, perhaps turned around to put the domain on its left), and which of its
 /// pieces it covers.
-fn locate(given: &LoopSpec, built: &Loop, loop_id: usize, frame: &Frame) -> Result<Vec<Located>> {
+fn locate(given: &LoopSpec, built: &Loop, loop_id: usize) -> Result<Vec<Located>> {
     let LoopSpec::Chain(chain) = given else {
         return Ok(Vec::new());
     };
@@ -209,7 +210,7 @@ fn locate(given: &LoopSpec, built: &Loop, loop_id: usize, frame: &Frame) -> Resu
     }
     // Turning a loop around keeps its start; its first piece is then the chain's last one,
     // backwards: tell them apart by the middle of the first piece.
-    let mid = |c: &Curve| frame.to_local(c.point(0.5));
+    let mid = |c: &Curve| c.point(0.5);
     let first_mid = mid(&pieces[0][0]);
     let last_mid = pieces[pieces.len() - 1].last().map_or(first_mid, mid);
     let built_mid = built.curves[0].point(0.5);
