@@ -233,3 +233,83 @@ def test_cli_meshes_the_laminate_and_prints_its_regions(tmp_path: Path, kind: st
         assert re.search(r"\d+ elements, eps_t [\d.]+, eps_g [\d.]+, scaled Jacobian min [\d.]+, valid True", line), line
     m = meshio.read(out)
     assert set(PLIES) <= set(m.field_data)
+
+
+@pytest.fixture(scope="module", params=["all-quad", "quad-dominant"])
+def weld(request) -> squarepack.Result:
+    """A plate with an embedded weld line, an embedded arc and two sensor points."""
+    return squarepack.mesh(squarepack.load_case(str(case_file("plate_weld"))), mesh=request.param)
+
+
+def test_embedded_curves_and_points_are_edges_and_nodes(weld: squarepack.Result) -> None:
+    assert weld.report["valid"], weld.report["problems"]
+    edges, curve = weld.curve_edges()
+    names = weld.curve_names
+    # The weld line, (0.3, 0.3) to (1.1, 0.55): every node of its edges on it, its edges its
+    # length, and each edge has an element on either side.
+    a, b = np.array([0.3, 0.3]), np.array([1.1, 0.55])
+    line = edges[curve == names.index("weld")]
+    p = weld.points[:, :2]
+    d = b - a
+    off = np.abs(d[0] * (p[line.ravel(), 1] - a[1]) - d[1] * (p[line.ravel(), 0] - a[0])) / np.hypot(*d)
+    assert off.max() <= 2e-9
+    length = np.hypot(*(p[line[:, 1]] - p[line[:, 0]]).T).sum()
+    assert length == pytest.approx(np.hypot(*d), rel=1e-9)
+    users = _edge_elements(weld)
+    assert all(len(users[(min(e), max(e))]) == 2 for e in map(tuple, line.tolist()))
+    # The sensors are nodes, where they were asked for, and groups of their own.
+    assert set(weld.embedded_points) == {"sensor_a", "sensor_b"}
+    for name, at in (("sensor_a", [0.5, 0.8]), ("sensor_b", [1.75, 0.15])):
+        node = weld.embedded_points[name]
+        assert p[node] == pytest.approx(at, abs=1e-9)
+        assert any(node in el for el in _elements(weld))
+    mesh = weld.to_meshio()
+    assert list(mesh.point_sets["sensor_a"]) == [weld.embedded_points["sensor_a"]]
+    assert {"weld", "ply_drop"} <= set(mesh.field_data)
+
+
+def test_embedded_point_node_set_in_abaqus(tmp_path: Path, weld: squarepack.Result) -> None:
+    path = tmp_path / "weld.inp"
+    weld.write(str(path))
+    text = path.read_text()
+    block = re.search(r"\*NSET, *NSET=sensor_b\s*\n([^*]*)", text, re.IGNORECASE)
+    assert block, "no node set for sensor_b"
+    nodes = [int(x) for x in re.findall(r"\d+", block.group(1))]
+    assert nodes == [weld.embedded_points["sensor_b"] + 1]
+
+
+def test_two_materials_analysis_runs_with_scikit_fem() -> None:
+    """The example: one material gives the exact end displacement of plane-stress tension,
+    a 10× stiffer inclusion a smaller one."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "two_materials", Path(__file__).resolve().parent.parent / "examples" / "two_materials_skfem.py"
+    )
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    result = squarepack.mesh(squarepack.load_case(str(example.CASE)))
+    same = example.analyse(result, {"matrix": 1.0, "inclusion": 1.0}, 0.0, 0.01)
+    stiff = example.analyse(result, {"matrix": 1.0, "inclusion": 10.0}, 0.3, 0.01)
+    assert same == pytest.approx(0.02, rel=1e-6)
+    assert 0.015 < stiff < 0.0199
+
+
+def test_abaqus_has_an_element_face_surface_per_curve(tmp_path: Path, all_quad: squarepack.Result) -> None:
+    """Each named curve is a *SURFACE of the element faces along it: one face per boundary
+    edge, two (one per ply) per interface edge, each face's nodes the edge's."""
+    path = tmp_path / "laminate.inp"
+    all_quad.write(str(path))
+    text = path.read_text()
+    edges, curve = all_quad.curve_edges()
+    quads = all_quad.quads
+    for i, name in enumerate(all_quad.curve_names):
+        block = re.search(rf"\*SURFACE, NAME={re.escape(name)}, TYPE=ELEMENT\n((?:\d+, S\d\n)+)", text)
+        assert block, f"no surface for {name}"
+        faces = [tuple(map(int, re.findall(r"\d+", line))) for line in block.group(1).splitlines()]
+        sides = 2 if len(_curve_regions()[name]) == 2 else 1
+        assert len(faces) == sides * int((curve == i).sum()), name
+        on_curve = {tuple(sorted(e)) for e in edges[curve == i].tolist()}
+        for element, face in faces:
+            q = quads[element - 1]
+            assert tuple(sorted((int(q[face - 1]), int(q[face % 4])))) in on_curve

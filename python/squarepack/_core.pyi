@@ -136,6 +136,12 @@ class MeshResult:
         or embedded — (e, 2), and the index into `curve_names` of each, (e,) (empty for a case
         of one face)."""
     @property
+    def point_names(self) -> list[str]:
+        """The embedded points' names, in case order (empty without any)."""
+    @property
+    def point_nodes(self) -> np.ndarray:
+        """The mesh node at each embedded point, (p,) int64."""
+    @property
     def region_reports_json(self) -> list[str]:
         """Each region's quality report as JSON text, in `region_names` order (empty for a
         case of one face)."""

@@ -28,7 +28,7 @@ import re
 from collections.abc import Sequence
 from importlib.util import find_spec
 from pathlib import Path
-from typing import IO
+from typing import IO, Optional
 
 import meshio
 import numpy as np
@@ -75,6 +75,7 @@ def to_meshio(
     node_loop: np.ndarray,
     element_region: np.ndarray | None = None,
     region_names: Sequence[str] = (),
+    point_groups: Optional[dict[str, int]] = None,
 ) -> meshio.Mesh:
     """A meshio mesh with the boundary loops as named groups.
 
@@ -92,7 +93,8 @@ def to_meshio(
     "domain", and the "loops" are its named curves: ``boundary_edges`` every mesh edge along
     a curve (interfaces between regions included) and each curve's node set the nodes of its
     edges (a node where curves meet is in each), since one ``node_loop`` per node cannot say
-    that. The elements keep their order.
+    that. The elements keep their order. ``point_groups`` (name → node, the embedded points)
+    become node sets of one node each.
     """
     pts = np.asarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] not in (2, 3):
@@ -186,6 +188,12 @@ def to_meshio(
         point_sets = {name: np.unique(e[loop_of_edge == i]) for i, name in enumerate(names)}
     else:
         point_sets = {name: np.flatnonzero(loops == i) for i, name in enumerate(names)}
+    for name, node in (point_groups or {}).items():
+        if name in point_sets or name in cell_sets or not name:
+            raise ValueError(f"point group {name!r} is empty or the name of another group")
+        if not 0 <= int(node) < n:
+            raise ValueError(f"point group {name!r} names node {node}, outside 0..{n - 1}")
+        point_sets[name] = np.array([int(node)], dtype=np.int64)
     pts3 = np.column_stack([pts[:, :2], np.zeros(n)]) if pts.shape[1] == 2 else pts.copy()
     return meshio.Mesh(
         pts3,
@@ -474,8 +482,9 @@ _ABAQUS_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_\-.]{0,79}$")
 
 
 def _write_inp(mesh: meshio.Mesh, path: Path, element_types: dict[str, str]) -> None:
-    """Abaqus input: nodes (x, y), plane elements, an element set per 2D cell set and a node
-    set per point set (the boundary loops)."""
+    """Abaqus input: nodes (x, y), plane elements, an element set per 2D cell set, a node
+    set per point set (the boundary loops, named curves and embedded points) and an
+    element-face surface per group of line cells."""
     # meshio's own bookkeeping sets (e.g. gmsh:bounding_entities from a .msh) are not groups.
     cell_sets = {k: v for k, v in mesh.cell_sets.items() if not k.startswith("gmsh:")}
     point_sets = {k: v for k, v in mesh.point_sets.items() if not k.startswith("gmsh:")}
@@ -528,6 +537,36 @@ def _write_inp(mesh: meshio.Mesh, path: Path, element_types: dict[str, str]) -> 
             if len(nodes):
                 fh.write(f"*NSET, NSET={name}\n")
                 _write_id_list(fh, nodes + 1)
+        _write_surfaces(fh, mesh, cell_sets, block_first)
+
+
+def _write_surfaces(
+    fh: IO[str], mesh: meshio.Mesh, cell_sets: dict, block_first: list[int | None]
+) -> None:
+    """An element-face surface (``*SURFACE, TYPE=ELEMENT``) per group of line cells (a boundary
+    loop or named curve): the faces of the elements along its edges, Abaqus numbering (S1 from
+    node 1 to 2, S2 from 2 to 3, ...); along a curve between two regions, both sides' faces."""
+    face_of: dict[tuple[int, int], list[tuple[int, int]]] = {}
+    for cb, start in zip(mesh.cells, block_first, strict=True):
+        if start is None:
+            continue
+        data = np.asarray(cb.data, dtype=np.int64)
+        width = data.shape[1] if data.ndim == 2 else 0
+        for e, nodes in enumerate(data.tolist()):
+            for k in range(width):
+                a, b = nodes[k], nodes[(k + 1) % width]
+                face_of.setdefault((min(a, b), max(a, b)), []).append((start + e, k + 1))
+    for name, per_block in cell_sets.items():
+        faces: list[tuple[int, int]] = []
+        for cb, idx, start in zip(mesh.cells, per_block, block_first, strict=True):
+            if start is not None or cb.type != "line" or not len(idx):
+                continue
+            for a, b in np.asarray(cb.data, dtype=np.int64)[np.asarray(idx, dtype=np.int64)].tolist():
+                faces.extend(face_of.get((min(a, b), max(a, b)), []))
+        if faces:
+            fh.write(f"*SURFACE, NAME={name}, TYPE=ELEMENT\n")
+            for element, face in sorted(set(faces)):
+                fh.write(f"{element}, S{face}\n")
 
 
 def _write_id_list(fh: IO[str], ids: np.ndarray) -> None:

@@ -247,6 +247,11 @@ class Result:
         embedded curves. Empty for a case of one face (see :meth:`boundary_edges`)."""
         return self._core.curve_edges()
 
+    @property
+    def embedded_points(self) -> dict[str, int]:
+        """The embedded points of a case of regions: name → the mesh node there."""
+        return {name: int(node) for name, node in zip(self._core.point_names, self._core.point_nodes)}
+
     @functools.cached_property
     def region_reports(self) -> list[dict[str, Any]]:
         """Each region's quality report (the measures of :attr:`report`, over the region's
@@ -284,6 +289,7 @@ class Result:
             return to_meshio(
                 self.points, self.quads, self.triangles, edges, edge_curve, self.curve_names,
                 self.node_loop, element_region=self.element_region, region_names=self.region_names,
+                point_groups=self.embedded_points,
             )
         edges, edge_loop = self.boundary_edges()
         return to_meshio(self.points, self.quads, self.triangles, edges, edge_loop, self.loop_names, self.node_loop)

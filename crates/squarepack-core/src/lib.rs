@@ -95,8 +95,8 @@ pub use fields::{
     SizeField, MAX_GRID_NODES, NODES_PER_SPACING,
 };
 pub use geometry::{
-    parse_svg_loop, BoundaryPoint, Curve, CurveOnLoop, CurveShape, Domain, Face, Frame, Loop,
-    NamedCurve, Regions, CORNER_ANGLE,
+    parse_svg_loop, BoundaryPoint, Curve, CurveOnLoop, CurveShape, Domain, EmbeddedPoint, Face,
+    Frame, Loop, NamedCurve, Regions, CORNER_ANGLE,
 };
 pub use merge::{is_mergeable_quad, merge_triangles, QuadDominant, MAX_QUAD_CORNER_ANGLE_DEG};
 pub use packing::{
@@ -110,4 +110,4 @@ pub use quality::{
 };
 pub use smooth::smooth_interior;
 pub use split::{split_all_quad, split_all_quad_along};
-pub use triangulate::{triangulate, Triangulation, NONE as NO_TWIN};
+pub use triangulate::{triangulate, triangulate_with_chains, Triangulation, NONE as NO_TWIN};

@@ -35,11 +35,36 @@ type Cdt = ConstrainedDelaunayTriangulation<Point2<f64>>;
 /// hole. Every message names the loop and segment or the node, so the caller can fix the
 /// placement upstream.
 pub fn triangulate(points: &[Point], loops: &[Vec<u32>]) -> Result<Triangulation> {
+    triangulate_with_chains(points, loops, &[])
+}
+
+/// [`triangulate`] with `chains` too: node paths inside the domain (an embedded curve; a
+/// closed one repeats its first node at its end) whose consecutive pairs are constraint
+/// segments as well, so they become edges of the triangulation. Unlike the loops, crossing
+/// one does not leave the domain.
+pub fn triangulate_with_chains(
+    points: &[Point],
+    loops: &[Vec<u32>],
+    chains: &[Vec<u32>],
+) -> Result<Triangulation> {
     validate_input(points, loops)?;
-    let segments: Vec<[usize; 2]> = loops
+    let mut segments: Vec<[usize; 2]> = loops
         .iter()
         .flat_map(|lp| (0..lp.len()).map(|j| [lp[j] as usize, lp[(j + 1) % lp.len()] as usize]))
         .collect();
+    let loop_segments: std::collections::HashSet<(usize, usize)> = segments
+        .iter()
+        .map(|&[a, b]| (a.min(b), a.max(b)))
+        .collect();
+    for c in chains {
+        if let Some(&v) = c.iter().find(|&&v| v as usize >= points.len()) {
+            return Err(Error::input(format!(
+                "embedded chain: node {v} does not exist ({} nodes)",
+                points.len()
+            )));
+        }
+        segments.extend(c.windows(2).map(|w| [w[0] as usize, w[1] as usize]));
+    }
     let vertices: Vec<Point2<f64>> = points.iter().map(|p| Point2::new(p[0], p[1])).collect();
 
     // Duplicates were rejected above, so spade keeps every vertex at its input index and
@@ -77,7 +102,24 @@ pub fn triangulate(points: &[Point], loops: &[Vec<u32>]) -> Result<Triangulation
         )));
     }
     check_segments_present(&cdt, loops)?;
-    let inside = classify_faces(&cdt);
+    for c in chains {
+        for w in c.windows(2) {
+            let edge = cdt.get_edge_from_neighbors(
+                FixedVertexHandle::from_index(w[0] as usize),
+                FixedVertexHandle::from_index(w[1] as usize),
+            );
+            if !edge.is_some_and(|e| e.is_constraint_edge()) {
+                return Err(Error::mesh(format!(
+                    "embedded chain segment (nodes {}–{}) is split: another node lies on it",
+                    w[0], w[1]
+                )));
+            }
+        }
+    }
+    // Without chains every constraint is a loop's (and the lookup is skipped).
+    let on_loop =
+        |a: usize, b: usize| chains.is_empty() || loop_segments.contains(&(a.min(b), a.max(b)));
+    let inside = classify_faces(&cdt, &on_loop);
     let tri = extract(&cdt, &inside);
     check_all_nodes_used(points, &tri)?;
     Ok(tri)
@@ -198,7 +240,7 @@ fn check_segments_present(cdt: &Cdt, loops: &[Vec<u32>]) -> Result<()> {
 /// Inside/outside of every face (indexed like spade's faces, 0 = outer face): a flood fill from
 /// the outer face whose parity flips across each constraint, so nested loops alternate between
 /// domain and hole whatever their orientation.
-fn classify_faces(cdt: &Cdt) -> Vec<bool> {
+fn classify_faces(cdt: &Cdt, on_loop: &dyn Fn(usize, usize) -> bool) -> Vec<bool> {
     const UNSEEN: u8 = 2;
     let outer = cdt.outer_face().fix().index();
     // Neighbours as plain indices: spade hands out inner-face handles only by iteration.
@@ -208,9 +250,11 @@ fn classify_faces(cdt: &Cdt) -> Vec<bool> {
         let f = face.fix().index();
         for (k, e) in face.adjacent_edges().iter().enumerate() {
             let other = e.rev().face().fix().index();
-            nbr[f][k] = (other, e.is_constraint_edge());
+            let boundary =
+                e.is_constraint_edge() && on_loop(e.from().fix().index(), e.to().fix().index());
+            nbr[f][k] = (other, boundary);
             if other == outer {
-                stack.push((f, e.is_constraint_edge() as u8));
+                stack.push((f, boundary as u8));
             }
         }
     }

@@ -110,6 +110,10 @@ fn check_regions(name: &str, kind: MeshKind) -> MeshResult {
         let mut regions: Vec<u32> = by.iter().map(|x| x.1).collect();
         regions.sort_unstable();
         let mut expected = sides[c as usize].clone();
+        if spec.embedded_curves.contains(&(c as usize)) {
+            // Inside one region: an element of it on each side.
+            expected = vec![by[0].1; 2];
+        }
         expected.sort_unstable();
         assert_eq!(
             regions, expected,
@@ -183,6 +187,60 @@ fn plate_with_an_inclusion_conforms_along_the_circle() {
 fn six_regions_sharing_arcs_conform() {
     for kind in [MeshKind::AllQuad, MeshKind::QuadDominant] {
         check_regions("rotor_stator", kind);
+    }
+}
+
+#[test]
+fn embedded_curves_are_edges_and_embedded_points_nodes() {
+    for kind in [MeshKind::AllQuad, MeshKind::QuadDominant] {
+        let r = check_regions("plate_weld", kind);
+        let out = r.regions.as_ref().unwrap();
+        // The weld runs from (0.3, 0.3) to (1.1, 0.55): its edges' nodes lie on it, and its
+        // edges add up to its length.
+        let weld = out.curve_names.iter().position(|n| n == "weld").unwrap() as u32;
+        let (a, b) = ([0.3f64, 0.3f64], [1.1f64, 0.55f64]);
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        let mut total = 0.0;
+        for &([p, q], c) in &out.curve_edges {
+            if c != weld {
+                continue;
+            }
+            let (p, q) = (r.mesh.points[p as usize], r.mesh.points[q as usize]);
+            for v in [p, q] {
+                let off =
+                    ((b[0] - a[0]) * (v[1] - a[1]) - (b[1] - a[1]) * (v[0] - a[0])).abs() / len;
+                assert!(
+                    off <= 2e-9,
+                    "{kind:?}: weld node {v:?} is {off} off the weld"
+                );
+            }
+            total += (q[0] - p[0]).hypot(q[1] - p[1]);
+        }
+        assert!(
+            (total - len).abs() <= 1e-9,
+            "{kind:?}: weld edges add up to {total}, not {len}"
+        );
+        // The sensors are nodes of elements, where they were asked for.
+        let used: std::collections::HashSet<u32> = r
+            .mesh
+            .quads
+            .iter()
+            .flatten()
+            .chain(r.mesh.triangles.iter().flatten())
+            .copied()
+            .collect();
+        let given = [("sensor_a", [0.5, 0.8]), ("sensor_b", [1.75, 0.15])];
+        assert_eq!(out.point_names.len(), 2);
+        for (name, at) in given {
+            let k = out.point_names.iter().position(|n| n == name).unwrap();
+            let v = out.point_nodes[k];
+            let p = r.mesh.points[v as usize];
+            assert!(
+                (p[0] - at[0]).abs() <= 1e-9 && (p[1] - at[1]).abs() <= 1e-9,
+                "{name} at {p:?}"
+            );
+            assert!(used.contains(&v), "{name} is not a node of any element");
+        }
     }
 }
 
@@ -316,12 +374,30 @@ fn bad_regions_are_refused_with_one_clear_line() {
             "regions[0].direction.vector_expr: the vector is (0, 0) everywhere",
         ),
         (
-            case_of(
-                &format!("{ONE_SQUARE}, \"weld\": {{\"polyline\": [[0.2,0.5],[0.8,0.5]]}}"),
-                r#"{"name": "left", "outer": ["a", "b", "c", "d"]}], "embedded": {"curves": ["weld"]}, "x": [0"#,
-            )
-            .replace(r#", "x": [0]"#, ""),
-            "embedded curves and points are read but not meshed yet",
+            embedded(r#""curves": ["weld"]"#, r#"[[0.5,0.5],[1.5,0.5]]"#),
+            "embedded curve 'weld' is not inside one region",
+        ),
+        (
+            embedded(r#""points": {"probe": [2, 2]}"#, r#"[[0.2,0.5],[0.8,0.5]]"#),
+            "embedded point 'probe' at (2, 2) is not inside a region",
+        ),
+        (
+            embedded(
+                r#""points": {"probe": [1, 0.5]}"#,
+                r#"[[0.2,0.5],[0.8,0.5]]"#,
+            ),
+            "embedded point 'probe' at (1, 0.5) is not inside a region (or lies on a curve)",
+        ),
+        (
+            embedded(
+                r#""points": {"probe": [0.5, 0.5]}"#,
+                r#"[[0.2,0.5],[0.8,0.5]]"#,
+            ),
+            "embedded point 'probe' lies on embedded curve 'weld'",
+        ),
+        (
+            embedded(r#""curves": ["-weld"]"#, r#"[[0.2,0.5],[0.8,0.5]]"#),
+            "an embedded curve has no direction",
         ),
     ];
     for (json, expected) in cases {
@@ -330,4 +406,21 @@ fn bad_regions_are_refused_with_one_clear_line() {
         assert!(msg.starts_with("bad.json: "), "names the file: {msg}");
         assert!(!msg.contains('\n'), "one line: {msg}");
     }
+}
+
+/// The unit square with a curve "weld" through the points `weld`, and `embedded` as the
+/// inside of the case's "embedded" object (the weld is embedded unless that says otherwise).
+fn embedded(embedded: &str, weld: &str) -> String {
+    let embedded = if embedded.contains("curves") {
+        embedded.to_string()
+    } else {
+        format!(r#""curves": ["weld"], {embedded}"#)
+    };
+    format!(
+        r#"{{"format": "squarepack-case/2",
+            "curves": {{{ONE_SQUARE}, "weld": {{"polyline": {weld}}}}},
+            "regions": [{{"name": "plate", "outer": ["a", "b", "c", "d"]}}],
+            "embedded": {{{embedded}}},
+            "size": 0.1, "direction": {{"angle": 0}}}}"#
+    )
 }

@@ -29,18 +29,43 @@ impl PyResult_ {
     fn triangles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i64>> {
         index_array(py, &self.inner.mesh.triangles)
     }
-    /// Loop index of each node (−1 inside).
+    /// Loop index of each node (−1 inside); for a case of regions, the named curve's (an
+    /// embedded point's node is inside: −1).
     #[getter]
     fn node_loop<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        let curves = self
+            .inner
+            .regions
+            .as_ref()
+            .map_or(u32::MAX, |r| r.curve_names.len() as u32);
         PyArray1::from_vec(
             py,
             self.inner
                 .mesh
                 .boundary
                 .iter()
-                .map(|b| b.map_or(-1, |b| b.loop_id as i64))
+                .map(|b| {
+                    b.filter(|b| b.loop_id < curves)
+                        .map_or(-1, |b| b.loop_id as i64)
+                })
                 .collect(),
         )
+    }
+    /// The embedded points' names (empty without any).
+    #[getter]
+    fn point_names(&self) -> Vec<String> {
+        self.inner
+            .regions
+            .as_ref()
+            .map_or_else(Vec::new, |r| r.point_names.clone())
+    }
+    /// The mesh node at each embedded point.
+    #[getter]
+    fn point_nodes<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        let v = self.inner.regions.as_ref().map_or_else(Vec::new, |r| {
+            r.point_nodes.iter().map(|&n| i64::from(n)).collect()
+        });
+        PyArray1::from_vec(py, v)
     }
     /// Arc length along its loop of each boundary node (NaN inside).
     #[getter]

@@ -8,13 +8,13 @@ pub mod domain;
 pub mod frame;
 mod index;
 pub mod regions;
-mod spec;
+pub(crate) mod spec;
 pub mod svg;
 mod validate;
 
 pub use curve::{Curve, CurveShape};
 pub use domain::{BoundaryPoint, Domain, Loop};
 pub use frame::Frame;
-pub use regions::{CurveOnLoop, Face, NamedCurve, Regions};
+pub use regions::{CurveOnLoop, EmbeddedPoint, Face, NamedCurve, Regions};
 pub use spec::CORNER_ANGLE;
 pub use svg::parse_svg_loop;

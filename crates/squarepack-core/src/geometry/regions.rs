@@ -13,6 +13,12 @@ use crate::vec2::{cross, dot};
 /// overlap or leave a gap (the exact areas of the same curves agree to round-off).
 const AREA_REL: f64 = 1e-9;
 
+/// An embedded curve or point closer than this to a region's boundary (relative to the union's
+/// diagonal) is on it, not inside.
+const EMBEDDED_CLEARANCE_REL: f64 = 1e-9;
+/// Points per piece at which an embedded curve is checked to lie inside its region.
+const EMBEDDED_SAMPLES: usize = 32;
+
 /// One region: its name and its domain (outer loop and holes, in the union's frame).
 #[derive(Clone, Debug)]
 pub struct Face {
@@ -58,6 +64,29 @@ pub struct NamedCurve {
     pub faces: Vec<(usize, CurveOnLoop)>,
     /// Where it runs along the union's boundary (a curve one region uses), if it does.
     pub union: Option<CurveOnLoop>,
+    /// For an embedded curve: the region it lies in.
+    pub embedded_in: Option<usize>,
+}
+
+impl NamedCurve {
+    /// The regions beside it: those whose loops use it, or the one it is embedded in.
+    pub fn sides(&self) -> Vec<usize> {
+        match self.embedded_in {
+            Some(f) => vec![f],
+            None => self.faces.iter().map(|&(f, _)| f).collect(),
+        }
+    }
+}
+
+/// A named point that must be a mesh node, in the local frame, and the region it lies in.
+#[derive(Clone, Debug)]
+pub struct EmbeddedPoint {
+    /// Its name (its output group).
+    pub name: String,
+    /// Where it is, in the local frame.
+    pub point: Point,
+    /// The region it lies in.
+    pub face: usize,
 }
 
 /// Every region, the union they make, and the named curves.
@@ -70,6 +99,8 @@ pub struct Regions {
     pub faces: Vec<Face>,
     /// The named curves in case order.
     pub curves: Vec<NamedCurve>,
+    /// The embedded points in case order.
+    pub points: Vec<EmbeddedPoint>,
 }
 
 impl Regions {
@@ -96,6 +127,7 @@ impl Regions {
                 closed: c.is_closed(),
                 faces: Vec::new(),
                 union: None,
+                embedded_in: None,
             });
         }
         for (f, r) in spec.regions.iter().enumerate() {
@@ -130,6 +162,72 @@ impl Regions {
                 }
             }
         }
+        let (lo, hi) = union.bbox();
+        let clearance = EMBEDDED_CLEARANCE_REL * dist2(lo, hi).sqrt();
+        // Strictly inside one region, clear of its boundary.
+        let region_of = |p: Point| {
+            faces
+                .iter()
+                .position(|f| f.domain.contains(p) && f.domain.distance_to_boundary(p) > clearance)
+        };
+        for &c in &spec.embedded_curves {
+            let (name, cs) = &spec.curves[c];
+            let local = frame.local_curve(cs)?;
+            let pieces = crate::geometry::spec::named_curve_pieces(&local)
+                .map_err(|e| e.context(&format!("curve '{name}'")))?;
+            let samples: Vec<Point> = pieces
+                .iter()
+                .flat_map(|p| {
+                    (0..=EMBEDDED_SAMPLES).map(move |k| p.point(k as f64 / EMBEDDED_SAMPLES as f64))
+                })
+                .collect();
+            let inside: Vec<Option<usize>> = samples.iter().map(|&p| region_of(p)).collect();
+            let f = match inside[0] {
+                Some(f) if inside.iter().all(|&g| g == Some(f)) => f,
+                _ => {
+                    return Err(Error::input(format!(
+                        "embedded curve '{name}' is not inside one region: it leaves its region, \
+                         crosses or touches a curve of the regions"
+                    )))
+                }
+            };
+            let whole = Loop::new(name.clone(), pieces, Vec::new());
+            let at = CurveOnLoop {
+                loop_id: 0,
+                start: 0.0,
+                length: whole.length(),
+                forward: true,
+            };
+            curves[c].path = stretch(&whole, &at, (0, whole.curves.len()), cs, name);
+            curves[c].embedded_in = Some(f);
+        }
+        let mut points = Vec::with_capacity(spec.embedded_points.len());
+        for (name, p) in &spec.embedded_points {
+            let local = frame.to_local(*p);
+            let Some(face) = region_of(local) else {
+                return Err(Error::input(format!(
+                    "embedded point '{name}' at ({}, {}) is not inside a region (or lies on a curve)",
+                    p[0], p[1]
+                )));
+            };
+            if let Some(c) = curves.iter().find(|c| {
+                c.embedded_in.is_some()
+                    && c.path
+                        .curves
+                        .iter()
+                        .any(|piece| piece.closest(local).1 <= clearance)
+            }) {
+                return Err(Error::input(format!(
+                    "embedded point '{name}' lies on embedded curve '{}'; a node is there anyway",
+                    c.name
+                )));
+            }
+            points.push(EmbeddedPoint {
+                name: name.clone(),
+                point: local,
+                face,
+            });
+        }
         let sum: f64 = faces.iter().map(|f| f.domain.area()).sum();
         let whole = union.area();
         if (sum - whole).abs() > AREA_REL * whole.abs() {
@@ -151,6 +249,7 @@ impl Regions {
             union,
             faces,
             curves,
+            points,
         })
     }
 }

@@ -75,6 +75,10 @@ pub struct RegionsOutput {
     pub curve_edges: Vec<([u32; 2], u32)>,
     /// The quality of each region's elements against its own domain and fields.
     pub reports: Vec<QualityReport>,
+    /// The embedded points, in case order.
+    pub point_names: Vec<String>,
+    /// The mesh node at each embedded point.
+    pub point_nodes: Vec<u32>,
 }
 
 /// Where a warm start comes from.

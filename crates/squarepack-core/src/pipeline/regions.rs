@@ -21,7 +21,7 @@ use crate::progress::Progress;
 use crate::quality::{report, QualityReport, Reference};
 use crate::smooth::smooth_interior;
 use crate::split::split_all_quad_along;
-use crate::triangulate::{triangulate, Triangulation, NONE};
+use crate::triangulate::{triangulate_with_chains, Triangulation, NONE};
 use crate::vec2::dist;
 use std::collections::HashMap;
 use std::time::Instant;
@@ -62,12 +62,6 @@ pub(super) fn generate_regions(
         }
     };
     progress.stage("fields");
-    if !spec.embedded_curves.is_empty() || !spec.embedded_points.is_empty() {
-        return Err(case.locate(Error::input(
-            "embedded: embedded curves and points are read but not meshed yet; remove \
-             'embedded' from the case (or mesh without them)",
-        )));
-    }
     let regions = Regions::build(spec, &case.domain).map_err(|e| case.locate(e))?;
     let kind = params.mesh.unwrap_or(case.mesh);
     let factor = kind.spacing_factor();
@@ -95,7 +89,8 @@ pub(super) fn generate_regions(
     let mut triangles: Vec<([u32; 3], u32)> = Vec::new();
     for (f, face) in regions.faces.iter().enumerate() {
         let label = format!("region '{}'", face.name);
-        let (cells, ids) = face_boundary(&regions, f, &nodes).map_err(|e| e.context(&label))?;
+        let (cells, ids, chains) =
+            face_boundary(&regions, f, &nodes).map_err(|e| e.context(&label))?;
         let (p, s) = pack_face(
             &face.domain,
             &fields[f],
@@ -107,10 +102,17 @@ pub(super) fn generate_regions(
             cells,
         )
         .map_err(|e| regions.union.frame.user_error(e.context(&label)))?;
-        let tri = triangulate(&p.points, &p.loops)
+        let tri = triangulate_with_chains(&p.points, &p.loops, &chains)
             .map_err(|e| regions.union.frame.user_error(e.context(&label)))?;
         let angle = |q: Point| fields[f].angle_at(q);
-        let qd = merge_triangles(&p.points, &tri, &angle, params.merge.resolve(kind));
+        // The merge never joins two triangles across an embedded curve: it sees its
+        // segments as boundary.
+        let qd = merge_triangles(
+            &p.points,
+            &cut_along(&tri, &chains),
+            &angle,
+            params.merge.resolve(kind),
+        );
         // Face nodes after the boundary ones get new ids; boundary ones are the curves'.
         let mut global: Vec<u32> = ids;
         for i in global.len()..p.points.len() {
@@ -289,6 +291,10 @@ pub(super) fn generate_regions(
             curve_names: regions.curves.iter().map(|c| c.name.clone()).collect(),
             curve_edges,
             reports,
+            point_names: regions.points.iter().map(|p| p.name.clone()).collect(),
+            point_nodes: (0..regions.points.len())
+                .map(|k| (nodes.points.len() - regions.points.len() + k) as u32)
+                .collect(),
         }),
     })
 }
@@ -406,7 +412,8 @@ fn pack_curves(regions: &Regions, fields: &[Fields], factor: f64) -> Result<Curv
     };
     let mut vertex_at: Vec<Option<OnCurve>> = Vec::new();
     for (c, curve) in regions.curves.iter().enumerate() {
-        if curve.faces.is_empty() {
+        let sides = curve.sides();
+        if sides.is_empty() {
             nodes.chains.push(Vec::new());
             continue;
         }
@@ -414,12 +421,9 @@ fn pack_curves(regions: &Regions, fields: &[Fields], factor: f64) -> Result<Curv
         let spacing = |u: f64| {
             let p = curve_point(curve, u);
             let t = path.tangent_at(u.min(path.length() * (1.0 - 1e-12)));
-            curve
-                .faces
+            sides
                 .iter()
-                .map(|&(f, _)| {
-                    factor * fields[f].size_at(p) / crossing_cosine(t, fields[f].angle_at(p))
-                })
+                .map(|&f| factor * fields[f].size_at(p) / crossing_cosine(t, fields[f].angle_at(p)))
                 .fold(f64::INFINITY, f64::min)
         };
         let positions = pack_curve_positions(path, curve.closed, &spacing);
@@ -449,6 +453,20 @@ fn pack_curves(regions: &Regions, fields: &[Fields], factor: f64) -> Result<Curv
             nodes.at[i] = *v;
         }
     }
+    // Embedded points: nodes of their own, marked past the curves.
+    for (k, p) in regions.points.iter().enumerate() {
+        if let Some(i) = (0..nodes.points.len()).find(|&i| dist(nodes.points[i], p.point) <= tol) {
+            return Err(Error::input(format!(
+                "embedded point '{}' lies on curve '{}'",
+                p.name, regions.curves[nodes.at[i].curve as usize].name
+            )));
+        }
+        nodes.points.push(p.point);
+        nodes.at.push(OnCurve {
+            curve: (regions.curves.len() + k) as u32,
+            u: 0.0,
+        });
+    }
     Ok(nodes)
 }
 
@@ -469,6 +487,26 @@ fn curve_midpoint(curve: &NamedCurve, ua: f64, ub: f64) -> f64 {
     } else {
         0.5 * (ua + ub)
     }
+}
+
+/// `tri` with the twins across the chains' segments cut, as if they were boundary.
+fn cut_along(tri: &Triangulation, chains: &[Vec<u32>]) -> Triangulation {
+    if chains.is_empty() {
+        return tri.clone();
+    }
+    let on_chain: std::collections::HashSet<u64> = chains
+        .iter()
+        .flat_map(|c| c.windows(2).map(|w| edge_key(w[0], w[1])))
+        .collect();
+    let mut cut = tri.clone();
+    for (t, tr) in tri.triangles.iter().enumerate() {
+        for k in 0..3 {
+            if on_chain.contains(&edge_key(tr[k], tr[(k + 1) % 3])) {
+                cut.halfedges[3 * t + k] = NONE;
+            }
+        }
+    }
+    cut
 }
 
 fn edge_key(a: u32, b: u32) -> u64 {
@@ -493,13 +531,13 @@ fn curve_segments(regions: &Regions, nodes: &CurveNodes) -> HashMap<u64, (u32, f
     out
 }
 
-/// The boundary cells of region `f`: the curve nodes around each of its loops, in loop order,
-/// and their ids among all nodes.
-fn face_boundary(
-    regions: &Regions,
-    f: usize,
-    nodes: &CurveNodes,
-) -> Result<(BoundaryCells, Vec<u32>)> {
+/// A region's fixed cells, their ids among all nodes, and its embedded curves as chains of
+/// those cells.
+type FaceCells = (BoundaryCells, Vec<u32>, Vec<Vec<u32>>);
+
+/// The fixed cells of region `f`: the curve nodes around each of its loops, in loop order,
+/// then the nodes of the curves and points embedded in it.
+fn face_boundary(regions: &Regions, f: usize, nodes: &CurveNodes) -> Result<FaceCells> {
     let face = &regions.faces[f];
     let mut cells = BoundaryCells::default();
     let mut ids = Vec::new();
@@ -542,7 +580,41 @@ fn face_boundary(
         }
         cells.loops.push(loop_ids);
     }
-    Ok((cells, ids))
+    // Embedded curves and points of this region: fixed cells inside it, not on a loop.
+    let mut chains = Vec::new();
+    let extra = face.domain.loops.len() as u32;
+    let mut local_of = HashMap::new();
+    let mut fix = |id: u32, cells: &mut BoundaryCells, ids: &mut Vec<u32>| -> u32 {
+        *local_of.entry(id).or_insert_with(|| {
+            cells.points.push(nodes.points[id as usize]);
+            cells.pos.push(BoundaryPos {
+                loop_id: extra + nodes.at[id as usize].curve,
+                s: 0.0,
+            });
+            ids.push(id);
+            (cells.points.len() - 1) as u32
+        })
+    };
+    for (c, curve) in regions.curves.iter().enumerate() {
+        if curve.embedded_in != Some(f) {
+            continue;
+        }
+        let mut chain: Vec<u32> = nodes.chains[c]
+            .iter()
+            .map(|&id| fix(id, &mut cells, &mut ids))
+            .collect();
+        if curve.closed {
+            chain.push(chain[0]);
+        }
+        chains.push(chain);
+    }
+    for (k, p) in regions.points.iter().enumerate() {
+        if p.face == f {
+            let id = (nodes.points.len() - regions.points.len() + k) as u32;
+            fix(id, &mut cells, &mut ids);
+        }
+    }
+    Ok((cells, ids, chains))
 }
 
 /// Arc length along curve `c` of node `id` of its chain (a vertex may belong to another curve).
