@@ -313,3 +313,37 @@ def test_abaqus_has_an_element_face_surface_per_curve(tmp_path: Path, all_quad: 
         for element, face in faces:
             q = quads[element - 1]
             assert tuple(sorted((int(q[face - 1]), int(q[face % 4])))) in on_curve
+
+
+def test_multipolygon_parts_become_regions_sharing_their_sides() -> None:
+    """Three touching shapely parts — a tall square, a square beside it whose side meets the
+    first one's halfway (a T-junction), and an inclusion filling a hole of the second — mesh as
+    three conforming regions with the parts' areas."""
+    from shapely.geometry import MultiPolygon, Point, Polygon
+
+    tall = Polygon([(0, 0), (1, 0), (1, 2), (0, 2)])
+    hole = Point(1.5, 0.5).buffer(0.2, quad_segs=8)
+    square = Polygon([(1, 0), (2, 0), (2, 1), (1, 1)], [hole.exterior.coords])
+    inclusion = Polygon(hole.exterior.coords)
+    case = squarepack.Case(MultiPolygon([tall, square, inclusion]), size=0.08, direction=0)
+    result = squarepack.mesh(case)
+    assert result.report["valid"], result.report["problems"]
+    assert result.region_names == ["region_1", "region_2", "region_3"]
+    areas = np.zeros(3)
+    for k, nodes in enumerate(_elements(result)):
+        areas[result.element_region[k]] += _area(result.points, np.asarray(nodes))
+    assert areas == pytest.approx([tall.area, square.area, inclusion.area], rel=1e-9)
+    users = _edge_elements(result)
+    assert all(len(u) <= 2 for u in users.values()), "an edge is used by three elements"
+    edges, curve = result.curve_edges()
+    shared = [e for e, c in zip(edges.tolist(), curve) if len(users[(min(e), max(e))]) == 2]
+    assert len(shared) > 10, "the parts share no curve"
+
+
+def test_multipolygon_with_separate_parts_is_refused_in_one_line() -> None:
+    from shapely.geometry import MultiPolygon, Polygon
+
+    apart = MultiPolygon([Polygon([(0, 0), (1, 0), (1, 1)]), Polygon([(3, 0), (4, 0), (4, 1)])])
+    with pytest.raises(squarepack.InputError) as e:
+        squarepack.mesh(squarepack.Case(apart, size=0.1))
+    assert "\n" not in str(e.value)

@@ -24,8 +24,9 @@ class Case:
     outer, holes: loops, each an (n, 2) array of polygon vertices, ``{"circle": {...}}``,
         ``{"svg": "M ... Z"}``, an SVG path string, or a shapely geometry: a Polygon (for
         ``outer`` its interiors become holes; for a hole its exterior is used), a
-        MultiPolygon of one part (for ``outer``; of several parts, for a hole: one hole each),
-        or a LinearRing.
+        MultiPolygon (for ``outer``: of one part, that part; of several, one region per part,
+        named ``region_1``, ``region_2``, ..., sharing the curves where they touch; for a hole:
+        one hole per part), or a LinearRing.
     size: the target edge length of the output mesh: a number, an expression string in x and y
         (``"0.01 + 0.05*x"``), a callable ``f(x, y) -> array`` evaluated on numpy arrays,
         ``(meshio_mesh, "array")`` (a point or cell array of a previous analysis), or a grid
@@ -48,20 +49,29 @@ class Case:
         name: str = "case",
         description: str = "",
     ) -> None:
-        outer_spec, hole_specs = _domain_loops(outer, holes)
         size = _field_object(size, "size")
         direction = _field_object(direction, "direction")
         self._size_fn = size if callable(size) else None
         self._direction_fn = direction if callable(direction) else None
         doc = {
-            "format": "squarepack-case/1",
             "name": name,
             "description": description,
-            "domain": {"outer": outer_spec, "holes": hole_specs},
             "size": 1.0 if self._size_fn else _size_spec(size),
             "direction": {"angle": 0} if self._direction_fn else _direction_spec(direction),
             "mesh": mesh,
         }
+        if _geom_type(outer) == "MultiPolygon" and len(outer.geoms) > 1:
+            # Several parts are several regions, sharing the curves where they touch.
+            if len(list(holes)):
+                raise InputError("holes: a MultiPolygon of several regions carries its holes as interiors")
+            from .regions import regions_document
+
+            doc["format"] = "squarepack-case/2"
+            doc["curves"], doc["regions"] = regions_document(outer)
+        else:
+            outer_spec, hole_specs = _domain_loops(outer, holes)
+            doc["format"] = "squarepack-case/1"
+            doc["domain"] = {"outer": outer_spec, "holes": hole_specs}
         self._core = _core.CoreCase.from_json(json.dumps(doc), name)
         if self._size_fn is not None:
             self._core = _sample_size(self._core, self._size_fn)

@@ -374,6 +374,16 @@ fn bad_regions_are_refused_with_one_clear_line() {
             "regions[0].direction.vector_expr: the vector is (0, 0) everywhere",
         ),
         (
+            case_of(
+                &format!(
+                    "{ONE_SQUARE}, {}",
+                    r#""e": {"polyline": [[3,0],[4,0],[4,1],[3,1],[3,0]]}"#
+                ),
+                r#"{"name": "left", "outer": ["a", "b", "c", "d"]}, {"name": "far", "outer": ["e"]}"#,
+            ),
+            "the regions make 2 separate parts",
+        ),
+        (
             embedded(r#""curves": ["weld"]"#, r#"[[0.5,0.5],[1.5,0.5]]"#),
             "embedded curve 'weld' is not inside one region",
         ),

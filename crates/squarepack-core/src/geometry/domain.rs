@@ -746,7 +746,7 @@ fn user_loop_curves(spec: &LoopSpec, frame: &Frame) -> Result<(Vec<Curve>, Vec<b
 
 /// The union of a case's regions comes as loops in no particular order (`Case::domain`): the
 /// one of largest area is its outer loop. Loops of format 1 stay as written.
-fn largest_first(spec: &DomainSpec) -> Result<DomainSpec> {
+pub(crate) fn largest_first(spec: &DomainSpec) -> Result<DomainSpec> {
     let loops: Vec<&LoopSpec> = std::iter::once(&spec.outer).chain(&spec.holes).collect();
     if !loops.iter().any(|l| matches!(l, LoopSpec::Chain(_))) || loops.len() == 1 {
         return Ok(spec.clone());

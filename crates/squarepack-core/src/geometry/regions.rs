@@ -4,6 +4,7 @@
 
 use crate::case::{CurveSpec, LoopSpec, RegionsSpec};
 use crate::error::{Error, Result};
+use crate::geometry::domain::largest_first;
 use crate::geometry::spec::{loop_curves, use_pieces, CORNER_ANGLE};
 use crate::geometry::{Curve, Domain, Loop};
 use crate::mesh::Point;
@@ -107,6 +108,7 @@ impl Regions {
     /// Build every region in the union's frame and check that they tile it: each region a
     /// valid domain, every shared curve with one region on each side, the areas adding up.
     pub fn build(spec: &RegionsSpec, union_spec: &crate::case::DomainSpec) -> Result<Regions> {
+        separate_parts(union_spec)?;
         let union = Domain::build_in_frame(union_spec)
             .map_err(|e| e.context("the boundary of all regions together"))?;
         let frame = union.frame;
@@ -145,7 +147,7 @@ impl Regions {
                 }
             }
         }
-        let ordered = frame.local_domain(union_spec_ordered(&union, union_spec)?.as_ref())?;
+        let ordered = frame.local_domain(&largest_first(union_spec)?)?;
         for (k, (given, built)) in loops_of(&ordered).zip(&union.loops).enumerate() {
             for (c, at, _) in locate(given, built, k)? {
                 curves[c].union = Some(at);
@@ -254,38 +256,42 @@ impl Regions {
     }
 }
 
-fn loops_of(d: &crate::case::DomainSpec) -> impl Iterator<Item = &LoopSpec> {
-    std::iter::once(&d.outer).chain(&d.holes)
+/// Refuse regions that make several separate parts: a loop of the union's boundary outside its
+/// largest one is another part, not a hole.
+fn separate_parts(union_spec: &crate::case::DomainSpec) -> Result<()> {
+    if union_spec.holes.is_empty() {
+        return Ok(());
+    }
+    let ordered = largest_first(union_spec)?;
+    let outer = crate::case::DomainSpec {
+        outer: ordered.outer.clone(),
+        holes: Vec::new(),
+    };
+    let Ok(outer) = Domain::build_in_frame(&outer) else {
+        return Ok(()); // the union's own build says what is wrong with it
+    };
+    let apart = ordered
+        .holes
+        .iter()
+        .filter(|h| {
+            loop_curves(h).is_ok_and(|(c, _)| {
+                c.first()
+                    .is_some_and(|piece| !outer.user_contains(piece.point(0.5)))
+            })
+        })
+        .count();
+    if apart > 0 {
+        return Err(Error::input(format!(
+            "the regions make {} separate parts; one case meshes one connected domain (mesh \
+             each part as a case of its own)",
+            apart + 1
+        )));
+    }
+    Ok(())
 }
 
-/// The union's spec in the order its domain holds the loops (largest first).
-fn union_spec_ordered<'a>(
-    union: &Domain,
-    spec: &'a crate::case::DomainSpec,
-) -> Result<std::borrow::Cow<'a, crate::case::DomainSpec>> {
-    let loops: Vec<&LoopSpec> = loops_of(spec).collect();
-    if loops.len() == 1 {
-        return Ok(std::borrow::Cow::Borrowed(spec));
-    }
-    // The built outer loop is the one of largest area: find which spec it came from by area.
-    let outer_area = union.loops[0].signed_area().abs() * union.frame.scale.powi(2);
-    let mut best = (f64::INFINITY, 0);
-    for (k, l) in loops.iter().enumerate() {
-        let (c, corner) = loop_curves(l)?;
-        let a = Loop::new("", c, corner).signed_area().abs();
-        let d = (a - outer_area).abs();
-        if d < best.0 {
-            best = (d, k);
-        }
-    }
-    let outer = best.1;
-    Ok(std::borrow::Cow::Owned(crate::case::DomainSpec {
-        outer: loops[outer].clone(),
-        holes: (0..loops.len())
-            .filter(|&k| k != outer)
-            .map(|k| loops[k].clone())
-            .collect(),
-    }))
+fn loops_of(d: &crate::case::DomainSpec) -> impl Iterator<Item = &LoopSpec> {
+    std::iter::once(&d.outer).chain(&d.holes)
 }
 
 /// A curve's index, where it runs along a loop, and the loop's pieces it covers.

@@ -519,7 +519,7 @@ fn curve_segments(regions: &Regions, nodes: &CurveNodes) -> HashMap<u64, (u32, f
     for (c, chain) in nodes.chains.iter().enumerate() {
         let curve = &regions.curves[c];
         let len = curve.path.length();
-        let u = |k: usize| node_u(nodes, chain[k], c, len);
+        let u = |k: usize| chain_u(nodes, chain, k, c, len);
         for k in 1..chain.len() {
             out.insert(edge_key(chain[k - 1], chain[k]), (c as u32, u(k - 1), u(k)));
         }
@@ -617,6 +617,15 @@ fn face_boundary(regions: &Regions, f: usize, nodes: &CurveNodes) -> Result<Face
     Ok((cells, ids, chains))
 }
 
+/// Arc length along curve `c` of the k-th node of its chain: an open curve that ends where it
+/// starts has its first node at both ends, at 0 and at its length.
+fn chain_u(nodes: &CurveNodes, chain: &[u32], k: usize, c: usize, length: f64) -> f64 {
+    if k > 0 && k + 1 == chain.len() && chain[k] == chain[0] {
+        return length;
+    }
+    node_u(nodes, chain[k], c, length)
+}
+
 /// Arc length along curve `c` of node `id` of its chain (a vertex may belong to another curve).
 fn node_u(nodes: &CurveNodes, id: u32, c: usize, length: f64) -> f64 {
     let at = nodes.at[id as usize];
@@ -638,7 +647,7 @@ fn curve_edges(mesh: &Mesh, regions: &Regions, nodes: &CurveNodes) -> Vec<([u32;
     let mut on: Vec<Vec<(f64, u32)>> = vec![Vec::new(); nodes.chains.len()];
     for (c, chain) in nodes.chains.iter().enumerate() {
         let len = regions.curves[c].path.length();
-        on[c].extend(chain.iter().map(|&id| (node_u(nodes, id, c, len), id)));
+        on[c].extend((0..chain.len()).map(|k| (chain_u(nodes, chain, k, c, len), chain[k])));
     }
     // The split's midpoints follow the input nodes; a midpoint on a curve knows which.
     for (i, b) in mesh.boundary.iter().enumerate().skip(nodes.points.len()) {
@@ -651,6 +660,7 @@ fn curve_edges(mesh: &Mesh, regions: &Regions, nodes: &CurveNodes) -> Vec<([u32;
     let mut out = Vec::new();
     for (c, list) in on.iter_mut().enumerate() {
         list.sort_by(|a, b| a.0.total_cmp(&b.0));
+        list.dedup_by_key(|x| x.1);
         for w in list.windows(2) {
             out.push(([w[0].1, w[1].1], c as u32));
         }
