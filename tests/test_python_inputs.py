@@ -183,6 +183,28 @@ def test_a_field_callable_sees_the_grid_the_core_chose() -> None:
     np.testing.assert_allclose(prep.size_at(x, 0.5 + 0 * x), 0.03 + 0.04 * x, rtol=1e-3)
 
 
+@pytest.mark.parametrize("offset", [5e6, 1e8])
+def test_field_callables_far_from_the_origin_mesh_as_at_the_origin(offset: float) -> None:
+    """The callables' grids are picked on the domain in its local frame (callable.rs) and the
+    callables asked in the caller's coordinates: a unit square at (5·10⁶, 5·10⁶) meshes as at
+    the origin, and at 10⁸, where the square in the caller's numbers has no area to double
+    precision's 10⁻¹² of its extent², it meshes at all (it was refused as of zero area)."""
+
+    def mesh_at(o: float) -> dict:
+        case = squarepack.Case(
+            SQUARE + o,
+            size=lambda x, y: 0.03 + 0.03 * (x - o),
+            direction=lambda x, y: 20.0 + 15.0 * (y - o),
+        )
+        return squarepack.mesh(case).report
+
+    here, far = mesh_at(0.0), mesh_at(offset)
+    assert far["valid"], far["problems"]
+    elements = lambda r: r["quads"] + r["triangles"]  # noqa: E731
+    assert elements(far) == pytest.approx(elements(here), rel=0.05)
+    assert far["area"] == pytest.approx(1.0, rel=1e-9)
+
+
 # ---------------------------------------------------------------------------------------------
 # mesh(), remesh() and queries.
 

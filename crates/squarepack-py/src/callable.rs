@@ -1,23 +1,63 @@
 //! Size and direction fields that only Python can evaluate: the core picks the grids and
 //! checks the values by the rules of its expressions; Python only answers "the values at the
 //! nodes of this grid".
+//!
+//! The grids are picked on the domain in its local frame (issue 20), so that a part far from
+//! the origin is sampled as at the origin, and the callable is asked at their nodes in the
+//! caller's coordinates. The answer is kept as a grid of the caller's (`SizeSpec::Grid`,
+//! `DirectionSpec::Grid`: axis-aligned, in the caller's coordinates and units), which the
+//! pipeline then samples in its own frame like any grid the caller gives. An axis-aligned grid
+//! of the caller's is a grid of the local frame only if the frame is not turned, so the local
+//! frame here is the domain's with φ = 0: the same centre c and scale k, which are what
+//! keep far and tiny parts in double precision; T(p) = c + k·p maps local nodes onto the
+//! caller's grid, sizes are divided by k and angles stay on the caller's axes.
 
 use crate::errors::{guarded, InputError};
 use numpy::{PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use squarepack_core::Case;
 use squarepack_core::{angles_from_vectors, caller_grid, sample_by_caller};
-use squarepack_core::{Domain, Grid, GridValues, SizeField};
+use squarepack_core::{Case, Result};
+use squarepack_core::{Domain, Frame, Grid, GridValues, SizeField};
 use std::sync::Mutex;
 
 /// The size grid of `case` with its values from `evaluate`.
 pub(crate) fn size_grid(py: Python<'_>, case: &Case, evaluate: &Py<PyAny>) -> PyResult<GridValues> {
     let failure = Mutex::new(None);
-    let values = |grid: &Grid| caller_values(evaluate, grid, 1, &failure);
+    // The caller's values on the last grid asked for (the one the field ends on), as they came.
+    let last = Mutex::new(None);
     let result = py.detach(|| {
         guarded(|| {
-            let domain = Domain::build(&case.domain)?;
-            sample_by_caller(&domain, &values, "size callable")
+            let domain = domain_on_caller_axes(case)?;
+            let frame = domain.frame;
+            let local_values = |grid: &Grid| {
+                let values = caller_values(evaluate, &caller_grid_of(&frame, grid), 1, &failure);
+                // As `SizeField::build_in_frame` treats an expression's values: what is not a
+                // size is refused as it came, in the caller's numbers.
+                let local = values
+                    .iter()
+                    .map(|&v| {
+                        if v.is_finite() && v > 0.0 {
+                            frame.size_to_local(v)
+                        } else {
+                            v
+                        }
+                    })
+                    .collect();
+                *last.lock().expect("not poisoned") = Some((*grid, values));
+                local
+            };
+            let sampled = sample_by_caller(&domain, &local_values, "size callable")
+                .map_err(|e| frame.user_error(e))?;
+            let (grid, values) = last
+                .lock()
+                .expect("not poisoned")
+                .take()
+                .expect("a sampled size field asked for a grid");
+            debug_assert_eq!(grid, sampled.grid);
+            Ok(GridValues {
+                grid: caller_grid_of(&frame, &grid),
+                values,
+            })
         })
     });
     first_failure(failure, result)
@@ -32,16 +72,45 @@ pub(crate) fn direction_grid(
     let failure = Mutex::new(None);
     let result = py.detach(|| {
         guarded(|| {
-            let domain = Domain::build(&case.domain)?;
+            let domain = domain_on_caller_axes(case)?;
+            let frame = domain.frame;
             // As `pipeline::prepare` builds the direction: on a grid for the smallest size.
-            let d_min = SizeField::build(&domain, &case.size, 1.0)?.min();
+            let d_min = SizeField::build_in_frame(&domain, &case.size, 1.0)?.min();
             let grid = caller_grid(&domain, d_min);
-            let flat = caller_values(evaluate, &grid, 2, &failure);
-            let v = flat.chunks_exact(2).map(|c| [c[0], c[1]]).collect();
-            angles_from_vectors(&domain, grid, v, "the callable's vector")
+            let flat = caller_values(evaluate, &caller_grid_of(&frame, &grid), 2, &failure);
+            let v = flat
+                .chunks_exact(2)
+                .map(|c| frame.vector_to_local([c[0], c[1]]))
+                .collect();
+            let angles = angles_from_vectors(&domain, grid, v, "the callable's vector")
+                .map_err(|e| frame.user_error(e))?;
+            // On the caller's axes (φ = 0): the local angles are the caller's.
+            Ok(GridValues {
+                grid: caller_grid_of(&frame, &angles.grid),
+                values: angles.values,
+            })
         })
     });
     first_failure(failure, result)
+}
+
+/// The domain of `case` in its local frame turned back to the caller's axes (φ = 0; see the
+/// module's comment), with the local frame's checks and messages.
+fn domain_on_caller_axes(case: &Case) -> Result<Domain> {
+    let frame = Frame {
+        angle: 0.0,
+        ..Frame::of_domain(&case.domain)?
+    };
+    Domain::build_in(&case.domain, frame)
+}
+
+/// A grid of the (unturned) local frame as the caller's grid: its nodes at T(p) = c + k·p.
+fn caller_grid_of(frame: &Frame, grid: &Grid) -> Grid {
+    Grid {
+        origin: frame.to_user(grid.origin),
+        h: frame.length_to_user(grid.h),
+        ..*grid
+    }
 }
 
 /// `evaluate(x0, y0, h, nx, ny)` as `per_node` numbers a node, row by row; on a Python error,
