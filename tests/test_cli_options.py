@@ -75,7 +75,7 @@ BAD: dict[tuple[str, str], list] = {
     ("mesh", "--max-elements"): ["0", "-1", "nan", "inf", "many"],
     ("mesh", "--report"): ["nodir/r.json", DIRECTORY, "$CASE", ["r.json", "--plot", "r.json"]],
     ("mesh", "--plot"): ["p.xyz", "p", "nodir/p.png", ["p.svg", "--plot", "p.svg"]],
-    ("mesh", "--stages"): ["s.xyz", "nodir/s.png", ["s.png", "--plot", "s.png"]],
+    ("mesh", "--stages"): ["s.xyz", "s.gif", "nodir/s.png", ["s.png", "--plot", "s.png"]],
     ("mesh", "--plot-quality"): ["q.xyz", "nodir/q.png", "$CASE"],
     ("mesh", "--quality-measure"): ["worst", "alignment"],
     ("mesh", "--from"): ["missing.npz", DIRECTORY, "$CASE"],
@@ -186,6 +186,43 @@ def test_bad_value_is_refused_before_any_work(workdir: Path, command: str, optio
     named = name in lines[0] or (option == "--output" and "-o " in lines[0])
     assert named, f"the message does not name {name}: {lines[0]}"
     assert _snapshot(workdir) == before, "a file was written or changed"
+
+
+def test_the_picture_checks_need_no_matplotlib(workdir: Path) -> None:
+    """Valid picture names are checked from a table (cli/checks.py), not by importing
+    matplotlib, which takes longer than a refusal may: a bad option after them is refused
+    with matplotlib never imported."""
+    pictures = ["--plot", "p.png", "--stages", "s.pdf", "--plot-quality", "q.svg"]
+    run = run_cli("mesh", CASE, *pictures, "--save-packing", "p.txt", cwd=workdir,
+                  env={"PYTHONPROFILEIMPORTTIME": "1"}, timeout=HANG_GUARD_S)
+    assert run.returncode == 2, run.stderr
+    errors = [line for line in run.stderr.splitlines() if not line.startswith("import time:")]
+    assert len(errors) == 1 and "--save-packing p.txt" in errors[0], errors
+    imported = [line.split("|")[-1].strip() for line in run.stderr.splitlines() if line.startswith("import time:")]
+    assert "squarepack.cli.checks" in imported  # the profile is on
+    assert not [m for m in imported if m.startswith("matplotlib")]
+
+
+def test_the_picture_table_is_what_matplotlib_writes() -> None:
+    """Every extension of the checks' table is one matplotlib lists and saves here; what it
+    lists beyond the table is what the table leaves out on purpose (see its comment), so a
+    format a new matplotlib adds is a decision, not an accident."""
+    import io as bytes_io
+
+    from matplotlib.backend_bases import FigureCanvasBase
+    from matplotlib.figure import Figure
+
+    from squarepack.cli.checks import PICTURE_EXTENSIONS
+
+    listed = set(FigureCanvasBase.get_supported_filetypes())
+    assert PICTURE_EXTENSIONS <= listed, PICTURE_EXTENSIONS - listed
+    assert listed - PICTURE_EXTENSIONS <= {"pgf", "webp", "gif", "avif"}, listed - PICTURE_EXTENSIONS
+    for ext in sorted(PICTURE_EXTENSIONS):
+        fig = Figure(figsize=(0.5, 0.5))
+        fig.text(0.5, 0.5, "x")
+        out = bytes_io.BytesIO()
+        fig.savefig(out, format=ext, dpi=10)
+        assert out.getbuffer().nbytes > 0, ext
 
 
 def test_every_accepted_extension_writes_the_whole_mesh(tmp_path: Path) -> None:

@@ -22,6 +22,16 @@ MESH_OUTPUTS = (("-o", "output"), ("--report", "report"), ("--plot", "plot"), ("
                 ("--plot-quality", "plot_quality"), ("--save-packing", "save_packing"))
 _PICTURE_OPTIONS = ("--plot", "--stages", "--plot-quality")
 
+#: The picture extensions the checks accept, without importing matplotlib (2 s at start, where
+#: every bad option must be refused in well under a second): what its Agg (png, raw, rgba, and
+#: through Pillow, a matplotlib requirement, jpeg and tiff), PDF, SVG and PS backends write in
+#: every matplotlib squarepack supports (≥ 3.5). Left out: pgf (needs LaTeX), webp (matplotlib
+#: ≥ 3.6, and a Pillow codec), gif (broken from matplotlib 2.0 until 3.11), avif (3.11, and a
+#: Pillow codec). tests/test_cli_options.py checks the table against matplotlib's own list.
+PICTURE_EXTENSIONS = frozenset(
+    {"png", "jpg", "jpeg", "tif", "tiff", "raw", "rgba", "pdf", "svg", "svgz", "ps", "eps"}
+)
+
 
 def outputs(args: argparse.Namespace, options: Sequence[tuple[str, str]]) -> list[tuple[str, str]]:
     """(flag, path) of every output file the options name."""
@@ -82,12 +92,11 @@ def check_mesh_reader(label: str, path: str) -> None:
 
 
 def check_picture(option: str, path: str) -> None:
-    from ..plot import picture_format
-
-    try:
-        picture_format(path)
-    except ValueError as e:
-        raise OptionError(f"{option} {path}: {e}") from None
+    ext = Path(path).suffix.lower().lstrip(".")
+    if ext not in PICTURE_EXTENSIONS:
+        shown = f"'.{ext}'" if ext else "no extension"
+        usable = ", ".join(f".{f}" for f in sorted(PICTURE_EXTENSIONS))
+        raise OptionError(f"{option} {path}: cannot save a picture with {shown}; use one of {usable}")
 
 
 def check_files(inputs: list[tuple[str, str]], outputs: list[tuple[str, str]]) -> None:
