@@ -106,7 +106,12 @@ fuzz_target!(|inp: Input| {
         let area = f.user_area();
         assert!(area.is_finite() && area > 0.0, "built framed domain with area {area}");
         let p = t.point([inp.query.0.value(), inp.query.1.value()]);
-        let _ = (f.user_contains(p), f.user_bbox(), f.user_polylines(1e-3 * t.scale()));
+        // The tolerance relative to the domain, as a caller would ask: a fixed one below the
+        // floor of `polylines` (1e-12 of the diagonal) asks for millions of points of a vast
+        // circle (fuzz/regressions/domain_vast_circle_polylines_at_a_fixed_tolerance).
+        let (lo, hi) = f.user_bbox();
+        let tolerance = 1e-3 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        let _ = (f.user_contains(p), f.user_polylines(tolerance));
     }
     let d = match Domain::build(&spec) {
         Ok(d) => d,

@@ -282,3 +282,47 @@ fn svg_long_thin_arc_flips_local_orientation_is_refused_as_too_thin() {
         );
     }
 }
+
+/// fuzz target `domain` (fuzz/regressions/domain_merged_points_lose_the_callers_area): a
+/// sliver 46 wide and 8.4e8 long, two of whose points are 0.005 apart, moved, turned and scaled
+/// by 2^20.75. In the frame those two points round to one (0.005 is 1e-11 of the frame's
+/// unit), so the local polygon has a side fewer than the caller's, the caller's sides were
+/// dropped as not matching, and the caller's area came from the rounded local sliver, 1.5e-6
+/// off (the fuzz target allows 1e-6). Now a polygon's caller sides are taken between the
+/// caller's points at the local sides' ends: the caller's area is that of the caller's polygon
+/// less the triangle of the merged side (the second point and the far end, 0.5 · 0.005 ·
+/// 5.96e8 · k², 7.7e-8 of the area), which the local mesh cannot tell from a point.
+#[test]
+fn domain_merged_points_keep_the_callers_area() {
+    let sliver = [
+        [113.0 / 8.0, -63.0 / 8.0],
+        [-595756668.4863206, -595821443.5137254],
+        [-595821443.5087585, -595821443.5137254],
+        [-595821443.5137254, -595821443.5137254],
+        [113.0 / 8.0, 5.0 / 8.0],
+        [113.0 / 8.0, 0.0],
+    ];
+    // The fuzzer's similarity: a turn of 29523/65536, a scale 2^(83/4), a shift (-109/8, 0)·k.
+    let (s, c) = (29523.0 / 65536.0 * std::f64::consts::TAU).sin_cos();
+    let k = (83.0f64 / 4.0).exp2();
+    let moved = |p: [f64; 2]| {
+        [
+            k * (-109.0 / 8.0) + k * (c * p[0] - s * p[1]),
+            k * (s * p[0] + c * p[1]),
+        ]
+    };
+    let plain = build(LoopSpec::Polygon(sliver.to_vec()), vec![]).unwrap();
+    let framed = build_in_frame(
+        LoopSpec::Polygon(sliver.iter().map(|&p| moved(p)).collect()),
+        vec![],
+    )
+    .unwrap();
+    let expected = plain.area() * k * k;
+    assert!(
+        ((framed.user_area() - expected) / expected).abs() < 1e-7,
+        "{} expected {expected}",
+        framed.user_area()
+    );
+    // The two points are one in the frame: the local polygon has one side fewer.
+    assert_eq!(framed.loops[0].curves.len(), sliver.len() - 1);
+}

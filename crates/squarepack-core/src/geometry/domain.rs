@@ -211,14 +211,48 @@ impl Domain {
                 frame.check_loop_kept(&loop_label(k), curves, as_given, ZERO_AREA_REL)?;
             }
         }
+        // A polygon's sides between the caller's points at the local sides' ends: where
+        // rounding merged neighbouring points in the frame (a side shorter than the quantum),
+        // the caller's polygon keeps them and would not match the local sides piece for piece
+        // (fuzz/regressions/domain_merged_points_lose_the_callers_area). The local ends are
+        // the local points themselves, in order, so each is found by equality.
+        let matched_sides = |user: &[Point], local: &[Point], as_given: &[Curve]| {
+            use crate::geometry::CurveShape;
+            let mut from = 0;
+            let mut ends = Vec::with_capacity(as_given.len());
+            for c in as_given {
+                let CurveShape::Line { a, .. } = c.shape else {
+                    return None;
+                };
+                from += local[from..].iter().position(|&p| p == a)?;
+                ends.push(user[from]);
+            }
+            let n = ends.len();
+            let sides = (0..n).map(|i| {
+                Curve::new(CurveShape::Line {
+                    a: ends[i],
+                    b: ends[(i + 1) % n],
+                })
+            });
+            Some(sides.collect::<Vec<_>>())
+        };
         let mut domain = Domain::build(&local).map_err(|e| frame.user_error(e))?;
         domain.frame = frame;
+        let user_specs = std::iter::once(&spec.outer).chain(&spec.holes);
+        let local_specs = std::iter::once(&local.outer).chain(&local.holes);
         domain.user_curves = pairs
             .into_iter()
+            .zip(user_specs.zip(local_specs))
             .zip(&domain.loops)
-            .map(|(pair, lp)| {
+            .map(|((pair, specs), lp)| {
                 let Some((curves, as_given)) = pair else {
                     return Vec::new();
+                };
+                let curves = match specs {
+                    (LoopSpec::Polygon(user), LoopSpec::Polygon(local)) => {
+                        matched_sides(user, local, &as_given).unwrap_or(curves)
+                    }
+                    _ => curves,
                 };
                 if curves.len() != lp.curves.len() || as_given.len() != lp.curves.len() {
                     return Vec::new();
