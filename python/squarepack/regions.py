@@ -13,7 +13,7 @@ from typing import Any, Optional
 
 import numpy as np
 
-from .errors import InputError
+from ._core import InputError
 
 #: A vertex of another ring closer than this to a side (relative to the geometry's extent)
 #: lies on it, and splits it.

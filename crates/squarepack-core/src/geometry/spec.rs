@@ -112,6 +112,10 @@ pub(crate) fn loop_curves(spec: &LoopSpec) -> Result<(Vec<Curve>, Vec<bool>)> {
 /// extent) are a gap in the loop; closer ends are one point, snapped together.
 const JOIN_REL: f64 = 1e-9;
 
+/// Rounding of the coordinates' magnitude a join may carry besides (in units of the machine
+/// epsilon): an arc's end evaluated from its centre is some ulps off the end as written.
+const JOIN_ULPS: f64 = 1024.0;
+
 /// The exact pieces of one named curve, as written.
 pub(crate) fn named_curve_pieces(spec: &CurveSpec) -> Result<Vec<Curve>> {
     match spec {
@@ -196,7 +200,12 @@ pub(crate) fn chain_svg(chain: &[CurveUse]) -> Result<String> {
         .iter()
         .flat_map(|(_, c)| [c.point(0.0), c.point(1.0)])
         .collect();
-    let tol = JOIN_REL * extent(&ends);
+    // Far from the origin an arc's ends, computed from its centre, carry the rounding of the
+    // coordinates' magnitude: a join is that far apart too.
+    let magnitude = ends
+        .iter()
+        .fold(0.0f64, |m, p| m.max(p[0].abs()).max(p[1].abs()));
+    let tol = JOIN_REL * extent(&ends) + JOIN_ULPS * f64::EPSILON * magnitude;
     let mut path = String::new();
     let start = pieces[0].1.point(0.0);
     path.push_str(&format!("M {} {}", start[0], start[1]));
