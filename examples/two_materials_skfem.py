@@ -56,7 +56,7 @@ def analyse(result: squarepack.Result, young: dict[str, float], poisson: float, 
 
     @skfem.LinearForm
     def pull(v, w):
-        return traction * v.value[0]
+        return traction * v[0]
 
     K = stiffness.assemble(basis, lam=lam, mu=mu)
     right = skfem.FacetBasis(mesh, element, facets=boundaries["right"])

@@ -96,10 +96,15 @@ fn format_missing_wrong_or_unsupported() {
         &with("/format", None),
         &["missing key 'format'", "squarepack-case/1"],
     );
-    let msg = refused(&with("/format", Some(json!("squarepack-case/2"))), &[]);
+    let msg = refused(&with("/format", Some(json!("squarepack-case/3"))), &[]);
     assert_eq!(
         msg,
-        "cases/x.json: unsupported format 'squarepack-case/2'; this version reads squarepack-case/1"
+        "cases/x.json: unsupported format 'squarepack-case/3'; this version reads squarepack-case/1 and squarepack-case/2"
+    );
+    // A format-1 document marked as format 2 is told what format 2 has instead of a domain.
+    refused(
+        &with("/format", Some(json!("squarepack-case/2"))),
+        &["'domain' belongs to format 1", "'curves' and 'regions'"],
     );
     refused(
         &with("/format", Some(json!(1))),

@@ -23,6 +23,13 @@ const TOP_KEYS: &[&str] = &[
 ];
 
 pub(super) fn case_from_json(top: &Map<String, Value>, default_name: &str) -> Result<Case> {
+    if top.contains_key("domain") {
+        return Err(at(
+            "domain",
+            "'domain' belongs to format 1 (squarepack-case/1); a format-2 case gives 'curves' \
+             and 'regions' built from them",
+        ));
+    }
     check_keys(top, "", TOP_KEYS)?;
     let curves = curves(required(top, "", "curves")?)?;
     let regions_v = array(required(top, "", "regions")?, "regions")?;
