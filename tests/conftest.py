@@ -252,8 +252,56 @@ class RefGeometry:
         return max(lp.sag for lp in self.loops)
 
 
+def _curve_points(spec: dict, reverse: bool, n: int) -> tuple[np.ndarray, float]:
+    """A named curve of format 2 sampled as written (or backwards), and its sag bound."""
+    if "polyline" in spec:
+        pts, sag = np.asarray(spec["polyline"], float), 0.0
+    elif "circle" in spec:
+        loop = ref_loop(spec, n)
+        pts, sag = np.vstack([loop.polyline, loop.polyline[:1]]), 0.0
+        (cx, cy), r = spec["circle"]["center"], spec["circle"]["radius"]
+        sag = r * (1 - math.cos(math.pi / len(loop.polyline)))
+    else:
+        pts, step = svg_polyline(spec["svg"], n)
+        sag = step**2
+    return (pts[::-1] if reverse else pts), sag
+
+
+def _regions_geometry(doc: dict, n: int = 400) -> tuple[list[RefLoop], float]:
+    """The loops of the union of a format-2 document's regions (shapely's union of the
+    regions' sampled polygons) and the exact sum of the regions' sampled areas."""
+    from shapely.geometry import Polygon
+    from shapely.ops import unary_union
+
+    sag = 0.0
+
+    def ring(names: list[str]) -> np.ndarray:
+        nonlocal sag
+        parts = []
+        for name in names:
+            pts, s = _curve_points(doc["curves"][name.lstrip("-")], name.startswith("-"), n)
+            sag = max(sag, s)
+            parts.append(pts[:-1] if len(names) > 1 or np.allclose(pts[0], pts[-1]) else pts)
+        return np.vstack(parts)
+
+    polygons = [Polygon(ring(r["outer"]), [ring(h) for h in r.get("holes", [])]) for r in doc["regions"]]
+    # Shared curves sampled from both sides can leave slivers between the regions' polygons:
+    # close them (far below any mesh size).
+    eps = 1e-7 * max(max(p.bounds[2] - p.bounds[0], p.bounds[3] - p.bounds[1]) for p in polygons)
+    union = unary_union(polygons).buffer(eps, join_style="mitre").buffer(-eps, join_style="mitre")
+    rings = [union.exterior, *union.interiors]
+    loops = [RefLoop(np.asarray(r.coords)[:-1], sag=sag) for r in rings]
+    return loops, float(sum(p.area for p in polygons))
+
+
 def reference_geometry(doc: dict) -> RefGeometry:
     """Independent geometry of a case document (the parsed JSON)."""
+    if doc.get("format") == "squarepack-case/2":
+        loops, area = _regions_geometry(doc)
+        allp = np.vstack([lp.polyline for lp in loops])
+        diameter = float(np.hypot(*(allp.max(0) - allp.min(0))))
+        name = doc.get("name", "")
+        return RefGeometry(loops, area, len(loops) - 1, diameter, name, EXACT_AREAS.get(name))
     dom = doc["domain"]
     loops = [ref_loop(dom["outer"])] + [ref_loop(h) for h in dom.get("holes", [])]
     areas = [abs(shoelace(lp.polyline)) if lp.circle is None else math.pi * lp.circle[2] ** 2 for lp in loops]

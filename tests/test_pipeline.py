@@ -56,7 +56,11 @@ def test_all_quad_mesh_is_valid(path: Path) -> None:
     # Holes preserved, and boundary nodes carry their loop.
     assert s.boundary_loops == geometry.holes + 1
     assert (result.node_loop[s.boundary_nodes] >= 0).all(), "a boundary node without a loop id"
-    assert len(result.loop_names) == geometry.holes + 1
+    if result.region_names:
+        # A case of regions names its curves (node_loop indexes them), not its loops.
+        assert result.loop_names == result.curve_names
+    else:
+        assert len(result.loop_names) == geometry.holes + 1
 
 
 # Issue 4's target: at most 10% triangles on every benchmark case.

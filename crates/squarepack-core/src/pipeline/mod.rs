@@ -108,6 +108,9 @@ pub fn prepare(case: &Case, params: &Params) -> Result<Prepared> {
 /// [`prepare`], reusing a previous run's domain and fields where `case` has the same specs.
 /// Errors start with the case's source (its file), as the errors of reading it do.
 fn prepare_from(case: &Case, params: &Params, previous: Option<&MeshResult>) -> Result<Prepared> {
+    if let Some(spec) = &case.regions {
+        return regions::prepare_regions(case, spec, params);
+    }
     prepare_unlocated(case, params, previous).map_err(|e| case.locate(e))
 }
 

@@ -299,6 +299,25 @@ pub(super) fn generate_regions(
     })
 }
 
+/// The union of a case's regions and their fields sampled onto it, for `prepare`: what the
+/// field pictures, the estimate and the quality of a given mesh are measured against.
+pub(super) fn prepare_regions(
+    case: &Case,
+    spec: &RegionsSpec,
+    params: &Params,
+) -> Result<super::Prepared> {
+    let regions = Regions::build(spec, &case.domain).map_err(|e| case.locate(e))?;
+    let kind = params.mesh.unwrap_or(case.mesh);
+    let factor = kind.spacing_factor();
+    let fields = face_fields(case, spec, &regions, factor, params).map_err(|e| case.locate(e))?;
+    let fields = union_fields(&regions, &fields, factor)?;
+    Ok(super::Prepared {
+        domain: regions.union,
+        fields,
+        kind,
+    })
+}
+
 /// Each region's size and direction fields (its own, else the case's), on grids over it; the
 /// direction grids all resolve the smallest size of any region.
 fn face_fields(
