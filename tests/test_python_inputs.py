@@ -75,7 +75,8 @@ def test_numpy_scalars_are_numbers() -> None:
 @pytest.mark.parametrize(
     "kwargs,words",
     [
-        (dict(outer=MultiPolygon([Polygon(SQUARE), Polygon(FAR_SQUARE)])), ["outer", "2 parts", "not supported"]),
+        # Several parts are several regions; apart, they are not one domain.
+        (dict(outer=MultiPolygon([Polygon(SQUARE), Polygon(FAR_SQUARE)])), ["2 separate parts", "case of its own"]),
         (dict(outer=Polygon()), ["outer", "empty"]),
         (dict(outer=Point(0, 0)), ["outer", "Point"]),
         (dict(outer=[["a", "b"], ["c", "d"], ["e", "f"]]), ["outer", "numbers"]),
