@@ -220,6 +220,37 @@ fn embedded_curves_are_edges_and_embedded_points_nodes() {
             (total - len).abs() <= 1e-9,
             "{kind:?}: weld edges add up to {total}, not {len}"
         );
+        // The ply drop is the arc of radius 0.5 from (1.3, 0.2) to (1.6, 0.8), counter-clockwise:
+        // its centre lies left of the chord, sqrt(r² − (c/2)²) from its middle.
+        let arc = out
+            .curve_names
+            .iter()
+            .position(|n| n == "ply_drop")
+            .unwrap() as u32;
+        let (p0, p1, radius) = ([1.3f64, 0.2f64], [1.6f64, 0.8f64], 0.5f64);
+        let (dx, dy) = (p1[0] - p0[0], p1[1] - p0[1]);
+        let chord = dx.hypot(dy);
+        let h = (radius * radius - 0.25 * chord * chord).sqrt();
+        let centre = [
+            0.5 * (p0[0] + p1[0]) - h * dy / chord,
+            0.5 * (p0[1] + p1[1]) + h * dx / chord,
+        ];
+        let mut on_arc = 0;
+        for &([p, q], c) in &out.curve_edges {
+            if c != arc {
+                continue;
+            }
+            for v in [p, q] {
+                let x = r.mesh.points[v as usize];
+                let off = ((x[0] - centre[0]).hypot(x[1] - centre[1]) - radius).abs();
+                assert!(
+                    off <= 1e-9,
+                    "{kind:?}: ply-drop node {x:?} is {off} off the arc"
+                );
+                on_arc += 1;
+            }
+        }
+        assert!(on_arc >= 16, "{kind:?}: {on_arc} node ends on the ply drop");
         // The sensors are nodes of elements, where they were asked for.
         let used: std::collections::HashSet<u32> = r
             .mesh
