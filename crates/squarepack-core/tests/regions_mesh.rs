@@ -465,3 +465,54 @@ fn embedded(embedded: &str, weld: &str) -> String {
             "size": 0.1, "direction": {{"angle": 0}}}}"#
     )
 }
+
+/// The same mesh of a case of regions, bit for bit, from pools of 1 and 2 threads.
+#[test]
+fn regions_mesh_alike_on_any_number_of_threads() {
+    for name in ["rotor_stator", "plate_weld"] {
+        let case = read(name);
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| generate(&case, &Params::default(), &Silent))
+                .unwrap()
+        };
+        let (a, b) = (run(1), run(2));
+        let bits = |r: &MeshResult| -> Vec<u64> {
+            r.mesh
+                .points
+                .iter()
+                .flat_map(|p| [p[0].to_bits(), p[1].to_bits()])
+                .collect()
+        };
+        assert_eq!(bits(&a), bits(&b), "{name}: points differ");
+        assert_eq!(a.mesh.quads, b.mesh.quads, "{name}: quads differ");
+        assert_eq!(
+            a.regions.as_ref().unwrap().element_region,
+            b.regions.as_ref().unwrap().element_region
+        );
+    }
+}
+
+/// Warm remeshing is refused for a case of regions, in one line, rather than done wrong.
+#[test]
+fn warm_remeshing_of_regions_is_refused_clearly() {
+    let case = read("laminate_3ply");
+    let first = generate(&case, &Params::default(), &Silent).unwrap();
+    let again = squarepack_core::generate_from(
+        &case,
+        &Params::default(),
+        Some(squarepack_core::Warm::Result(&first)),
+        &Silent,
+    );
+    let msg = match again {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("a warm start of regions meshed"),
+    };
+    assert!(
+        msg.contains("warm remeshing of a case of several regions is not supported"),
+        "{msg}"
+    );
+}
