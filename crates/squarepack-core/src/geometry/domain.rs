@@ -278,36 +278,9 @@ impl Domain {
         if !known {
             return self.area() * self.frame.scale * self.frame.scale;
         }
-        let c = self.frame.centre;
-        let about = |p: Point| sub(p, c);
         self.user_curves
             .iter()
-            .flatten()
-            .map(|curve| {
-                use crate::geometry::CurveShape::*;
-                let shape = match &curve.shape {
-                    Line { a, b } => Line {
-                        a: about(*a),
-                        b: about(*b),
-                    },
-                    Arc {
-                        center,
-                        radii,
-                        rotation,
-                        start,
-                        sweep,
-                    } => Arc {
-                        center: about(*center),
-                        radii: *radii,
-                        rotation: *rotation,
-                        start: *start,
-                        sweep: *sweep,
-                    },
-                    Quadratic { p } => Quadratic { p: p.map(about) },
-                    Cubic { p } => Cubic { p: p.map(about) },
-                };
-                Curve::new(shape).area_term()
-            })
+            .map(|curves| self.frame.area_about_centre(curves))
             .sum()
     }
     /// [`polylines`](Self::polylines) in the caller's coordinates, `tolerance` in their units.

@@ -28,6 +28,18 @@ pub(crate) fn extent(pts: &[Point]) -> f64 {
     dist(lo, hi)
 }
 
+/// `pts` without consecutive repeats (points closer than `DUPLICATE_REL` of their extent).
+fn without_repeats(pts: &[Point]) -> Vec<Point> {
+    let tol = DUPLICATE_REL * extent(pts);
+    let mut clean: Vec<Point> = Vec::with_capacity(pts.len());
+    for p in pts {
+        if clean.last().is_none_or(|q| dist(*q, *p) > tol) {
+            clean.push(*p);
+        }
+    }
+    clean
+}
+
 /// Curves and corner flags of one loop spec, in the input's orientation.
 pub(crate) fn loop_curves(spec: &LoopSpec) -> Result<(Vec<Curve>, Vec<bool>)> {
     match spec {
@@ -42,13 +54,8 @@ pub(crate) fn loop_curves(spec: &LoopSpec) -> Result<(Vec<Curve>, Vec<bool>)> {
                     i + 1
                 )));
             }
+            let mut clean = without_repeats(pts);
             let tol = DUPLICATE_REL * extent(pts);
-            let mut clean: Vec<Point> = Vec::with_capacity(pts.len());
-            for p in pts {
-                if clean.last().is_none_or(|q| dist(*q, *p) > tol) {
-                    clean.push(*p);
-                }
-            }
             while clean.len() > 1 && dist(clean[0], clean[clean.len() - 1]) <= tol {
                 clean.pop();
             }
@@ -129,13 +136,7 @@ pub(crate) fn named_curve_pieces(spec: &CurveSpec) -> Result<Vec<Curve>> {
                     i + 1
                 )));
             }
-            let tol = DUPLICATE_REL * extent(pts);
-            let mut clean: Vec<Point> = Vec::with_capacity(pts.len());
-            for p in pts {
-                if clean.last().is_none_or(|q| dist(*q, *p) > tol) {
-                    clean.push(*p);
-                }
-            }
+            let clean = without_repeats(pts);
             if clean.len() < 2 {
                 return Err(Error::input("polyline has no length"));
             }

@@ -195,18 +195,7 @@ pub fn generate_unchecked(
         return regions::generate_regions(case, spec, params, progress);
     }
     let mut timings = Vec::new();
-    let mut clock = Instant::now();
-    // Each stage ends here: its time is recorded and a cancellation asked for meanwhile (Ctrl-C,
-    // a progress hook returning false) stops the run before the next one.
-    let mut lap = |name: &'static str, timings: &mut Vec<(&'static str, f64)>| {
-        timings.push((name, clock.elapsed().as_secs_f64()));
-        clock = Instant::now();
-        if progress.cancelled() {
-            Err(Error::Cancelled)
-        } else {
-            Ok(())
-        }
-    };
+    let mut lap = stage_clock(progress);
     progress.stage("fields");
     let previous = warm_start.and_then(Warm::previous);
     let Prepared {
@@ -325,6 +314,23 @@ pub fn generate_unchecked(
         timings,
         regions: None,
     })
+}
+
+/// The end of each stage: `lap(name, timings)` records its time, and a cancellation asked for
+/// meanwhile (Ctrl-C, a progress hook returning false) stops the run before the next one.
+fn stage_clock(
+    progress: &dyn Progress,
+) -> impl FnMut(&'static str, &mut Vec<(&'static str, f64)>) -> Result<()> + '_ {
+    let mut clock = Instant::now();
+    move |name, timings| {
+        timings.push((name, clock.elapsed().as_secs_f64()));
+        clock = Instant::now();
+        if progress.cancelled() {
+            Err(Error::Cancelled)
+        } else {
+            Ok(())
+        }
+    }
 }
 
 /// The quality report of any mesh (in the caller's coordinates) against a case's domain and

@@ -24,7 +24,6 @@ use crate::split::split_all_quad_along;
 use crate::triangulate::{triangulate_with_chains, Triangulation, NONE};
 use crate::vec2::dist;
 use std::collections::HashMap;
-use std::time::Instant;
 
 /// Curve ends closer than this (relative to the union's diagonal) are one vertex.
 const VERTEX_REL: f64 = 1e-9;
@@ -51,16 +50,7 @@ pub(super) fn generate_regions(
     progress: &dyn Progress,
 ) -> Result<MeshResult> {
     let mut timings = Vec::new();
-    let mut clock = Instant::now();
-    let mut lap = |name: &'static str, timings: &mut Vec<(&'static str, f64)>| {
-        timings.push((name, clock.elapsed().as_secs_f64()));
-        clock = Instant::now();
-        if progress.cancelled() {
-            Err(Error::Cancelled)
-        } else {
-            Ok(())
-        }
-    };
+    let mut lap = super::stage_clock(progress);
     progress.stage("fields");
     let regions = Regions::build(spec, &case.domain).map_err(|e| case.locate(e))?;
     let kind = params.mesh.unwrap_or(case.mesh);
