@@ -278,7 +278,7 @@ fn embedded_curves_are_edges_and_embedded_points_nodes() {
 #[test]
 fn each_ply_follows_its_own_angle_away_from_its_edges() {
     let mut case = read("laminate_3ply");
-    let d = 0.03;
+    let d = 0.02;
     case.size = SizeSpec::Constant(d);
     let r = mesh(&case, MeshKind::AllQuad);
     assert!(r.report.valid, "{:?}", r.report.problems);
@@ -318,8 +318,9 @@ fn each_ply_follows_its_own_angle_away_from_its_edges() {
             "ply {}: mean deviation {mean:.2} deg over {n} edges",
             g.name
         );
-        // Measured 0.03, 1.50 and 2.17 degrees: issue 14 asks for 2 in every ply.
-        assert!(mean <= 2.5, "ply {}: mean deviation {mean:.2} deg", g.name);
+        // Issue 14's bound. Measured at d = 0.02 (a ply 25 d thick): 0.32, 0.82 and 1.38
+        // degrees; at d = 0.03 the third ply is at 2.2, its middle band then only 11 d wide.
+        assert!(mean <= 2.0, "ply {}: mean deviation {mean:.2} deg", g.name);
     }
 }
 
