@@ -400,6 +400,18 @@ fn bad_regions_are_refused_with_one_clear_line() {
             "curve 'e' is used by no region",
         ),
         (
+            // The right square has a side of its own where it touches the left one.
+            case_of(
+                &format!(
+                    "{ONE_SQUARE}{SECOND_SQUARE}, {}",
+                    r#""b2": {"polyline": [[1,1],[1,0]]}"#
+                ),
+                r#"{"name": "left", "outer": ["a", "b", "c", "d"]},
+                   {"name": "right", "outer": ["e", "f", "g", "b2"]}"#,
+            ),
+            "curves 'b' and 'b2' run along each other",
+        ),
+        (
             one_square(
                 r#"{"name": "left", "outer": ["a", "b", "c", "d"], "direction": {"vector_expr": ["0", "0"]}}"#,
             ),

@@ -108,6 +108,7 @@ impl Regions {
     /// Build every region in the union's frame and check that they tile it: each region a
     /// valid domain, every shared curve with one region on each side, the areas adding up.
     pub fn build(spec: &RegionsSpec, union_spec: &crate::case::DomainSpec) -> Result<Regions> {
+        lying_on_each_other(spec)?;
         separate_parts(union_spec)?;
         let union = Domain::build_in_frame(union_spec)
             .map_err(|e| e.context("the boundary of all regions together"))?;
@@ -286,6 +287,57 @@ fn separate_parts(union_spec: &crate::case::DomainSpec) -> Result<()> {
              each part as a case of its own)",
             apart + 1
         )));
+    }
+    Ok(())
+}
+
+/// Points along a curve tested against the others for lying on them.
+const OVERLAP_SAMPLES: usize = 8;
+
+/// Refuse two curves that run along each other: two regions that touch must share one curve
+/// (else their meshes would not conform, and the union would be a loop that runs out and back).
+fn lying_on_each_other(spec: &RegionsSpec) -> Result<()> {
+    let mut paths = Vec::with_capacity(spec.curves.len());
+    for (name, c) in &spec.curves {
+        let pieces = crate::geometry::spec::named_curve_pieces(c)
+            .map_err(|e| e.context(&format!("curve '{name}'")))?;
+        paths.push(Loop::new(name.clone(), pieces, Vec::new()));
+    }
+    let ends: Vec<Point> = paths
+        .iter()
+        .flat_map(|p| p.curves.iter().flat_map(|c| [c.point(0.0), c.point(1.0)]))
+        .collect();
+    let (lo, hi) = ends.iter().fold(
+        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+        |(lo, hi), p| {
+            (
+                [lo[0].min(p[0]), lo[1].min(p[1])],
+                [hi[0].max(p[0]), hi[1].max(p[1])],
+            )
+        },
+    );
+    let tol = EMBEDDED_CLEARANCE_REL * dist2(lo, hi).sqrt();
+    for (i, a) in paths.iter().enumerate() {
+        let len = a.length();
+        if len.is_nan() || len <= 0.0 {
+            continue;
+        }
+        let samples: Vec<Point> = (1..=OVERLAP_SAMPLES)
+            .map(|k| a.point_at(len * k as f64 / (OVERLAP_SAMPLES + 1) as f64))
+            .collect();
+        for b in paths.iter().skip(i + 1) {
+            let on = samples
+                .iter()
+                .filter(|&&p| b.curves.iter().any(|piece| piece.closest(p).1 <= tol))
+                .count();
+            if on >= 2 {
+                return Err(Error::input(format!(
+                    "curves '{}' and '{}' run along each other: regions that touch must share \
+                     one curve (use '{}' for both, backwards in one of them)",
+                    a.name, b.name, a.name
+                )));
+            }
+        }
     }
     Ok(())
 }
