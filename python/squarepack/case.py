@@ -109,6 +109,11 @@ def load_case(
 ) -> Case:
     """Read a `squarepack-case/1` JSON file; errors name the file and the key.
 
+    A path ending in ``.dxf`` is a drawing (see :func:`squarepack.dxf.read_dxf`): its closed
+    outlines are the domain, ``size`` is then required and ``direction`` defaults to
+    ``"boundary"``. A case file's domain may name a drawing, ``{"dxf": "part.dxf",
+    "layers": [...], "tolerance": t}``, relative to the case file.
+
     size, direction: when given, replace the file's fields, to try other fields without
         editing the file, in the syntax of the command line's ``--size`` and ``--direction``:
         ``size`` a number > 0 or a string holding a number or an expression in x and y
@@ -125,6 +130,8 @@ def load_case(
         overrides["size"] = size_override(size)
     if direction is not None:
         overrides["direction"] = direction_override(direction)
+    if path.lower().endswith(".dxf"):
+        return _drawing_case(path, overrides)
     try:
         with open(path, encoding="utf-8") as f:
             text = f.read()
@@ -132,6 +139,7 @@ def load_case(
         raise InputError(f"{path}: cannot read the case file: {e.strerror or e}") from None
     except UnicodeDecodeError as e:
         raise InputError(f"{path}: the case file is not UTF-8 text ({e.reason})") from None
+    text = _resolve_drawing_domain(text, path)
     core = _core.CoreCase.from_json(text, path)
     if overrides:
         # The core has read the file strictly (one object, no key twice), so Python's reader
@@ -140,6 +148,76 @@ def load_case(
         doc.update(overrides)
         core = _core.CoreCase.from_json(json.dumps(doc), path)
     return Case._from_core(_resolve_file_fields(core, path))
+
+
+def _drawing_case(path: str, overrides: dict) -> Case:
+    """A DXF drawing meshed as it is: its outlines, the size given (a drawing has none) and
+    the direction given or "boundary"."""
+    from .dxf import read_dxf
+
+    if "size" not in overrides:
+        raise InputError(f"{path}: a drawing has no size field; give the edge length (size=, or --size)")
+    domain = read_dxf(path)
+    units = f"lengths in {domain.units} as drawn" if domain.units else "no units in its header"
+    doc = {
+        "format": "squarepack-case/1",
+        "name": os.path.splitext(os.path.basename(path))[0] or "drawing",
+        "description": f"the drawing {path} ({units})",
+        "domain": dict(domain),
+        "size": overrides["size"],
+        "direction": overrides.get("direction", "boundary"),
+    }
+    return Case._from_core(_core.CoreCase.from_json(json.dumps(doc), path))
+
+
+#: The keys of a domain drawn in a DXF file, `{"dxf": "part.dxf", "layers": [...]}`.
+_DRAWING_KEYS = ("dxf", "layers", "tolerance")
+
+
+def _resolve_drawing_domain(text: str, case_path: str) -> str:
+    """A case whose domain names a drawing, with the drawing's loops put in its place (the
+    file relative to the case file's folder); any other text is returned as it is, for the
+    core to read (and to name its errors, malformed JSON included, by line and column)."""
+    try:
+        doc = json.loads(text.lstrip("\ufeff"), object_pairs_hook=_refuse_duplicate_keys)
+    except (ValueError, _DuplicateKey):
+        return text
+    domain = doc.get("domain") if isinstance(doc, dict) else None
+    if not (isinstance(domain, dict) and "dxf" in domain):
+        return text
+    unknown = [k for k in domain if k not in _DRAWING_KEYS]
+    if unknown:
+        raise InputError(
+            f"{case_path}: domain: unknown key {unknown[0]!r} beside 'dxf' (a drawn domain has "
+            f"the keys {', '.join(_DRAWING_KEYS)})"
+        )
+    file, layers, tolerance = domain["dxf"], domain.get("layers"), domain.get("tolerance")
+    if not isinstance(file, str) or not file.strip():
+        raise InputError(f"{case_path}: domain.dxf: must be the path of a DXF file, got {file!r}")
+    if layers is not None and not (isinstance(layers, list) and all(isinstance(n, str) for n in layers) and layers):
+        raise InputError(f"{case_path}: domain.layers: must be a non-empty list of layer names, got {layers!r}")
+    if tolerance is not None and (isinstance(tolerance, bool) or not isinstance(tolerance, numbers.Real)
+                                  or not tolerance >= 0):
+        raise InputError(f"{case_path}: domain.tolerance: must be a number ≥ 0, got {tolerance!r}")
+    from .dxf import read_dxf
+
+    drawing = os.path.join(os.path.dirname(os.path.abspath(case_path)), file)
+    try:
+        doc["domain"] = dict(read_dxf(drawing, layers=layers, tolerance=tolerance))
+    except InputError as e:
+        raise InputError(f"{case_path}: domain.dxf: {e}") from None
+    return json.dumps(doc)
+
+
+class _DuplicateKey(Exception):
+    pass
+
+
+def _refuse_duplicate_keys(pairs: list) -> dict:
+    keys = [k for k, _ in pairs]
+    if len(set(keys)) != len(keys):
+        raise _DuplicateKey  # the core names it, with its line and column
+    return dict(pairs)
 
 
 def size_override(value: Union[float, str, dict]) -> Any:

@@ -141,7 +141,8 @@ def read_dxf(
     notes = []
     if ignored:
         kinds = ", ".join(f"{n} {kind}" for kind, n in sorted(ignored.items()))
-        notes.append(f"{path}: ignored {sum(ignored.values())} entities that are not curves: {kinds}")
+        n = sum(ignored.values())
+        notes.append(f"{path}: left out {n} {'entity' if n == 1 else 'entities'} that are not curves: {kinds}")
     if approximated:
         notes.append(f"{path}: approximated by cubic Béziers: {', '.join(approximated)}")
     for note in notes:

@@ -11,6 +11,7 @@ subcommands in :mod:`.commands`, and the progress bar and quality table in :mod:
 from __future__ import annotations
 
 import sys
+import warnings
 from typing import Optional, Sequence
 
 from .._core import InputError, MeshError
@@ -33,11 +34,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         build_parser().print_help()
         return EXIT_INPUT_ERROR
     try:
-        return {
-            "mesh": commands.mesh_command,
-            "fields": commands.fields_command,
-            "check": commands.check_command,
-        }[args.command](args)
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            return {
+                "mesh": commands.mesh_command,
+                "fields": commands.fields_command,
+                "check": commands.check_command,
+            }[args.command](args)
     except OptionError as e:
         print(f"squarepack {args.command}: error: {e}", file=sys.stderr)
         return EXIT_INPUT_ERROR
@@ -56,3 +59,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except OSError as e:
         print(f"squarepack: error: {e}", file=sys.stderr)
         return EXIT_INPUT_ERROR
+
+
+def _show_warning(message: Warning | str, category: type, filename: str, lineno: int,
+                  file: object = None, line: object = None) -> None:
+    """A warning (the entities of a drawing left out, say) as one line, without the source
+    line Python would show."""
+    print(f"squarepack: warning: {message}", file=sys.stderr)

@@ -44,6 +44,7 @@ def check_mesh_args(args: argparse.Namespace) -> dict[str, Optional[str]]:
         raise OptionError("--msh-version applies to .msh outputs, and no -o names one")
     if args.quality_measure is not None and not args.plot_quality:
         raise OptionError("--quality-measure applies to --plot-quality, which is not given")
+    check_drawing_args(args)
     inputs = [("case file", args.case)] + ([("--from", args.warm_from)] if args.warm_from else [])
     named = outputs(args, MESH_OUTPUTS)
     check_files(inputs, named)
@@ -138,3 +139,10 @@ def _check_output(option: str, path: str) -> None:
         raise OptionError(f"{option} {path}: the directory {os.path.dirname(path) or '.'} does not exist")
     if not os.access(folder, os.W_OK) or (os.path.exists(path) and not os.access(path, os.W_OK)):
         raise OptionError(f"{option} {path}: cannot be written (permission denied)")
+
+
+def check_drawing_args(args: argparse.Namespace) -> None:
+    """A DXF drawing is a domain without fields: its size comes from --size."""
+    if args.case.lower().endswith(".dxf") and args.size is None:
+        raise OptionError(f"--size is required for a drawing ({args.case} has no size field), e.g. --size 2")
+

@@ -15,7 +15,7 @@ from ..case import load_case
 from ..io import read_mesh
 from ..remesh import save_packing, warm_cells
 from ..result import mesh, prepare
-from .checks import MESH_OUTPUTS, check_files, check_mesh_args, check_mesh_reader, check_picture, outputs
+from .checks import MESH_OUTPUTS, check_drawing_args, check_files, check_mesh_args, check_mesh_reader, check_picture, outputs
 from .errors import EXIT_MESH_ERROR, OptionError, OutputError
 from .report import ProgressBar, format_region_lines, format_report
 
@@ -95,6 +95,8 @@ def mesh_command(args: argparse.Namespace) -> int:
         for path in args.plot_quality:
             _writing("--plot-quality", path, pictures.quality_picture, result, path, measure)
     if not args.quiet:
+        if args.case.lower().endswith(".dxf"):
+            print(f"{case.name}: {case.description}")
         print(format_report(case.name, result.kind, result.report, result.timings, result.packing))
         if result.region_names:
             print(format_region_lines(result.region_names, result.region_reports))
@@ -105,6 +107,7 @@ def mesh_command(args: argparse.Namespace) -> int:
 
 def fields_command(args: argparse.Namespace) -> int:
     pictures_named = outputs(args, (("--plot", "plot"),))
+    check_drawing_args(args)
     check_files([("case file", args.case)], pictures_named)
     for option, path in pictures_named:
         check_picture(option, path)
@@ -123,6 +126,7 @@ def fields_command(args: argparse.Namespace) -> int:
 
 
 def check_command(args: argparse.Namespace) -> int:
+    check_drawing_args(args)
     check_files([("case file", args.case), ("mesh file", args.mesh_file)],
                 outputs(args, (("--report", "report"),)))
     check_mesh_reader("mesh file", args.mesh_file)

@@ -99,10 +99,11 @@ def build_parser() -> argparse.ArgumentParser:
     once = {"action": _Once}
     files = {"action": "append", "default": []}
 
-    m = sub.add_parser("mesh", help="mesh a case file", description="Mesh a squarepack-case/1 file. "
+    m = sub.add_parser("mesh", help="mesh a case file", description="Mesh a squarepack-case/1 file, or a DXF drawing's closed outlines (with --size). "
                        "Options that name an output file can be repeated (each file is written); "
                        "every other option is given at most once.")
-    m.add_argument("case", help="the case file (JSON, format squarepack-case/1)")
+    m.add_argument("case", help="the case file (JSON, format squarepack-case/1), or a DXF drawing "
+                                "(part.dxf, with --size)")
     m.add_argument("-o", "--output", metavar="FILE", **files,
                    help="write the mesh; the format follows the extension (.msh .vtu .inp ...)")
     _field_overrides(m)
