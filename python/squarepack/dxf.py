@@ -141,8 +141,7 @@ def read_dxf(
     notes = []
     if ignored:
         kinds = ", ".join(f"{n} {kind}" for kind, n in sorted(ignored.items()))
-        n = sum(ignored.values())
-        notes.append(f"{path}: left out {n} {'entity' if n == 1 else 'entities'} that are not curves: {kinds}")
+        notes.append(f"{path}: left out the entities that are not curves: {kinds}")
     if approximated:
         notes.append(f"{path}: approximated by cubic Béziers: {', '.join(approximated)}")
     for note in notes:
