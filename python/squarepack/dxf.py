@@ -328,40 +328,60 @@ def _spline(name: str, entity: Any, approximated: list, path: str) -> _Edge:
 def _chain(edges: list, tol: float, path: str) -> list:
     """The closed loops the edges make end to end, each a list of edges in order and
     direction; an InputError names where an outline stops or branches."""
-    free = list(range(len(edges)))
+    # Row 2k is edge k's start, row 2k + 1 its end, binned on a grid of cells of the
+    # tolerance: the ends within tol of a point are in the 3 × 3 cells around it.
+    ends = np.array([p for e in edges for p in (e.start, e.end)])
+    # (Cells no finer than 1e-12 of the coordinates, so that their indices fit in integers.)
+    cell = max(tol, 1e-12 * float(np.abs(ends).max()), 1e-300)
+    bins: dict = {}
+    for i, key in enumerate(map(tuple, np.floor(ends / cell).astype(np.int64))):
+        bins.setdefault(key, []).append(i)
+    free = np.ones(len(edges), bool)
     loops = []
 
     def fmt(p: np.ndarray) -> str:
         return f"({p[0]:.10g}, {p[1]:.10g})"
 
-    while free:
-        first = edges[free.pop(0)]
+    def near_ends(p: np.ndarray) -> list:
+        cx, cy = (int(c) for c in np.floor(p / cell))
+        found = []
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                for i in bins.get((cx + dx, cy + dy), ()):
+                    if free[i // 2] and math.hypot(*(ends[i] - p)) <= tol:
+                        found.append(i)
+        return found
+
+    for k0 in range(len(edges)):
+        if not free[k0]:
+            continue
+        free[k0] = False
+        first = edges[k0]
         loop = [first]
         while np.hypot(*(loop[-1].end - first.start)) > tol:
             end = loop[-1].end
-            ends = [(k, side) for k in free for side in (0, 1)]
-            points = np.array([edges[k].start if side == 0 else edges[k].end for k, side in ends]).reshape(-1, 2)
-            gaps = np.hypot(*(points - end).T) if len(ends) else np.array([])
-            near = [ends[i] for i in np.flatnonzero(gaps <= tol)]
+            near = near_ends(end)
             if not near:
-                others = np.vstack([points, first.start[None, :]]) if len(loop) > 1 else points
+                gaps = np.hypot(*(ends - end).T)
+                gaps[np.repeat(~free, 2)] = np.inf
+                if len(loop) > 1:
+                    gaps[2 * k0] = np.hypot(*(first.start - end))  # the chain's own start is free
                 detail = ""
-                if len(others):
-                    d = np.hypot(*(others - end).T)
-                    i = int(np.argmin(d))
-                    detail = f"; the nearest free end is {d[i]:.3g} away, at {fmt(others[i])}"
+                if np.isfinite(gaps).any():
+                    i = int(np.argmin(gaps))
+                    detail = f"; the nearest free end is {gaps[i]:.3g} away, at {fmt(ends[i])}"
                 raise InputError(
                     f"{path}: the outline is open at {fmt(end)}: {loop[-1].name} ends there and no "
                     f"other entity starts or ends within {tol:.3g}{detail}"
                 )
             if len(near) > 1:
-                names = [loop[-1].name, *(edges[k].name for k, _ in near)]
+                names = [loop[-1].name, *(edges[i // 2].name for i in near)]
                 raise InputError(
                     f"{path}: {len(names)} entity ends meet at {fmt(end)} ({', '.join(names)}); an "
                     f"outline passes each point once (a duplicate entity, or lines that cross?)"
                 )
-            k, side = near[0]
-            free.remove(k)
+            k, side = divmod(near[0], 2)
+            free[k] = False
             loop.append(edges[k] if side == 0 else edges[k].reversed())
         loops.append(loop)
     return loops
