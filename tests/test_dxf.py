@@ -289,3 +289,30 @@ def test_cli_drawing_without_size_is_one_line_exit_2(tmp_path):
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1 and "--size is required for a drawing" in lines[0], run.stderr
     assert not out.exists()
+
+
+def test_mirrored_arc_and_a_polyline_circle(tmp_path):
+    """An ARC in a mirrored coordinate system (extrusion -z, as CAD writes a mirrored arc)
+    closes a half disc; a hole is a closed LWPOLYLINE of two half-circle bulges."""
+    doc = ezdxf.new()
+    msp = doc.modelspace()
+    msp.add_line((-1, 0), (1, 0))
+    msp.add_arc((0, 0), 1.0, 0, 180, dxfattribs={"extrusion": (0, 0, -1)})
+    msp.add_lwpolyline([(-0.2, 0.4, 1.0), (0.2, 0.4, 1.0)], format="xyb", close=True)
+    doc.saveas(tmp_path / "half.dxf")
+    domain = read_dxf(tmp_path / "half.dxf")
+    case = squarepack.Case(domain["outer"], domain["holes"], size=0.06)
+    area = math.pi / 2 - math.pi * 0.04
+    assert abs(squarepack.prepare(case).area - area) <= 1e-9 * area
+    check_result(_mesh(case), area=area, area_rtol=5e-3, holes=1, boundary_atol=1e-9,
+                 distance=_nearest(lambda p: _segment_distance(p, (-1, 0), (1, 0)),
+                                   lambda p: _arc_distance(p, (0, 0), 1.0, 0, 180),
+                                   lambda p: _arc_distance(p, (0, 0.4), 0.2)))
+
+
+def test_without_ezdxf_the_error_says_what_to_install(tmp_path, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "ezdxf", None)  # import ezdxf raises ImportError
+    with pytest.raises(squarepack.InputError, match=r"part\.dxf: reading DXF drawings needs the ezdxf package.*pip install \.\[dxf\]"):
+        read_dxf(tmp_path / "part.dxf")
