@@ -35,6 +35,16 @@ struct OnCurve {
     u: f64,
 }
 
+/// One region's packing, and how its nodes are numbered among all.
+struct PackedFace {
+    packing: Packing,
+    stats: PackingStats,
+    /// The id among all nodes of each of the region's nodes.
+    global: Vec<u32>,
+    /// Its embedded curves, as chains of its own node ids.
+    chains: Vec<Vec<u32>>,
+}
+
 /// The nodes along every named curve, shared by the regions on its sides.
 struct CurveNodes {
     points: Vec<Point>,
@@ -72,14 +82,11 @@ pub(super) fn generate_regions(
             })
         })
         .collect();
-    let mut packing = Packing::default();
-    let mut stats: Option<PackingStats> = None;
-    let mut triangulation = Triangulation::default();
-    let mut quads: Vec<([u32; 4], u32)> = Vec::new();
-    let mut triangles: Vec<([u32; 3], u32)> = Vec::new();
+    // Each region packed against the curve nodes; its own nodes follow them, region by region.
+    let mut packed = Vec::with_capacity(regions.faces.len());
     for (f, face) in regions.faces.iter().enumerate() {
         let label = format!("region '{}'", face.name);
-        let (cells, ids, chains) =
+        let (cells, mut global, chains) =
             face_boundary(&regions, f, &nodes).map_err(|e| e.context(&label))?;
         let (p, s) = pack_face(
             &face.domain,
@@ -92,29 +99,39 @@ pub(super) fn generate_regions(
             cells,
         )
         .map_err(|e| regions.union.frame.user_error(e.context(&label)))?;
-        let tri = triangulate_with_chains(&p.points, &p.loops, &chains)
-            .map_err(|e| regions.union.frame.user_error(e.context(&label)))?;
-        let angle = |q: Point| fields[f].angle_at(q);
-        // The merge never joins two triangles across an embedded curve: it sees its
-        // segments as boundary.
-        let qd = merge_triangles(
-            &p.points,
-            &cut_along(&tri, &chains),
-            &angle,
-            params.merge.resolve(kind),
-        );
-        // Face nodes after the boundary ones get new ids; boundary ones are the curves'.
-        let mut global: Vec<u32> = ids;
-        for i in global.len()..p.points.len() {
+        for q in &p.points[global.len()..] {
             global.push(points.len() as u32);
-            points.push(p.points[i]);
+            points.push(*q);
             boundary.push(None);
         }
-        let g = |v: u32| global[v as usize];
+        packed.push(PackedFace {
+            packing: p,
+            stats: s,
+            global,
+            chains,
+        });
+    }
+    let mut packing = joined_packing(&packed, &boundary);
+    let packing_stats = combined_stats(packed.iter().map(|x| &x.stats));
+    lap("packing", &mut timings)?;
+
+    progress.stage("triangulate");
+    let mut triangulations = Vec::with_capacity(packed.len());
+    for (f, face) in packed.iter().enumerate() {
+        let label = format!("region '{}'", regions.faces[f].name);
+        triangulations.push(
+            triangulate_with_chains(&face.packing.points, &face.packing.loops, &face.chains)
+                .map_err(|e| regions.union.frame.user_error(e.context(&label)))?,
+        );
+    }
+    let mut triangulation = Triangulation::default();
+    for (tri, face) in triangulations.iter().zip(&packed) {
         let offset = 3 * triangulation.triangles.len() as u32;
-        triangulation
-            .triangles
-            .extend(tri.triangles.iter().map(|t| t.map(g)));
+        triangulation.triangles.extend(
+            tri.triangles
+                .iter()
+                .map(|t| t.map(|v| face.global[v as usize])),
+        );
         triangulation
             .halfedges
             .extend(
@@ -122,50 +139,26 @@ pub(super) fn generate_regions(
                     .iter()
                     .map(|&h| if h == NONE { NONE } else { h + offset }),
             );
+    }
+    lap("triangulate", &mut timings)?;
+
+    progress.stage("merge");
+    let mut quads: Vec<([u32; 4], u32)> = Vec::new();
+    let mut triangles: Vec<([u32; 3], u32)> = Vec::new();
+    for (f, (tri, face)) in triangulations.iter().zip(&packed).enumerate() {
+        let angle = |q: Point| fields[f].angle_at(q);
+        // The merge never joins two triangles across an embedded curve: it sees its
+        // segments as boundary.
+        let qd = merge_triangles(
+            &face.packing.points,
+            &cut_along(tri, &face.chains),
+            &angle,
+            params.merge.resolve(kind),
+        );
+        let g = |v: u32| face.global[v as usize];
         quads.extend(qd.quads.iter().map(|q| (q.map(g), f as u32)));
         triangles.extend(qd.triangles.iter().map(|t| (t.map(g), f as u32)));
-        for (i, &gi) in global.iter().enumerate() {
-            if packing.points.len() <= gi as usize {
-                packing.points.resize(gi as usize + 1, [0.0; 2]);
-                packing.side.resize(gi as usize + 1, 0.0);
-                packing.angle.resize(gi as usize + 1, 0.0);
-                packing.boundary.resize(gi as usize + 1, None);
-            }
-            packing.points[gi as usize] = p.points[i];
-            packing.side[gi as usize] = p.side[i];
-            packing.angle[gi as usize] = p.angle[i];
-            packing.boundary[gi as usize] = boundary[gi as usize];
-        }
-        packing.loops.extend(
-            p.loops
-                .iter()
-                .map(|l| l.iter().map(|&v| g(v)).collect::<Vec<_>>()),
-        );
-        stats = Some(match stats {
-            None => s,
-            Some(mut acc) => {
-                acc.initial_cells += s.initial_cells;
-                acc.final_cells += s.final_cells;
-                acc.boundary_cells += s.boundary_cells;
-                acc.inserted += s.inserted;
-                acc.deleted += s.deleted;
-                acc.population_rounds += s.population_rounds;
-                acc.seconds_seeding += s.seconds_seeding;
-                acc.seconds_dynamics += s.seconds_dynamics;
-                // The run's story is the longest packing's.
-                if s.iterations > acc.iterations {
-                    acc.iterations = s.iterations;
-                    acc.converged = s.converged;
-                    acc.stagnated = s.stagnated;
-                    acc.residual = s.residual;
-                    acc.history = s.history;
-                }
-                acc
-            }
-        });
     }
-    lap("packing", &mut timings)?;
-    lap("triangulate", &mut timings)?;
     let quad_dominant = QuadDominant {
         quads: quads.iter().map(|q| q.0).collect(),
         triangles: triangles.iter().map(|t| t.0).collect(),
@@ -269,7 +262,7 @@ pub(super) fn generate_regions(
         domain: regions.union.clone(),
         fields: union_fields,
         packing,
-        packing_stats: stats.unwrap_or_default(),
+        packing_stats,
         triangulation,
         quad_dominant,
         mesh,
@@ -306,6 +299,65 @@ pub(super) fn prepare_regions(
         fields,
         kind,
     })
+}
+
+/// The regions' packings as one, over all nodes: each node's cell from the region that packed
+/// it (a curve node's from the first region beside it).
+fn joined_packing(packed: &[PackedFace], boundary: &[Option<BoundaryPos>]) -> Packing {
+    let n = boundary.len();
+    let mut out = Packing {
+        points: vec![[f64::NAN; 2]; n],
+        side: vec![f64::NAN; n],
+        angle: vec![f64::NAN; n],
+        boundary: boundary.to_vec(),
+        loops: Vec::new(),
+    };
+    for face in packed.iter().rev() {
+        let p = &face.packing;
+        for (i, &g) in face.global.iter().enumerate() {
+            out.points[g as usize] = p.points[i];
+            out.side[g as usize] = p.side[i];
+            out.angle[g as usize] = p.angle[i];
+        }
+    }
+    for face in packed {
+        let global = &face.global;
+        out.loops.extend(
+            face.packing
+                .loops
+                .iter()
+                .map(|l| l.iter().map(|&v| global[v as usize]).collect()),
+        );
+    }
+    out
+}
+
+/// The regions' packing statistics as one: counts and seconds added up, the story (iterations,
+/// converged or stagnated, the residual and its history) the longest packing's.
+fn combined_stats<'a>(stats: impl Iterator<Item = &'a PackingStats>) -> PackingStats {
+    let mut acc: Option<PackingStats> = None;
+    for s in stats {
+        let Some(a) = acc.as_mut() else {
+            acc = Some(s.clone());
+            continue;
+        };
+        a.initial_cells += s.initial_cells;
+        a.final_cells += s.final_cells;
+        a.boundary_cells += s.boundary_cells;
+        a.inserted += s.inserted;
+        a.deleted += s.deleted;
+        a.population_rounds += s.population_rounds;
+        a.seconds_seeding += s.seconds_seeding;
+        a.seconds_dynamics += s.seconds_dynamics;
+        if s.iterations > a.iterations {
+            a.iterations = s.iterations;
+            a.converged = s.converged;
+            a.stagnated = s.stagnated;
+            a.residual = s.residual;
+            a.history = s.history.clone();
+        }
+    }
+    acc.unwrap_or_default()
 }
 
 /// Each region's size and direction fields (its own, else the case's), on grids over it; the
