@@ -400,6 +400,24 @@ fn bad_regions_are_refused_with_one_clear_line() {
             "curve 'e' is used by no region",
         ),
         (
+            // A triangle inside the square, on the same side of the square's side b.
+            case_of(
+                &format!(
+                    "{ONE_SQUARE}, {}",
+                    r#""c2": {"polyline": [[1,1],[0.5,0.5]]}, "d2": {"polyline": [[0.5,0.5],[1,0]]}"#
+                ),
+                r#"{"name": "square", "outer": ["a", "b", "c", "d"]},
+                   {"name": "inside", "outer": ["b", "c2", "d2"]}"#,
+            ),
+            "regions 'square' and 'inside' lie on the same side of curve 'b', so they overlap",
+        ),
+        (
+            one_square(
+                r#"{"name": "left", "outer": ["a", "b", "c", "d"], "size": {"expr": "x - 0.5"}}"#,
+            ),
+            "region 'left': size",
+        ),
+        (
             // The right square has a side of its own where it touches the left one.
             case_of(
                 &format!(
