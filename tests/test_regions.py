@@ -203,7 +203,8 @@ def test_abaqus_has_an_element_set_per_ply(tmp_path: Path, all_quad: squarepack.
         assert sorted(sets[("ELSET", ply)]) == (np.flatnonzero(r.element_region == j) + 1).tolist()
     # A node set per named curve: the nodes of its edges, both ends of the curve included.
     edges, curve = r.curve_edges()
-    assert {name for kind, name in sets if kind == "NSET"} == set(r.curve_names)
+    # And one per loop of the outer boundary of all plies together.
+    assert {name for kind, name in sets if kind == "NSET"} == set(r.curve_names) | set(r.loop_curves)
     for c, name in enumerate(r.curve_names):
         assert sorted(sets[("NSET", name)]) == (np.unique(edges[curve == c]) + 1).tolist()
 
@@ -347,3 +348,19 @@ def test_multipolygon_with_separate_parts_is_refused_in_one_line() -> None:
     with pytest.raises(squarepack.InputError) as e:
         squarepack.mesh(squarepack.Case(apart, size=0.1))
     assert "\n" not in str(e.value)
+
+
+def test_loops_of_the_outer_boundary_are_groups_too(tmp_path: Path) -> None:
+    """Besides its named curves, a case of regions has a group per loop of the boundary of all
+    regions together: the plate around the inclusion is 'outer' (its four sides), and the
+    interface circle is in no loop."""
+    result = squarepack.mesh(squarepack.load_case(str(case_file("plate_inclusion"))))
+    assert result.loop_curves == {"outer": sorted(result.curve_names.index(n) for n in ("bottom", "right", "top", "left"))}
+    mesh = result.to_meshio()
+    edges, curve = result.curve_edges()
+    sides = [result.curve_names.index(n) for n in ("bottom", "right", "top", "left")]
+    assert set(mesh.point_sets["outer"].tolist()) == set(np.unique(edges[np.isin(curve, sides)]).tolist())
+    path = tmp_path / "plate.inp"
+    result.write(str(path))
+    text = path.read_text()
+    assert "*NSET, NSET=outer" in text and "*SURFACE, NAME=outer, TYPE=ELEMENT" in text

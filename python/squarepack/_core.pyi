@@ -136,6 +136,13 @@ class MeshResult:
         or embedded — (e, 2), and the index into `curve_names` of each, (e,) (empty for a case
         of one face)."""
     @property
+    def union_loop_names(self) -> list[str]:
+        """For a case of regions, the loops of their outer boundary: "outer", "hole_1", ..."""
+    @property
+    def curve_loop(self) -> np.ndarray:
+        """For a case of regions, the index into `union_loop_names` of the loop each named
+        curve runs along, (c,) int64; -1 for an interface or embedded curve."""
+    @property
     def point_names(self) -> list[str]:
         """The embedded points' names, in case order (empty without any)."""
     @property

@@ -76,6 +76,7 @@ def to_meshio(
     element_region: np.ndarray | None = None,
     region_names: Sequence[str] = (),
     point_groups: Optional[dict[str, int]] = None,
+    loop_groups: Optional[dict[str, Sequence[int]]] = None,
 ) -> meshio.Mesh:
     """A meshio mesh with the boundary loops as named groups.
 
@@ -94,7 +95,10 @@ def to_meshio(
     a curve (interfaces between regions included) and each curve's node set the nodes of its
     edges (a node where curves meet is in each), since one ``node_loop`` per node cannot say
     that. The elements keep their order. ``point_groups`` (name → node, the embedded points)
-    become node sets of one node each.
+    become node sets of one node each; ``loop_groups`` (name → the indices into
+    ``loop_names`` of the curves a loop of the outer boundary is made of) a cell set over
+    those curves' lines and a node set of their nodes (a name some curve already has is
+    left out).
     """
     pts = np.asarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] not in (2, 3):
@@ -188,6 +192,19 @@ def to_meshio(
         point_sets = {name: np.unique(e[loop_of_edge == i]) for i, name in enumerate(names)}
     else:
         point_sets = {name: np.flatnonzero(loops == i) for i, name in enumerate(names)}
+    line_block = {}
+    for k, (kind, _) in enumerate(cells):
+        if kind == "line":
+            line_block[block_group[k]] = k
+    for name, members in (loop_groups or {}).items():
+        if name in cell_sets or name in point_sets or not name:
+            continue
+        blocks = {line_block[names[i]] for i in members if names[i] in line_block}
+        cell_sets[name] = [
+            np.arange(len(cells[k][1])) if k in blocks else np.zeros(0, dtype=np.int64)
+            for k in range(len(cells))
+        ]
+        point_sets[name] = np.unique(np.concatenate([cells[k][1].ravel() for k in blocks])) if blocks else np.zeros(0, np.int64)
     for name, node in (point_groups or {}).items():
         if name in point_sets or name in cell_sets or not name:
             raise ValueError(f"point group {name!r} is empty or the name of another group")

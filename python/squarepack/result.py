@@ -248,6 +248,15 @@ class Result:
         return self._core.curve_edges()
 
     @property
+    def loop_curves(self) -> dict[str, list[int]]:
+        """For a case of regions, each loop of the outer boundary ("outer", "hole_1", ...) and
+        the named curves (indices into :attr:`curve_names`) it is made of; empty for one face,
+        whose groups are its loops already."""
+        loops = self._core.union_loop_names
+        of_curve = self._core.curve_loop
+        return {name: [int(c) for c in np.flatnonzero(of_curve == k)] for k, name in enumerate(loops)}
+
+    @property
     def embedded_points(self) -> dict[str, int]:
         """The embedded points of a case of regions: name → the mesh node there."""
         return {name: int(node) for name, node in zip(self._core.point_names, self._core.point_nodes)}
@@ -290,6 +299,7 @@ class Result:
                 self.points, self.quads, self.triangles, edges, edge_curve, self.curve_names,
                 self.node_loop, element_region=self.element_region, region_names=self.region_names,
                 point_groups=self.embedded_points,
+                loop_groups=self.loop_curves,
             )
         edges, edge_loop = self.boundary_edges()
         return to_meshio(self.points, self.quads, self.triangles, edges, edge_loop, self.loop_names, self.node_loop)

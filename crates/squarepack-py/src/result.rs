@@ -51,6 +51,26 @@ impl PyResult_ {
                 .collect(),
         )
     }
+    /// For a case of regions: the loops of their outer boundary (`outer`, `hole_1`, …).
+    #[getter]
+    fn union_loop_names(&self) -> Vec<String> {
+        self.inner
+            .regions
+            .as_ref()
+            .map_or_else(Vec::new, |r| r.loop_names.clone())
+    }
+    /// For a case of regions: the outer-boundary loop each named curve runs along (−1 for an
+    /// interface or embedded curve).
+    #[getter]
+    fn curve_loop<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        let v = self.inner.regions.as_ref().map_or_else(Vec::new, |r| {
+            r.curve_loop
+                .iter()
+                .map(|l| l.map_or(-1, i64::from))
+                .collect()
+        });
+        PyArray1::from_vec(py, v)
+    }
     /// The embedded points' names (empty without any).
     #[getter]
     fn point_names(&self) -> Vec<String> {

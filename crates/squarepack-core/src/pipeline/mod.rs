@@ -75,6 +75,11 @@ pub struct RegionsOutput {
     pub curve_edges: Vec<([u32; 2], u32)>,
     /// The quality of each region's elements against its own domain and fields.
     pub reports: Vec<QualityReport>,
+    /// The loops of the boundary of all regions together: `outer`, `hole_1`, …
+    pub loop_names: Vec<String>,
+    /// The loop (index into `loop_names`) each named curve runs along, if it is on the outer
+    /// boundary (interfaces and embedded curves are on none).
+    pub curve_loop: Vec<Option<u32>>,
     /// The embedded points, in case order.
     pub point_names: Vec<String>,
     /// The mesh node at each embedded point.

@@ -274,6 +274,12 @@ pub(super) fn generate_regions(
             curve_names: regions.curves.iter().map(|c| c.name.clone()).collect(),
             curve_edges,
             reports,
+            loop_names: regions.union.loops.iter().map(|l| l.name.clone()).collect(),
+            curve_loop: regions
+                .curves
+                .iter()
+                .map(|c| c.union.map(|at| at.loop_id))
+                .collect(),
             point_names: regions.points.iter().map(|p| p.name.clone()).collect(),
             point_nodes: (0..regions.points.len())
                 .map(|k| (nodes.points.len() - regions.points.len() + k) as u32)
