@@ -245,9 +245,6 @@ impl Frame {
         })
     }
 
-    /// SVG path data with every point in the local frame, all commands absolute (H and V
-    /// become L: they are not horizontal or vertical once turned), one command for each
-    /// command of `data`, so messages still count commands as the caller wrote them.
     /// A named curve in the local frame, every number rounded as a loop's are.
     pub fn local_curve(&self, c: &CurveSpec) -> Result<CurveSpec> {
         Ok(match c {
@@ -262,6 +259,9 @@ impl Frame {
         })
     }
 
+    /// SVG path data with every point in the local frame, all commands absolute (H and V
+    /// become L: they are not horizontal or vertical once turned), one command for each
+    /// command of `data`, so messages still count commands as the caller wrote them.
     fn local_svg(&self, data: &str) -> Result<String> {
         use std::fmt::Write;
         let mut out = String::new();
