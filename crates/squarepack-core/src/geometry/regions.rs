@@ -165,72 +165,7 @@ impl Regions {
                 }
             }
         }
-        let (lo, hi) = union.bbox();
-        let clearance = EMBEDDED_CLEARANCE_REL * dist2(lo, hi).sqrt();
-        // Strictly inside one region, clear of its boundary.
-        let region_of = |p: Point| {
-            faces
-                .iter()
-                .position(|f| f.domain.contains(p) && f.domain.distance_to_boundary(p) > clearance)
-        };
-        for &c in &spec.embedded_curves {
-            let (name, cs) = &spec.curves[c];
-            let local = frame.local_curve(cs)?;
-            let pieces = crate::geometry::spec::named_curve_pieces(&local)
-                .map_err(|e| e.context(&format!("curve '{name}'")))?;
-            let samples: Vec<Point> = pieces
-                .iter()
-                .flat_map(|p| {
-                    (0..=EMBEDDED_SAMPLES).map(move |k| p.point(k as f64 / EMBEDDED_SAMPLES as f64))
-                })
-                .collect();
-            let inside: Vec<Option<usize>> = samples.iter().map(|&p| region_of(p)).collect();
-            let f = match inside[0] {
-                Some(f) if inside.iter().all(|&g| g == Some(f)) => f,
-                _ => {
-                    return Err(Error::input(format!(
-                        "embedded curve '{name}' is not inside one region: it leaves its region, \
-                         crosses or touches a curve of the regions"
-                    )))
-                }
-            };
-            let whole = Loop::new(name.clone(), pieces, Vec::new());
-            let at = CurveOnLoop {
-                loop_id: 0,
-                start: 0.0,
-                length: whole.length(),
-                forward: true,
-            };
-            curves[c].path = stretch(&whole, &at, (0, whole.curves.len()), cs, name);
-            curves[c].embedded_in = Some(f);
-        }
-        let mut points = Vec::with_capacity(spec.embedded_points.len());
-        for (name, p) in &spec.embedded_points {
-            let local = frame.to_local(*p);
-            let Some(face) = region_of(local) else {
-                return Err(Error::input(format!(
-                    "embedded point '{name}' at ({}, {}) is not inside a region (or lies on a curve)",
-                    p[0], p[1]
-                )));
-            };
-            if let Some(c) = curves.iter().find(|c| {
-                c.embedded_in.is_some()
-                    && c.path
-                        .curves
-                        .iter()
-                        .any(|piece| piece.closest(local).1 <= clearance)
-            }) {
-                return Err(Error::input(format!(
-                    "embedded point '{name}' lies on embedded curve '{}'; a node is there anyway",
-                    c.name
-                )));
-            }
-            points.push(EmbeddedPoint {
-                name: name.clone(),
-                point: local,
-                face,
-            });
-        }
+        let points = embed(spec, &union, &faces, &mut curves)?;
         let sum: f64 = faces.iter().map(|f| f.domain.area()).sum();
         let whole = union.area();
         if (sum - whole).abs() > AREA_REL * whole.abs() {
@@ -255,6 +190,84 @@ impl Regions {
             points,
         })
     }
+}
+
+/// Locate the embedded curves and points: each strictly inside one region and clear of its
+/// boundary (a point off every embedded curve too); each embedded curve gets its local path.
+fn embed(
+    spec: &RegionsSpec,
+    union: &Domain,
+    faces: &[Face],
+    curves: &mut [NamedCurve],
+) -> Result<Vec<EmbeddedPoint>> {
+    let frame = union.frame;
+    let (lo, hi) = union.bbox();
+    let clearance = EMBEDDED_CLEARANCE_REL * dist2(lo, hi).sqrt();
+    // Strictly inside one region, clear of its boundary.
+    let region_of = |p: Point| {
+        faces
+            .iter()
+            .position(|f| f.domain.contains(p) && f.domain.distance_to_boundary(p) > clearance)
+    };
+    for &c in &spec.embedded_curves {
+        let (name, cs) = &spec.curves[c];
+        let local = frame.local_curve(cs)?;
+        let pieces = crate::geometry::spec::named_curve_pieces(&local)
+            .map_err(|e| e.context(&format!("curve '{name}'")))?;
+        let samples: Vec<Point> = pieces
+            .iter()
+            .flat_map(|p| {
+                (0..=EMBEDDED_SAMPLES).map(move |k| p.point(k as f64 / EMBEDDED_SAMPLES as f64))
+            })
+            .collect();
+        let inside: Vec<Option<usize>> = samples.iter().map(|&p| region_of(p)).collect();
+        let f = match inside[0] {
+            Some(f) if inside.iter().all(|&g| g == Some(f)) => f,
+            _ => {
+                return Err(Error::input(format!(
+                    "embedded curve '{name}' is not inside one region: it leaves its region, \
+                     crosses or touches a curve of the regions"
+                )))
+            }
+        };
+        let whole = Loop::new(name.clone(), pieces, Vec::new());
+        let at = CurveOnLoop {
+            loop_id: 0,
+            start: 0.0,
+            length: whole.length(),
+            forward: true,
+        };
+        curves[c].path = stretch(&whole, &at, (0, whole.curves.len()), cs, name);
+        curves[c].embedded_in = Some(f);
+    }
+    let mut points = Vec::with_capacity(spec.embedded_points.len());
+    for (name, p) in &spec.embedded_points {
+        let local = frame.point_to_local(*p);
+        let Some(face) = region_of(local) else {
+            return Err(Error::input(format!(
+                "embedded point '{name}' at ({}, {}) is not inside a region (or lies on a curve)",
+                p[0], p[1]
+            )));
+        };
+        if let Some(c) = curves.iter().find(|c| {
+            c.embedded_in.is_some()
+                && c.path
+                    .curves
+                    .iter()
+                    .any(|piece| piece.closest(local).1 <= clearance)
+        }) {
+            return Err(Error::input(format!(
+                "embedded point '{name}' lies on embedded curve '{}'; a node is there anyway",
+                c.name
+            )));
+        }
+        points.push(EmbeddedPoint {
+            name: name.clone(),
+            point: local,
+            face,
+        });
+    }
+    Ok(points)
 }
 
 /// Refuse regions that make several separate parts: a loop of the union's boundary outside its
