@@ -364,3 +364,16 @@ def test_loops_of_the_outer_boundary_are_groups_too(tmp_path: Path) -> None:
     result.write(str(path))
     text = path.read_text()
     assert "*NSET, NSET=outer" in text and "*SURFACE, NAME=outer, TYPE=ELEMENT" in text
+
+
+def test_nodes_on_straight_sides_keep_the_sides_coordinates(tmp_path: Path, all_quad: squarepack.Result) -> None:
+    """Nodes on a named curve are put on the caller's own curve: on the laminate's sides
+    y = 0, y = 1.5, x = 0 and x = 4 they have those coordinates exactly (not the local
+    frame's round-off), so fixed-width formats such as Nastran's write them."""
+    edges, curve = all_quad.curve_edges()
+    p = all_quad.points
+    for name, axis, value in (("bottom", 1, 0.0), ("top", 1, 1.5), ("left_1", 0, 0.0), ("right_2", 0, 4.0)):
+        nodes = np.unique(edges[curve == all_quad.curve_names.index(name)])
+        assert (p[nodes, axis] == value).all(), name
+    all_quad.write(str(tmp_path / "laminate.nas"))
+    assert (tmp_path / "laminate.nas").stat().st_size > 0

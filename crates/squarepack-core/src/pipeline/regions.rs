@@ -9,7 +9,7 @@ use crate::case::{Case, RegionsSpec};
 use crate::case::{DirectionSpec, SizeSpec};
 use crate::error::{Error, Result};
 use crate::fields::{caller_grid, sample_by_caller, CrossField, Fields, SizeField};
-use crate::geometry::{NamedCurve, Regions};
+use crate::geometry::{Loop, NamedCurve, Regions};
 use crate::grid::GridValues;
 use crate::merge::{merge_triangles, QuadDominant};
 use crate::mesh::{BoundaryPos, Mesh, Point};
@@ -250,6 +250,8 @@ pub(super) fn generate_regions(
     {
         b.s = frame.length_to_user(b.s);
     }
+    onto_written_curves(spec, &regions, &mut mesh.points, &mesh.boundary);
+    onto_written_curves(spec, &regions, &mut packing.points, &packing.boundary);
     for d in &mut packing.side {
         *d = frame.length_to_user(*d);
     }
@@ -535,6 +537,45 @@ fn pack_curves(regions: &Regions, fields: &[Fields], factor: f64) -> Result<Curv
         });
     }
     Ok(nodes)
+}
+
+/// Nodes on a named curve onto the caller's own curve, at the same arc length (a node on a
+/// straight side then has that side's coordinates, not the frame's round-off: a side along
+/// y = 0 keeps y = 0), curve ends at the points the caller wrote, and embedded points where
+/// the caller put them. The rest is within the frame's quantum of it already.
+fn onto_written_curves(
+    spec: &RegionsSpec,
+    regions: &Regions,
+    points: &mut [Point],
+    at: &[Option<BoundaryPos>],
+) {
+    let written: Vec<Option<Loop>> = spec
+        .curves
+        .iter()
+        .map(|(n, c)| {
+            crate::geometry::spec::named_curve_pieces(c)
+                .ok()
+                .map(|pieces| Loop::new(n.clone(), pieces, Vec::new()))
+        })
+        .collect();
+    let n_curves = spec.curves.len();
+    for (p, b) in points.iter_mut().zip(at) {
+        let Some(b) = b else { continue };
+        let k = b.loop_id as usize;
+        if k >= n_curves {
+            if let Some((_, q)) = spec.embedded_points.get(k - n_curves) {
+                *p = *q;
+            }
+            continue;
+        }
+        let Some(path) = &written[k] else { continue };
+        let len = path.length();
+        *p = if !regions.curves[k].closed && b.s >= len * (1.0 - 1e-12) {
+            path.curves.last().map_or(*p, |c| c.point(1.0))
+        } else {
+            path.point_at(b.s.clamp(0.0, len))
+        };
+    }
 }
 
 /// The point at arc length `u` along a named curve as written (its last point at its length).
