@@ -368,12 +368,13 @@ def test_loops_of_the_outer_boundary_are_groups_too(tmp_path: Path) -> None:
 
 def test_nodes_on_straight_sides_keep_the_sides_coordinates(tmp_path: Path, all_quad: squarepack.Result) -> None:
     """Nodes on a named curve are put on the caller's own curve: on the laminate's sides
-    y = 0, y = 1.5, x = 0 and x = 4 they have those coordinates exactly (not the local
-    frame's round-off), so fixed-width formats such as Nastran's write them."""
+    y = 0, y = 1.5, x = 0 and x = 4 they have those coordinates to the last bit or two (a
+    point of a line is interpolated between its ends), not the local frame's round-off (about
+    5e-11 before), so fixed-width formats such as Nastran's write them."""
     edges, curve = all_quad.curve_edges()
     p = all_quad.points
     for name, axis, value in (("bottom", 1, 0.0), ("top", 1, 1.5), ("left_1", 0, 0.0), ("right_2", 0, 4.0)):
         nodes = np.unique(edges[curve == all_quad.curve_names.index(name)])
-        assert (p[nodes, axis] == value).all(), name
+        assert np.abs(p[nodes, axis] - value).max() <= 4 * np.spacing(max(abs(value), 1.0)), name
     all_quad.write(str(tmp_path / "laminate.nas"))
     assert (tmp_path / "laminate.nas").stat().st_size > 0
