@@ -144,7 +144,7 @@ class MeshResult:
         curve runs along, (c,) int64; -1 for an interface or embedded curve."""
     @property
     def point_names(self) -> list[str]:
-        """The embedded points' names, in case order (empty without any)."""
+        """The embedded points' names, by name (empty without any)."""
     @property
     def point_nodes(self) -> np.ndarray:
         """The mesh node at each embedded point, (p,) int64."""

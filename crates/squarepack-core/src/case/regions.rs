@@ -64,13 +64,13 @@ pub struct RegionSpec {
 /// The regions of a case and the curves they are built from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RegionsSpec {
-    /// The named curves, in the order written.
+    /// The named curves, by name (the JSON object's keys, sorted).
     pub curves: Vec<(String, CurveSpec)>,
     /// The regions, in the order written.
     pub regions: Vec<RegionSpec>,
     /// Curves inside a region that the mesh must follow (indices into `curves`).
     pub embedded_curves: Vec<usize>,
-    /// Named points inside a region that must be mesh nodes.
+    /// Named points inside a region that must be mesh nodes, by name.
     pub embedded_points: Vec<(String, Point)>,
 }
 

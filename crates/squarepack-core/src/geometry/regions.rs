@@ -98,9 +98,9 @@ pub struct Regions {
     pub union: Domain,
     /// The regions in case order.
     pub faces: Vec<Face>,
-    /// The named curves in case order.
+    /// The named curves, by name (as [`RegionsSpec::curves`]).
     pub curves: Vec<NamedCurve>,
-    /// The embedded points in case order.
+    /// The embedded points, by name.
     pub points: Vec<EmbeddedPoint>,
 }
 

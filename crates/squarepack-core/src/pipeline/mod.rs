@@ -68,7 +68,7 @@ pub struct RegionsOutput {
     pub names: Vec<String>,
     /// The region of each element of the mesh (quads first, then triangles).
     pub element_region: Vec<u32>,
-    /// The named curves, in case order.
+    /// The named curves, by name.
     pub curve_names: Vec<String>,
     /// Every mesh edge along a named curve (on the boundary, between two regions or embedded),
     /// with the curve's index.
@@ -80,7 +80,7 @@ pub struct RegionsOutput {
     /// The loop (index into `loop_names`) each named curve runs along, if it is on the outer
     /// boundary (interfaces and embedded curves are on none).
     pub curve_loop: Vec<Option<u32>>,
-    /// The embedded points, in case order.
+    /// The embedded points, by name.
     pub point_names: Vec<String>,
     /// The mesh node at each embedded point.
     pub point_nodes: Vec<u32>,

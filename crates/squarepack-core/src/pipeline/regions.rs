@@ -25,6 +25,9 @@ use crate::triangulate::{triangulate_with_chains, Triangulation, NONE};
 use crate::vec2::dist;
 use std::collections::HashMap;
 
+/// A node this close to an open curve's end (as a fraction of its length) is at the end: the
+/// frame rounds lengths by far less, and no two nodes are this close.
+const END_REL: f64 = 1e-7;
 /// Curve ends closer than this (relative to the union's diagonal) are one vertex.
 const VERTEX_REL: f64 = 1e-9;
 
@@ -569,11 +572,17 @@ fn onto_written_curves(
             continue;
         }
         let Some(path) = &written[k] else { continue };
-        let len = path.length();
-        *p = if !regions.curves[k].closed && b.s >= len * (1.0 - 1e-12) {
+        // The same fraction of the caller's curve as of the local one (their lengths differ by
+        // the frame's rounding).
+        let local = regions
+            .union
+            .frame
+            .length_to_user(regions.curves[k].path.length());
+        let fraction = (b.s / local).clamp(0.0, 1.0);
+        *p = if !regions.curves[k].closed && fraction >= 1.0 - END_REL {
             path.curves.last().map_or(*p, |c| c.point(1.0))
         } else {
-            path.point_at(b.s.clamp(0.0, len))
+            path.point_at(fraction * path.length())
         };
     }
 }
