@@ -39,10 +39,19 @@ def default_case_dir() -> str:
 
 
 def case_paths(args: Sequence[str]) -> list[str]:
+    """The case files to compare: those given, else every case in cases/. Cases of several
+    regions (format 2) are left out with a note: the Gmsh side builds one face from a
+    format-1 domain."""
     if args:
-        return list(args)
-    d = default_case_dir()
-    return sorted(os.path.join(d, f) for f in os.listdir(d) if f.endswith(".json"))
+        paths = list(args)
+    else:
+        d = default_case_dir()
+        paths = sorted(os.path.join(d, f) for f in os.listdir(d) if f.endswith(".json"))
+    one_face = [p for p in paths if load_doc(p).get("format") != "squarepack-case/2"]
+    left_out = [os.path.basename(p) for p in paths if p not in one_face]
+    if left_out:
+        print(f"# left out (several regions; the Gmsh side meshes one face): {', '.join(left_out)}")
+    return one_face
 
 
 def load_doc(path: str) -> dict:
