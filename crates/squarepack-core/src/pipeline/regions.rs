@@ -215,13 +215,7 @@ pub(super) fn generate_regions(
 
     progress.stage("quality");
     let frame = regions.union.frame;
-    let face_of = |p: Point| {
-        regions
-            .faces
-            .iter()
-            .position(|f| f.domain.contains(p))
-            .unwrap_or_else(|| nearest_face(&regions, p))
-    };
+    let face_of = |p: Point| face_at(&regions, p);
     let angle = |p: Point| fields[face_of(p)].angle_at(p);
     let size = |p: Point| fields[face_of(p)].size_at(p);
     let whole = measure(&mesh, &regions.union, &angle, &size, None);
@@ -414,13 +408,7 @@ fn face_fields(
 /// takes the value of the region it lies in.
 fn union_fields(regions: &Regions, fields: &[Fields], factor: f64) -> Result<Fields> {
     let union = &regions.union;
-    let face_of = |p: Point| {
-        regions
-            .faces
-            .iter()
-            .position(|f| f.domain.contains(p))
-            .unwrap_or_else(|| nearest_face(regions, p))
-    };
+    let face_of = |p: Point| face_at(regions, p);
     let at_nodes = |grid: &crate::grid::Grid, f: &dyn Fn(usize, Point) -> f64| -> Vec<f64> {
         let mut v = Vec::with_capacity(grid.len());
         for j in 0..grid.ny {
@@ -448,6 +436,16 @@ fn union_fields(regions: &Regions, fields: &[Fields], factor: f64) -> Result<Fie
         size.min(),
     )?;
     Ok(Fields { size, direction })
+}
+
+/// The region a point lies in; one on a curve between regions (or just outside, by
+/// round-off) takes the region nearest to it.
+fn face_at(regions: &Regions, p: Point) -> usize {
+    regions
+        .faces
+        .iter()
+        .position(|f| f.domain.contains(p))
+        .unwrap_or_else(|| nearest_face(regions, p))
 }
 
 fn nearest_face(regions: &Regions, p: Point) -> usize {
