@@ -107,7 +107,7 @@ def load_case(
     size: Union[float, str, dict, None] = None,
     direction: Union[float, str, Sequence[str], dict, None] = None,
 ) -> Case:
-    """Read a `squarepack-case/1` JSON file; errors name the file and the key.
+    """Read a case file (`squarepack-case/1` or `/2`, or a DXF drawing); errors name the file and the key.
 
     A path ending in ``.dxf`` is a drawing (see :func:`squarepack.dxf.read_dxf`): its closed
     outlines are the domain, ``size`` is then required and ``direction`` defaults to
