@@ -7,6 +7,16 @@ recombination (size d; Gmsh splits the recombined mesh itself) and Gmsh algorith
 algorithm 11 does not halve the edges in Gmsh 4.15). Gmsh gets the same geometry through
 OpenCASCADE with exact curves and the same size field (MathEval), runs single-threaded, and
 takes NO direction field: its alignment is scored against the requested direction anyway.
+Cases of several regions (format 2) go to Gmsh as a surface per region, conforming along the
+curves they share, with their embedded curves and points and each region's own size.
+
+For each mesh, its worst quad: the smallest scaled Jacobian, where that quad is (its centroid,
+and the angle of the domain or region corner it has a node on, if any), how many quads are below
+0.5 and how many below issue 15's floor (0.5, or 0.9·sin θ at a corner θ sharper than 60°). The
+run ends with one table of the worst element per case, squarepack against Gmsh 8; for that table
+alone (quality does not depend on timing):
+
+    python benchmarks/compare_gmsh.py --repeats 1 --no-gmsh11
 
 Seconds are medians of --repeats runs in this process (squarepack: the `mesh()` call minus its
 own quality stage; Gmsh: geometry + generate(2) + reading the mesh back).
@@ -35,6 +45,9 @@ ROWS = [
     ("eps_t", lambda r, m: f"{r['eps_t']:.3f}"),
     ("eps_g", lambda r, m: f"{r['eps_g']:.3f}"),
     ("scaled Jacobian min", lambda r, m: _f(r["scaled_jacobian_min"], 2)),
+    ("  the worst quad (centroid, corner)", lambda r, m: G.where_text(m["worst"])),
+    ("  quads below 0.5", lambda r, m: f"{m['worst']['below_half']}"),
+    ("  quads below issue 15's floor", lambda r, m: f"{m['worst']['below_floor']}"),
     ("scaled Jacobian mean", lambda r, m: _f(r["scaled_jacobian_mean"], 3)),
     ("mean abs(angle - 90) (deg)", lambda r, m: _f(r["angle_deviation_mean_deg"], 1)),
     ("alignment mean, all (deg)", lambda r, m: f"{r['alignment_mean_deg']:.1f}"),
@@ -85,6 +98,36 @@ def print_table(name: str, columns: list[tuple[str, dict, dict]], out=sys.stdout
             print(f"\n{lab}: " + "; ".join(p[:160] for p in rep["problems"]), file=out)
 
 
+def print_worst(summary: list[tuple[str, dict]], out=sys.stdout) -> None:
+    """The closing table: per case, squarepack against Gmsh 8 + blossom, the worst element first."""
+    pair = ("squarepack", "Gmsh 8+blossom")
+    columns = [
+        ("elements", lambda r, m: str(r["quads"] + r["triangles"])),
+        ("scaled Jacobian min", lambda r, m: _f(r["scaled_jacobian_min"], 2)),
+        ("quads below 0.5", lambda r, m: str(m["worst"]["below_half"])),
+        ("below issue 15's floor", lambda r, m: str(m["worst"]["below_floor"])),
+        ("ε_t", lambda r, m: f"{r['eps_t']:.3f}"),
+        ("ε_g", lambda r, m: f"{r['eps_g']:.3f}"),
+        ("valid", lambda r, m: "yes" if r["valid"] else "NO"),
+    ]
+
+    def cell(runs, fn):
+        return " / ".join("failed" if lab not in runs else fn(runs[lab]["report"], runs[lab]) for lab in pair)
+
+    def where(runs, lab):
+        return "failed" if lab not in runs else G.where_text(runs[lab]["worst"])
+
+    print("\n### The worst element per case, squarepack / Gmsh 8 + blossom\n", file=out)
+    heads = ([h for h, _ in columns[:4]] + ["the worst quad, squarepack", "the worst quad, Gmsh 8"]
+             + [h for h, _ in columns[4:]])
+    print("| case | " + " | ".join(heads) + " |", file=out)
+    print("|---|" + "---:|" * 4 + "---|---|" + "---:|" * 2 + "---|", file=out)
+    for name, runs in summary:
+        cells = [cell(runs, fn) for _, fn in columns]
+        row = cells[:4] + [where(runs, pair[0]), where(runs, pair[1])] + cells[4:]
+        print(f"| {name} | " + " | ".join(row) + " |", file=out)
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("cases", nargs="*", help="case files (default: every case in cases/)")
@@ -113,17 +156,27 @@ def main(argv=None) -> int:
     print(f"# seconds are medians of {args.repeats} runs (squarepack: mesh() minus its quality stage;"
           " Gmsh: geometry + generate + read-back).")
     print("# 'interior' alignment = edges with neither end on the boundary.")
-    everything = {}
+    everything, summary = {}, []
     for path in G.case_paths(args.cases):
         doc = G.load_doc(path)
         name = doc.get("name", os.path.basename(path))
-        case = squarepack.load_case(path)
-        prepared = squarepack.prepare(case)
+        try:
+            case = squarepack.load_case(path)
+            prepared = squarepack.prepare(case)
+        except Exception as e:  # a case squarepack refuses is a result too
+            print(f"\n### {name}\n\nsquarepack refused the case: {e}")
+            summary.append((name, {}))
+            continue
         cols = []
-        res, secs = run_squarepack(squarepack, case, args.repeats, args.seed)
-        rep = G.score(prepared, res.points, res.quads, res.triangles)
-        cols.append(("squarepack", rep, {"seconds": secs, "packing": {k: v for k, v in res.packing.items() if k != "history"},
-                                         "timings": res.timings}))
+        try:
+            res, secs = run_squarepack(squarepack, case, args.repeats, args.seed)
+            rep = G.score(prepared, res.points, res.quads, res.triangles)
+            worst = G.worst_element(doc, res.points, res.quads, res.element_region, res.region_names)
+            cols.append(("squarepack", rep, {"seconds": secs, "worst": worst,
+                                             "packing": {k: v for k, v in res.packing.items() if k != "history"},
+                                             "timings": res.timings}))
+        except Exception as e:
+            print(f"\nsquarepack failed on {name}: {e}")
         algos = [("gmsh8", "Gmsh 8+blossom", 1.0)]
         if not args.no_gmsh11:
             algos.append(("gmsh11", "Gmsh 11 (2d)", 1.0))
@@ -133,12 +186,16 @@ def main(argv=None) -> int:
             try:
                 m = run_gmsh(gmsh, doc, algo, args.repeats, scale)
                 rep = G.score(prepared, m["points"], m["quads"], m["triangles"])
-                cols.append((label, rep, {"seconds": m["seconds"]}))
+                worst = G.worst_element(doc, m["points"], m["quads"], m["element_region"], m["region_names"])
+                cols.append((label, rep, {"seconds": m["seconds"], "worst": worst}))
             except Exception as e:  # Gmsh failing on a case is a result, not a crash
                 print(f"\n{label} failed on {name}: {e}")
-        print_table(name, cols)
+        if cols:
+            print_table(name, cols)
         everything[name] = {lab: {"report": rep, **run} for lab, rep, run in cols}
+        summary.append((name, everything[name]))
         sys.stdout.flush()
+    print_worst(summary)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(everything, f, indent=1, default=str)

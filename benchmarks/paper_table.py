@@ -92,7 +92,7 @@ def main(argv=None) -> int:
           " | iterations to converge (converged) | full run s | eps_t | eps_g | eps_t (q-d) | eps_g (q-d) | valid |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     rows = []
-    for path in G.case_paths(args.cases):
+    for path in G.case_paths(args.cases, several_regions=False):
         r = row(squarepack, path, args.repeats, args.seed)
         rows.append(r)
         print(f"| {r['case']} | {r['all_quad_elements']} | {r['qd_nodes']} / {r['qd_quads']} / {r['qd_triangles']}"
