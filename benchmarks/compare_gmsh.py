@@ -18,8 +18,10 @@ alone (quality does not depend on timing):
 
     python benchmarks/compare_gmsh.py --repeats 1 --no-gmsh11
 
-Seconds are medians of --repeats runs in this process (squarepack: the `mesh()` call minus its
-own quality stage; Gmsh: geometry + generate(2) + reading the mesh back).
+Seconds are medians of --repeats runs (squarepack: the `mesh()` call minus its own quality
+stage; Gmsh: geometry + generate(2) + reading the mesh back). Each Gmsh run is made in a forked
+child process, so that a case on which Gmsh aborts is reported and the run goes on; for timing
+runs, --gmsh-in-process runs Gmsh in this process (as the speed figures in RESULTS.md were).
 
     python benchmarks/compare_gmsh.py                 # every case in cases/
     python benchmarks/compare_gmsh.py CASE.json ...   # given cases
@@ -74,10 +76,19 @@ def run_squarepack(squarepack, case, repeats: int, seed: int):
     return result, G.median(times)
 
 
-def run_gmsh(gmsh, doc, algo: str, repeats: int, scale: float = 1.0):
+#: A unit square meshed once before the cases, so that Gmsh's first-use costs (OpenCASCADE and
+#: the mesher setting themselves up, about 0.1 s measured) are paid outside the timings, and by
+#: the parent before it forks the isolated runs.
+WARM_UP = {"domain": {"outer": {"polygon": [[0, 0], [1, 0], [1, 1], [0, 1]]}}, "size": 0.25}
+
+
+def run_gmsh(gmsh, doc, algo: str, repeats: int, scale: float = 1.0, isolated: bool = True):
     times, out = [], None
     for _ in range(repeats):
-        out = G.gmsh_mesh(gmsh, doc, algo, threads=1, scale=scale)
+        if isolated:
+            out = G.gmsh_mesh_isolated(doc, algo, threads=1, scale=scale)
+        else:
+            out = G.gmsh_mesh(gmsh, doc, algo, threads=1, scale=scale)
         times.append(out["seconds"])
     out["seconds"] = G.median(times)
     return out
@@ -136,6 +147,9 @@ def main(argv=None) -> int:
     p.add_argument("--gmsh11-at-d", action="store_true",
                    help="also run Gmsh algorithm 11 at size d (it does not halve edges in Gmsh 4.15)")
     p.add_argument("--no-gmsh11", action="store_true", help="skip Gmsh algorithm 11")
+    p.add_argument("--gmsh-in-process", action="store_true",
+                   help="run Gmsh in this process, not in a forked child per run (for timing runs:"
+                        " no fork's page copying; a case on which Gmsh aborts then ends the run)")
     p.add_argument("--json", metavar="FILE", help="write every report and time as JSON")
     args = p.parse_args(argv)
 
@@ -147,6 +161,7 @@ def main(argv=None) -> int:
         print("Gmsh is not installed: pip install .[bench]  (or pip install gmsh)", file=sys.stderr)
         return 2
     gmsh = G.gmsh_session(threads=1)
+    G.gmsh_mesh(gmsh, WARM_UP, "gmsh8", threads=1)
 
     print(f"# squarepack {squarepack.__version__} vs Gmsh {gmsh.__version__}")
     print(f"# machine: {G.machine_description()}")
@@ -154,7 +169,8 @@ def main(argv=None) -> int:
     print("# Gmsh takes no direction field: its alignment is scored against the requested direction anyway.")
     print("# Gmsh single-threaded (General.NumThreads=1); all scores from squarepack's quality module;")
     print(f"# seconds are medians of {args.repeats} runs (squarepack: mesh() minus its quality stage;"
-          " Gmsh: geometry + generate + read-back).")
+          " Gmsh: geometry + generate + read-back"
+          f"{', in this process' if args.gmsh_in_process else ', each run in a forked child'}).")
     print("# 'interior' alignment = edges with neither end on the boundary.")
     everything, summary = {}, []
     for path in G.case_paths(args.cases):
@@ -184,7 +200,7 @@ def main(argv=None) -> int:
                 algos.append(("gmsh11", "Gmsh 11 (d)", 0.5))
         for algo, label, scale in algos:
             try:
-                m = run_gmsh(gmsh, doc, algo, args.repeats, scale)
+                m = run_gmsh(gmsh, doc, algo, args.repeats, scale, isolated=not args.gmsh_in_process)
                 rep = G.score(prepared, m["points"], m["quads"], m["triangles"])
                 worst = G.worst_element(doc, m["points"], m["quads"], m["element_region"], m["region_names"])
                 cols.append((label, rep, {"seconds": m["seconds"], "worst": worst}))

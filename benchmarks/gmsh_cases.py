@@ -16,9 +16,14 @@ Restrict field (the smaller size on a shared curve, as squarepack packs it).
 The size field goes to Gmsh as a MathEval background field: a number, or the case's expression
 translated to Gmsh's MathEval syntax. MathEval (the mathex library) has `^`, sqrt exp log sin cos
 tan atan abs min max and pi, but not atan2 (an unknown function aborts the whole process), so
-atan2(y, x) is rewritten as 2·atan(y / (sqrt(x² + y²) + x)) — the same angle except on the
-negative x axis itself, where it divides by zero. Unary minus after `^` does not parse in mathex,
-so the translation parenthesises every operand.
+atan2(y, x) is rewritten as 2·atan(y / (sqrt(x² + y²) + x + 10⁻³⁰⁰)) — the same angle except on
+the negative x axis itself, where it gives 0 for π: mathex throws on a division by zero, which
+aborts the whole process, and the 10⁻³⁰⁰ keeps the denominator off zero (next to the axis the
+quotient is huge and the angle ±π, as it should be). Unary minus after `^` does not parse in
+mathex, so the translation parenthesises every operand.
+
+compare_gmsh.py runs each Gmsh meshing in a forked child process (`gmsh_mesh_isolated`), so that
+a case on which Gmsh aborts is reported as a failure instead of ending the run.
 """
 
 from __future__ import annotations
@@ -82,6 +87,11 @@ def timed(fn: Callable[[], Any]) -> tuple[Any, float]:
 
 _FUNCS = {"sqrt", "exp", "log", "sin", "cos", "tan", "atan2", "abs", "min", "max"}
 
+#: Added to the denominator of atan2's half-angle rewrite so that it is never exactly zero
+#: (on the negative x axis), where mathex would throw and abort the process; small enough to
+#: change no angle anywhere else (a denominator is at least |y|²/(2|x|) off the axis).
+_ATAN2_GUARD = 1e-300
+
 
 def mathevel_expr(expr: str, scale: float = 1.0) -> str:
     """The case expression `expr` (times `scale`) in Gmsh MathEval syntax."""
@@ -112,7 +122,7 @@ def mathevel_expr(expr: str, scale: float = 1.0) -> str:
             f = n.func.id
             if f == "atan2":
                 y, x = a
-                return f"(2*atan(({y})/(sqrt(({x})^2+({y})^2)+({x}))))"
+                return f"(2*atan(({y})/(sqrt(({x})^2+({y})^2)+({x})+{_ATAN2_GUARD!r})))"
             if f in ("min", "max") and len(a) > 2:  # mathex min/max take two arguments
                 out = a[0]
                 for b in a[1:]:
@@ -560,10 +570,6 @@ class GmshModel:
     def __init__(self, regions: dict[str, list[int]], embedded: dict[str, list[tuple[int, int]]]) -> None:
         self.regions, self.embedded = regions, embedded
 
-    @property
-    def surfaces(self) -> list[int]:
-        return [s for tags in self.regions.values() for s in tags]
-
 
 def build_model(gmsh, doc: dict) -> GmshModel:
     """The case in the current model through OCC. A case of one face is one plane surface. A
@@ -602,7 +608,7 @@ def build_model(gmsh, doc: dict) -> GmshModel:
     found: dict[str, list[tuple[int, int]]] = {}
     for nm in emb.get("curves", []):
         segs = curve_segments(doc["curves"][nm], close=False)
-        where = region_of_point(doc, sample_segment(segs[0])[0] if segs[0][0] != "circle" else segs[0][1])
+        where = region_of_point(doc, sample_segment(segs[0])[0])  # a point on the curve
         found.setdefault(where, []).extend((1, t) for t in _occ_curves(occ, segs, epts))
     for nm, p in emb.get("points", {}).items():
         found.setdefault(region_of_point(doc, p), []).append((0, occ.addPoint(float(p[0]), float(p[1]), 0.0)))
@@ -680,6 +686,36 @@ def gmsh_mesh(gmsh, doc: dict, algo: str, threads: int = 1, scale: float = 1.0) 
     return out
 
 
+def gmsh_mesh_isolated(doc: dict, algo: str, threads: int = 1, scale: float = 1.0) -> dict:
+    """`gmsh_mesh` in a forked child process: a Gmsh that aborts (an uncaught C++ exception, a
+    crash) on a case raises RuntimeError here instead of ending the caller. The seconds are the
+    child's own (geometry + generate + read-back), as `gmsh_mesh` measures them."""
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("fork")
+    receive, send = ctx.Pipe(duplex=False)
+
+    def work() -> None:
+        try:
+            send.send(("ok", gmsh_mesh(gmsh_session(threads), doc, algo, threads, scale)))
+        except Exception as e:  # noqa: BLE001 - the parent reports it
+            send.send(("error", f"{type(e).__name__}: {e}"))
+
+    child = ctx.Process(target=work)
+    child.start()
+    send.close()
+    try:
+        status, out = receive.recv()
+    except EOFError:
+        status, out = "died", None
+    child.join()
+    if status == "ok":
+        return out
+    if status == "error":
+        raise RuntimeError(out)
+    raise RuntimeError(f"Gmsh ended the process (exit code {child.exitcode})")
+
+
 def read_mesh(gmsh, model: GmshModel) -> dict:
     """The 2D elements of every surface of the model, over the nodes they use (nodes shared
     between surfaces once). Each surface's elements are turned counter-clockwise if the
@@ -700,7 +736,7 @@ def read_mesh(gmsh, model: GmshModel) -> dict:
                 if nn not in (3, 4):
                     raise RuntimeError(f"unexpected Gmsh element type {name}")
                 mine[nn] = np.concatenate([mine[nn], lookup[np.asarray(en, np.int64)].reshape(-1, nn)])
-            area = sum(float(_cell_areas(coords, c).sum()) for c in mine.values())
+            area = sum(float(cell_areas(coords, c).sum()) for c in mine.values())
             for nn, c in mine.items():
                 cells[nn].append((k, c[:, ::-1] if area < 0 else c))
     quads = np.concatenate([c for _, c in cells[4]] or [np.zeros((0, 4), np.int64)])
@@ -719,7 +755,7 @@ def read_mesh(gmsh, model: GmshModel) -> dict:
     }
 
 
-def _cell_areas(points: np.ndarray, cells: np.ndarray) -> np.ndarray:
+def cell_areas(points: np.ndarray, cells: np.ndarray) -> np.ndarray:
     """Signed areas (shoelace) of polygons given as rows of node indices."""
     if len(cells) == 0:
         return np.zeros(0)
@@ -761,7 +797,7 @@ def scaled_jacobians(points: np.ndarray, quads: np.ndarray) -> np.ndarray:
     norm = np.hypot(u[..., 0], u[..., 1]) * np.hypot(w[..., 0], w[..., 1])
     with np.errstate(divide="ignore", invalid="ignore"):
         s = np.where(norm > 0, cross / norm, -1.0)
-    sign = 1.0 if _cell_areas(points, quads).sum() >= 0 else -1.0
+    sign = 1.0 if cell_areas(points, quads).sum() >= 0 else -1.0
     return (sign * s).min(axis=1)
 
 
