@@ -2,10 +2,8 @@
 to Gmsh as two surfaces sharing the circle, each meshed at its own size, and the mesh covers the
 case, conforming across the circle, as squarepack's quality module checks.
 
-    pytest benchmarks/test_gmsh_cases.py     # a few seconds; needs gmsh
-
-CI runs tests/ only; this file works unchanged from there (it finds the repository as its
-folder's parent)."""
+    pytest tests/test_gmsh_cases.py     # a few seconds; needs gmsh (installed by .ci/run)
+"""
 
 from __future__ import annotations
 
