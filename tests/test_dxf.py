@@ -20,6 +20,7 @@ import pytest
 import squarepack
 from conftest import check_result, run_cli, segments_distance
 from squarepack.dxf import DrawingWarning, read_dxf
+from squarepack.dxf_regions import read_dxf_regions
 
 # ---------------------------------------------------------------------------------------------
 # Exact distances to the pieces of a drawing.
@@ -316,3 +317,216 @@ def test_without_ezdxf_the_error_says_what_to_install(tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "ezdxf", None)  # import ezdxf raises ImportError
     with pytest.raises(squarepack.InputError, match=r"part\.dxf: reading DXF drawings needs the ezdxf package.*pip install \.\[dxf\]"):
         read_dxf(tmp_path / "part.dxf")
+
+
+def test_one_drawing_of_every_kind_meshes_the_domain_of_its_json_case(tmp_path):
+    """Lines, arcs, a bulged polyline, a spline and circle holes, shuffled, some drawn
+    backwards: the same domain as the case written by hand in JSON, to 1e-9 of its area."""
+    doc = ezdxf.new()
+    msp = doc.modelspace()
+    msp.add_line((6, 0), (0, 0))  # backwards
+    msp.add_lwpolyline([(6, 0, 1.0), (6, 2, 0.0), (4, 2, 0.0)], format="xyb")  # a half circle out, a line
+    msp.add_open_spline([(2, 2), (2.5, 2.6), (3.5, 2.6), (4, 2)], degree=3)  # backwards against the loop
+    msp.add_arc((1, 2), 1.0, 0, 180)
+    msp.add_line((0, 0), (0, 2))  # backwards
+    msp.add_circle((1.5, 1.0), 0.4)
+    msp.add_circle((4.0, 1.0), 0.5)
+    _shuffled_entities(doc, msp, seed=3)
+    doc.saveas(tmp_path / "every.dxf")
+    case_path = tmp_path / "every.json"
+    case_path.write_text(json.dumps({
+        "format": "squarepack-case/1",
+        "domain": {
+            "outer": {"svg": "M 0 0 L 6 0 A 1 1 0 0 1 6 2 L 4 2 C 3.5 2.6 2.5 2.6 2 2 A 1 1 0 0 1 0 2 Z"},
+            "holes": [{"circle": {"center": [1.5, 1.0], "radius": 0.4}},
+                      {"circle": {"center": [4.0, 1.0], "radius": 0.5}}],
+        },
+        "size": 0.15,
+        "direction": "boundary",
+    }))
+    drawn = squarepack.load_case(tmp_path / "every.dxf", size=0.15)
+    written = squarepack.load_case(case_path)
+    # The cubic's area over its chord y = 2: ∫ (y - 2) dx, exact for its degree-5 integrand.
+    control = np.array([(2, 2), (2.5, 2.6), (3.5, 2.6), (4, 2)], float)
+    g, w = np.polynomial.legendre.leggauss(4)
+    t = 0.5 * (g + 1)
+    basis = np.stack([(1 - t) ** 3, 3 * t * (1 - t) ** 2, 3 * t ** 2 * (1 - t), t ** 3])
+    dbasis = np.stack([-3 * (1 - t) ** 2, 3 * (1 - t) ** 2 - 6 * t * (1 - t), 6 * t * (1 - t) - 3 * t ** 2, 3 * t ** 2])
+    bump = float(np.sum(0.5 * w * (basis.T @ control[:, 1] - 2) * (dbasis.T @ control[:, 0])))
+    area = 12 + math.pi - math.pi * (0.16 + 0.25) + bump
+    a_drawn, a_written = squarepack.prepare(drawn).area, squarepack.prepare(written).area
+    assert abs(a_drawn - a_written) <= 1e-9 * a_written
+    assert abs(a_drawn - area) <= 1e-9 * area
+    check_result(_mesh(drawn), area=area, area_rtol=5e-3, holes=2)
+
+
+# ---------------------------------------------------------------------------------------------
+# Regions from layers.
+
+
+def _layered_plate(path):
+    """A 4 × 2 plate of LINEs on layer PLATE with a circular inclusion r 0.5 on layer INCLUSION."""
+    doc = ezdxf.new()
+    msp = doc.modelspace()
+    corners = [(0, 0), (4, 0), (4, 2), (0, 2)]
+    for k, (a, b) in enumerate(zip(corners, corners[1:] + corners[:1])):
+        msp.add_line(*((b, a) if k % 2 else (a, b)), dxfattribs={"layer": "PLATE"})
+    msp.add_circle((2.5, 1.0), 0.5, dxfattribs={"layer": "INCLUSION"})
+    _shuffled_entities(doc, msp)
+    doc.saveas(path)
+
+
+PLIES3 = ["PLY_0", "PLY_45", "PLY_90"]
+
+
+def _laminate(path, twice: bool, seed: int = 7):
+    """Three 3 × 1 plies stacked on layers PLY_0, PLY_45, PLY_90: each a closed LWPOLYLINE
+    (the shared edges drawn twice), or LINEs in any order and direction with each interface
+    drawn once, the lower on the lower ply's layer and the upper on the upper ply's."""
+    doc = ezdxf.new()
+    msp = doc.modelspace()
+    if twice:
+        for k, ply in enumerate(PLIES3):
+            msp.add_lwpolyline([(0, k), (3, k), (3, k + 1), (0, k + 1)], close=True, dxfattribs={"layer": ply})
+    else:
+        lines = [((0, 0), (3, 0), "PLY_0"), ((0, 1), (3, 1), "PLY_0"), ((3, 2), (0, 2), "PLY_90"),
+                 ((0, 3), (3, 3), "PLY_90")]
+        for k, ply in enumerate(PLIES3):
+            lines += [((0, k + 1), (0, k), ply), ((3, k), (3, k + 1), ply)]
+        rng = random.Random(seed)
+        for a, b, ply in lines:
+            msp.add_line(*((b, a) if rng.random() < 0.5 else (a, b)), dxfattribs={"layer": ply})
+        _shuffled_entities(doc, msp, seed)
+    doc.saveas(path)
+
+
+def _region_areas(result) -> np.ndarray:
+    areas = np.zeros(len(result.region_names))
+    for k, nodes in enumerate([*result.quads, *result.triangles]):
+        x, y = result.points[nodes, 0], result.points[nodes, 1]
+        areas[result.element_region[k]] += 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+    return areas
+
+
+def _regions_beside(result, on_curve) -> list:
+    """For each mesh edge whose two ends satisfy on_curve, the sorted region names of the
+    elements using it."""
+    users: dict = {}
+    for k, nodes in enumerate([*result.quads, *result.triangles]):
+        for a, b in zip(nodes, np.roll(nodes, -1)):
+            users.setdefault((min(a, b), max(a, b)), []).append(result.region_names[result.element_region[k]])
+    on = on_curve(result.points)
+    return [sorted(regs) for (a, b), regs in users.items() if on[a] and on[b]]
+
+
+def test_a_plate_with_an_inclusion_on_its_own_layer_is_two_regions(tmp_path):
+    _layered_plate(tmp_path / "plate.dxf")
+    drawn = read_dxf_regions(tmp_path / "plate.dxf")
+    assert [r["name"] for r in drawn["regions"]] == ["INCLUSION", "PLATE"]  # by layer name
+    assert sorted(drawn["curves"]) == ["INCLUSION/PLATE", "PLATE_boundary"]
+    result = squarepack.mesh(squarepack.load_case(tmp_path / "plate.dxf", size=0.12, regions="layers"))
+    assert result.report["valid"] is True, result.report["problems"]
+    assert result.region_names == ["INCLUSION", "PLATE"]
+    inclusion = math.pi * 0.25
+    np.testing.assert_allclose(_region_areas(result), [inclusion, 8 - inclusion], rtol=1e-2)
+    assert abs(_region_areas(result).sum() - 8.0) <= 1e-9 * 8  # the plate is straight-sided: exact
+    # The circle is one interface: an element of either region beside each of its edges.
+    beside = _regions_beside(result, lambda p: np.abs(np.hypot(p[:, 0] - 2.5, p[:, 1] - 1.0) - 0.5) <= 1e-9)
+    assert len(beside) > 20 and all(regs == ["INCLUSION", "PLATE"] for regs in beside), beside
+    # Without regions="layers" the same drawing is one domain with a hole, as before.
+    assert squarepack.prepare(squarepack.load_case(tmp_path / "plate.dxf", size=0.12)).area == pytest.approx(8 - inclusion, rel=1e-9)
+
+
+@pytest.mark.parametrize("twice", [True, False], ids=["edges-drawn-twice", "edges-drawn-once"])
+def test_a_laminate_of_three_layers_shares_its_interfaces(tmp_path, twice):
+    _laminate(tmp_path / "laminate.dxf", twice)
+    result = squarepack.mesh(squarepack.load_case(tmp_path / "laminate.dxf", size=0.1, regions="layers"))
+    assert result.report["valid"] is True, result.report["problems"]
+    assert result.region_names == PLIES3
+    np.testing.assert_allclose(_region_areas(result), [3.0, 3.0, 3.0], rtol=0, atol=1e-9)
+    # Which ply is where: its elements' centres lie in its band.
+    for j in range(3):
+        centres = np.array([result.points[q].mean(axis=0) for q in result.quads[result.element_region == j]])
+        assert np.all((centres[:, 1] > j) & (centres[:, 1] < j + 1))
+    for y, pair in ((1.0, ["PLY_0", "PLY_45"]), (2.0, ["PLY_45", "PLY_90"])):
+        beside = _regions_beside(result, lambda p, y=y: np.abs(p[:, 1] - y) <= 1e-9)
+        assert len(beside) >= 30 and all(regs == pair for regs in beside), (y, beside)
+    assert sorted(result.curve_names) == sorted(
+        ["PLY_0/PLY_45", "PLY_45/PLY_90", "PLY_0_boundary", "PLY_45_boundary", "PLY_45_boundary_2", "PLY_90_boundary"])
+
+
+def test_a_case_file_takes_its_regions_and_their_fields_from_the_layers(tmp_path):
+    _laminate(tmp_path / "laminate.dxf", twice=False)
+    case_path = tmp_path / "laminate.json"
+    case_path.write_text(json.dumps({
+        "format": "squarepack-case/2",
+        "regions": {"dxf": "laminate.dxf", "layers": {
+            "ply_0": {"direction": {"angle": 0}},  # layer names ignore case
+            "PLY_45": {"direction": {"angle": 45}},
+            "PLY_90": {"direction": {"angle": 90}, "size": 0.07},
+        }},
+        "size": 0.1,
+        "direction": "boundary",
+    }))
+    result = squarepack.mesh(squarepack.load_case(case_path))
+    assert result.report["valid"] is True, result.report["problems"]
+    assert result.region_names == PLIES3
+    counts = np.bincount(result.element_region, minlength=3)
+    assert counts[2] > 1.5 * counts[0]  # the finer ply: (0.1 / 0.07)² ≈ 2 times the elements
+    # PLY_45's edges follow its own 45°, not the boundary's 0° (with the top-level direction,
+    # they lie within 1e-6° of 0° on these straight plies; measured: 8.6° from 45° at the median).
+    quads = result.quads[result.element_region == 1]
+    sides = np.concatenate([result.points[quads[:, (k + 1) % 4]] - result.points[quads[:, k]] for k in range(4)])
+    folded = np.degrees(np.arctan2(sides[:, 1], sides[:, 0])) % 90
+    assert np.median(np.minimum(np.abs(folded - 45), 90 - np.abs(folded - 45))) < 15
+    assert np.median(np.minimum(folded, 90 - folded)) > 30
+    case_path.write_text(json.dumps({
+        "format": "squarepack-case/2", "regions": {"dxf": "laminate.dxf", "layers": {"PLY_0": {"sise": 1}}},
+        "size": 0.1, "direction": "boundary",
+    }))
+    with pytest.raises(squarepack.InputError, match=r"laminate\.json: regions\.layers\.PLY_0: must be an object of size and direction"):
+        squarepack.load_case(case_path)
+
+
+def test_overlapping_regions_of_two_layers_are_named(tmp_path):
+    doc = ezdxf.new()
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(0, 0), (2, 0), (2, 1), (0, 1)], close=True, dxfattribs={"layer": "A"})
+    msp.add_lwpolyline([(1, 0), (3, 0), (3, 1), (1, 1)], close=True, dxfattribs={"layer": "B"})
+    doc.saveas(tmp_path / "overlap.dxf")
+    with pytest.raises(squarepack.InputError) as err:
+        squarepack.load_case(tmp_path / "overlap.dxf", size=0.1, regions="layers")
+    msg = str(err.value)
+    assert msg.startswith(f"{tmp_path / 'overlap.dxf'}: the area around (") and "\n" not in msg, msg
+    assert "bounded by curves on the layers A, B" in msg and "overlap" in msg, msg
+
+
+def test_a_layer_loop_crossing_another_is_named(tmp_path):
+    doc = ezdxf.new()
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(0, 0), (2, 0), (2, 1), (0, 1)], close=True, dxfattribs={"layer": "PLATE"})
+    msp.add_circle((1.9, 0.5), 0.3, dxfattribs={"layer": "BOSS"})  # through the side x = 2
+    doc.saveas(tmp_path / "cross.dxf")
+    with pytest.raises(squarepack.InputError) as err:
+        squarepack.load_case(tmp_path / "cross.dxf", size=0.1, regions="layers")
+    msg = str(err.value)
+    assert "crosses" in msg and "(layer PLATE)" in msg and "(layer BOSS)" in msg and "\n" not in msg, msg
+
+
+def test_cli_meshes_a_layered_drawing_into_layer_groups(tmp_path):
+    _laminate(tmp_path / "laminate.dxf", twice=True)
+    out = tmp_path / "laminate.msh"
+    run = run_cli("mesh", tmp_path / "laminate.dxf", "--size", "0.15", "--regions", "layers", "-o", out)
+    assert run.returncode == 0, run.stderr
+    m = meshio.read(out)
+    dims = {name: int(dim) for name, (_, dim) in m.field_data.items()}
+    assert {n for n, d in dims.items() if d == 2} == {*PLIES3, "domain"}
+    for ply in PLIES3:
+        quads = [cb.data[ix] for cb, ix in zip(m.cells, m.cell_sets[ply]) if len(ix) and cb.type == "quad"]
+        assert sum(map(len, quads)) > 50
+    # --regions is for drawings: a case file is refused in one line.
+    case = tmp_path / "c.json"
+    case.write_text(json.dumps({"format": "squarepack-case/1", "domain": {"outer": {"circle": {"center": [0, 0], "radius": 1}}},
+                                "size": 0.3, "direction": "boundary"}))
+    run = run_cli("mesh", case, "--regions", "layers", "-o", out)
+    assert run.returncode == 2 and len(run.stderr.strip().splitlines()) == 1 and "--regions is for a DXF drawing" in run.stderr

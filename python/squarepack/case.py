@@ -106,13 +106,17 @@ def load_case(
     path: Union[str, os.PathLike],
     size: Union[float, str, dict, None] = None,
     direction: Union[float, str, Sequence[str], dict, None] = None,
+    regions: Optional[str] = None,
 ) -> Case:
     """Read a case file (`squarepack-case/1` or `/2`, or a DXF drawing); errors name the file and the key.
 
     A path ending in ``.dxf`` is a drawing (see :func:`squarepack.dxf.read_dxf`): its closed
     outlines are the domain, ``size`` is then required and ``direction`` defaults to
-    ``"boundary"``. A case file's domain may name a drawing, ``{"dxf": "part.dxf",
-    "layers": [...], "tolerance": t}``, relative to the case file.
+    ``"boundary"``. With ``regions="layers"`` the drawing is a case of several regions instead,
+    each area its curves enclose a region named by its layer (see
+    :func:`squarepack.dxf_regions.read_dxf_regions`). A case file's domain may name a drawing,
+    ``{"dxf": "part.dxf", "layers": [...], "tolerance": t}``, relative to the case file, and a
+    format-2 case its regions, ``"regions": {"dxf": "part.dxf", "layers": {"PLY": {"size": ...}}}``.
 
     size, direction: when given, replace the file's fields, to try other fields without
         editing the file, in the syntax of the command line's ``--size`` and ``--direction``:
@@ -130,8 +134,12 @@ def load_case(
         overrides["size"] = size_override(size)
     if direction is not None:
         overrides["direction"] = direction_override(direction)
+    if regions not in (None, "layers"):
+        raise InputError(f"regions: must be 'layers' (one region per area, named by its layer) or None, got {regions!r}")
     if path.lower().endswith(".dxf"):
-        return _drawing_case(path, overrides)
+        return _drawing_case(path, overrides, regions)
+    if regions is not None:
+        raise InputError(f"{path}: regions='layers' is for a DXF drawing; a case file says what its regions are")
     try:
         with open(path, encoding="utf-8") as f:
             text = f.read()
@@ -150,20 +158,27 @@ def load_case(
     return Case._from_core(_resolve_file_fields(core, path))
 
 
-def _drawing_case(path: str, overrides: dict) -> Case:
-    """A DXF drawing meshed as it is: its outlines, the size given (a drawing has none) and
-    the direction given or "boundary"."""
-    from .dxf import read_dxf
-
+def _drawing_case(path: str, overrides: dict, regions: Optional[str] = None) -> Case:
+    """A DXF drawing meshed as it is: its outlines (or, with regions="layers", its areas as
+    regions named by their layers), the size given (a drawing has none) and the direction
+    given or "boundary"."""
     if "size" not in overrides:
         raise InputError(f"{path}: a drawing has no size field; give the edge length (size=, or --size)")
-    domain = read_dxf(path)
-    units = f"lengths in {domain.units} as drawn" if domain.units else "no units in its header"
+    if regions == "layers":
+        from .dxf_regions import read_dxf_regions
+
+        drawn: Any = read_dxf_regions(path)
+        shape = {"format": "squarepack-case/2", **drawn}
+    else:
+        from .dxf import read_dxf
+
+        drawn = read_dxf(path)
+        shape = {"format": "squarepack-case/1", "domain": dict(drawn)}
+    units = f"lengths in {drawn.units} as drawn" if drawn.units else "no units in its header"
     doc = {
-        "format": "squarepack-case/1",
+        **shape,
         "name": os.path.splitext(os.path.basename(path))[0] or "drawing",
         "description": f"the drawing {path} ({units})",
-        "domain": dict(domain),
         "size": overrides["size"],
         "direction": overrides.get("direction", "boundary"),
     }
@@ -182,6 +197,8 @@ def _resolve_drawing_domain(text: str, case_path: str) -> str:
         doc = json.loads(text.lstrip("\ufeff"), object_pairs_hook=_refuse_duplicate_keys)
     except (ValueError, _DuplicateKey):
         return text
+    if isinstance(doc, dict) and isinstance(doc.get("regions"), dict) and "dxf" in doc["regions"]:
+        return _resolve_drawing_regions(doc, case_path)
     domain = doc.get("domain") if isinstance(doc, dict) else None
     if not (isinstance(domain, dict) and "dxf" in domain):
         return text
@@ -206,6 +223,56 @@ def _resolve_drawing_domain(text: str, case_path: str) -> str:
         doc["domain"] = dict(read_dxf(drawing, layers=layers, tolerance=tolerance))
     except InputError as e:
         raise InputError(f"{case_path}: domain.dxf: {e}") from None
+    return json.dumps(doc)
+
+
+#: The keys of regions drawn in a DXF file, `"regions": {"dxf": "part.dxf", "layers": ...}`.
+_DRAWN_REGIONS_KEYS = ("dxf", "layers", "tolerance")
+
+#: What a layer of drawn regions may set for its regions.
+_LAYER_KEYS = ("size", "direction")
+
+
+def _resolve_drawing_regions(doc: dict, case_path: str) -> str:
+    """A format-2 case whose regions are a drawing's areas, with the drawing's curves and
+    regions in place, each region given the size and direction its layer sets."""
+    where = f"{case_path}: regions"
+    spec = doc["regions"]
+    unknown = [k for k in spec if k not in _DRAWN_REGIONS_KEYS]
+    if unknown:
+        raise InputError(f"{where}: unknown key {unknown[0]!r} beside 'dxf' (drawn regions have the "
+                         f"keys {', '.join(_DRAWN_REGIONS_KEYS)})")
+    if "curves" in doc:
+        raise InputError(f"{case_path}: curves: regions drawn in a DXF file bring their own curves")
+    file, layers, tolerance = spec["dxf"], spec.get("layers"), spec.get("tolerance")
+    if not isinstance(file, str) or not file.strip():
+        raise InputError(f"{where}.dxf: must be the path of a DXF file, got {file!r}")
+    fields: dict = {}
+    if isinstance(layers, dict) and layers:
+        for layer, own in layers.items():
+            if not isinstance(own, dict) or any(k not in _LAYER_KEYS for k in own):
+                raise InputError(f"{where}.layers.{layer}: must be an object of {' and '.join(_LAYER_KEYS)} "
+                                 f"(the fields of the layer's regions), got {own!r}")
+            fields[layer.lower()] = own
+        names = list(layers)
+    elif layers is None or (isinstance(layers, list) and layers and all(isinstance(n, str) for n in layers)):
+        names = layers
+    else:
+        raise InputError(f"{where}.layers: must be a non-empty list of layer names, or an object of "
+                         f"layer name → {{size, direction}}, got {layers!r}")
+    if tolerance is not None and (isinstance(tolerance, bool) or not isinstance(tolerance, numbers.Real)
+                                  or not tolerance >= 0):
+        raise InputError(f"{where}.tolerance: must be a number ≥ 0, got {tolerance!r}")
+    from .dxf_regions import read_dxf_regions
+
+    drawing = os.path.join(os.path.dirname(os.path.abspath(case_path)), file)
+    try:
+        drawn = read_dxf_regions(drawing, layers=names, tolerance=tolerance)
+    except InputError as e:
+        raise InputError(f"{where}.dxf: {e}") from None
+    for region in drawn["regions"]:
+        region.update(fields.get(drawn.layer_of[region["name"]].lower(), {}))
+    doc["curves"], doc["regions"] = drawn["curves"], drawn["regions"]
     return json.dumps(doc)
 
 

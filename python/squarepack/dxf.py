@@ -53,7 +53,7 @@ class DxfDomain(dict):
     ignored: list
 
 
-@dataclass
+@dataclass(eq=False)
 class _Edge:
     """One entity's curve, as points p0..pn and the n pieces between them.
 
@@ -64,6 +64,7 @@ class _Edge:
     points: list
     pieces: list
     samples: list = field(default_factory=list)
+    layer: str = "0"
 
     @property
     def start(self) -> np.ndarray:
@@ -82,7 +83,7 @@ class _Edge:
                 pieces.append(("C", piece[2], piece[1]))
             else:
                 pieces.append(piece)
-        return _Edge(self.name, self.points[::-1], pieces, [s[::-1] for s in reversed(self.samples)])
+        return _Edge(self.name, self.points[::-1], pieces, [s[::-1] for s in reversed(self.samples)], self.layer)
 
 
 def read_dxf(
@@ -102,6 +103,26 @@ def read_dxf(
     three or more entities meet, no closed loop, or a file that cannot be read raise an
     InputError that starts with the file's path.
     """
+    path = os.fspath(path)
+    doc, edges, tol, notes = read_edges(path, layers, tolerance, stacklevel=3)
+    loops = _chain(edges, tol, path)
+    areas = [abs(_area(loop)) for loop in loops]
+    order = sorted(range(len(loops)), key=lambda k: -areas[k])
+    domain = DxfDomain(
+        outer={"svg": _svg(loops[order[0]])},
+        holes=[{"svg": _svg(loops[k])} for k in order[1:]],
+    )
+    domain.units = _units(doc)
+    domain.ignored = notes
+    return domain
+
+
+def read_edges(
+    path: str, layers: Optional[Sequence[str]], tolerance: Optional[float], stacklevel: int = 2
+) -> tuple:
+    """The drawing's curves as edges (each with its layer), the chaining tolerance and the
+    warning's lines (already warned): ``(doc, edges, tol, notes)``. Shared by the domain of
+    :func:`read_dxf` and the regions of :mod:`squarepack.dxf_regions`."""
     path = os.fspath(path)
     try:
         import ezdxf
@@ -144,11 +165,14 @@ def read_dxf(
         notes.append(f"{path}: left out the entities that are not curves: {kinds}")
     if approximated:
         notes.append(f"{path}: approximated by cubic Béziers: {', '.join(approximated)}")
-    for note in notes:
-        warnings.warn(note, DrawingWarning, stacklevel=2)
 
+    # An entity that draws nothing, or nothing longer than the tolerance, is a point: it joins
+    # nothing (and is named).
+    points = [e for e in edges if not e.pieces]
     edges = [e for e in edges if e.pieces]
     if not edges:
+        for note in notes:
+            warnings.warn(note, DrawingWarning, stacklevel=stacklevel)
         where = f" on layers {', '.join(sorted(wanted.values()))}" if wanted else ""
         raise InputError(f"{path}: no curve to mesh{where} (squarepack reads {', '.join(CURVE_ENTITIES)})")
     every = np.array([p for e in edges for p in [*e.points, *(s for ss in e.samples for s in ss)]])
@@ -157,18 +181,15 @@ def read_dxf(
     if not (tol >= 0 and math.isfinite(tol)):
         raise InputError(f"{path}: the tolerance must be a finite number ≥ 0, got {tolerance}")
 
-    # An entity shorter than the tolerance is a point: it joins nothing.
-    edges = [e for e in edges if max(np.hypot(*(p - e.start)) for p in e.points[1:]) > tol or len(e.pieces) > 2]
-    loops = _chain(edges, tol, path)
-    areas = [abs(_area(loop)) for loop in loops]
-    order = sorted(range(len(loops)), key=lambda k: -areas[k])
-    domain = DxfDomain(
-        outer={"svg": _svg(loops[order[0]])},
-        holes=[{"svg": _svg(loops[k])} for k in order[1:]],
-    )
-    domain.units = _units(doc)
-    domain.ignored = notes
-    return domain
+    short = [max(np.hypot(*(p - e.start)) for p in e.points[1:]) <= tol and len(e.pieces) <= 2 for e in edges]
+    points += [e for e, s in zip(edges, short) if s]
+    edges = [e for e, s in zip(edges, short) if not s]
+    if points:
+        notes.append(f"{path}: left out the curves no longer than the tolerance {tol:.3g}: "
+                     f"{', '.join(e.name for e in points)}")
+    for note in notes:
+        warnings.warn(note, DrawingWarning, stacklevel=stacklevel)
+    return doc, edges, tol, notes
 
 
 def _units(doc: Any) -> Optional[str]:
@@ -189,16 +210,29 @@ def _name(entity: Any) -> str:
     return f"{entity.dxftype()} #{entity.dxf.get('handle', '?')} (layer {entity.dxf.get('layer', '0')})"
 
 
-def _collect(entity: Any, edges: list, ignored: Counter, approximated: list, path: str) -> None:
+def _collect(entity: Any, edges: list, ignored: Counter, approximated: list, path: str,
+             insert_layer: Optional[str] = None) -> None:
+    """Append the entity's curve to `edges`, on its layer; an entity of a block on layer "0"
+    is on the layer of the INSERT that places it, as CAD draws it."""
     kind = entity.dxftype()
+    layer = entity.dxf.get("layer", "0")
+    if insert_layer is not None and layer == "0":
+        layer = insert_layer
     if kind == "INSERT":
         try:
             parts = list(entity.virtual_entities())
         except Exception as e:  # a block ezdxf cannot transform (non-uniform scale of a text, ...)
             raise InputError(f"{path}: cannot read the block reference {_name(entity)}: {e}") from None
         for part in parts:
-            _collect(part, edges, ignored, approximated, path)
+            _collect(part, edges, ignored, approximated, path, layer)
         return
+    before = len(edges)
+    _collect_curve(entity, kind, edges, ignored, approximated, path)
+    for edge in edges[before:]:
+        edge.layer = layer
+
+
+def _collect_curve(entity: Any, kind: str, edges: list, ignored: Counter, approximated: list, path: str) -> None:
     if kind not in CURVE_ENTITIES:
         ignored[kind] += 1
         return
@@ -403,6 +437,13 @@ def _area(loop: list) -> float:
 
 def _svg(loop: list) -> str:
     """The loop as one closed SVG subpath, its last point the first one exactly."""
+    steps = [(piece, point) for edge in loop for piece, point in zip(edge.pieces, edge.points[1:])]
+    return svg_path(loop[0].start, steps, closed=True)
+
+
+def svg_path(start: np.ndarray, steps: list, closed: bool) -> str:
+    """SVG path data from `start` through the (piece, end point) steps; a closed path ends on
+    its first point exactly and with ``Z``."""
 
     def num(v: float) -> str:
         return repr(float(v))
@@ -410,11 +451,9 @@ def _svg(loop: list) -> str:
     def xy(p: np.ndarray) -> str:
         return f"{num(p[0])} {num(p[1])}"
 
-    start = loop[0].start
-    steps = [(piece, point) for edge in loop for piece, point in zip(edge.pieces, edge.points[1:])]
     parts = [f"M {xy(start)}"]
     for i, (piece, point) in enumerate(steps):
-        point = start if i == len(steps) - 1 else point
+        point = start if closed and i == len(steps) - 1 else point
         kind = piece[0]
         if kind == "L":
             parts.append(f"L {xy(point)}")
@@ -425,5 +464,6 @@ def _svg(loop: list) -> str:
             parts.append(f"Q {xy(piece[1])} {xy(point)}")
         else:
             parts.append(f"C {xy(piece[1])} {xy(piece[2])} {xy(point)}")
-    parts.append("Z")
+    if closed:
+        parts.append("Z")
     return " ".join(parts)

@@ -145,4 +145,6 @@ def check_drawing_args(args: argparse.Namespace) -> None:
     """A DXF drawing is a domain without fields: its size comes from --size."""
     if args.case.lower().endswith(".dxf") and args.size is None:
         raise OptionError(f"--size is required for a drawing ({args.case} has no size field), e.g. --size 2")
+    if args.regions is not None and not args.case.lower().endswith(".dxf"):
+        raise OptionError(f"--regions is for a DXF drawing; {args.case} says what its regions are")
 

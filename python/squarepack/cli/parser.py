@@ -89,6 +89,16 @@ def _field_overrides(p: argparse.ArgumentParser) -> None:
     p.add_argument("--direction", type=_override("direction", direction_override), metavar="DIR", action=_Once,
                    help="override the case's direction: boundary, an angle in degrees, or \"VX, VY\" "
                         "expressions (a value starting with '-' is written --direction=VALUE)")
+
+
+def _drawing_option(p: argparse.ArgumentParser) -> None:
+    """--regions layers: a DXF drawing's areas as regions named by their layers."""
+    p.add_argument("--regions", choices=["layers"], action=_Once,
+                   help="for a DXF drawing: every area its curves enclose is a region, named by the "
+                        "layer its outline is drawn on (default: one domain, the largest loop outer, "
+                        "the others holes)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(
         prog="squarepack",
@@ -107,6 +117,7 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("-o", "--output", metavar="FILE", **files,
                    help="write the mesh; the format follows the extension (.msh .vtu .inp ...)")
     _field_overrides(m)
+    _drawing_option(m)
     m.add_argument("--mesh", choices=["all-quad", "quad-dominant"], **once, help="override the case's mesh kind")
     m.add_argument("--msh-version", choices=["4.1", "2.2"], **once,
                    help="Gmsh file version of the .msh outputs (default 4.1)")
@@ -134,6 +145,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Build the fields of a case, print the element estimate, draw them.")
     f.add_argument("case")
     _field_overrides(f)
+    _drawing_option(f)
     f.add_argument("--plot", metavar="FILE", **files, help="draw the direction crosses coloured by size")
     f.add_argument("--max-elements", type=_positive, default=20e6, **once)
 
@@ -142,5 +154,6 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("case")
     c.add_argument("mesh_file")
     _field_overrides(c)
+    _drawing_option(c)
     c.add_argument("--report", metavar="FILE", **files, help="write the report as JSON")
     return p
