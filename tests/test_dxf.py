@@ -423,7 +423,7 @@ def test_a_plate_with_an_inclusion_on_its_own_layer_is_two_regions(tmp_path):
     _layered_plate(tmp_path / "plate.dxf")
     drawn = read_dxf_regions(tmp_path / "plate.dxf")
     assert [r["name"] for r in drawn["regions"]] == ["INCLUSION", "PLATE"]  # by layer name
-    assert sorted(drawn["curves"]) == ["INCLUSION/PLATE", "PLATE_boundary"]
+    assert sorted(drawn["curves"]) == ["INCLUSION-PLATE", "PLATE_boundary"]
     result = squarepack.mesh(squarepack.load_case(tmp_path / "plate.dxf", size=0.12, regions="layers"))
     assert result.report["valid"] is True, result.report["problems"]
     assert result.region_names == ["INCLUSION", "PLATE"]
@@ -452,7 +452,7 @@ def test_a_laminate_of_three_layers_shares_its_interfaces(tmp_path, twice):
         beside = _regions_beside(result, lambda p, y=y: np.abs(p[:, 1] - y) <= 1e-9)
         assert len(beside) >= 30 and all(regs == pair for regs in beside), (y, beside)
     assert sorted(result.curve_names) == sorted(
-        ["PLY_0/PLY_45", "PLY_45/PLY_90", "PLY_0_boundary", "PLY_45_boundary", "PLY_45_boundary_2", "PLY_90_boundary"])
+        ["PLY_0-PLY_45", "PLY_45-PLY_90", "PLY_0_boundary", "PLY_45_boundary", "PLY_45_boundary_2", "PLY_90_boundary"])
 
 
 def test_a_case_file_takes_its_regions_and_their_fields_from_the_layers(tmp_path):
@@ -486,6 +486,36 @@ def test_a_case_file_takes_its_regions_and_their_fields_from_the_layers(tmp_path
     }))
     with pytest.raises(squarepack.InputError, match=r"laminate\.json: regions\.layers\.PLY_0: must be an object of size and direction"):
         squarepack.load_case(case_path)
+
+
+def test_a_loop_of_the_regions_own_layer_is_a_hole_and_a_rib_meets_its_base_at_a_t(tmp_path):
+    """A circle on the plate's layer is a hole in it, one on another layer a region; a rib
+    standing on a base ends on the base's top side (T-junctions), which is cut there."""
+    doc = ezdxf.new()
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(0, 0), (4, 0), (4, 1), (0, 1)], close=True, dxfattribs={"layer": "BASE"})
+    msp.add_lwpolyline([(1.5, 1), (2.5, 1), (2.5, 2), (1.5, 2)], close=True, dxfattribs={"layer": "RIB"})
+    msp.add_circle((0.7, 0.5), 0.25, dxfattribs={"layer": "BASE"})
+    msp.add_circle((3.3, 0.5), 0.25, dxfattribs={"layer": "PIN"})
+    msp.add_line((0.2, 0.2), (0.2, 0.2 + 1e-9))  # a point: left out, and said so
+    doc.saveas(tmp_path / "rib.dxf")
+    with pytest.warns(DrawingWarning, match=r"left out the curves no longer than the tolerance .*: LINE #\w+ \(layer 0\)"):
+        drawn = read_dxf_regions(tmp_path / "rib.dxf")
+    regions = {r["name"]: r for r in drawn["regions"]}
+    assert list(regions) == ["BASE", "PIN", "RIB"]
+    assert len(regions["BASE"]["holes"]) == 2 and regions["PIN"]["outer"] == ["BASE-PIN"]
+    assert sorted(drawn["curves"]) == ["BASE-PIN", "BASE-RIB", "BASE_boundary", "BASE_boundary_2", "RIB_boundary"]
+    with pytest.warns(DrawingWarning):
+        result = squarepack.mesh(squarepack.load_case(tmp_path / "rib.dxf", size=0.08, regions="layers"))
+    assert result.report["valid"] is True and result.report["holes"] == 1, result.report["problems"]
+    pin = math.pi * 0.0625
+    # To the chord error: the straight edges cut 2/3 · length · sagitta off each circle, edges
+    # up to 1.5 times the size long.
+    chord = 2 / 3 * (2 * math.pi * 0.25) * (1.5 * 0.08) ** 2 / (8 * 0.25)
+    areas = _region_areas(result)
+    assert np.all(np.abs(areas - [4 - 2 * pin, pin, 1.0]) <= [2 * chord, chord, 1e-9]), areas
+    beside = _regions_beside(result, lambda p: (np.abs(p[:, 1] - 1) <= 1e-9) & (p[:, 0] >= 1.5) & (p[:, 0] <= 2.5))
+    assert len(beside) >= 10 and all(regs == ["BASE", "RIB"] for regs in beside), beside
 
 
 def test_overlapping_regions_of_two_layers_are_named(tmp_path):

@@ -61,9 +61,9 @@ def read_dxf_regions(
 
     A layer drawing one area names its region (``"MATRIX"``); a layer drawing several names
     them ``MATRIX_1``, ``MATRIX_2``, ... by decreasing area. The regions come in the order of
-    their layers' names (without case). The curves are named by the regions
-    beside them: ``"A/B"`` (sorted) between two regions, ``"A_boundary"`` on the boundary of one;
-    several such runs get ``_2``, ``_3``, ... ``layers`` and ``tolerance`` are as for
+    their layers' names (without case). The curves are named by the regions beside them:
+    ``"A-B"`` (sorted; a name Abaqus takes) between two regions, ``"A_boundary"`` on the
+    boundary of one; several such runs get ``_2``, ``_3``, ... ``layers`` and ``tolerance`` are as for
     :func:`squarepack.dxf.read_dxf`. Refused, with an InputError naming the file and the
     entities or layers: curves that cross, an outline that stops, an area no one layer
     outlines (regions that overlap) or that two layers outline alike.
@@ -440,7 +440,7 @@ def _document(g: _Faces, owner: list) -> DxfRegions:
             i = nxt[0]
         k = key[steps[0][0]]
         counts[k] = counts.get(k, 0) + 1
-        label = "/".join(k) if len(k) == 2 else f"{k[0]}_boundary"
+        label = "-".join(k) if len(k) == 2 else f"{k[0]}_boundary"
         label = label if counts[k] == 1 else f"{label}_{counts[k]}"
         for j, forward in steps:
             used[j] = (label, forward)
