@@ -90,6 +90,10 @@ BAD: dict[tuple[str, str], list] = {
     ("check", "case"): ["missing.json", DIRECTORY],
     ("check", "mesh_file"): ["missing.vtu", DIRECTORY, TEXT_FILE, *_unreadable_mesh_extensions()],
     ("check", "--report"): ["nodir/r.json", DIRECTORY, "$MESH"],
+    # "layers" alone: the case is a JSON file, whose regions are its own.
+    ("mesh", "--regions"): ["layer", "layers", ["layers", "--regions", "layers"]],
+    ("fields", "--regions"): ["faces", "layers"],
+    ("check", "--regions"): ["layers"],
 }
 
 #: What the one line must name for a positional argument.
