@@ -518,6 +518,35 @@ def test_a_loop_of_the_regions_own_layer_is_a_hole_and_a_rib_meets_its_base_at_a
     assert len(beside) >= 10 and all(regs == ["BASE", "RIB"] for regs in beside), beside
 
 
+def test_a_case_file_takes_embedded_curves_from_a_layer(tmp_path):
+    """The open curves of layer WELD (two LINEs end to end, one backwards) are one embedded
+    curve inside the plate, and the mesh has a chain of edges along it."""
+    _layered_plate(tmp_path / "plate.dxf")
+    doc = ezdxf.readfile(tmp_path / "plate.dxf")
+    doc.modelspace().add_line((0.4, 0.5), (1.0, 1.2), dxfattribs={"layer": "WELD"})
+    doc.modelspace().add_line((1.6, 0.5), (1.0, 1.2), dxfattribs={"layer": "WELD"})
+    doc.saveas(tmp_path / "plate.dxf")
+    case_path = tmp_path / "plate.json"
+    case_path.write_text(json.dumps({
+        "format": "squarepack-case/2",
+        "regions": {"dxf": "plate.dxf", "embedded": ["WELD"]},
+        "embedded": {"points": {"probe": [3.5, 1.5]}},
+        "size": 0.12,
+        "direction": "boundary",
+    }))
+    result = squarepack.mesh(squarepack.load_case(case_path))
+    assert result.report["valid"] is True, result.report["problems"]
+    assert result.region_names == ["INCLUSION", "PLATE"] and "WELD" in result.curve_names
+    edges, curve = result.curve_edges()
+    weld = edges[curve == result.curve_names.index("WELD")]
+    length = float(np.hypot(*(result.points[weld[:, 0]] - result.points[weld[:, 1]]).T).sum())
+    assert abs(length - 2 * math.hypot(0.6, 0.7)) <= 1e-9
+    # Both sides of every weld edge are PLATE elements: the weld is inside one region.
+    beside = _regions_beside(result, lambda p: np.isin(np.arange(len(p)), np.unique(weld)))
+    assert len(beside) >= len(weld) and all(regs == ["PLATE", "PLATE"] for regs in beside), beside
+    assert set(result.embedded_points) == {"probe"}
+
+
 def test_overlapping_regions_of_two_layers_are_named(tmp_path):
     doc = ezdxf.new()
     msp = doc.modelspace()

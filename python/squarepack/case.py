@@ -227,7 +227,7 @@ def _resolve_drawing_domain(text: str, case_path: str) -> str:
 
 
 #: The keys of regions drawn in a DXF file, `"regions": {"dxf": "part.dxf", "layers": ...}`.
-_DRAWN_REGIONS_KEYS = ("dxf", "layers", "tolerance")
+_DRAWN_REGIONS_KEYS = ("dxf", "layers", "tolerance", "embedded")
 
 #: What a layer of drawn regions may set for its regions.
 _LAYER_KEYS = ("size", "direction")
@@ -245,8 +245,11 @@ def _resolve_drawing_regions(doc: dict, case_path: str) -> str:
     if "curves" in doc:
         raise InputError(f"{case_path}: curves: regions drawn in a DXF file bring their own curves")
     file, layers, tolerance = spec["dxf"], spec.get("layers"), spec.get("tolerance")
+    embedded = spec.get("embedded", [])
     if not isinstance(file, str) or not file.strip():
         raise InputError(f"{where}.dxf: must be the path of a DXF file, got {file!r}")
+    if not (isinstance(embedded, list) and all(isinstance(n, str) for n in embedded)):
+        raise InputError(f"{where}.embedded: must be a list of layer names, got {embedded!r}")
     fields: dict = {}
     if isinstance(layers, dict) and layers:
         for layer, own in layers.items():
@@ -267,12 +270,16 @@ def _resolve_drawing_regions(doc: dict, case_path: str) -> str:
 
     drawing = os.path.join(os.path.dirname(os.path.abspath(case_path)), file)
     try:
-        drawn = read_dxf_regions(drawing, layers=names, tolerance=tolerance)
+        drawn = read_dxf_regions(drawing, layers=names, tolerance=tolerance, embedded=embedded)
     except InputError as e:
         raise InputError(f"{where}.dxf: {e}") from None
     for region in drawn["regions"]:
         region.update(fields.get(drawn.layer_of[region["name"]].lower(), {}))
     doc["curves"], doc["regions"] = drawn["curves"], drawn["regions"]
+    if "embedded" in drawn:
+        own = doc.setdefault("embedded", {})
+        if isinstance(own, dict):  # (anything else the core refuses, naming it)
+            own["curves"] = [*own.get("curves", []), *drawn["embedded"]["curves"]]
     return json.dumps(doc)
 
 

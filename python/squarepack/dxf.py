@@ -118,11 +118,13 @@ def read_dxf(
 
 
 def read_edges(
-    path: str, layers: Optional[Sequence[str]], tolerance: Optional[float], stacklevel: int = 2
+    path: str, layers: Optional[Sequence[str]], tolerance: Optional[float], stacklevel: int = 2,
+    exclude: Sequence[str] = (),
 ) -> tuple:
     """The drawing's curves as edges (each with its layer), the chaining tolerance and the
-    warning's lines (already warned): ``(doc, edges, tol, notes)``. Shared by the domain of
-    :func:`read_dxf` and the regions of :mod:`squarepack.dxf_regions`."""
+    warning's lines (already warned): ``(doc, edges, tol, notes)``; the entities on the layers
+    `exclude` are not read. Shared by the domain of :func:`read_dxf` and the regions of
+    :mod:`squarepack.dxf_regions`."""
     path = os.fspath(path)
     try:
         import ezdxf
@@ -140,13 +142,14 @@ def read_edges(
         raise InputError(f"{path}: cannot read the DXF file: {msg}") from None
 
     wanted = None if layers is None else {str(name).lower(): str(name) for name in layers}
+    left_out = {str(name).lower() for name in exclude}
     seen_layers: set = set()
     edges: list = []
     ignored: Counter = Counter()
     approximated: list = []
     for entity in doc.modelspace():
         layer = entity.dxf.get("layer", "0")
-        if wanted is not None and layer.lower() not in wanted:
+        if (wanted is not None and layer.lower() not in wanted) or layer.lower() in left_out:
             continue
         seen_layers.add(layer.lower())
         _collect(entity, edges, ignored, approximated, path)

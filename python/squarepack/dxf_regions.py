@@ -56,6 +56,7 @@ def read_dxf_regions(
     path: Union[str, os.PathLike],
     layers: Optional[Sequence[str]] = None,
     tolerance: Optional[float] = None,
+    embedded: Sequence[str] = (),
 ) -> DxfRegions:
     """The regions of a DXF drawing: each area its curves enclose, named by its layer.
 
@@ -67,9 +68,19 @@ def read_dxf_regions(
     :func:`squarepack.dxf.read_dxf`. Refused, with an InputError naming the file and the
     entities or layers: curves that cross, an outline that stops, an area no one layer
     outlines (regions that overlap) or that two layers outline alike.
+
+    embedded: layers whose curves, open or closed, are embedded curves of the case (a weld
+        line, a ply drop): not region outlines, but followed by the mesh inside a region. The
+        curves of such a layer chained end to end are one curve, named by the layer (several:
+        ``WELD_1``, ``WELD_2``, ...). They are not read as outlines, even when ``layers`` is
+        left out.
     """
     path = os.fspath(path)
-    doc, edges, tol, notes = read_edges(path, layers, tolerance, stacklevel=3)
+    embedded = [str(name) for name in embedded]
+    both = sorted({n.lower() for n in embedded} & {str(n).lower() for n in layers or ()})
+    if both:
+        raise InputError(f"{path}: layer {', '.join(both)} is named both as a region layer and as embedded")
+    doc, edges, tol, notes = read_edges(path, layers, tolerance, stacklevel=3, exclude=embedded)
     every = np.array([p for e in edges for p in e.points])
     scale = float(np.hypot(*(every.max(axis=0) - every.min(axis=0)))) or 1.0
     nodes, pieces = _pieces(edges, tol)
@@ -80,9 +91,59 @@ def read_dxf_regions(
     graph = _Faces(pieces, nodes)
     owner = _owners(graph, path)
     doc_out = _document(graph, owner)
+    if embedded:
+        _, lines, _, more = read_edges(path, embedded, tol, stacklevel=3)
+        names = _embedded_curves(lines, tol, doc_out["curves"])
+        doc_out["embedded"] = {"curves": names}
+        notes = notes + more
     doc_out.units = _units(doc)
     doc_out.ignored = notes
     return doc_out
+
+
+def _embedded_curves(edges: list, tol: float, curves: dict) -> list:
+    """The edges chained end to end (a run ends where it stops or branches) into curves named
+    by their layer, added to `curves`; their names."""
+    nodes, pieces = _pieces(edges, tol)
+    at_node: dict = {}
+    for i, p in enumerate(pieces):
+        at_node.setdefault(p.a, []).append(i)
+        at_node.setdefault(p.b, []).append(i)
+    used = [False] * len(pieces)
+    runs: list = []  # (layer, start node, steps, closed)
+
+    def walk(i: int, start: int) -> None:
+        steps, n = [], start
+        while not used[i]:
+            used[i] = True
+            p = pieces[i]
+            forward = p.a == n
+            n = p.b if forward else p.a
+            steps.append((p.piece if forward else _reversed_piece(p.piece), nodes[n]))
+            if len(at_node[n]) != 2:
+                break
+            i = next(j for j in at_node[n] if j != i)
+        runs.append((next(iter(pieces[i].layers)), start, steps, n == start))
+
+    for n, here in sorted(at_node.items()):
+        if len(here) != 2:
+            for i in here:
+                if not used[i]:
+                    walk(i, n)
+    for i, p in enumerate(pieces):
+        if not used[i]:
+            walk(i, p.a)
+    count: dict = {}
+    for layer, *_ in runs:
+        count[layer] = count.get(layer, 0) + 1
+    seen: dict = {}
+    names = []
+    for layer, start, steps, closed in runs:
+        seen[layer] = seen.get(layer, 0) + 1
+        name = layer if count[layer] == 1 else f"{layer}_{seen[layer]}"
+        curves[name] = {"svg": svg_path(nodes[start], steps, closed)}
+        names.append(name)
+    return names
 
 
 def _fmt(p: np.ndarray) -> str:
