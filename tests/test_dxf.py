@@ -589,3 +589,17 @@ def test_cli_meshes_a_layered_drawing_into_layer_groups(tmp_path):
                                 "size": 0.3, "direction": "boundary"}))
     run = run_cli("mesh", case, "--regions", "layers", "-o", out)
     assert run.returncode == 2 and len(run.stderr.strip().splitlines()) == 1 and "--regions is for a DXF drawing" in run.stderr
+
+
+def test_a_gap_in_a_layered_drawing_is_named_by_its_point(tmp_path):
+    doc = ezdxf.new()
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(0, 0), (3, 0), (3, 1), (0, 1)], close=True, dxfattribs={"layer": "PLY_0"})
+    for a, b in [((0, 1), (0, 2)), ((0, 2), (3, 2)), ((3, 2), (3, 1.02))]:  # stops 0.02 short
+        msp.add_line(a, b, dxfattribs={"layer": "PLY_45"})
+    doc.saveas(tmp_path / "gap.dxf")
+    with pytest.raises(squarepack.InputError) as err:
+        read_dxf_regions(tmp_path / "gap.dxf")
+    msg = str(err.value)
+    assert msg.startswith(f"{tmp_path / 'gap.dxf'}: the outline is open at (3, 1.02): LINE #"), msg
+    assert "(layer PLY_45) ends there" in msg and msg.endswith("the nearest curve end is 0.02 away, at (3, 1)"), msg

@@ -267,12 +267,14 @@ def _refuse_open_ends(pieces: list, nodes: np.ndarray, tol: float, path: str) ->
         return
     k = int(loose[0])
     name = next(p.names[0] for p in pieces if k in (p.a, p.b))
+    # The nearest other free end, else (the gap is at a junction) the nearest end of any curve.
+    others = loose[1:] if len(loose) > 1 else np.delete(np.arange(len(nodes)), k)
     detail = ""
-    if len(loose) > 1:
-        others = loose[1:]
+    if len(others):
         gaps = np.hypot(*(nodes[others] - nodes[k]).T)
         m = int(np.argmin(gaps))
-        detail = f"; the nearest free end is {gaps[m]:.3g} away, at {_fmt(nodes[others[m]])}"
+        what = "free end" if len(loose) > 1 else "curve end"
+        detail = f"; the nearest {what} is {gaps[m]:.3g} away, at {_fmt(nodes[others[m]])}"
     raise InputError(
         f"{path}: the outline is open at {_fmt(nodes[k])}: {name} ends there and no other "
         f"entity starts or ends within {tol:.3g}{detail}"
