@@ -108,6 +108,6 @@ pub use quality::{
     report as quality_report, QualityReport, Reference as QualityReference, AREA_TOL_REL,
     BOUNDARY_TOL_REL, CHORD_ALLOWANCE_FACTOR, SIZE_RANGE,
 };
-pub use smooth::smooth_interior;
+pub use smooth::{optimise_shape, smooth_interior, SHAPE_FLOOR};
 pub use split::{split_all_quad, split_all_quad_along};
 pub use triangulate::{triangulate, triangulate_with_chains, Triangulation, NONE as NO_TWIN};

@@ -139,6 +139,9 @@ impl Default for PackingParams {
 /// Smoothing sweeps after the split, by default.
 pub const DEFAULT_SMOOTHING: usize = 10;
 
+/// Shape-optimisation sweeps after the smoothing, by default.
+pub const DEFAULT_SHAPE_SWEEPS: usize = 4;
+
 /// Options of the whole pipeline.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -157,6 +160,11 @@ pub struct Params {
     /// The default of 10 sweeps lifts the smallest scaled Jacobian of every benchmark case well
     /// above 0.5 and lowers ε_g by about a quarter, at no cost in alignment.
     pub smoothing_iterations: usize,
+    /// Sweeps of the local shape optimisation after the smoothing (0 = none): only the free
+    /// nodes of elements whose scaled Jacobian is below `SHAPE_FLOOR` (0.5) move, each to raise
+    /// the worst scaled Jacobian around it, so the rest of the mesh is untouched. It runs only
+    /// with the smoothing: `smoothing_iterations` 0 still gives the raw mesh.
+    pub shape_sweeps: usize,
 }
 
 impl Default for Params {
@@ -168,6 +176,7 @@ impl Default for Params {
             packing: PackingParams::default(),
             merge: MergeMode::default(),
             smoothing_iterations: DEFAULT_SMOOTHING,
+            shape_sweeps: DEFAULT_SHAPE_SWEEPS,
         }
     }
 }

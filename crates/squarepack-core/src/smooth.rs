@@ -1,12 +1,15 @@
 //! Step 8: Laplacian smoothing of the interior nodes of a mesh, in colour classes so that the
 //! moves of one class run in parallel and the result does not depend on the thread count. A
 //! move that would lower the worst corner sine of the elements around its node is refused.
+//! Then a local shape optimisation around the elements still below [`SHAPE_FLOOR`]: each free
+//! node of such an element is moved by a pattern search to raise the worst corner sine of its
+//! elements, in the same colour classes.
 
 use rayon::prelude::*;
 
 use crate::mesh::{Mesh, Point};
 use crate::polygon::min_corner_sine;
-use crate::vec2::mean;
+use crate::vec2::{mean, sub};
 
 /// A move carries the new qualities of this many of its node's elements back inline (an
 /// interior node of a split mesh is in 2–6); the elements of a node in more are re-measured
@@ -127,6 +130,140 @@ pub fn smooth_interior(mesh: &mut Mesh, iterations: usize) {
                     };
                 }
             }
+        }
+    }
+}
+
+/// Elements whose worst corner sine (scaled Jacobian) is below this have their free nodes
+/// optimised by [`optimise_shape`]: issue 15's floor for all-quad meshes. Elements above it,
+/// and the nodes of no such element, are left exactly where the smoothing put them.
+pub const SHAPE_FLOOR: f64 = 0.5;
+
+/// Halvings of the pattern step before a node's search stops: the last step is 2⁻¹⁰ of the
+/// node's sides, well below any gain in a corner sine worth having.
+const PATTERN_HALVINGS: usize = 10;
+
+/// Steps a node's search takes at most (helpful steps and halvings together), a bound on the
+/// work of a node whose every step helps a little.
+const PATTERN_STEPS: usize = 64;
+
+/// Local shape optimisation: for every free node (boundary `None`) of a quad whose worst
+/// corner sine is below [`SHAPE_FLOOR`], a deterministic pattern search moves the node to raise
+/// the worst corner sine of the elements around it, never lowering it. The search steps along
+/// the node's sides (towards and away from each neighbour, a fraction of the side), so it is
+/// invariant under similarity transforms as the Laplacian move is; a step that helps is taken
+/// and tried again, one that does not halves. Nodes of one colour share no element, so a
+/// colour's searches are independent and the result does not depend on the thread count.
+/// `sweeps` passes over the colours (0 = none).
+pub fn optimise_shape(mesh: &mut Mesh, sweeps: usize) {
+    let n = mesh.points.len();
+    let elems: Vec<&[u32]> = mesh
+        .quads
+        .iter()
+        .map(|q| &q[..])
+        .chain(mesh.triangles.iter().map(|t| &t[..]))
+        .collect();
+    if sweeps == 0 || elems.iter().any(|el| el.iter().any(|&v| v as usize >= n)) {
+        return;
+    }
+    let element_quality = |pts: &[Point], e: usize, i: usize, p: Point| {
+        let el = elems[e];
+        let mut poly = [[0.0; 2]; 4];
+        for (k, &v) in el.iter().enumerate() {
+            poly[k] = if v as usize == i { p } else { pts[v as usize] };
+        }
+        min_corner_sine(&poly[..el.len()])
+    };
+    let pts = &mut mesh.points;
+    let mut quality: Vec<f64> = (0..elems.len())
+        .map(|e| element_quality(pts, e, usize::MAX, [0.0; 2]))
+        .collect();
+    let quads = mesh.quads.len();
+    if !quality[..quads].iter().any(|&q| q < SHAPE_FLOOR) {
+        return;
+    }
+    let (el_start, el_of) = elements_of_nodes(n, &elems);
+    let (nb_start, nb) = neighbours_of_nodes(&elems, &el_start, &el_of);
+    let movable: Vec<bool> = (0..n)
+        .map(|i| mesh.boundary.get(i).is_some_and(Option::is_none))
+        .collect();
+    let colours = colour_nodes(n, &movable, &el_start, &el_of, &elems);
+    for _ in 0..sweeps {
+        let mut moved = false;
+        for colour in &colours {
+            // Few nodes are near a bad element, so one thread does them (the same moves in
+            // the same order whatever the thread count).
+            let moves: Vec<(usize, Point)> = colour
+                .iter()
+                .filter_map(|&i| {
+                    let i = i as usize;
+                    let around = &el_of[el_start[i]..el_start[i + 1]];
+                    let nbs = &nb[nb_start[i]..nb_start[i + 1]];
+                    let before = around
+                        .iter()
+                        .map(|&e| quality[e as usize])
+                        .fold(f64::INFINITY, f64::min);
+                    // The floor is on quads; a triangle's best corner sine is 0.87 (and 0.5
+                    // is its 30° corner), so triangles only bound the moves.
+                    let near_bad_quad = around
+                        .iter()
+                        .any(|&e| (e as usize) < quads && quality[e as usize] < SHAPE_FLOOR);
+                    if nbs.is_empty() || !near_bad_quad {
+                        return None;
+                    }
+                    let start = pts[i];
+                    let worst_at = |p: Point, floor: f64| {
+                        let mut worst = f64::INFINITY;
+                        for &e in around {
+                            worst = worst.min(element_quality(pts, e as usize, i, p));
+                            // Already no better than the best so far: no need to finish.
+                            if worst <= floor {
+                                return worst;
+                            }
+                        }
+                        worst
+                    };
+                    let (mut at, mut best) = (start, before);
+                    let mut step = 0.5;
+                    let mut halvings = 0;
+                    for _ in 0..PATTERN_STEPS {
+                        if halvings > PATTERN_HALVINGS {
+                            break;
+                        }
+                        let mut found: Option<(Point, f64)> = None;
+                        for &j in nbs {
+                            let side = sub(pts[j as usize], start);
+                            for sign in [1.0, -1.0] {
+                                let t = sign * step;
+                                let p = [at[0] + t * side[0], at[1] + t * side[1]];
+                                let floor = found.map_or(best, |f| f.1);
+                                let q = worst_at(p, floor);
+                                if q > floor {
+                                    found = Some((p, q));
+                                }
+                            }
+                        }
+                        match found {
+                            Some((p, q)) => (at, best) = (p, q),
+                            None => {
+                                step *= 0.5;
+                                halvings += 1;
+                            }
+                        }
+                    }
+                    (best > before && best > 0.0).then_some((i, at))
+                })
+                .collect();
+            for (i, p) in moves {
+                moved = true;
+                pts[i] = p;
+                for &e in &el_of[el_start[i]..el_start[i + 1]] {
+                    quality[e as usize] = element_quality(pts, e as usize, usize::MAX, [0.0; 2]);
+                }
+            }
+        }
+        if !moved {
+            break;
         }
     }
 }
@@ -426,6 +563,71 @@ mod tests {
                     .collect()
             };
             assert_eq!(bits(&fast), bits(&plain), "k = {k}");
+        }
+    }
+
+    /// A 6 × 6 grid of unit quads with one interior node pulled far enough that its four quads
+    /// drop below the floor (but stay valid).
+    fn grid_with_a_bad_node() -> (Mesh, usize) {
+        let k = 6;
+        let mut m = jittered_grid(k);
+        for j in 0..=k {
+            for i in 0..=k {
+                m.points[j * (k + 1) + i] = [i as f64, j as f64];
+            }
+        }
+        m.triangles.clear();
+        m.quads.push([8, 9, 16, 15]);
+        let bad = 3 * (k + 1) + 3;
+        m.points[bad] = [3.7, 3.6];
+        (m, bad)
+    }
+
+    #[test]
+    fn shape_optimisation_lifts_the_worst_quad_and_leaves_the_rest() {
+        let (mut m, bad) = grid_with_a_bad_node();
+        let q0 = min_quality(&m);
+        assert!(q0 < SHAPE_FLOOR, "the set-up has a bad quad: {q0}");
+        let before = m.points.clone();
+        optimise_shape(&mut m, 4);
+        let q1 = min_quality(&m);
+        assert!(q1 > 0.9, "worst quad {q0} -> {q1}");
+        for (i, (a, b)) in before.iter().zip(&m.points).enumerate() {
+            // Only the free nodes of the bad quads may move: the bad node, and its neighbours
+            // (they share a quad with it), all within one side of it.
+            let near = (a[0] - before[bad][0]).abs() <= 1.0 && (a[1] - before[bad][1]).abs() <= 1.0;
+            assert!(near || a == b, "node {i} away from the bad quads moved");
+        }
+        // A mesh with no quad below the floor is left bit for bit.
+        let good = m.points.clone();
+        optimise_shape(&mut m, 4);
+        assert!(min_quality(&m) >= SHAPE_FLOOR);
+        let (mut fine, _) = grid_with_a_bad_node();
+        fine.points = good.clone();
+        optimise_shape(&mut fine, 4);
+        assert_eq!(fine.points, good);
+    }
+
+    #[test]
+    fn shape_optimisation_commutes_with_a_similarity_transform() {
+        let (mut m, _) = grid_with_a_bad_node();
+        let (c, s, scale, shift) = (0.6_f64, 0.8_f64, 3.5, [10.0, -4.0]);
+        let map = |p: Point| {
+            [
+                scale * (c * p[0] - s * p[1]) + shift[0],
+                scale * (s * p[0] + c * p[1]) + shift[1],
+            ]
+        };
+        let mut moved = m.clone();
+        moved.points = m.points.iter().map(|&p| map(p)).collect();
+        optimise_shape(&mut m, 4);
+        optimise_shape(&mut moved, 4);
+        for (a, b) in m.points.iter().zip(&moved.points) {
+            let a = map(*a);
+            assert!(
+                (a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9,
+                "{a:?} vs {b:?}"
+            );
         }
     }
 }

@@ -12,7 +12,7 @@ use crate::packing::{pack, Packing, PackingStats, WarmStart};
 use crate::params::{MeshKind, Params};
 use crate::progress::Progress;
 use crate::quality::{report, QualityReport, Reference};
-use crate::smooth::smooth_interior;
+use crate::smooth::{optimise_shape, smooth_interior};
 use crate::split::split_all_quad;
 use crate::triangulate::{triangulate, Triangulation};
 use std::time::Instant;
@@ -297,6 +297,7 @@ pub fn generate_unchecked(
     if params.smoothing_iterations > 0 {
         progress.stage("smooth");
         smooth_interior(&mut mesh, params.smoothing_iterations);
+        optimise_shape(&mut mesh, params.shape_sweeps);
     }
     lap("smooth", &mut timings)?;
 

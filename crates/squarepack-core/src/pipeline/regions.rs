@@ -19,7 +19,7 @@ use crate::packing::{
 use crate::params::{MeshKind, Params};
 use crate::progress::Progress;
 use crate::quality::{report, QualityReport, Reference};
-use crate::smooth::smooth_interior;
+use crate::smooth::{optimise_shape, smooth_interior};
 use crate::split::split_all_quad_along;
 use crate::triangulate::{triangulate_with_chains, Triangulation, NONE};
 use crate::vec2::dist;
@@ -210,6 +210,7 @@ pub(super) fn generate_regions(
     if params.smoothing_iterations > 0 {
         progress.stage("smooth");
         smooth_interior(&mut mesh, params.smoothing_iterations);
+        optimise_shape(&mut mesh, params.shape_sweeps);
     }
     lap("smooth", &mut timings)?;
 
