@@ -9,7 +9,7 @@ use rayon::prelude::*;
 
 use crate::mesh::{Mesh, Point};
 use crate::polygon::min_corner_sine;
-use crate::vec2::{mean, sub};
+use crate::vec2::{mean, norm2, sub};
 
 /// A move carries the new qualities of this many of its node's elements back inline (an
 /// interior node of a split mesh is in 2–6); the elements of a node in more are re-measured
@@ -147,6 +147,30 @@ const PATTERN_HALVINGS: usize = 10;
 /// work of a node whose every step helps a little.
 const PATTERN_STEPS: usize = 64;
 
+/// A shape move may not make a side of an element shorter than this fraction of the element's
+/// longest side (nor, where one already is, shorter still). The corner sine cannot see a side
+/// shrink to nothing — a quad whose side has vanished is a triangle, whose corners may well be
+/// better than the bad quad's — so without this the pattern search collapses bad quads onto
+/// their neighbours: 104 non-convex quads (coincident nodes) in a rectangle with shapely's
+/// 256-gon hole. The sides of a split mesh's quads are within a factor 3 of each other but at
+/// sharp corners; 0.2 leaves the search that room and stops it well before a side collapses.
+const MIN_SIDE_RATIO: f64 = 0.2;
+
+/// Squared ratio of the shortest side of a polygon to its longest (0 for a collapsed side).
+fn side_ratio2(poly: &[Point]) -> f64 {
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
+    for k in 0..poly.len() {
+        let l = norm2(sub(poly[(k + 1) % poly.len()], poly[k]));
+        lo = lo.min(l);
+        hi = hi.max(l);
+    }
+    if hi > 0.0 {
+        lo / hi
+    } else {
+        0.0
+    }
+}
+
 /// Local shape optimisation: for every free node (boundary `None`) of a quad whose worst
 /// corner sine is below [`SHAPE_FLOOR`], a deterministic pattern search moves the node to raise
 /// the worst corner sine of the elements around it, never lowering it. The search steps along
@@ -166,18 +190,21 @@ pub fn optimise_shape(mesh: &mut Mesh, sweeps: usize) {
     if sweeps == 0 || elems.iter().any(|el| el.iter().any(|&v| v as usize >= n)) {
         return;
     }
-    let element_quality = |pts: &[Point], e: usize, i: usize, p: Point| {
+    // (worst corner sine, squared ratio of shortest to longest side) of element e with node
+    // i at p.
+    let element_shape = |pts: &[Point], e: usize, i: usize, p: Point| {
         let el = elems[e];
         let mut poly = [[0.0; 2]; 4];
         for (k, &v) in el.iter().enumerate() {
             poly[k] = if v as usize == i { p } else { pts[v as usize] };
         }
-        min_corner_sine(&poly[..el.len()])
+        let poly = &poly[..el.len()];
+        (min_corner_sine(poly), side_ratio2(poly))
     };
     let pts = &mut mesh.points;
-    let mut quality: Vec<f64> = (0..elems.len())
-        .map(|e| element_quality(pts, e, usize::MAX, [0.0; 2]))
-        .collect();
+    let (mut quality, mut ratio2): (Vec<f64>, Vec<f64>) = (0..elems.len())
+        .map(|e| element_shape(pts, e, usize::MAX, [0.0; 2]))
+        .unzip();
     let quads = mesh.quads.len();
     if !quality[..quads].iter().any(|&q| q < SHAPE_FLOOR) {
         return;
@@ -215,7 +242,12 @@ pub fn optimise_shape(mesh: &mut Mesh, sweeps: usize) {
                     let worst_at = |p: Point, floor: f64| {
                         let mut worst = f64::INFINITY;
                         for &e in around {
-                            worst = worst.min(element_quality(pts, e as usize, i, p));
+                            let e = e as usize;
+                            let (sine, r2) = element_shape(pts, e, i, p);
+                            if r2 < ratio2[e].min(MIN_SIDE_RATIO * MIN_SIDE_RATIO) {
+                                return f64::NEG_INFINITY;
+                            }
+                            worst = worst.min(sine);
                             // Already no better than the best so far: no need to finish.
                             if worst <= floor {
                                 return worst;
@@ -258,7 +290,8 @@ pub fn optimise_shape(mesh: &mut Mesh, sweeps: usize) {
                 moved = true;
                 pts[i] = p;
                 for &e in &el_of[el_start[i]..el_start[i + 1]] {
-                    quality[e as usize] = element_quality(pts, e as usize, usize::MAX, [0.0; 2]);
+                    let e = e as usize;
+                    (quality[e], ratio2[e]) = element_shape(pts, e, usize::MAX, [0.0; 2]);
                 }
             }
         }
@@ -387,7 +420,7 @@ mod tests {
     use super::*;
     use crate::merge::QuadDominant;
     use crate::mesh::BoundaryPos;
-    use crate::split::split_all_quad;
+    use crate::split::{split_all_quad, split_all_quad_along};
     use crate::vec2::{cross, sub};
 
     fn pos(s: f64) -> Option<BoundaryPos> {
@@ -629,5 +662,88 @@ mod tests {
                 "{a:?} vs {b:?}"
             );
         }
+    }
+
+    /// A jittered k × k grid, each cell cut into two triangles along a random diagonal, split
+    /// all-quad: the structure of a real mesh (three quads round a triangle's centroid).
+    fn split_grid(k: usize, seed0: u64, amp: f64) -> Mesh {
+        let idx = |i: usize, j: usize| (j * (k + 1) + i) as u32;
+        let mut seed = seed0;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut points = Vec::new();
+        let mut boundary = Vec::new();
+        for j in 0..=k {
+            for i in 0..=k {
+                let edge = i == 0 || j == 0 || i == k || j == k;
+                let (dx, dy) = if edge { (0.0, 0.0) } else { (rnd(), rnd()) };
+                points.push([i as f64 + amp * dx, j as f64 + amp * dy]);
+                boundary.push(edge.then_some(BoundaryPos { loop_id: 0, s: 0.0 }));
+            }
+        }
+        let mut triangles = Vec::new();
+        for j in 0..k {
+            for i in 0..k {
+                let q = [idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1)];
+                if rnd() > 0.0 {
+                    triangles.push([q[0], q[1], q[2]]);
+                    triangles.push([q[0], q[2], q[3]]);
+                } else {
+                    triangles.push([q[0], q[1], q[3]]);
+                    triangles.push([q[1], q[2], q[3]]);
+                }
+            }
+        }
+        let qd = QuadDominant {
+            quads: vec![],
+            triangles,
+        };
+        split_all_quad_along(&points, &boundary, &qd, &|_, _, _| None)
+    }
+
+    /// Quads with a corner that is not strictly convex, as the Python validity check counts
+    /// them (the cross product of its sides at most 1e-12 of the longest side squared).
+    fn not_convex(m: &Mesh) -> usize {
+        m.quads
+            .iter()
+            .filter(|q| {
+                let p = q.map(|v| m.points[v as usize]);
+                let h2 = (0..4)
+                    .map(|i| crate::vec2::norm2(sub(p[(i + 1) % 4], p[i])))
+                    .fold(0.0, f64::max);
+                (0..4).any(|i| {
+                    let e0 = sub(p[i], p[(i + 3) % 4]);
+                    let e1 = sub(p[(i + 1) % 4], p[i]);
+                    cross(e0, e1) <= 1e-12 * h2
+                })
+            })
+            .count()
+    }
+
+    /// The bug of the first shape optimisation: a bad quad collapsed onto a triangle (a node
+    /// moved onto its neighbour) has good corner sines, so the search made such quads and the
+    /// mesh was refused as non-convex. These seeds made 2–4 each before the side-ratio guard.
+    #[test]
+    fn shape_optimisation_never_collapses_a_quad_onto_a_triangle() {
+        let mut lifted = 0;
+        for seed in 290..340u64 {
+            for amp in [0.5, 0.7, 0.9] {
+                let mut m = split_grid(4, seed * 0x9E37_79B9_7F4A_7C15, amp);
+                if not_convex(&m) > 0 {
+                    continue; // random jitter folded a triangle: no valid mesh to start from
+                }
+                let q0 = min_quality(&m);
+                optimise_shape(&mut m, 4);
+                assert_eq!(not_convex(&m), 0, "seed {seed} amp {amp}");
+                let q1 = min_quality(&m);
+                assert!(q1 >= q0, "seed {seed} amp {amp}: {q0} -> {q1}");
+                lifted += usize::from(q0 < SHAPE_FLOOR && q1 > q0);
+            }
+        }
+        assert!(lifted > 50, "the search still lifts bad quads: {lifted}");
     }
 }
