@@ -1,12 +1,15 @@
 //! Step 8: Laplacian smoothing of the interior nodes of a mesh, in colour classes so that the
 //! moves of one class run in parallel and the result does not depend on the thread count. A
 //! move that would lower the worst corner sine of the elements around its node is refused.
+//! Then a local shape optimisation around the elements still below [`SHAPE_FLOOR`]: each free
+//! node of such an element is moved by a pattern search to raise the worst corner sine of its
+//! elements, in the same colour classes.
 
 use rayon::prelude::*;
 
 use crate::mesh::{Mesh, Point};
 use crate::polygon::min_corner_sine;
-use crate::vec2::mean;
+use crate::vec2::{mean, norm2, sub};
 
 /// A move carries the new qualities of this many of its node's elements back inline (an
 /// interior node of a split mesh is in 2–6); the elements of a node in more are re-measured
@@ -131,6 +134,173 @@ pub fn smooth_interior(mesh: &mut Mesh, iterations: usize) {
     }
 }
 
+/// Elements whose worst corner sine (scaled Jacobian) is below this have their free nodes
+/// optimised by [`optimise_shape`]: issue 15's floor for all-quad meshes. Elements above it,
+/// and the nodes of no such element, are left exactly where the smoothing put them.
+pub const SHAPE_FLOOR: f64 = 0.5;
+
+/// Halvings of the pattern step before a node's search stops: the last step is 2⁻¹⁰ of the
+/// node's sides, well below any gain in a corner sine worth having.
+const PATTERN_HALVINGS: usize = 10;
+
+/// Steps a node's search takes at most (helpful steps and halvings together), a bound on the
+/// work of a node whose every step helps a little.
+const PATTERN_STEPS: usize = 64;
+
+/// A shape move may not make a side of an element shorter than this fraction of the element's
+/// longest side (nor, where one already is, shorter still). The corner sine cannot see a side
+/// shrink to nothing — a quad whose side has vanished is a triangle, whose corners may well be
+/// better than the bad quad's — so without this the pattern search collapses bad quads onto
+/// their neighbours: 104 non-convex quads (coincident nodes) in a rectangle with shapely's
+/// 256-gon hole. The sides of a split mesh's quads are within a factor 3 of each other but at
+/// sharp corners; 0.2 leaves the search that room and stops it well before a side collapses.
+const MIN_SIDE_RATIO: f64 = 0.2;
+
+/// Squared ratio of the shortest side of a polygon to its longest (0 for a collapsed side).
+fn side_ratio2(poly: &[Point]) -> f64 {
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
+    for k in 0..poly.len() {
+        let l = norm2(sub(poly[(k + 1) % poly.len()], poly[k]));
+        lo = lo.min(l);
+        hi = hi.max(l);
+    }
+    if hi > 0.0 {
+        lo / hi
+    } else {
+        0.0
+    }
+}
+
+/// Local shape optimisation: for every free node (boundary `None`) of a quad whose worst
+/// corner sine is below [`SHAPE_FLOOR`], a deterministic pattern search moves the node to raise
+/// the worst corner sine of the elements around it, never lowering it. The search steps along
+/// the node's sides (towards and away from each neighbour, a fraction of the side), so it is
+/// invariant under similarity transforms as the Laplacian move is; a step that helps is taken
+/// and tried again, one that does not halves. Nodes of one colour share no element, so a
+/// colour's searches are independent and the result does not depend on the thread count.
+/// `sweeps` passes over the colours (0 = none).
+pub fn optimise_shape(mesh: &mut Mesh, sweeps: usize) {
+    let n = mesh.points.len();
+    let elems: Vec<&[u32]> = mesh
+        .quads
+        .iter()
+        .map(|q| &q[..])
+        .chain(mesh.triangles.iter().map(|t| &t[..]))
+        .collect();
+    if sweeps == 0 || elems.iter().any(|el| el.iter().any(|&v| v as usize >= n)) {
+        return;
+    }
+    // (worst corner sine, squared ratio of shortest to longest side) of element e with node
+    // i at p.
+    let element_shape = |pts: &[Point], e: usize, i: usize, p: Point| {
+        let el = elems[e];
+        let mut poly = [[0.0; 2]; 4];
+        for (k, &v) in el.iter().enumerate() {
+            poly[k] = if v as usize == i { p } else { pts[v as usize] };
+        }
+        let poly = &poly[..el.len()];
+        (min_corner_sine(poly), side_ratio2(poly))
+    };
+    let pts = &mut mesh.points;
+    let (mut quality, mut ratio2): (Vec<f64>, Vec<f64>) = (0..elems.len())
+        .map(|e| element_shape(pts, e, usize::MAX, [0.0; 2]))
+        .unzip();
+    let quads = mesh.quads.len();
+    if !quality[..quads].iter().any(|&q| q < SHAPE_FLOOR) {
+        return;
+    }
+    let (el_start, el_of) = elements_of_nodes(n, &elems);
+    let (nb_start, nb) = neighbours_of_nodes(&elems, &el_start, &el_of);
+    let movable: Vec<bool> = (0..n)
+        .map(|i| mesh.boundary.get(i).is_some_and(Option::is_none))
+        .collect();
+    let colours = colour_nodes(n, &movable, &el_start, &el_of, &elems);
+    for _ in 0..sweeps {
+        let mut moved = false;
+        for colour in &colours {
+            // Few nodes are near a bad element, so one thread does them (the same moves in
+            // the same order whatever the thread count).
+            let moves: Vec<(usize, Point)> = colour
+                .iter()
+                .filter_map(|&i| {
+                    let i = i as usize;
+                    let around = &el_of[el_start[i]..el_start[i + 1]];
+                    let nbs = &nb[nb_start[i]..nb_start[i + 1]];
+                    let before = around
+                        .iter()
+                        .map(|&e| quality[e as usize])
+                        .fold(f64::INFINITY, f64::min);
+                    // The floor is on quads; a triangle's best corner sine is 0.87 (and 0.5
+                    // is its 30° corner), so triangles only bound the moves.
+                    let near_bad_quad = around
+                        .iter()
+                        .any(|&e| (e as usize) < quads && quality[e as usize] < SHAPE_FLOOR);
+                    if nbs.is_empty() || !near_bad_quad {
+                        return None;
+                    }
+                    let start = pts[i];
+                    let worst_at = |p: Point, floor: f64| {
+                        let mut worst = f64::INFINITY;
+                        for &e in around {
+                            let e = e as usize;
+                            let (sine, r2) = element_shape(pts, e, i, p);
+                            if r2 < ratio2[e].min(MIN_SIDE_RATIO * MIN_SIDE_RATIO) {
+                                return f64::NEG_INFINITY;
+                            }
+                            worst = worst.min(sine);
+                            // Already no better than the best so far: no need to finish.
+                            if worst <= floor {
+                                return worst;
+                            }
+                        }
+                        worst
+                    };
+                    let (mut at, mut best) = (start, before);
+                    let mut step = 0.5;
+                    let mut halvings = 0;
+                    for _ in 0..PATTERN_STEPS {
+                        if halvings > PATTERN_HALVINGS {
+                            break;
+                        }
+                        let mut found: Option<(Point, f64)> = None;
+                        for &j in nbs {
+                            let side = sub(pts[j as usize], start);
+                            for sign in [1.0, -1.0] {
+                                let t = sign * step;
+                                let p = [at[0] + t * side[0], at[1] + t * side[1]];
+                                let floor = found.map_or(best, |f| f.1);
+                                let q = worst_at(p, floor);
+                                if q > floor {
+                                    found = Some((p, q));
+                                }
+                            }
+                        }
+                        match found {
+                            Some((p, q)) => (at, best) = (p, q),
+                            None => {
+                                step *= 0.5;
+                                halvings += 1;
+                            }
+                        }
+                    }
+                    (best > before && best > 0.0).then_some((i, at))
+                })
+                .collect();
+            for (i, p) in moves {
+                moved = true;
+                pts[i] = p;
+                for &e in &el_of[el_start[i]..el_start[i + 1]] {
+                    let e = e as usize;
+                    (quality[e], ratio2[e]) = element_shape(pts, e, usize::MAX, [0.0; 2]);
+                }
+            }
+        }
+        if !moved {
+            break;
+        }
+    }
+}
+
 /// Greedy colouring of the movable nodes: no two nodes of one colour share an element.
 fn colour_nodes(
     n: usize,
@@ -250,7 +420,7 @@ mod tests {
     use super::*;
     use crate::merge::QuadDominant;
     use crate::mesh::BoundaryPos;
-    use crate::split::split_all_quad;
+    use crate::split::{split_all_quad, split_all_quad_along};
     use crate::vec2::{cross, sub};
 
     fn pos(s: f64) -> Option<BoundaryPos> {
@@ -427,5 +597,153 @@ mod tests {
             };
             assert_eq!(bits(&fast), bits(&plain), "k = {k}");
         }
+    }
+
+    /// A 6 × 6 grid of unit quads with one interior node pulled far enough that its four quads
+    /// drop below the floor (but stay valid).
+    fn grid_with_a_bad_node() -> (Mesh, usize) {
+        let k = 6;
+        let mut m = jittered_grid(k);
+        for j in 0..=k {
+            for i in 0..=k {
+                m.points[j * (k + 1) + i] = [i as f64, j as f64];
+            }
+        }
+        m.triangles.clear();
+        m.quads.push([8, 9, 16, 15]);
+        let bad = 3 * (k + 1) + 3;
+        m.points[bad] = [3.7, 3.6];
+        (m, bad)
+    }
+
+    #[test]
+    fn shape_optimisation_lifts_the_worst_quad_and_leaves_the_rest() {
+        let (mut m, bad) = grid_with_a_bad_node();
+        let q0 = min_quality(&m);
+        assert!(q0 < SHAPE_FLOOR, "the set-up has a bad quad: {q0}");
+        let before = m.points.clone();
+        optimise_shape(&mut m, 4);
+        let q1 = min_quality(&m);
+        assert!(q1 > 0.9, "worst quad {q0} -> {q1}");
+        for (i, (a, b)) in before.iter().zip(&m.points).enumerate() {
+            // Only the free nodes of the bad quads may move: the bad node, and its neighbours
+            // (they share a quad with it), all within one side of it.
+            let near = (a[0] - before[bad][0]).abs() <= 1.0 && (a[1] - before[bad][1]).abs() <= 1.0;
+            assert!(near || a == b, "node {i} away from the bad quads moved");
+        }
+        // A mesh with no quad below the floor is left bit for bit.
+        let good = m.points.clone();
+        optimise_shape(&mut m, 4);
+        assert!(min_quality(&m) >= SHAPE_FLOOR);
+        let (mut fine, _) = grid_with_a_bad_node();
+        fine.points = good.clone();
+        optimise_shape(&mut fine, 4);
+        assert_eq!(fine.points, good);
+    }
+
+    #[test]
+    fn shape_optimisation_commutes_with_a_similarity_transform() {
+        let (mut m, _) = grid_with_a_bad_node();
+        let (c, s, scale, shift) = (0.6_f64, 0.8_f64, 3.5, [10.0, -4.0]);
+        let map = |p: Point| {
+            [
+                scale * (c * p[0] - s * p[1]) + shift[0],
+                scale * (s * p[0] + c * p[1]) + shift[1],
+            ]
+        };
+        let mut moved = m.clone();
+        moved.points = m.points.iter().map(|&p| map(p)).collect();
+        optimise_shape(&mut m, 4);
+        optimise_shape(&mut moved, 4);
+        for (a, b) in m.points.iter().zip(&moved.points) {
+            let a = map(*a);
+            assert!(
+                (a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9,
+                "{a:?} vs {b:?}"
+            );
+        }
+    }
+
+    /// A jittered k × k grid, each cell cut into two triangles along a random diagonal, split
+    /// all-quad: the structure of a real mesh (three quads round a triangle's centroid).
+    fn split_grid(k: usize, seed0: u64, amp: f64) -> Mesh {
+        let idx = |i: usize, j: usize| (j * (k + 1) + i) as u32;
+        let mut seed = seed0;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut points = Vec::new();
+        let mut boundary = Vec::new();
+        for j in 0..=k {
+            for i in 0..=k {
+                let edge = i == 0 || j == 0 || i == k || j == k;
+                let (dx, dy) = if edge { (0.0, 0.0) } else { (rnd(), rnd()) };
+                points.push([i as f64 + amp * dx, j as f64 + amp * dy]);
+                boundary.push(edge.then_some(BoundaryPos { loop_id: 0, s: 0.0 }));
+            }
+        }
+        let mut triangles = Vec::new();
+        for j in 0..k {
+            for i in 0..k {
+                let q = [idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1)];
+                if rnd() > 0.0 {
+                    triangles.push([q[0], q[1], q[2]]);
+                    triangles.push([q[0], q[2], q[3]]);
+                } else {
+                    triangles.push([q[0], q[1], q[3]]);
+                    triangles.push([q[1], q[2], q[3]]);
+                }
+            }
+        }
+        let qd = QuadDominant {
+            quads: vec![],
+            triangles,
+        };
+        split_all_quad_along(&points, &boundary, &qd, &|_, _, _| None)
+    }
+
+    /// Quads with a corner that is not strictly convex, as the Python validity check counts
+    /// them (the cross product of its sides at most 1e-12 of the longest side squared).
+    fn not_convex(m: &Mesh) -> usize {
+        m.quads
+            .iter()
+            .filter(|q| {
+                let p = q.map(|v| m.points[v as usize]);
+                let h2 = (0..4)
+                    .map(|i| crate::vec2::norm2(sub(p[(i + 1) % 4], p[i])))
+                    .fold(0.0, f64::max);
+                (0..4).any(|i| {
+                    let e0 = sub(p[i], p[(i + 3) % 4]);
+                    let e1 = sub(p[(i + 1) % 4], p[i]);
+                    cross(e0, e1) <= 1e-12 * h2
+                })
+            })
+            .count()
+    }
+
+    /// The bug of the first shape optimisation: a bad quad collapsed onto a triangle (a node
+    /// moved onto its neighbour) has good corner sines, so the search made such quads and the
+    /// mesh was refused as non-convex. These seeds made 2–4 each before the side-ratio guard.
+    #[test]
+    fn shape_optimisation_never_collapses_a_quad_onto_a_triangle() {
+        let mut lifted = 0;
+        for seed in 290..340u64 {
+            for amp in [0.5, 0.7, 0.9] {
+                let mut m = split_grid(4, seed * 0x9E37_79B9_7F4A_7C15, amp);
+                if not_convex(&m) > 0 {
+                    continue; // random jitter folded a triangle: no valid mesh to start from
+                }
+                let q0 = min_quality(&m);
+                optimise_shape(&mut m, 4);
+                assert_eq!(not_convex(&m), 0, "seed {seed} amp {amp}");
+                let q1 = min_quality(&m);
+                assert!(q1 >= q0, "seed {seed} amp {amp}: {q0} -> {q1}");
+                lifted += usize::from(q0 < SHAPE_FLOOR && q1 > q0);
+            }
+        }
+        assert!(lifted > 50, "the search still lifts bad quads: {lifted}");
     }
 }
