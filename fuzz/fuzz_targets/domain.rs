@@ -91,11 +91,13 @@ fuzz_target!(|inp: Input| {
     let spec = DomainSpec {
         outer: inp.outer.spec(),
         holes: inp.holes.iter().take(4).map(LoopGen::spec).collect(),
+        corners: Default::default(),
     };
     let t = &inp.similarity;
     let moved = DomainSpec {
         outer: t.loop_spec(spec.outer.clone()),
         holes: spec.holes.iter().cloned().map(|h| t.loop_spec(h)).collect(),
+        corners: Default::default(),
     };
     let framed = match Domain::build_in_frame(&moved) {
         Ok(f) => Some(f),

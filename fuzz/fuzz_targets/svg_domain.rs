@@ -27,6 +27,7 @@ fuzz_target!(|data: &[u8]| {
     let spec = DomainSpec {
         outer: LoopSpec::Svg(text.to_string()),
         holes: vec![],
+        corners: Default::default(),
     };
     if let Some(f) = input_only(Domain::build_in_frame(&spec), "Domain::build_in_frame") {
         let area = f.user_area();

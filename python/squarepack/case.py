@@ -37,6 +37,11 @@ class Case:
         vector or symmetric-tensor array; see :mod:`squarepack.fields_io`), or a grid
         ``(xs, ys, values)`` of angles in degrees (ny, nx) or vectors/tensors (ny, nx, k).
     mesh: ``"all-quad"`` (default) or ``"quad-dominant"``.
+    corners: which polygon vertices (and joins of SVG path segments) are corners, each with
+        a node of its own: a feature angle in degrees, in (0, 180) — a corner where the
+        boundary turns by more than it; ``None`` for the default, 30 — or ``"all"`` (every
+        polygon vertex). Between corners a polygon is one smooth boundary curve, its nodes
+        placed by the size field, so a finely sampled outline meshes as the curve it samples.
     """
 
     def __init__(
@@ -48,7 +53,9 @@ class Case:
         mesh: str = "all-quad",
         name: str = "case",
         description: str = "",
+        corners: Union[float, str, None] = None,
     ) -> None:
+        rule = None if corners is None else corners_override(corners)
         size = _field_object(size, "size")
         direction = _field_object(direction, "direction")
         self._size_fn = size if callable(size) else None
@@ -72,6 +79,8 @@ class Case:
             outer_spec, hole_specs = _domain_loops(outer, holes)
             doc["format"] = "squarepack-case/1"
             doc["domain"] = {"outer": outer_spec, "holes": hole_specs}
+        if rule is not None:
+            _set_corners(doc, rule)
         self._core = _core.CoreCase.from_json(json.dumps(doc), name)
         if self._size_fn is not None:
             self._core = _sample_size(self._core, self._size_fn)
@@ -106,6 +115,7 @@ def load_case(
     path: Union[str, os.PathLike],
     size: Union[float, str, dict, None] = None,
     direction: Union[float, str, Sequence[str], dict, None] = None,
+    corners: Union[float, str, None] = None,
 ) -> Case:
     """Read a case file (`squarepack-case/1` or `/2`, or a DXF drawing); errors name the file and the key.
 
@@ -123,6 +133,8 @@ def load_case(
         file would hold the field. A bad value raises an InputError naming ``size`` or
         ``direction``. The file is still read and checked whole, its own fields included.
         (For a callable or a mesh field, build a :class:`Case`.)
+    corners: when given, replaces the file's ``"corners"`` (as ``--corners``): a feature angle
+        in degrees in (0, 180) (a number or a string holding one) or ``"all"``.
     """
     path = os.fspath(path)
     overrides = {}
@@ -130,7 +142,10 @@ def load_case(
         overrides["size"] = size_override(size)
     if direction is not None:
         overrides["direction"] = direction_override(direction)
+    rule = None if corners is None else corners_override(corners)
     if path.lower().endswith(".dxf"):
+        if rule is not None:
+            overrides["corners"] = rule
         return _drawing_case(path, overrides)
     try:
         with open(path, encoding="utf-8") as f:
@@ -141,11 +156,13 @@ def load_case(
         raise InputError(f"{path}: the case file is not UTF-8 text ({e.reason})") from None
     text = _resolve_drawing_domain(text, path)
     core = _core.CoreCase.from_json(text, path)
-    if overrides:
+    if overrides or rule is not None:
         # The core has read the file strictly (one object, no key twice), so Python's reader
         # sees the same document.
         doc = json.loads(text.lstrip("\ufeff"))
         doc.update(overrides)
+        if rule is not None:
+            _set_corners(doc, rule)
         core = _core.CoreCase.from_json(json.dumps(doc), path)
     return Case._from_core(_resolve_file_fields(core, path))
 
@@ -167,11 +184,13 @@ def _drawing_case(path: str, overrides: dict) -> Case:
         "size": overrides["size"],
         "direction": overrides.get("direction", "boundary"),
     }
+    if "corners" in overrides:
+        _set_corners(doc, overrides["corners"])
     return Case._from_core(_core.CoreCase.from_json(json.dumps(doc), path))
 
 
 #: The keys of a domain drawn in a DXF file, `{"dxf": "part.dxf", "layers": [...]}`.
-_DRAWING_KEYS = ("dxf", "layers", "tolerance")
+_DRAWING_KEYS = ("dxf", "layers", "tolerance", "corners")
 
 
 def _resolve_drawing_domain(text: str, case_path: str) -> str:
@@ -206,6 +225,8 @@ def _resolve_drawing_domain(text: str, case_path: str) -> str:
         doc["domain"] = dict(read_dxf(drawing, layers=layers, tolerance=tolerance))
     except InputError as e:
         raise InputError(f"{case_path}: domain.dxf: {e}") from None
+    if "corners" in domain:
+        doc["domain"]["corners"] = domain["corners"]  # the core checks it, naming domain.corners
     return json.dumps(doc)
 
 
@@ -218,6 +239,38 @@ def _refuse_duplicate_keys(pairs: list) -> dict:
     if len(set(keys)) != len(keys):
         raise _DuplicateKey  # the core names it, with its line and column
     return dict(pairs)
+
+
+_CORNERS_FORM = '"corners" must be a feature angle in degrees, finite and in (0, 180), or "all"'
+
+
+def corners_override(value: Union[float, str]) -> Union[float, str]:
+    """The case's "corners" for a ``corners`` given to :class:`Case` or :func:`load_case` (or
+    ``--corners``): ``"all"`` or a feature angle in degrees (a number or a string holding
+    one), checked here so that a bad value is named as ``corners``."""
+    if isinstance(value, str):
+        if value.strip() == "all":
+            return "all"
+        try:
+            angle = float(value)
+        except ValueError:
+            raise InputError(f"corners: {_CORNERS_FORM}; got {value!r}") from None
+    elif isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)):
+        angle = float(value)
+    else:
+        raise InputError(f"corners: {_CORNERS_FORM}; got {value!r}")
+    if not (math.isfinite(angle) and 0.0 < angle < 180.0):
+        raise InputError(f"corners: {_CORNERS_FORM}; got {value!r}")
+    return angle
+
+
+def _set_corners(doc: dict, rule: Union[float, str]) -> None:
+    """Put a corner rule where the document's format keeps it: in the domain of format 1, at
+    the top of format 2 (whose curves are its domain)."""
+    if doc.get("format") == "squarepack-case/2":
+        doc["corners"] = rule
+    elif isinstance(doc.get("domain"), dict):
+        doc["domain"]["corners"] = rule
 
 
 def size_override(value: Union[float, str, dict]) -> Any:

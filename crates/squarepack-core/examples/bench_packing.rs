@@ -30,6 +30,7 @@ fn main() {
     let spec = DomainSpec {
         outer: LoopSpec::Polygon(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]),
         holes: vec![],
+        corners: Default::default(),
     };
     let domain = Domain::build(&spec).unwrap();
     println!("threads: {}", rayon::current_num_threads());

@@ -82,8 +82,8 @@ pub use pipeline::{
 
 // The input: a case and what it is made of.
 pub use case::{
-    Case, CurveSpec, CurveUse, DirectionSpec, DomainSpec, LoopSpec, RegionSpec, RegionsSpec,
-    SizeSpec, FORMAT, FORMAT_V2,
+    Case, CornerRule, CurveSpec, CurveUse, DirectionSpec, DomainSpec, LoopSpec, RegionSpec,
+    RegionsSpec, SizeSpec, DEFAULT_FEATURE_ANGLE, FORMAT, FORMAT_V2,
 };
 pub use expr::Expr;
 pub use grid::{Grid, GridValues};
@@ -95,8 +95,8 @@ pub use fields::{
     SizeField, MAX_GRID_NODES, NODES_PER_SPACING,
 };
 pub use geometry::{
-    parse_svg_loop, BoundaryPoint, Curve, CurveOnLoop, CurveShape, Domain, EmbeddedPoint, Face,
-    Frame, Loop, NamedCurve, Regions, CORNER_ANGLE,
+    is_corner, parse_svg_loop, BoundaryPoint, Curve, CurveOnLoop, CurveShape, Domain,
+    EmbeddedPoint, Face, Frame, Loop, NamedCurve, Regions, CORNER_ANGLE,
 };
 pub use merge::{is_mergeable_quad, merge_triangles, QuadDominant, MAX_QUAD_CORNER_ANGLE_DEG};
 pub use packing::{

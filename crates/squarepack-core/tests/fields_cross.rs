@@ -14,6 +14,7 @@ fn square() -> Domain {
     Domain::build(&DomainSpec {
         outer: LoopSpec::Polygon(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]),
         holes: vec![],
+        corners: Default::default(),
     })
     .unwrap()
 }
@@ -227,6 +228,7 @@ fn the_element_estimate_is_refused_past_the_limit() {
     let spec = DomainSpec {
         outer: LoopSpec::Polygon(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]),
         holes: vec![],
+        corners: Default::default(),
     };
     let case = Case {
         name: "tiny".into(),

@@ -21,10 +21,19 @@ mod geometry {
         }
     }
     fn domain(outer: LoopSpec, holes: Vec<LoopSpec>) -> Domain {
-        Domain::build(&DomainSpec { outer, holes }).unwrap()
+        Domain::build(&DomainSpec {
+            outer,
+            holes,
+            corners: Default::default(),
+        })
+        .unwrap()
     }
     fn build_err(outer: LoopSpec, holes: Vec<LoopSpec>) -> String {
-        match Domain::build(&DomainSpec { outer, holes }) {
+        match Domain::build(&DomainSpec {
+            outer,
+            holes,
+            corners: Default::default(),
+        }) {
             Err(Error::Input(m)) => m,
             other => panic!("expected an input error, got {other:?}"),
         }

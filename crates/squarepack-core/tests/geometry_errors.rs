@@ -9,7 +9,11 @@ fn poly(pts: &[[f64; 2]]) -> LoopSpec {
 }
 
 fn build_err(outer: LoopSpec, holes: Vec<LoopSpec>) -> String {
-    match Domain::build(&DomainSpec { outer, holes }) {
+    match Domain::build(&DomainSpec {
+        outer,
+        holes,
+        corners: Default::default(),
+    }) {
         Err(Error::Input(m)) => m,
         other => panic!("expected an input error, got {:?}", other.map(|_| ())),
     }

@@ -60,7 +60,7 @@ mod geometry {
             holes in prop::collection::vec(loop_spec(), 0..3),
             p in [coord(), coord()],
         ) {
-            match Domain::build(&DomainSpec { outer, holes }) {
+            match Domain::build(&DomainSpec { outer, holes, corners: Default::default() }) {
                 Ok(d) => exercise(&d, p),
                 Err(e) => prop_assert!(matches!(e, Error::Input(_))),
             }
@@ -86,6 +86,7 @@ mod geometry {
             let d = Domain::build(&DomainSpec {
                 outer: LoopSpec::Polygon(pts),
                 holes: vec![],
+                corners: Default::default(),
             })
             .unwrap_or_else(|e| panic!("n {n}: {e}"));
             assert!(d.contains([0.0, 0.0]) && d.area() > 0.0);

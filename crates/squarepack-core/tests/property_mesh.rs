@@ -187,6 +187,7 @@ fn build_case(g: &CaseGen) -> Case {
     let domain = DomainSpec {
         outer: LoopSpec::Polygon(outer),
         holes,
+        corners: Default::default(),
     };
     let area = Domain::build(&domain)
         .expect("generated domain must be valid")

@@ -90,6 +90,7 @@ impl Similarity {
         DomainSpec {
             outer: self.loop_spec(&d.outer),
             holes: d.holes.iter().map(|h| self.loop_spec(h)).collect(),
+            corners: d.corners,
         }
     }
 
@@ -383,6 +384,7 @@ fn square(at: f64, side: f64) -> Case {
                 [at, at + side],
             ]),
             holes: vec![],
+            corners: Default::default(),
         },
         size: SizeSpec::Constant(0.05 * side),
         direction: DirectionSpec::Angle(0.0),
@@ -525,6 +527,7 @@ fn a_disc_turns_with_its_first_hole() {
                 },
                 LoopSpec::Polygon(vec![[-0.4, -0.5], [-0.1, -0.6], [-0.2, -0.3]]),
             ],
+            corners: Default::default(),
         },
         size: SizeSpec::Constant(0.08),
         direction: DirectionSpec::Angle(20.0),

@@ -4,7 +4,11 @@ use squarepack_core::{Case, Error};
 use squarepack_core::{Domain, DomainSpec, LoopSpec};
 
 fn build(outer: LoopSpec, holes: Vec<LoopSpec>) -> Result<Domain, Error> {
-    Domain::build(&DomainSpec { outer, holes })
+    Domain::build(&DomainSpec {
+        outer,
+        holes,
+        corners: Default::default(),
+    })
 }
 
 fn input_message(r: Result<Domain, Error>) -> String {
@@ -71,7 +75,11 @@ fn small_loops_that_double_precision_resolves_still_build() {
 }
 
 fn build_in_frame(outer: LoopSpec, holes: Vec<LoopSpec>) -> Result<Domain, Error> {
-    Domain::build_in_frame(&DomainSpec { outer, holes })
+    Domain::build_in_frame(&DomainSpec {
+        outer,
+        holes,
+        corners: Default::default(),
+    })
 }
 
 /// fuzz target `domain` (fuzz/regressions/domain_tiny_circle_one_point_in_frame): a circle of
@@ -126,6 +134,7 @@ fn svg_zero_arc_radius_in_frame_stays_a_line() {
         let spec = DomainSpec {
             outer: LoopSpec::Svg(path.to_string()),
             holes: vec![],
+            corners: Default::default(),
         };
         let plain = Domain::build(&spec).unwrap();
         let framed = Domain::build_in_frame(&spec).unwrap();
@@ -160,6 +169,7 @@ fn svg_tiny_arc_radii_lose_their_ratio_in_frame_keep_it() {
         let spec = DomainSpec {
             outer: LoopSpec::Svg(path.to_string()),
             holes: vec![],
+            corners: Default::default(),
         };
         let plain = Domain::build(&spec).unwrap();
         let framed = Domain::build_in_frame(&spec).unwrap();
@@ -194,6 +204,7 @@ fn svg_extreme_ellipse_arc_length_table_never_ends_is_bounded() {
     let spec = |path: &str| DomainSpec {
         outer: LoopSpec::Svg(path.to_string()),
         holes: vec![],
+        corners: Default::default(),
     };
     let plain = Domain::build(&spec(fuzzed)).unwrap();
     assert!((plain.area() - 0.5).abs() < 1e-9, "{}", plain.area());
@@ -256,6 +267,7 @@ fn svg_long_thin_arc_flips_local_orientation_is_refused_as_too_thin() {
     let spec = |path: &str| DomainSpec {
         outer: LoopSpec::Svg(path.to_string()),
         holes: vec![],
+        corners: Default::default(),
     };
     let fuzzed = "m1 01 l1 0a0.5 444444444444444 0 01 0 1 z";
     let plain = Domain::build(&spec(fuzzed)).unwrap();

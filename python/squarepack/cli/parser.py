@@ -8,7 +8,7 @@ import re
 from typing import Any, NoReturn, Optional
 
 from .._core import InputError
-from ..case import direction_override, size_override
+from ..case import corners_override, direction_override, size_override
 from .errors import EXIT_INPUT_ERROR
 
 #: The largest value of the core's unsigned 64-bit options (seed, counts).
@@ -83,12 +83,16 @@ def _override(field: str, parse: Any) -> Any:
 
 
 def _field_overrides(p: argparse.ArgumentParser) -> None:
-    """--size and --direction: try other fields without editing the case file."""
+    """--size, --direction and --corners: try other fields (and corners) without editing the
+    case file."""
     p.add_argument("--size", type=_override("size", size_override), metavar="D", action=_Once,
                    help="override the case's size: a number or an expression in x and y (\"0.01+0.05*x\")")
     p.add_argument("--direction", type=_override("direction", direction_override), metavar="DIR", action=_Once,
                    help="override the case's direction: boundary, an angle in degrees, or \"VX, VY\" "
                         "expressions (a value starting with '-' is written --direction=VALUE)")
+    p.add_argument("--corners", type=_override("corners", corners_override), metavar="ANGLE|all", action=_Once,
+                   help="which polygon vertices are corners: those where the boundary turns by more "
+                        "than ANGLE degrees (default 30), or all of them")
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(
         prog="squarepack",

@@ -24,7 +24,7 @@ pub const FORMAT_V2: &str = "squarepack-case/2";
 /// One closed boundary curve, as written in the case.
 #[derive(Clone, Debug, PartialEq)]
 pub enum LoopSpec {
-    /// Closed implicitly; every vertex is a corner.
+    /// Closed implicitly; a vertex is a corner where the domain's [`CornerRule`] says so.
     Polygon(Vec<Point>),
     /// A circle (one corner-free loop).
     Circle {
@@ -46,6 +46,47 @@ pub struct DomainSpec {
     pub outer: LoopSpec,
     /// The holes (loops 1..), each strictly inside the outer loop and apart from the others.
     pub holes: Vec<LoopSpec>,
+    /// Which polygon vertices and path joins are corners (`"corners"` in the case).
+    pub corners: CornerRule,
+}
+
+/// The feature angle a case gets when it names none (degrees).
+///
+/// A drawn part's corners turn by 45° or more (an octagon's), while an outline sampled from a
+/// smooth curve turns by less at each vertex wherever it is resolved at all: a NACA 0012
+/// airfoil of 100 cosine-spaced points turns by about 20° at its nose vertex, a circle of 12
+/// points by 30°. 30° keeps both apart.
+pub const DEFAULT_FEATURE_ANGLE: f64 = 30.0;
+
+/// Which vertices of a polygon (and joins between path segments, and vertices of a polyline
+/// curve) are corners: a corner gets a node of its own, and the boundary between two corners
+/// is one smooth stretch whose nodes the size field places along it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CornerRule {
+    /// A corner where the boundary turns by more than this many degrees, in (0, 180).
+    FeatureAngle(f64),
+    /// Every polygon and polyline vertex is a corner (path joins: wherever they turn at all).
+    All,
+}
+
+impl Default for CornerRule {
+    fn default() -> CornerRule {
+        CornerRule::FeatureAngle(DEFAULT_FEATURE_ANGLE)
+    }
+}
+
+impl CornerRule {
+    /// The rule of a feature angle in degrees; `what` names the value in the message (e.g.
+    /// `"corners"`). Refuses an angle that is not finite or not in (0, 180).
+    pub fn feature_angle(degrees: f64, what: &str) -> Result<CornerRule> {
+        if degrees.is_finite() && degrees > 0.0 && degrees < 180.0 {
+            Ok(CornerRule::FeatureAngle(degrees))
+        } else {
+            Err(Error::input(format!(
+                "\"{what}\" must be a feature angle in degrees, finite and in (0, 180), or \"all\"; got {degrees}"
+            )))
+        }
+    }
 }
 
 /// A scalar field: the target edge length d(x) of the output mesh.

@@ -3,7 +3,7 @@
 //! value (`domain.holes[1].circle.center`) and say what was expected there, which derive-based
 //! deserialisation cannot do well for tagged alternatives like LOOP or SCALAR_FIELD.
 
-use super::{Case, DirectionSpec, DomainSpec, LoopSpec, SizeSpec, FORMAT, FORMAT_V2};
+use super::{Case, CornerRule, DirectionSpec, DomainSpec, LoopSpec, SizeSpec, FORMAT, FORMAT_V2};
 use crate::error::{Error, Result};
 use crate::expr::Expr;
 use crate::mesh::Point;
@@ -127,7 +127,7 @@ pub(super) fn common(
 
 fn domain(v: &Value) -> Result<DomainSpec> {
     let m = object(v, "domain")?;
-    check_keys(m, "domain", &["outer", "holes"])?;
+    check_keys(m, "domain", &["outer", "holes", "corners"])?;
     let outer = loop_spec(required(m, "domain", "outer")?, "domain.outer")?;
     let holes = match m.get("holes") {
         None => Vec::new(),
@@ -137,7 +137,31 @@ fn domain(v: &Value) -> Result<DomainSpec> {
             .map(|(i, l)| loop_spec(l, &format!("domain.holes[{i}]")))
             .collect::<Result<_>>()?,
     };
-    Ok(DomainSpec { outer, holes })
+    let corners = match m.get("corners") {
+        None => CornerRule::default(),
+        Some(c) => corners(c, "domain.corners")?,
+    };
+    Ok(DomainSpec {
+        outer,
+        holes,
+        corners,
+    })
+}
+
+/// `"corners"`: a feature angle in degrees, or `"all"`.
+pub(super) fn corners(v: &Value, path: &str) -> Result<CornerRule> {
+    match v {
+        Value::String(s) if s == "all" => Ok(CornerRule::All),
+        Value::Number(_) => CornerRule::feature_angle(number(v, path)?, "corners")
+            .map_err(|e| e.context(path)),
+        other => Err(at(
+            path,
+            format!(
+                "\"corners\" must be a feature angle in degrees, finite and in (0, 180), or \"all\"; got {}",
+                describe(other)
+            ),
+        )),
+    }
 }
 
 pub(super) fn loop_spec(v: &Value, path: &str) -> Result<LoopSpec> {

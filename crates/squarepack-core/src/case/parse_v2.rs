@@ -3,10 +3,10 @@
 //! format 1 uses, so messages name JSON paths the same way.
 
 use super::parse::{
-    array, at, check_keys, common, describe, direction, join, loop_spec, object, point, required,
-    size, string,
+    array, at, check_keys, common, corners, describe, direction, join, loop_spec, object, point,
+    required, size, string,
 };
-use super::{Case, CurveSpec, CurveUse, DomainSpec, LoopSpec, RegionSpec, RegionsSpec};
+use super::{Case, CornerRule, CurveSpec, CurveUse, DomainSpec, LoopSpec, RegionSpec, RegionsSpec};
 use crate::error::Result;
 use serde_json::{Map, Value};
 
@@ -17,6 +17,7 @@ const TOP_KEYS: &[&str] = &[
     "curves",
     "regions",
     "embedded",
+    "corners",
     "size",
     "direction",
     "mesh",
@@ -54,13 +55,21 @@ pub(super) fn case_from_json(top: &Map<String, Value>, default_name: &str) -> Re
         None => (Vec::new(), Vec::new()),
         Some(v) => embedded(v, &curves)?,
     };
+    let rule = match top.get("corners") {
+        None => CornerRule::default(),
+        Some(c) => corners(c, "corners")?,
+    };
+    for r in &mut regions {
+        r.domain.corners = rule;
+    }
     let spec = RegionsSpec {
         curves,
         regions,
         embedded_curves,
         embedded_points,
     };
-    let union = spec.union()?;
+    let mut union = spec.union()?;
+    union.corners = rule;
     common(top, default_name, union, Some(spec))
 }
 
@@ -148,7 +157,11 @@ fn region(v: &Value, path: &str, curves: &[(String, CurveSpec)]) -> Result<Regio
         .transpose()?;
     Ok(RegionSpec {
         name: name.to_string(),
-        domain: DomainSpec { outer, holes },
+        domain: DomainSpec {
+            outer,
+            holes,
+            corners: CornerRule::default(),
+        },
         size,
         direction,
     })

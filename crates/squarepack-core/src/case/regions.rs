@@ -212,6 +212,7 @@ impl RegionsSpec {
         Ok(DomainSpec {
             outer,
             holes: union_loops,
+            corners: super::CornerRule::default(),
         })
     }
 }

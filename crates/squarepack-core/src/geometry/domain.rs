@@ -3,7 +3,7 @@
 //! asks: area, point-in-domain, distance and nearest point on the boundary, positions by arc
 //! length along a loop.
 
-use crate::case::{DomainSpec, LoopSpec};
+use crate::case::{CornerRule, DomainSpec, LoopSpec};
 use crate::error::{Error, Result};
 use crate::geometry::index::{flatten, Seg, SegIndex};
 use crate::geometry::spec::{extent, loop_curves};
@@ -54,8 +54,9 @@ pub struct Loop {
     pub name: String,
     /// The curves in loop order (the domain on the left once built into a [`Domain`]).
     pub curves: Vec<Curve>,
-    /// `corner[i]`: the join at the start of `curves[i]` is a corner (every polygon vertex; an
-    /// SVG or circle join only where the tangent turns). Corners get fixed vertex cells.
+    /// `corner[i]`: the join at the start of `curves[i]` is a corner, by the domain's
+    /// [`CornerRule`](crate::CornerRule) (`geometry::is_corner`). Corners get fixed vertex
+    /// cells; the other joins are inside a smooth stretch packed by arc length.
     pub corner: Vec<bool>,
     /// `cum[i]`: arc length at the start of `curves[i]`; `cum[n]` is the loop's length.
     cum: Vec<f64>,
@@ -203,7 +204,7 @@ impl Domain {
             .zip(local_specs)
             .map(|(user, local)| {
                 let (curves, _) = user_loop_curves(user, &frame).ok()?;
-                let (as_given, _) = loop_curves(local).ok()?;
+                let (as_given, _) = loop_curves(local, CornerRule::All).ok()?;
                 Some((curves, as_given))
             })
             .collect();
@@ -341,7 +342,7 @@ impl Domain {
         let mut loops = Vec::with_capacity(1 + spec.holes.len());
         for (k, ls) in std::iter::once(&spec.outer).chain(&spec.holes).enumerate() {
             let label = loop_label(k);
-            let (curves, corner) = loop_curves(ls).map_err(|e| e.context(&label))?;
+            let (curves, corner) = loop_curves(ls, spec.corners).map_err(|e| e.context(&label))?;
             let name = if k == 0 {
                 "outer".to_string()
             } else {
@@ -747,7 +748,7 @@ fn user_loop_curves(spec: &LoopSpec, frame: &Frame) -> Result<(Vec<Curve>, Vec<b
                 vec![false; 2],
             ))
         }
-        _ => loop_curves(spec),
+        _ => loop_curves(spec, CornerRule::All),
     }
 }
 
@@ -760,7 +761,8 @@ pub(crate) fn largest_first(spec: &DomainSpec) -> Result<DomainSpec> {
     }
     let mut areas = Vec::with_capacity(loops.len());
     for (k, l) in loops.iter().enumerate() {
-        let (curves, corner) = loop_curves(l).map_err(|e| e.context(&loop_label(k)))?;
+        let (curves, corner) =
+            loop_curves(l, spec.corners).map_err(|e| e.context(&loop_label(k)))?;
         areas.push(Loop::new("", curves, corner).signed_area().abs());
     }
     let outer = (0..loops.len())
@@ -772,5 +774,6 @@ pub(crate) fn largest_first(spec: &DomainSpec) -> Result<DomainSpec> {
             .filter(|&k| k != outer)
             .map(|k| loops[k].clone())
             .collect(),
+        corners: spec.corners,
     })
 }

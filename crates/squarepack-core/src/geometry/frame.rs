@@ -242,6 +242,7 @@ impl Frame {
                 .enumerate()
                 .map(|(i, h)| map(i + 1, h))
                 .collect::<Result<_>>()?,
+            corners: spec.corners,
         })
     }
 

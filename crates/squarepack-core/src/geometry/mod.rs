@@ -16,5 +16,5 @@ pub use curve::{Curve, CurveShape};
 pub use domain::{BoundaryPoint, Domain, Loop};
 pub use frame::Frame;
 pub use regions::{CurveOnLoop, EmbeddedPoint, Face, NamedCurve, Regions};
-pub use spec::CORNER_ANGLE;
+pub use spec::{is_corner, CORNER_ANGLE};
 pub use svg::parse_svg_loop;

@@ -2,13 +2,12 @@
 //! frame of their union, and every named curve located on the loops that use it, so that the
 //! regions on its two sides can be given the same nodes along it.
 
-use crate::case::{CurveSpec, LoopSpec, RegionsSpec};
+use crate::case::{CornerRule, CurveSpec, LoopSpec, RegionsSpec};
 use crate::error::{Error, Result};
 use crate::geometry::domain::largest_first;
-use crate::geometry::spec::{loop_curves, use_pieces, CORNER_ANGLE};
+use crate::geometry::spec::{is_corner, loop_curves, turn, use_pieces};
 use crate::geometry::{Curve, Domain, Loop};
 use crate::mesh::Point;
-use crate::vec2::{cross, dot};
 
 /// The regions' areas must add up to the union's to this relative accuracy; more apart, they
 /// overlap or leave a gap (the exact areas of the same curves agree to round-off).
@@ -141,8 +140,14 @@ impl Regions {
             for (k, (given, built)) in loops_of(&local).zip(&faces[f].domain.loops).enumerate() {
                 for (c, at, pieces) in locate(given, built, k).map_err(|e| e.context(&label))? {
                     if curves[c].path.curves.is_empty() {
-                        curves[c].path =
-                            stretch(built, &at, pieces, &spec.curves[c].1, &spec.curves[c].0);
+                        curves[c].path = stretch(
+                            built,
+                            &at,
+                            pieces,
+                            &spec.curves[c].1,
+                            &spec.curves[c].0,
+                            union_spec.corners,
+                        );
                     }
                     curves[c].faces.push((f, at));
                 }
@@ -165,7 +170,7 @@ impl Regions {
                 }
             }
         }
-        let points = embed(spec, &union, &faces, &mut curves)?;
+        let points = embed(spec, &union, &faces, &mut curves, union_spec.corners)?;
         let sum: f64 = faces.iter().map(|f| f.domain.area()).sum();
         let whole = union.area();
         if (sum - whole).abs() > AREA_REL * whole.abs() {
@@ -199,6 +204,7 @@ fn embed(
     union: &Domain,
     faces: &[Face],
     curves: &mut [NamedCurve],
+    rule: CornerRule,
 ) -> Result<Vec<EmbeddedPoint>> {
     let frame = union.frame;
     let (lo, hi) = union.bbox();
@@ -237,7 +243,7 @@ fn embed(
             length: whole.length(),
             forward: true,
         };
-        curves[c].path = stretch(&whole, &at, (0, whole.curves.len()), cs, name);
+        curves[c].path = stretch(&whole, &at, (0, whole.curves.len()), cs, name, rule);
         curves[c].embedded_in = Some(f);
     }
     let mut points = Vec::with_capacity(spec.embedded_points.len());
@@ -280,6 +286,7 @@ fn separate_parts(union_spec: &crate::case::DomainSpec) -> Result<()> {
     let outer = crate::case::DomainSpec {
         outer: ordered.outer.clone(),
         holes: Vec::new(),
+        corners: ordered.corners,
     };
     let Ok(outer) = Domain::build_in_frame(&outer) else {
         return Ok(()); // the union's own build says what is wrong with it
@@ -288,7 +295,7 @@ fn separate_parts(union_spec: &crate::case::DomainSpec) -> Result<()> {
         .holes
         .iter()
         .filter(|h| {
-            loop_curves(h).is_ok_and(|(c, _)| {
+            loop_curves(h, CornerRule::All).is_ok_and(|(c, _)| {
                 c.first()
                     .is_some_and(|piece| !outer.user_contains(piece.point(0.5)))
             })
@@ -423,14 +430,15 @@ fn dist2(a: Point, b: Point) -> f64 {
 }
 
 /// The pieces `lo..hi` of `built` that `at` covers, as the curve is written, with its
-/// corners: its ends (unless it is closed), and the joins inside that turn (every vertex of a
-/// polyline).
+/// corners: its ends (unless it is closed), and the joins inside that `rule` makes corners
+/// (a polyline's vertices as a polygon's, other joins as a path's).
 fn stretch(
     built: &Loop,
     at: &CurveOnLoop,
     (lo, hi): (usize, usize),
     spec: &CurveSpec,
     name: &str,
+    rule: CornerRule,
 ) -> Loop {
     let mut pieces: Vec<Curve> = built.curves[lo..hi].to_vec();
     if !at.forward {
@@ -441,13 +449,8 @@ fn stretch(
             if i == 0 {
                 return !spec.is_closed();
             }
-            match spec {
-                CurveSpec::Polyline(_) => true,
-                _ => {
-                    let (a, b) = (pieces[i - 1].tangent(1.0), pieces[i].tangent(0.0));
-                    cross(a, b).atan2(dot(a, b)).abs() > CORNER_ANGLE
-                }
-            }
+            let vertex = matches!(spec, CurveSpec::Polyline(_));
+            is_corner(turn(&pieces[i - 1], &pieces[i]), rule, vertex)
         })
         .collect();
     Loop::new(name, pieces, corner)

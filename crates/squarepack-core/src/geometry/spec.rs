@@ -1,13 +1,14 @@
 //! Loop specs of the case (polygon, circle, SVG path) into curves and corner flags.
 
-use crate::case::{CurveSpec, CurveUse, LoopSpec};
+use crate::case::{CornerRule, CurveSpec, CurveUse, LoopSpec};
 use crate::error::{Error, Result};
 use crate::geometry::curve::CurveShape;
 use crate::geometry::{svg, Curve};
 use crate::mesh::Point;
 use crate::vec2::{cross, dist, dot};
 
-/// An SVG join is a corner where the tangent turns by more than this (radians, = 1°).
+/// A join between path segments is never a corner where the tangent turns by less than this
+/// (radians, = 1°), whatever the [`CornerRule`].
 ///
 /// Measured on the airfoil hole of airfoil_channel.json: its 47 smooth Bézier joins kink by at
 /// most 0.0086° (the control points are rounded to 6 decimals), its trailing edge turns by
@@ -15,6 +16,25 @@ use crate::vec2::{cross, dist, dot};
 /// mesh should keep is degrees wide, so 1° sits two orders of magnitude above the round-off
 /// and well below any drawn corner. The lbracket fillet's tangent joins (exactly 0°) stay smooth.
 pub const CORNER_ANGLE: f64 = std::f64::consts::PI / 180.0;
+
+/// Whether a join where the boundary turns by `turn` (radians, its absolute value) is a corner
+/// under `rule`. `vertex`: the join is a vertex the caller wrote (of a polygon or a polyline),
+/// which `CornerRule::All` makes a corner whatever its turn; a join between path segments
+/// (SVG, a chain of named curves) turns by round-off where it was drawn smooth, so it is a
+/// corner only beyond [`CORNER_ANGLE`] and, under a feature angle, beyond that angle too: a
+/// polygon written as SVG lines has the corners it has as a polygon.
+pub fn is_corner(turn: f64, rule: CornerRule, vertex: bool) -> bool {
+    match rule {
+        CornerRule::All => vertex || turn > CORNER_ANGLE,
+        CornerRule::FeatureAngle(deg) => turn > CORNER_ANGLE.max(deg.to_radians()),
+    }
+}
+
+/// How far the boundary turns (radians, in [0, π]) from the end of `a` into the start of `b`.
+pub(crate) fn turn(a: &Curve, b: &Curve) -> f64 {
+    let (ta, tb) = (a.tangent(1.0), b.tangent(0.0));
+    cross(ta, tb).atan2(dot(ta, tb)).abs()
+}
 
 /// Consecutive polygon points closer than this (relative to the extent) are one point.
 const DUPLICATE_REL: f64 = 1e-12;
@@ -40,8 +60,8 @@ fn without_repeats(pts: &[Point]) -> Vec<Point> {
     clean
 }
 
-/// Curves and corner flags of one loop spec, in the input's orientation.
-pub(crate) fn loop_curves(spec: &LoopSpec) -> Result<(Vec<Curve>, Vec<bool>)> {
+/// Curves and corner flags of one loop spec, in the input's orientation, its corners by `rule`.
+pub(crate) fn loop_curves(spec: &LoopSpec, rule: CornerRule) -> Result<(Vec<Curve>, Vec<bool>)> {
     match spec {
         LoopSpec::Polygon(pts) => {
             if let Some((i, _)) = pts
@@ -66,7 +86,7 @@ pub(crate) fn loop_curves(spec: &LoopSpec) -> Result<(Vec<Curve>, Vec<bool>)> {
                 )));
             }
             let n = clean.len();
-            let curves = (0..n)
+            let curves: Vec<Curve> = (0..n)
                 .map(|i| {
                     Curve::new(CurveShape::Line {
                         a: clean[i],
@@ -74,7 +94,10 @@ pub(crate) fn loop_curves(spec: &LoopSpec) -> Result<(Vec<Curve>, Vec<bool>)> {
                     })
                 })
                 .collect();
-            Ok((curves, vec![true; n]))
+            let corner = (0..n)
+                .map(|i| is_corner(turn(&curves[(i + n - 1) % n], &curves[i]), rule, true))
+                .collect();
+            Ok((curves, corner))
         }
         LoopSpec::Circle { center, radius } => {
             if !center[0].is_finite() || !center[1].is_finite() || !radius.is_finite() {
@@ -97,7 +120,7 @@ pub(crate) fn loop_curves(spec: &LoopSpec) -> Result<(Vec<Curve>, Vec<bool>)> {
             };
             Ok((vec![half(0.0), half(pi)], vec![false, false]))
         }
-        LoopSpec::Chain(chain) => loop_curves(&LoopSpec::Svg(chain_svg(chain)?)),
+        LoopSpec::Chain(chain) => loop_curves(&LoopSpec::Svg(chain_svg(chain)?), rule),
         LoopSpec::Svg(data) => {
             let curves = svg::parse_svg_curves(data)?;
             if curves.iter().any(|c| !c.is_finite()) {
@@ -105,10 +128,7 @@ pub(crate) fn loop_curves(spec: &LoopSpec) -> Result<(Vec<Curve>, Vec<bool>)> {
             }
             let n = curves.len();
             let corner = (0..n)
-                .map(|i| {
-                    let (a, b) = (curves[(i + n - 1) % n].tangent(1.0), curves[i].tangent(0.0));
-                    cross(a, b).atan2(dot(a, b)).abs() > CORNER_ANGLE
-                })
+                .map(|i| is_corner(turn(&curves[(i + n - 1) % n], &curves[i]), rule, false))
                 .collect();
             Ok((curves, corner))
         }
@@ -146,10 +166,13 @@ pub(crate) fn named_curve_pieces(spec: &CurveSpec) -> Result<Vec<Curve>> {
                 .collect())
         }
         CurveSpec::Circle { center, radius } => {
-            loop_curves(&LoopSpec::Circle {
-                center: *center,
-                radius: *radius,
-            })?;
+            loop_curves(
+                &LoopSpec::Circle {
+                    center: *center,
+                    radius: *radius,
+                },
+                CornerRule::All,
+            )?;
             // Quarters, not halves: a chain travels as SVG arcs by their ends, and the centre
             // of a half circle is ill-conditioned in its ends (a square root of nearly zero).
             let quarter = std::f64::consts::FRAC_PI_2;
@@ -166,7 +189,7 @@ pub(crate) fn named_curve_pieces(spec: &CurveSpec) -> Result<Vec<Curve>> {
                 .collect())
         }
         CurveSpec::Svg(data) if spec.is_closed() => {
-            loop_curves(&LoopSpec::Svg(data.clone())).map(|(c, _)| c)
+            loop_curves(&LoopSpec::Svg(data.clone()), CornerRule::All).map(|(c, _)| c)
         }
         CurveSpec::Svg(data) => {
             let curves = svg::parse_svg_open(data)?;
