@@ -116,7 +116,7 @@ def test_corner_flags_of_a_polygon_follow_the_feature_angle() -> None:
 
     expected_default = [t > 30 for t in turns]
     assert nodes_at_vertices(None) == expected_default
-    assert nodes_at_vertices(5) == [t > 5 for t in turns]
+    assert nodes_at_vertices(20) == [t > 20 for t in turns] != expected_default
     assert nodes_at_vertices("all") == [True] * len(pts)
     assert not expected_default[shallow]
 
