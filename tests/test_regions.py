@@ -326,7 +326,8 @@ def test_multipolygon_parts_become_regions_sharing_their_sides() -> None:
     hole = Point(1.5, 0.5).buffer(0.2, quad_segs=8)
     square = Polygon([(1, 0), (2, 0), (2, 1), (1, 1)], [hole.exterior.coords])
     inclusion = Polygon(hole.exterior.coords)
-    case = squarepack.Case(MultiPolygon([tall, square, inclusion]), size=0.08, direction=0)
+    # Every vertex of the 32-gon a node (corners="all"), so the mesh has the parts' areas exactly.
+    case = squarepack.Case(MultiPolygon([tall, square, inclusion]), size=0.08, direction=0, corners="all")
     result = squarepack.mesh(case)
     assert result.report["valid"], result.report["problems"]
     assert result.region_names == ["region_1", "region_2", "region_3"]
