@@ -13,7 +13,7 @@ use squarepack_core::Domain;
 use squarepack_core::Silent;
 use squarepack_core::{generate, MeshResult};
 use squarepack_core::{Case, MeshKind, Params, Point};
-use squarepack_core::{DirectionSpec, DomainSpec, LoopSpec, SizeSpec};
+use squarepack_core::{CornerRule, DirectionSpec, DomainSpec, LoopSpec, SizeSpec};
 
 /// Cases per property in CI; `PROPTEST_CASES` overrides.
 const CASES: u32 = 48;
@@ -184,10 +184,12 @@ fn build_case(g: &CaseGen) -> Case {
             }
         });
     }
+    // Every polygon vertex a corner (a node): the area tolerance below counts only the circles'
+    // chords as cutting area off.
     let domain = DomainSpec {
         outer: LoopSpec::Polygon(outer),
         holes,
-        corners: Default::default(),
+        corners: CornerRule::All,
     };
     let area = Domain::build(&domain)
         .expect("generated domain must be valid")
