@@ -16,10 +16,11 @@ from ._core import InputError, MeshError, __version__
 from .case import Case, load_case
 from .fields_io import MeshField, field_from_grid, field_from_mesh, read_field
 from .remesh import face_cells, load_packing, read_packing, remesh, save_packing
-from .result import Result, mesh, prepare
+from .result import HighOrder, Result, mesh, prepare
 
 __all__ = [
     "Case",
+    "HighOrder",
     "InputError",
     "MeshError",
     "MeshField",

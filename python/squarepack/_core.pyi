@@ -171,6 +171,30 @@ class MeshResult:
     def quad_dominant(self) -> tuple[IndexArray, IndexArray]:
         """Step 6: (quads (q, 4), triangles (t, 3)) over the cell centres."""
     @property
+    def order(self) -> int:
+        """1, or 2 when the run elevated the mesh (``order=2``)."""
+    @property
+    def points2(self) -> Optional[FloatArray]:
+        """At order 2: (n2, 2) nodes of the second-order mesh — ``points`` first (same ids),
+        then one node per unique edge, then (quad9) one centre per quad; None at order 1."""
+    @property
+    def quads2(self) -> Optional[IndexArray]:
+        """At order 2: (m, 9) quad9 or (m, 8) quad8 node indices into ``points2``, Gmsh/meshio
+        order: 4 corners counter-clockwise, mid-edge nodes of edges 0-1, 1-2, 2-3, 3-0, centre."""
+    @property
+    def triangles2(self) -> Optional[IndexArray]:
+        """At order 2: (k, 6) triangle6 node indices: 3 corners, mid-edge nodes of 0-1, 1-2, 2-0."""
+    @property
+    def quad_type2(self) -> Optional[str]:
+        """At order 2: ``"quad9"`` or ``"quad8"`` (meshio's cell type names)."""
+    @property
+    def node_loop2(self) -> Optional[IndexArray]:
+        """At order 2: (n2,) loop (curve) index of each node of ``points2``, −1 off every curve."""
+    @property
+    def straightened2(self) -> Optional[IndexArray]:
+        """At order 2: mid-edge nodes put back on their chord because a curved side folded
+        their element (off the curve)."""
+    @property
     def report_json(self) -> str:
         """The quality report as JSON text."""
     @property

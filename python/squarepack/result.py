@@ -26,12 +26,16 @@ def _params_json(
     max_iterations: Optional[int] = None,
     smoothing: int = 10,
     integrator: Optional[str] = None,
+    order: int = 1,
+    serendipity: bool = False,
 ) -> str:
     params: dict[str, Any] = {
         "seed": int(seed),
         "max_elements": float(max_elements),
         "merge": merge,
         "smoothing_iterations": int(smoothing),
+        "order": _order(order),
+        "serendipity": bool(serendipity),
     }
     if mesh is not None:
         params["mesh"] = mesh
@@ -43,6 +47,13 @@ def _params_json(
     if packing:
         params["packing"] = packing
     return json.dumps(params)
+
+
+def _order(order: Any) -> int:
+    """``order`` as 1 or 2; anything else is an InputError (the core checks the same)."""
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order not in (1, 2):
+        raise InputError(f"order must be 1 or 2, got {order!r}")
+    return int(order)
 
 
 def prepare(case: Case, max_elements: float = 20e6) -> "Prepared":
@@ -141,10 +152,15 @@ def mesh(
     warm_start: Optional[np.ndarray] = None,
     warm_sides: Optional[np.ndarray] = None,
     warm_angles: Optional[np.ndarray] = None,
+    order: int = 1,
+    serendipity: bool = False,
 ) -> "Result":
     """Mesh a case.
 
     mesh: ``"all-quad"`` or ``"quad-dominant"`` (default: the case's own).
+    order: 1, or 2 for second-order elements as well (``Result.high_order``): quad9, or quad8
+        with ``serendipity=True``, and triangle6; mid-edge nodes on the exact curve for
+        boundary, interface and embedded-curve edges, straight elsewhere.
     seed: the only randomness (initial jitter); the same seed gives the same mesh.
     progress: ``True`` for a progress bar (tqdm) on stderr, or a callable, called as ``progress(stage, iteration,
         max_iterations, cells, residual)``; returning ``False`` stops the run (so does Ctrl-C),
@@ -156,7 +172,9 @@ def mesh(
         previous cells are carried to it before the dynamics (see :func:`squarepack.remesh`).
     """
     _check_case(case)
-    params = _params_json(mesh, seed, max_elements, merge, max_iterations, smoothing, integrator)
+    params = _params_json(
+        mesh, seed, max_elements, merge, max_iterations, smoothing, integrator, order, serendipity
+    )
     warm = _per_cell(warm_start, "warm_start", 2)
     sides, angles = _per_cell(warm_sides, "warm_sides"), _per_cell(warm_angles, "warm_angles")
     with progress_hook(progress) as hook:
@@ -218,6 +236,37 @@ REPR_DPI = 100
 REPR_MAX_ELEMENTS = 200_000
 
 
+class HighOrder:
+    """The second-order mesh of a run with ``order=2``: the linear mesh's nodes and elements
+    with a node on every edge (and, quad9, at every quad's centre).
+
+    points: (n2, 2); the first ``len(Result.points)`` rows are ``Result.points``, same ids.
+    quads: (m, 9) for ``quad_type == "quad9"``, (m, 8) for ``"quad8"``; triangles: (k, 6)
+        (``triangle6``). Node order is Gmsh's and meshio's: corners counter-clockwise, then
+        the mid-edge nodes of edges 0-1, 1-2, 2-3, 3-0 (triangles 0-1, 1-2, 2-0), then the
+        centre. Element ``i`` is element ``i`` of ``Result.quads`` / ``Result.triangles``.
+    node_loop: (n2,) loop (for a case of regions: named-curve) index of each node, −1 off every
+        curve; mid-edge nodes of boundary edges are on the exact curve and carry its index.
+    straightened: the mid-edge nodes that a curved side would have folded their element with,
+        put back on their chord (off the curve; also ``report["curved"]["straightened_edges"]``).
+    """
+
+    def __init__(self, core: "_core.MeshResult") -> None:
+        self.points: np.ndarray = core.points2
+        self.quads: np.ndarray = core.quads2
+        self.triangles: np.ndarray = core.triangles2
+        self.quad_type: str = core.quad_type2
+        self.triangle_type: str = "triangle6"
+        self.node_loop: np.ndarray = core.node_loop2
+        self.straightened: np.ndarray = core.straightened2
+
+    def __repr__(self) -> str:
+        return (
+            f"HighOrder({len(self.points)} nodes, {len(self.quads)} {self.quad_type}, "
+            f"{len(self.triangles)} {self.triangle_type})"
+        )
+
+
 class Result:
     """The mesh and every stage that led to it, as numpy arrays."""
 
@@ -234,6 +283,10 @@ class Result:
         #: The named curves (empty for a case of one face); for a case of regions these are
         #: also ``loop_names``, which ``node_loop`` and ``boundary_edges()`` index.
         self.curve_names: list[str] = core.curve_names
+        #: 1, or 2 for a run with ``order=2``.
+        self.order: int = core.order
+        #: The second-order mesh (:class:`HighOrder`) at order 2, else None.
+        self.high_order: Optional[HighOrder] = HighOrder(core) if core.order == 2 else None
 
     @functools.cached_property
     def element_region(self) -> np.ndarray:

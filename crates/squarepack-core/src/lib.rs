@@ -4,8 +4,8 @@
 //! The modules follow the pipeline, and data flows one way through them:
 //!
 //! ```text
-//! case ──► geometry ──► fields ──► packing ──► triangulate ──► merge ──► split ──► smooth ──► quality
-//! (spec)   (Domain)     (d, v)     (cells →    (CDT of the    (quad-    (all-    (interior (report)
+//! case ──► geometry ──► fields ──► packing ──► triangulate ──► merge ──► split ──► smooth ──► elevate ──► quality
+//! (spec)   (Domain)     (d, v)     (cells →    (CDT of the    (quad-    (all-    (interior (order 2)  (report)
 //!                                   nodes)      nodes)         dominant) quad)    nodes)
 //! ```
 //!
@@ -15,7 +15,7 @@
 //!
 //! [`generate`] runs the whole chain with one [`Params`]; every step is also public on its own
 //! ([`Domain::build`], [`Fields::build`], [`pack`], [`triangulate`], [`merge_triangles`],
-//! [`split_all_quad`], [`smooth_interior`], [`quality_report`]). No global state: options travel
+//! [`split_all_quad`], [`smooth_interior`], [`elevate`], [`quality_report`]). No global state: options travel
 //! in [`Params`], randomness comes from `Params::seed`. The case format is specified in
 //! `docs/case-format.md`, the rules between modules in ARCHITECTURE.md, both at the repository
 //! root.
@@ -50,6 +50,7 @@
 #![warn(missing_docs)]
 
 mod case;
+mod elevate;
 mod error;
 mod expr;
 mod fields;
@@ -90,6 +91,8 @@ pub use grid::{Grid, GridValues};
 
 // The steps (geometry, fields, packing, triangulate, merge, split, smooth, quality), each usable
 // on its own, with the named numbers their documentation cites.
+pub use elevate::jacobian::{quad9_centre, sample as sample_jacobian, JacobianSample, Shape};
+pub use elevate::{elevate, elevate_mesh, score as score_curved, CurvedMesh, CurvedScore};
 pub use fields::{
     angles_from_vectors, caller_grid, fold_angle, grid_over, sample_by_caller, CrossField, Fields,
     SizeField, MAX_GRID_NODES, NODES_PER_SPACING,
@@ -105,8 +108,8 @@ pub use packing::{
 };
 pub use polygon::{corner_sine, min_corner_sine};
 pub use quality::{
-    report as quality_report, QualityReport, Reference as QualityReference, AREA_TOL_REL,
-    BOUNDARY_TOL_REL, CHORD_ALLOWANCE_FACTOR, SIZE_RANGE,
+    report as quality_report, CurvedReport, QualityReport, Reference as QualityReference,
+    AREA_TOL_REL, BOUNDARY_TOL_REL, CHORD_ALLOWANCE_FACTOR, CURVED_SCORING, SIZE_RANGE,
 };
 pub use smooth::smooth_interior;
 pub use split::{split_all_quad, split_all_quad_along};

@@ -157,6 +157,29 @@ pub struct Params {
     /// The default of 10 sweeps lifts the smallest scaled Jacobian of every benchmark case well
     /// above 0.5 and lowers ε_g by about a quarter, at no cost in alignment.
     pub smoothing_iterations: usize,
+    /// Element order of the output: 1 (linear quads and triangles) or 2 (quad9, or quad8 with
+    /// `serendipity`, and tri6; mid-edge nodes on the curves).
+    pub order: u32,
+    /// At order 2, 8-node serendipity quads instead of 9-node Lagrange ones.
+    pub serendipity: bool,
+}
+
+impl Params {
+    /// Refuse options that are out of range, before any work.
+    pub fn validate(&self) -> crate::error::Result<()> {
+        if !(1..=2).contains(&self.order) {
+            return Err(crate::error::Error::input(format!(
+                "order must be 1 or 2, got {}",
+                self.order
+            )));
+        }
+        if self.serendipity && self.order != 2 {
+            return Err(crate::error::Error::input(
+                "serendipity elements are second-order: give order 2 with it",
+            ));
+        }
+        Ok(())
+    }
 }
 
 impl Default for Params {
@@ -168,6 +191,8 @@ impl Default for Params {
             packing: PackingParams::default(),
             merge: MergeMode::default(),
             smoothing_iterations: DEFAULT_SMOOTHING,
+            order: 1,
+            serendipity: false,
         }
     }
 }

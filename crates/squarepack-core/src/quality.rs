@@ -140,6 +140,41 @@ pub struct QualityReport {
     pub valid: bool,
     /// Human-readable: one line per kind of problem with its count and first examples.
     pub problems: Vec<String>,
+    /// For a second-order mesh: how its curved elements score (absent from the JSON at order 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub curved: Option<CurvedReport>,
+}
+
+/// How a second-order mesh is scored, in [`CurvedReport::scoring`].
+pub const CURVED_SCORING: &str = "every measure above is of the linear mesh on the corner nodes; \
+the second-order elements are checked by det J > 0 at their nodes and 3x3 Gauss points (3 for a \
+triangle), and scored by the smallest scaled Jacobian det J / (|dx/dxi| |dx/deta|) over the \
+Gauss points of the elements with a curved side";
+
+/// The second-order elements of a mesh (the `curved` key of the report).
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct CurvedReport {
+    /// 2.
+    pub order: u32,
+    /// The quads' element kind, `quad9` or `quad8` (triangles are `triangle6`).
+    pub quad_type: String,
+    /// [`CURVED_SCORING`].
+    pub scoring: String,
+    /// Nodes of the second-order mesh.
+    pub nodes: usize,
+    /// Mid-edge nodes on a curve (boundary, interface or embedded curve).
+    pub curved_edges: usize,
+    /// Elements with a mid-edge node on a curve.
+    pub curved_elements: usize,
+    /// Curved mid-edge nodes put back on their chord because their element folded: off the
+    /// curve by the chord's sagitta.
+    pub straightened_edges: usize,
+    /// Elements with det J ≤ 0 at a node or Gauss point (an invalid mesh).
+    pub inverted: usize,
+    /// Smallest scaled Jacobian over the Gauss points of the curved elements (null if none).
+    pub scaled_jacobian_min: Option<f64>,
+    /// Smallest det J at a node or Gauss point over its element's mean |det J|, all elements.
+    pub det_min_rel: Option<f64>,
 }
 
 /// Measure a mesh against the problem it is for, judge it, and describe what is wrong with it.

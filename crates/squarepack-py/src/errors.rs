@@ -47,7 +47,10 @@ pub(crate) fn params_from(json: Option<&str>) -> PyResult<Params> {
     match json {
         None => Ok(Params::default()),
         Some(text) => {
-            serde_json::from_str(text).map_err(|e| InputError::new_err(format!("parameters: {e}")))
+            let params: Params = serde_json::from_str(text)
+                .map_err(|e| InputError::new_err(format!("parameters: {e}")))?;
+            params.validate().map_err(to_py)?;
+            Ok(params)
         }
     }
 }

@@ -242,6 +242,79 @@ impl PyResult_ {
             index_array(py, &self.inner.quad_dominant.triangles),
         )
     }
+    /// The element order: 1, or 2 when the run elevated the mesh.
+    #[getter]
+    fn order(&self) -> u32 {
+        if self.inner.curved.is_some() {
+            2
+        } else {
+            1
+        }
+    }
+    /// At order 2: the second-order mesh's nodes, (n2, 2) — `points` first, then one node per
+    /// unique edge, then (quad9) one centre per quad. `None` at order 1.
+    #[getter]
+    fn points2<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        let c = self.inner.curved.as_ref()?;
+        Some(points_array(py, &c.points))
+    }
+    /// At order 2: the quads as (m, 9) (quad9) or (m, 8) (quad8), Gmsh/meshio node order.
+    #[getter]
+    fn quads2<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<i64>>> {
+        let c = self.inner.curved.as_ref()?;
+        Some(if c.centres.is_empty() {
+            index_array(py, &c.quads)
+        } else {
+            let q9: Vec<[u32; 9]> = c
+                .quads
+                .iter()
+                .zip(&c.centres)
+                .map(|(q, &m)| [q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], m])
+                .collect();
+            index_array(py, &q9)
+        })
+    }
+    /// At order 2: the triangles as (t, 6) (tri6).
+    #[getter]
+    fn triangles2<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<i64>>> {
+        let c = self.inner.curved.as_ref()?;
+        Some(index_array(py, &c.triangles))
+    }
+    /// At order 2: the meshio name of the quads' type, `quad9` or `quad8`.
+    #[getter]
+    fn quad_type2(&self) -> Option<&'static str> {
+        self.inner.curved.as_ref().map(|c| c.quad_type())
+    }
+    /// At order 2: the curve index of each node of `points2`, as `node_loop` (−1 off every
+    /// curve, a straightened mid-edge node included).
+    #[getter]
+    fn node_loop2<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<i64>>> {
+        let c = self.inner.curved.as_ref()?;
+        let curves = self
+            .inner
+            .regions
+            .as_ref()
+            .map_or(u32::MAX, |r| r.curve_names.len() as u32);
+        Some(PyArray1::from_vec(
+            py,
+            c.boundary
+                .iter()
+                .map(|b| {
+                    b.filter(|b| b.loop_id < curves)
+                        .map_or(-1, |b| i64::from(b.loop_id))
+                })
+                .collect(),
+        ))
+    }
+    /// At order 2: the mid-edge nodes put back on their chord because their element folded.
+    #[getter]
+    fn straightened2<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<i64>>> {
+        let c = self.inner.curved.as_ref()?;
+        Some(PyArray1::from_vec(
+            py,
+            c.straightened.iter().map(|&v| i64::from(v)).collect(),
+        ))
+    }
     #[getter]
     fn report_json(&self) -> String {
         serde_json::to_string(&self.inner.report).expect("report serialises")

@@ -2,6 +2,7 @@
 //! [`Params`]. Each step's output is kept in the result, for pictures and for warm starts.
 
 use crate::case::Case;
+use crate::elevate::{elevate_mesh, score, CurvedMesh};
 use crate::error::{Error, Result};
 use crate::fields::direction::fold_angle;
 use crate::fields::{CrossField, Fields, SizeField};
@@ -11,7 +12,7 @@ use crate::mesh::{Mesh, Point};
 use crate::packing::{pack, Packing, PackingStats, WarmStart};
 use crate::params::{MeshKind, Params};
 use crate::progress::Progress;
-use crate::quality::{report, QualityReport, Reference};
+use crate::quality::{report, CurvedReport, QualityReport, Reference, CURVED_SCORING};
 use crate::smooth::smooth_interior;
 use crate::split::split_all_quad;
 use crate::triangulate::{triangulate, Triangulation};
@@ -52,7 +53,10 @@ pub struct MeshResult {
     pub quad_dominant: QuadDominant,
     /// The mesh asked for (quad-dominant or all-quad).
     pub mesh: Mesh,
-    /// The quality of `mesh`.
+    /// At `Params::order` 2: `mesh` elevated to second order, in the caller's coordinates
+    /// like `mesh` (its first nodes are `mesh`'s).
+    pub curved: Option<CurvedMesh>,
+    /// The quality of `mesh` (and, at order 2, of `curved` in its `curved` key).
     pub report: QualityReport,
     /// Seconds per stage, in pipeline order.
     pub timings: Vec<(&'static str, f64)>,
@@ -113,6 +117,7 @@ pub fn prepare(case: &Case, params: &Params) -> Result<Prepared> {
 /// [`prepare`], reusing a previous run's domain and fields where `case` has the same specs.
 /// Errors start with the case's source (its file), as the errors of reading it do.
 fn prepare_from(case: &Case, params: &Params, previous: Option<&MeshResult>) -> Result<Prepared> {
+    params.validate()?;
     if let Some(spec) = &case.regions {
         return regions::prepare_regions(case, spec, params);
     }
@@ -191,6 +196,7 @@ pub fn generate_unchecked(
     warm_start: Option<Warm>,
     progress: &dyn Progress,
 ) -> Result<MeshResult> {
+    params.validate()?;
     if let Some(spec) = &case.regions {
         if warm_start.is_some() {
             return Err(Error::input(
@@ -300,10 +306,31 @@ pub fn generate_unchecked(
     }
     lap("smooth", &mut timings)?;
 
+    let mut curved = None;
+    if params.order == 2 {
+        progress.stage("elevate");
+        // A boundary edge's mid-edge node goes where the split puts a boundary midpoint.
+        let on_curve = |a: u32, b: u32, boundary_edge: bool| {
+            let pa = mesh.boundary[a as usize]?;
+            let pb = mesh.boundary[b as usize]?;
+            (boundary_edge && pa.loop_id == pb.loop_id).then(|| {
+                let m = domain.midpoint(pa, pb);
+                (domain.point_at(m), m)
+            })
+        };
+        curved = Some(elevate_mesh(&mesh, params.serendipity, &on_curve));
+        lap("elevate", &mut timings)?;
+    }
+
     progress.stage("quality");
-    let report = user_report(&frame, local_quality(&mesh, &domain, &fields));
+    let mut report = local_quality(&mesh, &domain, &fields);
+    if let Some(c) = &curved {
+        add_curved_report(&mut report, c);
+    }
+    let report = user_report(&frame, report);
     lap("quality", &mut timings)?;
     let mesh = user_mesh(&domain, mesh);
+    let curved = curved.map(|c| user_curved(&domain, c));
     let packing = user_packing(&domain, packing);
     Ok(MeshResult {
         case: case.clone(),
@@ -315,10 +342,36 @@ pub fn generate_unchecked(
         triangulation,
         quad_dominant,
         mesh,
+        curved,
         report,
         timings,
         regions: None,
     })
+}
+
+/// The `curved` key of a report: the second-order mesh's score; an element it folds makes the
+/// mesh invalid, with a problem saying how many.
+pub(crate) fn add_curved_report(report: &mut QualityReport, c: &CurvedMesh) {
+    let s = score(c);
+    if s.inverted > 0 {
+        report.valid = false;
+        report.problems.push(format!(
+            "{} second-order elements have det J <= 0 at a node or Gauss point",
+            s.inverted
+        ));
+    }
+    report.curved = Some(CurvedReport {
+        order: 2,
+        quad_type: c.quad_type().to_string(),
+        scoring: CURVED_SCORING.to_string(),
+        nodes: c.points.len(),
+        curved_edges: c.curved_edges,
+        curved_elements: s.curved_elements,
+        straightened_edges: c.straightened.len(),
+        inverted: s.inverted,
+        scaled_jacobian_min: s.scaled_jacobian_min,
+        det_min_rel: s.det_min_rel,
+    });
 }
 
 /// The end of each stage: `lap(name, timings)` records its time, and a cancellation asked for
@@ -394,6 +447,22 @@ fn user_mesh(domain: &Domain, mut mesh: Mesh) -> Mesh {
         }
     }
     mesh
+}
+
+/// The second-order mesh in the caller's coordinates, as [`user_mesh`] carries a mesh: nodes
+/// on a curve onto the caller's curve, the others by T.
+fn user_curved(domain: &Domain, mut c: CurvedMesh) -> CurvedMesh {
+    let frame = domain.frame;
+    if frame.is_identity() {
+        return c;
+    }
+    for (p, b) in c.points.iter_mut().zip(&mut c.boundary) {
+        *p = domain.user_point(*p, *b);
+        if let Some(b) = b {
+            b.s = frame.length_to_user(b.s);
+        }
+    }
+    c
 }
 
 /// The packing in the caller's coordinates: centres as [`user_mesh`] carries nodes, sides and

@@ -4,9 +4,10 @@
 //! mesh, split (midpoints of every curve's edges on the curve, shared by the regions on its two
 //! sides) and smoothed as one, and measured as a whole and region by region.
 
-use super::{user_report, MeshResult, RegionsOutput};
+use super::{add_curved_report, user_report, MeshResult, RegionsOutput};
 use crate::case::{Case, RegionsSpec};
 use crate::case::{DirectionSpec, SizeSpec};
+use crate::elevate::elevate_mesh;
 use crate::error::{Error, Result};
 use crate::fields::{caller_grid, sample_by_caller, CrossField, Fields, SizeField};
 use crate::geometry::{Loop, NamedCurve, Regions};
@@ -213,12 +214,36 @@ pub(super) fn generate_regions(
     }
     lap("smooth", &mut timings)?;
 
+    let runs = curve_runs(&mesh, &regions, &nodes);
+    let mut curved = None;
+    if params.order == 2 {
+        progress.stage("elevate");
+        // Every mesh edge along a named curve (boundary, interface, embedded) gets its mid-edge
+        // node on the curve, halfway along it, as the split's midpoints.
+        let along: HashMap<u64, (u32, u32, f64, f64)> = runs
+            .iter()
+            .map(|&([a, b], c, ua, ub)| (edge_key(a, b), (c, a, ua, ub)))
+            .collect();
+        let on_curve = |a: u32, b: u32, _boundary_edge: bool| {
+            let &(c, first, ua, ub) = along.get(&edge_key(a, b))?;
+            let (ua, ub) = if first == a { (ua, ub) } else { (ub, ua) };
+            let curve = &regions.curves[c as usize];
+            let u = curve_midpoint(curve, ua, ub);
+            Some((curve_point(curve, u), BoundaryPos { loop_id: c, s: u }))
+        };
+        curved = Some(elevate_mesh(&mesh, params.serendipity, &on_curve));
+        lap("elevate", &mut timings)?;
+    }
+
     progress.stage("quality");
     let frame = regions.union.frame;
     let face_of = |p: Point| face_at(&regions, p);
     let angle = |p: Point| fields[face_of(p)].angle_at(p);
     let size = |p: Point| fields[face_of(p)].size_at(p);
-    let whole = measure(&mesh, &regions.union, &angle, &size, None);
+    let mut whole = measure(&mesh, &regions.union, &angle, &size, None);
+    if let Some(c) = &curved {
+        add_curved_report(&mut whole, c);
+    }
     let report = user_report(&frame, whole);
     let reports = (0..regions.faces.len())
         .map(|f| {
@@ -233,7 +258,7 @@ pub(super) fn generate_regions(
         .collect();
     lap("quality", &mut timings)?;
 
-    let curve_edges = curve_edges(&mesh, &regions, &nodes);
+    let curve_edges = runs.iter().map(|&(e, c, _, _)| (e, c)).collect();
     // Into the caller's coordinates: every node by the frame (boundary nodes then lie on the
     // caller's curves to the frame's quantum, 2^-32 of the part's size), arc lengths × k.
     for p in mesh.points.iter_mut().chain(packing.points.iter_mut()) {
@@ -249,6 +274,15 @@ pub(super) fn generate_regions(
     }
     onto_written_curves(spec, &regions, &mut mesh.points, &mesh.boundary);
     onto_written_curves(spec, &regions, &mut packing.points, &packing.boundary);
+    if let Some(c) = &mut curved {
+        for p in &mut c.points {
+            *p = frame.to_user(*p);
+        }
+        for b in c.boundary.iter_mut().flatten() {
+            b.s = frame.length_to_user(b.s);
+        }
+        onto_written_curves(spec, &regions, &mut c.points, &c.boundary);
+    }
     for d in &mut packing.side {
         *d = frame.length_to_user(*d);
     }
@@ -265,6 +299,7 @@ pub(super) fn generate_regions(
         triangulation,
         quad_dominant,
         mesh,
+        curved,
         report,
         timings,
         regions: Some(RegionsOutput {
@@ -756,9 +791,13 @@ fn node_u(nodes: &CurveNodes, id: u32, c: usize, length: f64) -> f64 {
     }
 }
 
-/// Every mesh edge along a named curve, with the curve: the curve's nodes (its own and the
-/// midpoints the split put on it) in order along it, neighbour to neighbour.
-fn curve_edges(mesh: &Mesh, regions: &Regions, nodes: &CurveNodes) -> Vec<([u32; 2], u32)> {
+/// A mesh edge along a named curve: its ends, the curve, and the ends' arc lengths along it.
+type CurveRun = ([u32; 2], u32, f64, f64);
+
+/// Every mesh edge along a named curve, with the curve and its ends' arc lengths: the curve's
+/// nodes (its own and the midpoints the split put on it) in order along it, neighbour to
+/// neighbour.
+fn curve_runs(mesh: &Mesh, regions: &Regions, nodes: &CurveNodes) -> Vec<CurveRun> {
     let mut on: Vec<Vec<(f64, u32)>> = vec![Vec::new(); nodes.chains.len()];
     for (c, chain) in nodes.chains.iter().enumerate() {
         let len = regions.curves[c].path.length();
@@ -777,10 +816,11 @@ fn curve_edges(mesh: &Mesh, regions: &Regions, nodes: &CurveNodes) -> Vec<([u32;
         list.sort_by(|a, b| a.0.total_cmp(&b.0));
         list.dedup_by_key(|x| x.1);
         for w in list.windows(2) {
-            out.push(([w[0].1, w[1].1], c as u32));
+            out.push(([w[0].1, w[1].1], c as u32, w[0].0, w[1].0));
         }
         if regions.curves[c].closed && list.len() > 2 {
-            out.push(([list[list.len() - 1].1, list[0].1], c as u32));
+            let (last, first) = (list[list.len() - 1], list[0]);
+            out.push(([last.1, first.1], c as u32, last.0, first.0));
         }
     }
     out
