@@ -15,8 +15,8 @@
 //!
 //! [`generate`] runs the whole chain with one [`Params`]; every step is also public on its own
 //! ([`Domain::build`], [`Fields::build`], [`pack`], [`triangulate`], [`merge_triangles`],
-//! [`split_all_quad`], [`smooth_interior`], [`elevate`], [`quality_report`]). No global state: options travel
-//! in [`Params`], randomness comes from `Params::seed`. The case format is specified in
+//! [`split_all_quad`], [`smooth_interior`], [`elevate`], [`quality_report`]). No global
+//! state: options travel in [`Params`], randomness comes from `Params::seed`. The case format is specified in
 //! `docs/case-format.md`, the rules between modules in ARCHITECTURE.md, both at the repository
 //! root.
 //!
