@@ -123,14 +123,16 @@ def test_to_meshio_rejects_inconsistent_input(problem: dict, bad: dict, message:
 
 
 FORMATS = [
-    ("mesh.msh", None, "4.1"),
-    ("mesh22.msh", "msh22", "2.2"),
-    ("mesh.vtu", None, None),
-    ("mesh.inp", None, None),
+    ("mesh.msh", None, "4.1 0 ", False),
+    ("mesh.msh", None, "4.1 1 ", True),
+    ("mesh22.msh", "msh22", "2.2 0 ", False),
+    ("mesh22.msh", "msh22", "2.2 1 ", True),
+    ("mesh.vtu", None, None, False),
+    ("mesh.inp", None, None, False),
 ]
 
 
-@pytest.mark.parametrize("name, fmt, version", FORMATS)
+@pytest.mark.parametrize("name, fmt, version, binary", FORMATS)
 def test_written_file_reads_back_the_same(
     tmp_path: Path,
     problem: dict,
@@ -138,9 +140,10 @@ def test_written_file_reads_back_the_same(
     name: str,
     fmt: str | None,
     version: str | None,
+    binary: bool,
 ) -> None:
     path = tmp_path / name
-    write_mesh(mesh, path, fmt=fmt)
+    write_mesh(mesh, path, fmt=fmt, binary=binary)
     assert path.stat().st_size > 0
     back = meshio.read(path)
     np.testing.assert_array_equal(back.points[:, :2], problem["points"])
@@ -148,14 +151,25 @@ def test_written_file_reads_back_the_same(
     np.testing.assert_array_equal(_cells(back, "triangle"), problem["triangles"])
 
     if path.suffix == ".msh":
-        assert path.read_text().splitlines()[1].startswith(version + " 0 ")
+        assert path.read_bytes().split(b"\n")[1].decode().startswith(version)
         assert {k: v.tolist() for k, v in back.field_data.items()} == {
             k: v.tolist() for k, v in mesh.field_data.items()
         }
         assert _line_tags(back) == _expected_line_tags(problem)
     elif path.suffix == ".vtu":
-        # VTU has no named groups; the tags travel as cell data.
+        # The tags travel as cell data, the names as field data and as one array per group.
         assert _line_tags(back) == _expected_line_tags(problem)
+        assert {k: v.tolist() for k, v in back.field_data.items()} == {
+            k: v.tolist() for k, v in mesh.field_data.items()
+        }
+        firsts = np.cumsum([0] + [len(c.data) for c in mesh.cells])
+        for group, per_block in mesh.cell_sets.items():
+            # meshio joins the consecutive line blocks on reading: compare over all cells.
+            got = np.flatnonzero(np.concatenate(back.cell_data[group])).tolist()
+            want = np.concatenate([f + np.asarray(i) for f, i in zip(firsts, per_block)]).tolist()
+            assert got == want, group
+        for group, nodes in mesh.point_sets.items():
+            assert np.flatnonzero(back.point_data[group]).tolist() == sorted(nodes.tolist()), group
     else:
         # Abaqus: boundary loops as node sets, all plane elements in the domain set, no lines.
         assert not [c for c in back.cells if c.type == "line"]
@@ -173,11 +187,14 @@ def test_written_file_reads_back_the_same(
 
 
 def test_msh_opens_in_gmsh_with_its_physical_groups(tmp_path: Path, mesh: meshio.Mesh) -> None:
+    """Every .msh kind written (4.1 and 2.2, ASCII and binary) opens in Gmsh with the same
+    nodes, elements and groups."""
     import gmsh  # .ci/run installs it: this read-back must run, never skip
 
-    for name, fmt in (("mesh.msh", None), ("mesh22.msh", "msh22")):
+    for name, fmt, binary in (("mesh.msh", None, False), ("mesh.msh", None, True),
+                              ("mesh22.msh", "msh22", False), ("mesh22.msh", "msh22", True)):
         path = tmp_path / name
-        write_mesh(mesh, path, fmt=fmt)
+        write_mesh(mesh, path, fmt=fmt, binary=binary)
         gmsh.initialize(["-noenv"], readConfigFiles=False)
         try:
             gmsh.option.setNumber("General.Terminal", 0)
@@ -334,3 +351,108 @@ def test_check_writable_names_the_writer_of_each_accepted_name(tmp_path: Path) -
     for fmt in writable_formats():
         check_writable(tmp_path / "m.anything", fmt)
     assert list(tmp_path.iterdir()) == []
+
+
+# ---------------------------------------------------------------------------------------------
+# The Abaqus element family, the binary option, and the chunked formatting.
+
+
+@pytest.mark.parametrize("element, quad, tri", [("CPS4", "CPS4", "CPS3"), ("cpe4", "CPE4", "CPE3"),
+                                                ("CAX4", "CAX4", "CAX3")])
+def test_inp_writes_the_element_family_asked_for(
+    tmp_path: Path, mesh: meshio.Mesh, element: str, quad: str, tri: str
+) -> None:
+    path = tmp_path / "mesh.inp"
+    write_mesh(mesh, path, element=element)
+    text = path.read_text()
+    assert f"*ELEMENT, TYPE={quad}\n" in text and f"*ELEMENT, TYPE={tri}\n" in text
+    assert text.count("*ELEMENT,") == 2
+    # meshio's reader knows no CPE4: count the data lines of the element blocks.
+    blocks = [part.split("*")[0].splitlines()[1:] for part in text.split("*ELEMENT, TYPE=")[1:]]
+    assert [len(b) for b in blocks] == [7, 2]
+    assert [len(b[0].split(", ")) for b in blocks] == [5, 4]
+
+
+@pytest.mark.parametrize(
+    "kwargs, name, message",
+    [
+        ({"element": "CPS8"}, "mesh.inp", "8-node elements need a second-order mesh.*use CPS4"),
+        ({"element": "CAX8"}, "mesh.inp", "use CAX4"),
+        ({"element": "CPS3"}, "mesh.inp", "not an element family; use one of CPS4, CPE4, CAX4"),
+        ({"element": "CPE4"}, "mesh.msh", "applies to Abaqus .inp files"),
+        ({"binary": True}, "mesh.vtu", "binary=True applies to Gmsh .msh files"),
+        ({"binary": True}, "mesh.inp", "binary=True applies to Gmsh .msh files"),
+    ],
+)
+def test_write_options_a_format_cannot_take_are_refused_and_nothing_written(
+    tmp_path: Path, mesh: meshio.Mesh, kwargs: dict, name: str, message: str
+) -> None:
+    from squarepack import InputError
+
+    with pytest.raises(InputError, match=message):
+        write_mesh(mesh, tmp_path / name, **kwargs)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_axisymmetric_elements_refuse_a_mesh_left_of_the_axis(tmp_path: Path, problem: dict) -> None:
+    from squarepack import InputError
+
+    shifted = to_meshio(**{**problem, "points": problem["points"] - [0.5, 0.0]})
+    with pytest.raises(InputError, match=r"axisymmetric \(x is the radius\).*x = -0.5"):
+        write_mesh(shifted, tmp_path / "mesh.inp", element="CAX4")
+    write_mesh(shifted, tmp_path / "mesh.inp", element="CPE4")  # plane elements do not mind
+
+
+def test_inp_surfaces_are_the_element_faces_along_each_loop(tmp_path: Path, mesh: meshio.Mesh) -> None:
+    """Each *SURFACE lists, for every edge of its loop, the (element, face) whose face is that
+    edge, face k from corner k to k + 1 (Abaqus numbering), elements numbered quads first."""
+    path = tmp_path / "mesh.inp"
+    write_mesh(mesh, path)
+    text = path.read_text()
+    elements = [c.data.tolist() for c in mesh.cells if c.type in ("quad", "triangle")]
+    faces = {}
+    number = 1
+    for block in elements:
+        for nodes in block:
+            for k in range(len(nodes)):
+                faces[frozenset((nodes[k], nodes[(k + 1) % len(nodes)]))] = (number, k + 1)
+            number += 1
+    for cb, loop in zip([c for c in mesh.cells if c.type == "line"], LOOPS, strict=True):
+        expected = sorted(faces[frozenset(edge)] for edge in cb.data.tolist())
+        body = text.split(f"*SURFACE, NAME={loop}, TYPE=ELEMENT\n")[1].split("*")[0]
+        got = [tuple(int(v) for v in line.replace("S", "").split(", ")) for line in body.splitlines()]
+        assert got == expected, loop
+
+
+def test_chunked_formatting_writes_every_row(tmp_path: Path, problem: dict, monkeypatch) -> None:
+    """With chunks of 2 rows (and id lists longer than a line) every format still reads back
+    whole: the chunk seams lose and repeat nothing."""
+    from squarepack import _text
+
+    monkeypatch.setattr(_text, "CHUNK_ROWS", 2)
+    m = to_meshio(**problem)
+    for name, fmt in (("m.msh", None), ("m22.msh", "msh22"), ("m.inp", None)):
+        write_mesh(m, tmp_path / name, fmt=fmt)
+        p, q, t = read_mesh(tmp_path / name)
+        np.testing.assert_array_equal(p, problem["points"])
+        np.testing.assert_array_equal(q, problem["quads"])
+        np.testing.assert_array_equal(t, problem["triangles"])
+    back = meshio.read(tmp_path / "m.inp")
+    assert len(back.point_sets["outer"]) == 12  # 16 to a line: one full line is not all of it
+
+
+def test_cli_element_and_binary_msh(tmp_path: Path) -> None:
+    from conftest import case_file, run_cli
+
+    inp, msh = tmp_path / "m.inp", tmp_path / "m.msh"
+    run = run_cli("mesh", case_file("square_aligned"), "-q", "-o", inp, "--element", "cpe4",
+                  "-o", msh, "--msh-binary", "--report", tmp_path / "r.json")
+    assert run.returncode == 0, run.stderr
+    assert "*ELEMENT, TYPE=CPE4\n" in inp.read_text()
+    assert msh.read_bytes().split(b"\n")[1] == b"4.1 1 8"
+    import json
+
+    report = json.loads((tmp_path / "r.json").read_text())
+    back = meshio.read(msh)
+    assert len(back.points) == report["nodes"]
+    assert sum(len(c.data) for c in back.cells if c.type == "quad") == report["quads"]

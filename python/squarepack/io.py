@@ -6,14 +6,10 @@ Gmsh physical groups (1D per loop, 2D "domain"), Abaqus node sets per loop; a ca
 regions adds a 2D group / element set per region, and its loops are its named curves
 (interfaces between regions included).
 
-Two formats are written here rather than by meshio, because meshio's output is not what a
-solver needs:
-
-* Gmsh 4.1: meshio's writer cannot put quads and triangles on one surface (it requires one
-  cell block per entity) and writes zero entity bounding boxes.
-* Abaqus .inp: meshio names the elements CAX4P / R3D3 (axisymmetric pore pressure, rigid)
-  and writes boundary lines as beam elements; here plane elements (CPS4 / CPS3) and node
-  sets per loop are written, and boundary lines are left out (they would add stiffness).
+Four formats are written here rather than by meshio, because meshio's output is not what a
+solver needs, or not fast enough: Gmsh .msh 4.1 and 2.2, ASCII or binary (:mod:`.msh`),
+Abaqus / CalculiX .inp with the element family of the analysis (:mod:`.inp`), and VTU with
+each group as a data array named after it (:mod:`.vtu`).
 
 The other formats in :data:`MESH_WRITERS` go through meshio. The formats meshio has that
 would lose part of a squarepack mesh are refused, with the reason, by :func:`check_writable`
@@ -24,34 +20,32 @@ what can be written, for :func:`write_mesh`, ``Result.write`` and the command li
 from __future__ import annotations
 
 import os
-import re
 from collections.abc import Sequence
 from importlib.util import find_spec
 from pathlib import Path
-from typing import IO, Optional
+from typing import Optional
 
 import meshio
 import numpy as np
 from meshio import extension_to_filetypes
 
 from ._core import InputError
+from .inp import DEFAULT_ELEMENT, check_element, element_types, write_inp
+from .msh import write_msh41, write_msh22
+from .vtu import write_vtu
 
 #: meshio's format names, from its public extension table.
 _MESHIO_FORMATS = frozenset(name for names in extension_to_filetypes.values() for name in names)
-#: Gmsh element type of each cell type our msh 4.1 writer writes (linear cells, whose node
-#: order is the same in Gmsh and meshio).
-_GMSH_TYPE = {"vertex": 15, "line": 1, "triangle": 2, "quad": 3}
 
 DOMAIN_GROUP = "domain"
 """Name of the 2D physical group / cell set holding every element."""
 
-ABAQUS_ELEMENT_TYPES: dict[str, str] = {"quad": "CPS4", "triangle": "CPS3"}
-"""Plane-stress elements, the usual 2D default; pass others to :func:`write_mesh`."""
+ABAQUS_ELEMENT_TYPES: dict[str, str] = element_types(DEFAULT_ELEMENT)
+"""Plane-stress elements, the usual 2D default; ``element=`` or others to :func:`write_mesh`."""
 
 _MSH_FORMATS = {"msh", "msh41", "gmsh", "gmsh41"}
 _MSH22_FORMATS = {"msh22", "gmsh22"}
 _INP_FORMATS = {"inp", "abaqus"}
-_ELEMENT_TYPES_2D = {"triangle", "quad"}
 # Higher-order cells list their corner nodes first in meshio's order, so reading keeps those.
 _CORNERS = {"quad": 4, "quad8": 4, "quad9": 4, "triangle": 3, "triangle6": 3, "triangle7": 3}
 
@@ -341,256 +335,43 @@ def write_mesh(
     path: str | os.PathLike[str],
     fmt: str | None = None,
     abaqus_element_types: dict[str, str] | None = None,
+    *,
+    element: str | None = None,
+    binary: bool = False,
 ) -> None:
     """Write ``mesh`` to ``path`` in the format its extension names, or ``fmt``.
 
-    ``.msh`` is Gmsh 4.1 (ASCII); ``fmt="msh22"`` (or meshio's ``"gmsh22"``) gives Gmsh 2.2
-    ASCII. ``.inp`` is Abaqus with ``abaqus_element_types`` (default
-    :data:`ABAQUS_ELEMENT_TYPES`). The other formats of :func:`writable_formats` are written by
-    meshio; any other is refused by :func:`check_writable` before a file is opened.
+    ``.msh`` is Gmsh 4.1; ``fmt="msh22"`` (or meshio's ``"gmsh22"``) gives Gmsh 2.2; both are
+    ASCII, or binary with ``binary=True``. ``.inp`` is Abaqus / CalculiX with the element family
+    ``element`` (``"CPS4"`` plane stress, the default; ``"CPE4"`` plane strain; ``"CAX4"``
+    axisymmetric, x the radius; triangles get the family's 3-node type), or the Abaqus type of
+    each cell type in ``abaqus_element_types``. ``.vtu`` is binary and compressed, with a cell
+    array per group (1 on its cells) and a point array per node set, named after the group.
+    The other formats of :func:`writable_formats` are written by meshio; any other is refused
+    by :func:`check_writable` before a file is opened, as is an ``element`` that is no family
+    (:func:`squarepack.inp.check_element`) or ``binary`` for a format without a binary kind.
     """
     writer = check_writable(path, fmt)
+    where = os.fspath(path)
+    if element is not None:
+        if writer != "inp":
+            raise InputError(f"{where}: element={element!r} applies to Abaqus .inp files, not {writer}")
+        types = element_types(check_element(element, where + ": element"))
+    else:
+        types = abaqus_element_types or element_types(DEFAULT_ELEMENT)
+    if binary and writer not in ("msh41", "gmsh22"):
+        raise InputError(f"{where}: binary=True applies to Gmsh .msh files, not {writer}")
     p = Path(path)
     if writer == "msh41":
-        _write_msh41(mesh, p)
-    elif writer == "inp":
-        _write_inp(mesh, p, abaqus_element_types or ABAQUS_ELEMENT_TYPES)
+        write_msh41(mesh, p, binary=binary)
     elif writer == "gmsh22":
-        meshio.write(p, _without_sets(mesh), file_format="gmsh22", binary=False)
+        write_msh22(mesh, p, binary=binary)
+    elif writer == "inp":
+        write_inp(mesh, p, types)
+    elif writer == "vtu":
+        write_vtu(mesh, p)
     else:
         meshio.write(p, _without_sets(mesh), file_format=writer)
-
-
-def _cell_tag_arrays(mesh: meshio.Mesh, key: str) -> list[np.ndarray] | None:
-    data = mesh.cell_data.get(key)
-    if data is None or len(data) != len(mesh.cells):
-        return None
-    return [np.asarray(d, dtype=np.int64).reshape(-1) for d in data]
-
-
-def _write_msh41(mesh: meshio.Mesh, path: Path) -> None:
-    """Gmsh 4.1 ASCII with one entity per (dimension, geometrical tag), several element
-    types per entity, and each entity's physical tags and bounding box."""
-    physical = _cell_tag_arrays(mesh, "gmsh:physical")
-    geometrical = _cell_tag_arrays(mesh, "gmsh:geometrical")
-    if physical is None:
-        # Nothing to group by: meshio's writer handles the single-block meshes this leaves.
-        meshio.write(path, _without_sets(mesh), file_format="gmsh", binary=False)
-        return
-    if geometrical is None:
-        geometrical = [np.ones(len(b.data), dtype=np.int64) for b in mesh.cells]
-    pts = np.asarray(mesh.points, dtype=np.float64)
-    if pts.shape[1] == 2:
-        pts = np.column_stack([pts, np.zeros(len(pts))])
-    n = len(pts)
-
-    # Element blocks: one per run of equal geometrical tag within a meshio block, in order,
-    # so a mesh read back lists its cells in the order they were given.
-    blocks: list[tuple[int, int, str, np.ndarray]] = []
-    entity_phys: dict[tuple[int, int], list[int]] = {}
-    for cb, phys, geo in zip(mesh.cells, physical, geometrical, strict=True):
-        data = np.asarray(cb.data, dtype=np.int64)
-        if len(data) == 0:
-            continue
-        cuts = np.flatnonzero(np.diff(geo)) + 1
-        for part in np.split(np.arange(len(data)), cuts):
-            ent = (int(cb.dim), int(geo[part[0]]))
-            blocks.append((*ent, cb.type, data[part]))
-            tags = entity_phys.setdefault(ent, [])
-            for tag in np.unique(phys[part]).tolist():
-                if tag not in tags:
-                    tags.append(tag)
-    # A group holding cells of several entities (a case of regions' "domain", whose cells
-    # carry their region's tag) is given to each entity through its cell set.
-    for name, (tag, dim) in mesh.field_data.items():
-        per_block = mesh.cell_sets.get(name)
-        if per_block is None or len(per_block) != len(mesh.cells):
-            continue
-        for cb, idx, geo in zip(mesh.cells, per_block, geometrical, strict=True):
-            if int(cb.dim) != int(dim) or len(idx) == 0:
-                continue
-            for g in np.unique(geo[np.asarray(idx, dtype=np.int64)]).tolist():
-                tags = entity_phys[(int(cb.dim), int(g))]
-                if int(tag) not in tags:
-                    tags.append(int(tag))
-    entities = sorted(entity_phys)
-
-    # Each node goes in the node block of the lowest-dimension entity using it (Gmsh
-    # classifies boundary nodes on curves); nodes no cell uses go with the first surface.
-    node_entity = np.full(n, -1, dtype=np.int64)
-    node_dim = np.full(n, 99, dtype=np.int64)
-    index = {ent: k for k, ent in enumerate(entities)}
-    for dim, geo, _, data in blocks:
-        nodes = np.unique(data)
-        better = dim < node_dim[nodes]
-        node_dim[nodes[better]] = dim
-        node_entity[nodes[better]] = index[(dim, geo)]
-    top = max(range(len(entities)), key=lambda k: entities[k][0])
-    node_entity[node_entity < 0] = top
-
-    curves = [ent[1] for ent in entities if ent[0] == 1]
-    surfaces = [ent for ent in entities if ent[0] == 2]
-
-    with open(path, "w", encoding="utf-8") as fh:
-        fh.write("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n")
-        if mesh.field_data:
-            fh.write(f"$PhysicalNames\n{len(mesh.field_data)}\n")
-            for name, (tag, dim) in sorted(
-                mesh.field_data.items(), key=lambda kv: (kv[1][1], kv[1][0])
-            ):
-                if '"' in name:
-                    raise ValueError(f"a Gmsh physical name cannot contain '\"': {name!r}")
-                fh.write(f'{int(dim)} {int(tag)} "{name}"\n')
-            fh.write("$EndPhysicalNames\n")
-
-        counts = [sum(1 for e in entities if e[0] == d) for d in range(4)]
-        fh.write("$Entities\n" + " ".join(map(str, counts)) + "\n")
-        for k, (dim, tag) in enumerate(entities):
-            members = np.flatnonzero(node_entity == k)
-            used = np.unique(np.concatenate([b[3].ravel() for b in blocks if b[:2] == (dim, tag)]))
-            box = pts[np.union1d(members, used)]
-            lo, hi = box.min(axis=0), box.max(axis=0)
-            phys = entity_phys[(dim, tag)]
-            # A point entity has a position, the others a box; then physical tags, then
-            # (curves, surfaces) the bounding entities of one dimension less.
-            box_values = lo if dim == 0 else np.concatenate([lo, hi])
-            head = f"{tag} " + " ".join(f"{v:.17g}" for v in box_values)
-            head += f" {len(phys)}" + "".join(f" {p}" for p in phys)
-            if dim == 1:
-                head += " 0"
-            elif dim >= 2:
-                # With one surface its boundary is every curve; with several we cannot tell.
-                bounding = curves if dim == 2 and len(surfaces) == 1 else []
-                head += f" {len(bounding)}" + "".join(f" {c}" for c in bounding)
-            fh.write(head.rstrip() + "\n")
-        fh.write("$EndEntities\n")
-
-        # Node blocks are runs of consecutive nodes on one entity, so the file lists nodes in
-        # index order: readers that number nodes by position (meshio) keep our numbering.
-        starts = np.flatnonzero(np.diff(node_entity)) + 1 if n else np.zeros(0, dtype=np.int64)
-        runs = np.split(np.arange(n), starts) if n else []
-        fh.write(f"$Nodes\n{len(runs)} {n} 1 {n}\n")
-        for run in runs:
-            dim, tag = entities[node_entity[run[0]]]
-            fh.write(f"{dim} {tag} 0 {len(run)}\n")
-            _savetxt(fh, (run + 1).reshape(-1, 1), "%d")
-            _savetxt(fh, pts[run], "%.17g")
-        fh.write("$EndNodes\n")
-
-        total = sum(len(b[3]) for b in blocks)
-        fh.write(f"$Elements\n{len(blocks)} {total} 1 {total}\n")
-        first = 1
-        for dim, tag, kind, data in blocks:
-            if kind not in _GMSH_TYPE:
-                raise ValueError(f"the msh 4.1 writer has no element type for cell type {kind!r}")
-            fh.write(f"{dim} {tag} {_GMSH_TYPE[kind]} {len(data)}\n")
-            ids = np.arange(first, first + len(data)).reshape(-1, 1)
-            _savetxt(fh, np.hstack([ids, np.asarray(data) + 1]), "%d")
-            first += len(data)
-        fh.write("$EndElements\n")
-
-
-def _savetxt(fh: IO[str], rows: np.ndarray, fmt: str) -> None:
-    if len(rows):
-        np.savetxt(fh, rows, fmt=fmt, delimiter=" ")
-
-
-_ABAQUS_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_\-.]{0,79}$")
-
-
-def _write_inp(mesh: meshio.Mesh, path: Path, element_types: dict[str, str]) -> None:
-    """Abaqus input: nodes (x, y), plane elements, an element set per 2D cell set, a node
-    set per point set (the boundary loops, named curves and embedded points) and an
-    element-face surface per group of line cells."""
-    # meshio's own bookkeeping sets (e.g. gmsh:bounding_entities from a .msh) are not groups.
-    cell_sets = {k: v for k, v in mesh.cell_sets.items() if not k.startswith("gmsh:")}
-    point_sets = {k: v for k, v in mesh.point_sets.items() if not k.startswith("gmsh:")}
-    names = [*cell_sets, *point_sets]
-    bad = [s for s in names if not _ABAQUS_NAME.match(s)]
-    if bad:
-        raise ValueError(
-            f"Abaqus set names must start with a letter and hold only letters, digits, "
-            f"'_', '-', '.' (at most 80): {bad}"
-        )
-    pts = np.asarray(mesh.points, dtype=np.float64)
-    planar = pts.shape[1] == 2 or np.all(pts[:, 2] == 0.0)
-    coords = pts[:, :2] if planar else pts
-    n = len(pts)
-    with open(path, "w", encoding="utf-8") as fh:
-        fh.write("*HEADING\nsquarepack mesh\n*NODE\n")
-        np.savetxt(
-            fh,
-            np.column_stack([np.arange(1, n + 1), coords]),
-            fmt=["%d"] + ["%.17g"] * coords.shape[1],
-            delimiter=", ",
-        )
-        first = 1
-        block_first: list[int | None] = []
-        for cb in mesh.cells:
-            if cb.type not in _ELEMENT_TYPES_2D:
-                block_first.append(None)
-                continue
-            if cb.type not in element_types:
-                raise ValueError(f"no Abaqus element type given for {cb.type!r} cells")
-            block_first.append(first)
-            data = np.asarray(cb.data, dtype=np.int64)
-            if len(data) == 0:
-                continue
-            fh.write(f"*ELEMENT, TYPE={element_types[cb.type]}\n")
-            ids = np.arange(first, first + len(data)).reshape(-1, 1)
-            np.savetxt(fh, np.hstack([ids, data + 1]), fmt="%d", delimiter=", ")
-            first += len(data)
-        for name, per_block in cell_sets.items():
-            ids = [
-                np.asarray(idx, dtype=np.int64) + start
-                for idx, start in zip(per_block, block_first, strict=True)
-                if start is not None and len(idx)
-            ]
-            if ids:
-                fh.write(f"*ELSET, ELSET={name}\n")
-                _write_id_list(fh, np.concatenate(ids))
-        for name, nodes in point_sets.items():
-            nodes = np.asarray(nodes, dtype=np.int64)
-            if len(nodes):
-                fh.write(f"*NSET, NSET={name}\n")
-                _write_id_list(fh, nodes + 1)
-        _write_surfaces(fh, mesh, cell_sets, block_first)
-
-
-def _write_surfaces(
-    fh: IO[str], mesh: meshio.Mesh, cell_sets: dict, block_first: list[int | None]
-) -> None:
-    """An element-face surface (``*SURFACE, TYPE=ELEMENT``) per group of line cells (a boundary
-    loop or named curve): the faces of the elements along its edges, Abaqus numbering (S1 from
-    node 1 to 2, S2 from 2 to 3, ...); along a curve between two regions, both sides' faces."""
-    face_of: dict[tuple[int, int], list[tuple[int, int]]] = {}
-    for cb, start in zip(mesh.cells, block_first, strict=True):
-        if start is None:
-            continue
-        data = np.asarray(cb.data, dtype=np.int64)
-        width = data.shape[1] if data.ndim == 2 else 0
-        for e, nodes in enumerate(data.tolist()):
-            for k in range(width):
-                a, b = nodes[k], nodes[(k + 1) % width]
-                face_of.setdefault((min(a, b), max(a, b)), []).append((start + e, k + 1))
-    for name, per_block in cell_sets.items():
-        faces: list[tuple[int, int]] = []
-        for cb, idx, start in zip(mesh.cells, per_block, block_first, strict=True):
-            if start is not None or cb.type != "line" or not len(idx):
-                continue
-            for a, b in np.asarray(cb.data, dtype=np.int64)[np.asarray(idx, dtype=np.int64)].tolist():
-                faces.extend(face_of.get((min(a, b), max(a, b)), []))
-        if faces:
-            fh.write(f"*SURFACE, NAME={name}, TYPE=ELEMENT\n")
-            for element, face in sorted(set(faces)):
-                fh.write(f"{element}, S{face}\n")
-
-
-def _write_id_list(fh: IO[str], ids: np.ndarray) -> None:
-    # Abaqus data lines hold at most 16 entries.
-    per_line = 16
-    for k in range(0, len(ids), per_line):
-        fh.write(", ".join(map(str, ids[k : k + per_line].tolist())) + "\n")
 
 
 def read_mesh(path: str | os.PathLike[str]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

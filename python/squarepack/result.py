@@ -304,16 +304,21 @@ class Result:
         edges, edge_loop = self.boundary_edges()
         return to_meshio(self.points, self.quads, self.triangles, edges, edge_loop, self.loop_names, self.node_loop)
 
-    def write(self, path: str, fmt: Optional[str] = None) -> None:
+    def write(
+        self, path: str, fmt: Optional[str] = None, *, element: Optional[str] = None, binary: bool = False
+    ) -> None:
         """Write the mesh; the format follows the extension (.msh, .vtu, .inp, ...) or ``fmt``.
 
+        ``binary=True`` writes a Gmsh .msh (4.1, or 2.2 with ``fmt="msh22"``) in binary;
+        ``element`` is the Abaqus element family of an .inp: ``"CPS4"`` (plane stress, the
+        default), ``"CPE4"`` (plane strain) or ``"CAX4"`` (axisymmetric, x the radius).
         A format that would lose part of the mesh (.stl keeps only triangles, say), or whose
-        module is not installed, raises an InputError saying why, and nothing is written
-        (:func:`squarepack.io.check_writable`).
+        module is not installed, or an option the format does not take, raises an InputError
+        saying why, and nothing is written (:func:`squarepack.io.write_mesh`).
         """
         from .io import write_mesh
 
-        write_mesh(self.to_meshio(), path, fmt)
+        write_mesh(self.to_meshio(), path, fmt, element=element, binary=binary)
 
     def polylines(self, tolerance: Optional[float] = None) -> list[np.ndarray]:
         lo, hi = self.points.min(axis=0), self.points.max(axis=0)

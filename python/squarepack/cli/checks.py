@@ -39,9 +39,21 @@ def outputs(args: argparse.Namespace, options: Sequence[tuple[str, str]]) -> lis
 
 
 def check_mesh_args(args: argparse.Namespace) -> dict[str, Optional[str]]:
-    """Every check of `mesh` that needs no meshing; returns the writer format of each -o."""
+    """Every check of `mesh` that needs no meshing; returns the writer format of each -o
+    (and leaves ``args.element`` in Abaqus's upper case)."""
     if args.msh_version is not None and not any(o.lower().endswith(".msh") for o in args.output):
         raise OptionError("--msh-version applies to .msh outputs, and no -o names one")
+    if args.msh_binary and not any(o.lower().endswith(".msh") for o in args.output):
+        raise OptionError("--msh-binary applies to .msh outputs, and no -o names one")
+    if args.element is not None:
+        from ..inp import check_element
+
+        try:
+            args.element = check_element(args.element, "--element")
+        except InputError as e:
+            raise OptionError(str(e)) from None
+        if not any(o.lower().endswith(".inp") for o in args.output):
+            raise OptionError("--element applies to .inp outputs, and no -o names one")
     if args.quality_measure is not None and not args.plot_quality:
         raise OptionError("--quality-measure applies to --plot-quality, which is not given")
     check_drawing_args(args)

@@ -31,6 +31,16 @@ def _writing(option: str, path: str, write: Any, *args: Any) -> None:
         raise OutputError(f"{option} {path}: could not be written: {msg}") from None
 
 
+def _write_output(result: Any, path: str, fmt: Any, args: argparse.Namespace) -> None:
+    """One -o file, with the options that apply to its format (checked by check_mesh_args)."""
+    options: dict[str, Any] = {}
+    if path.lower().endswith(".msh"):
+        options["binary"] = args.msh_binary
+    elif path.lower().endswith(".inp") and args.element is not None:
+        options["element"] = args.element
+    result.write(path, fmt, **options)
+
+
 def _named_by_option(args: argparse.Namespace, run: Any) -> Any:
     """`run`, with the field errors found inside the domain (a size expression negative
     somewhere, say) named by --size or --direction when the field came from there."""
@@ -81,7 +91,7 @@ def mesh_command(args: argparse.Namespace) -> int:
     for path in args.save_packing:
         _writing("--save-packing", path, save_packing, result, path)
     for out in args.output:
-        _writing("-o", out, result.write, out, formats[out])
+        _writing("-o", out, _write_output, result, out, formats[out], args)
     for path in args.report:
         _writing("--report", path, _write_json, path, _report_document(case.name, result))
     if args.plot or args.stages or args.plot_quality:

@@ -110,6 +110,10 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--mesh", choices=["all-quad", "quad-dominant"], **once, help="override the case's mesh kind")
     m.add_argument("--msh-version", choices=["4.1", "2.2"], **once,
                    help="Gmsh file version of the .msh outputs (default 4.1)")
+    m.add_argument("--msh-binary", action="store_true", help="write the .msh outputs in binary (default ASCII)")
+    m.add_argument("--element", metavar="TYPE", **once,
+                   help="Abaqus element family of the .inp outputs: CPS4 (plane stress, default), "
+                        "CPE4 (plane strain), CAX4 (axisymmetric, x the radius); triangles get CPS3/CPE3/CAX3")
     m.add_argument("--seed", type=_integer(0), default=0, **once, help="seed of the initial jitter (default 0)")
     m.add_argument("--merge", choices=["auto", "greedy", "matching"], default="auto", **once,
                    help="triangle-pair selection: the paper's greedy queue, or greedy plus augmenting "
