@@ -3,7 +3,8 @@
 
 The mesh is the unit square of benchmarks/scaling.py at d = 0.001 (about 10⁶ all-quad
 elements), meshed once (its time is the whole `mesh()` call); each format is then written
---repeats times to a temporary directory and the median reported: the seconds of
+--repeats times to a temporary directory and the median reported: the seconds (wall clock, and
+the process's CPU seconds, which a loaded machine inflates less) of
 `Result.write` (what a user waits for: the conversion to meshio and the file), the share of
 the meshing time, and the file size. Gmsh (from PyPI) writes a structured 1000 × 1000 quad
 mesh of the unit square (10⁶ elements, as many nodes) in the formats it has, also --repeats
@@ -62,12 +63,13 @@ def squarepack_times(d: float, repeats: int, tmp: str) -> tuple[dict, dict]:
     out = {}
     for label, name, kw in FORMATS:
         path = os.path.join(tmp, name)
-        secs = []
+        secs, cpu = [], []
         for _ in range(repeats):
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             r.write(path, **kw)
             secs.append(time.perf_counter() - t)
-        out[label] = (statistics.median(secs), os.path.getsize(path))
+            cpu.append(time.process_time() - c)
+        out[label] = (statistics.median(secs), os.path.getsize(path), statistics.median(cpu))
         os.remove(path)
     return info, out
 
@@ -122,13 +124,13 @@ def main() -> None:
     if theirs:
         print(f"Gmsh: structured {args.gmsh_n} × {args.gmsh_n} quads ({args.gmsh_n ** 2} elements)")
     print()
-    print("| format | squarepack write (s) | / meshing | file (MB) | Gmsh write (s) | Gmsh file (MB) |")
-    print("|---|---:|---:|---:|---:|---:|")
+    print("| format | squarepack write (s) | CPU (s) | / meshing | file (MB) | Gmsh write (s) | Gmsh file (MB) |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
     for label, _, _ in FORMATS:
-        secs, size = ours[label]
+        secs, size, cpu = ours[label]
         g = theirs.get(label)
         gs = f"{g[0]:.2f} | {g[1] / 1e6:.0f}" if g else "— | —"
-        print(f"| {label} | {secs:.2f} | {secs / info['meshing_s']:.1%} | {size / 1e6:.0f} | {gs} |")
+        print(f"| {label} | {secs:.2f} | {cpu:.2f} | {secs / info['meshing_s']:.1%} | {size / 1e6:.0f} | {gs} |")
 
 
 if __name__ == "__main__":

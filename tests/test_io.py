@@ -456,3 +456,19 @@ def test_cli_element_and_binary_msh(tmp_path: Path) -> None:
     back = meshio.read(msh)
     assert len(back.points) == report["nodes"]
     assert sum(len(c.data) for c in back.cells if c.type == "quad") == report["quads"]
+
+
+def test_format_rows_is_exact_text() -> None:
+    """The binding's row formatting: integers as they are, floats back to the same double."""
+    from squarepack import _core
+
+    rng = np.random.default_rng(3)
+    floats = rng.standard_normal((500, 3)) * 10.0 ** rng.integers(-30, 30, (500, 3))
+    floats[0] = [0.0, -0.0, 1.0]
+    ints = rng.integers(-(2**62), 2**62, (500, 2))
+    text = _core.format_rows(ints, floats, ", ").decode("ascii")
+    rows = [line.split(", ") for line in text.splitlines()]
+    assert len(rows) == 500 and all(len(r) == 5 for r in rows)
+    np.testing.assert_array_equal(np.array([r[:2] for r in rows], dtype=np.int64), ints)
+    assert np.array([r[2:] for r in rows], dtype=np.float64).tobytes() == floats.tobytes()
+    assert _core.format_rows(np.zeros((2, 0), np.int64), np.array([[0.1], [1e-7]]), " ") in (b"0.1\n1e-7\n", b"0.1\n1e-07\n")

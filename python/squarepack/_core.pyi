@@ -217,3 +217,11 @@ def face_cells(
     core picks them from a previous result for a warm start.
 
     Raises InputError when the arrays differ in length or a centre is not finite."""
+
+def format_rows(ints: IndexArray, floats: FloatArray, sep: str) -> bytes:
+    """Each row as its (m, k) integer columns then its (m, j) float columns, separated by
+    ``sep``, one row a line, as ASCII bytes; floats as the shortest text that reads back as the
+    same double (Python's repr, up to the exponent's spelling: ``1e-7``). Either array may have
+    no columns. For the ASCII mesh writers (``squarepack._text``).
+
+    Raises InputError when both have columns and their row counts differ."""

@@ -17,7 +17,7 @@ import meshio
 import numpy as np
 
 from ._core import InputError
-from ._text import write_id_lines, write_rows
+from ._text import write_id_lines, write_rows, write_table
 
 #: The element families, by their 4-node name: what each is for.
 ELEMENT_FAMILIES: dict[str, str] = {
@@ -95,15 +95,14 @@ def write_inp(mesh: meshio.Mesh, path: Path, types: dict[str, str]) -> None:
             block_first.append(None)
     with open(path, "w", encoding="utf-8") as fh:
         fh.write("*HEADING\nsquarepack mesh\n*NODE\n")
-        row = "%d" + ", %r" * coords.shape[1] + "\n"
-        write_rows(fh, np.column_stack([np.arange(1, n + 1), coords]), row)
+        write_table(fh, np.arange(1, n + 1), coords, ", ")
         for cb, start in zip(mesh.cells, block_first, strict=True):
             data = np.asarray(cb.data, dtype=np.int64)
             if start is None or len(data) == 0:
                 continue
             fh.write(f"*ELEMENT, TYPE={types[cb.type]}\n")
             ids = np.arange(start, start + len(data)).reshape(-1, 1)
-            write_rows(fh, np.hstack([ids, data + 1]), ", ".join(["%d"] * (data.shape[1] + 1)) + "\n")
+            write_table(fh, np.hstack([ids, data + 1]), sep=", ")
         for name, per_block in cell_sets.items():
             ids = [
                 np.asarray(idx, dtype=np.int64) + start

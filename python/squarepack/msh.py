@@ -4,7 +4,8 @@ meshio's own 4.1 writer cannot put quads and triangles on one surface (it wants 
 per entity) and writes zero entity bounding boxes, and both its writers format one row per
 Python call; these write one entity per (dimension, geometrical tag), several element types per
 entity, each entity's physical tags and box, and their numbers through :mod:`._text` (ASCII) or
-straight from the arrays (binary), so 10⁶ elements take about a second (benchmarks/write_speed.py).
+straight from the arrays (binary): 10⁶ elements in about a second of ASCII
+(benchmarks/write_speed.py).
 The binary files follow Gmsh's layout (``4.1 1 8`` / ``2.2 1 8``: little-endian, 8-byte
 ``size_t``), which ``gmsh.open`` reads (tests/test_io.py).
 """
@@ -18,7 +19,7 @@ from typing import IO
 import meshio
 import numpy as np
 
-from ._text import write_rows
+from ._text import write_table
 
 #: Gmsh element type of each cell type written here (linear cells, whose node order is the same
 #: in Gmsh and meshio).
@@ -221,16 +222,16 @@ def write_msh41(mesh: meshio.Mesh, path: Path, binary: bool = False) -> None:
         for a, b in runs:
             dim, tag = model.entities[model.node_entity[a]]
             fh.write(f"{dim} {tag} 0 {b - a}\n")
-            write_rows(fh, np.arange(a + 1, b + 1), "%d\n")
-            write_rows(fh, model.points[a:b], "%r %r %r\n")
+            write_table(fh, np.arange(a + 1, b + 1))
+            write_table(fh, None, model.points[a:b])
         fh.write("$EndNodes\n")
         fh.write(f"$Elements\n{len(model.blocks)} {total} 1 {total}\n")
         first = 1
         for blk in model.blocks:
-            m, width = blk.data.shape
+            m = len(blk.data)
             fh.write(f"{blk.dim} {blk.tag} {GMSH_TYPE[blk.kind]} {m}\n")
             ids = np.arange(first, first + m, dtype=np.int64).reshape(-1, 1)
-            write_rows(fh, np.hstack([ids, blk.data + 1]), " ".join(["%d"] * (width + 1)) + "\n")
+            write_table(fh, np.hstack([ids, blk.data + 1]))
             first += m
         fh.write("$EndElements\n")
 
@@ -258,11 +259,11 @@ def write_msh22(mesh: meshio.Mesh, path: Path, binary: bool = False) -> None:
             rec["xyz"] = model.points
             put(rec.tobytes() + b"\n")
         else:
-            write_rows(out, np.column_stack([ids, model.points]), "%d %r %r %r\n")
+            write_table(out, ids, model.points)
         put(f"$EndNodes\n$Elements\n{total}\n".encode())
         first = 1
         for blk in model.blocks:
-            m, width = blk.data.shape
+            m = len(blk.data)
             rows = np.column_stack([
                 np.arange(first, first + m), np.full(m, GMSH_TYPE[blk.kind]), np.full(m, 2),
                 blk.physical, np.full(m, blk.tag), blk.data + 1,
@@ -271,6 +272,6 @@ def write_msh22(mesh: meshio.Mesh, path: Path, binary: bool = False) -> None:
                 put(np.array([GMSH_TYPE[blk.kind], m, 2], _INT).tobytes())
                 put(np.delete(rows, [1, 2], axis=1).astype(_INT).tobytes())
             else:
-                write_rows(out, rows, " ".join(["%d"] * rows.shape[1]) + "\n")
+                write_table(out, rows)
             first += m
         put(b"\n$EndElements\n" if binary else b"$EndElements\n")

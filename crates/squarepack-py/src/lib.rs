@@ -10,6 +10,7 @@ mod prepared;
 mod progress;
 mod result;
 mod run;
+mod text;
 
 use pyo3::prelude::*;
 
@@ -30,5 +31,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(prepare, m)?)?;
     m.add_function(wrap_pyfunction!(generate, m)?)?;
     m.add_function(wrap_pyfunction!(face_cells, m)?)?;
+    m.add_function(wrap_pyfunction!(text::format_rows, m)?)?;
     Ok(())
 }
