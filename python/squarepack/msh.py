@@ -89,7 +89,8 @@ def _model(mesh: meshio.Mesh) -> _Model | None:
             ent = (int(cb.dim), int(geo[a]))
             blocks.append(_Block(*ent, cb.type, data[a:b], phys[a:b]))
             tags = entity_phys.setdefault(ent, [])
-            for tag in np.unique(phys[a:b]).tolist():
+            part = phys[a:b]
+            for tag in ([int(part[0])] if part.min() == part.max() else np.unique(part).tolist()):
                 if tag not in tags:
                     tags.append(tag)
     # A group holding cells of several entities (a case of regions' "domain", whose cells carry
@@ -129,6 +130,12 @@ def _model(mesh: meshio.Mesh) -> _Model | None:
     return _Model(pts, sorted(names), blocks, entities, entity_phys, node_entity)
 
 
+def _plain(mesh: meshio.Mesh) -> meshio.Mesh:
+    """``mesh`` without cell/point sets, which meshio's writers would turn into extra arrays."""
+    return meshio.Mesh(mesh.points, mesh.cells, point_data=mesh.point_data, cell_data=mesh.cell_data,
+                       field_data=mesh.field_data)
+
+
 def _physical_names(model: _Model) -> str:
     if not model.names:
         return ""
@@ -143,9 +150,12 @@ def _entity_records(model: _Model) -> list[tuple[int, int, np.ndarray, list[int]
     surfaces = sum(1 for dim, _ in model.entities if dim == 2)
     out = []
     for k, (dim, tag) in enumerate(model.entities):
-        own = [pts[model.node_entity == k]]
-        own += [pts[b.data.ravel()] for b in model.blocks if (b.dim, b.tag) == (dim, tag)]
-        box = np.concatenate(own)
+        # Its nodes and those its cells use: a mask, cheaper than gathering 4 points a cell.
+        used = model.node_entity == k
+        for b in model.blocks:
+            if (b.dim, b.tag) == (dim, tag):
+                used[b.data.ravel()] = True
+        box = pts[used]
         lo, hi = box.min(axis=0), box.max(axis=0)
         values = lo if dim == 0 else np.concatenate([lo, hi])
         # With one surface its boundary is every curve; with several we cannot tell.
@@ -169,7 +179,7 @@ def write_msh41(mesh: meshio.Mesh, path: Path, binary: bool = False) -> None:
     model = _model(mesh)
     if model is None:
         # Nothing to group by: meshio's writer handles the single-block meshes this leaves.
-        meshio.write(path, mesh, file_format="gmsh", binary=binary)
+        meshio.write(path, _plain(mesh), file_format="gmsh", binary=binary)
         return
     runs = _node_runs(model)
     n = len(model.points)
@@ -242,7 +252,7 @@ def write_msh22(mesh: meshio.Mesh, path: Path, binary: bool = False) -> None:
     of a case of regions carries its region's, and "domain" is only a name."""
     model = _model(mesh)
     if model is None:
-        meshio.write(path, mesh, file_format="gmsh22", binary=binary)
+        meshio.write(path, _plain(mesh), file_format="gmsh22", binary=binary)
         return
     n = len(model.points)
     total = sum(len(b.data) for b in model.blocks)

@@ -25,8 +25,9 @@ _VTK_NAME = {np.dtype(t): name for t, name in (
 #: Uncompressed bytes per zlib block: VTK compresses in blocks so a reader can seek; large blocks
 #: keep the per-block Python work negligible for 10⁶ elements.
 BLOCK_BYTES = 1 << 20
-#: zlib level 1: about 3 times faster than the default 6 on mesh arrays for files a few percent
-#: larger (measured on the 10⁶-quad unit square, benchmarks/write_speed.py).
+#: zlib level 1: 3.7 times faster than the default 6 for a file 3% larger (measured on the
+#: points, connectivity and offsets of a 1000 × 1000 quad grid: 1.0 s against 3.8 s of CPU,
+#: 14.5 MB against 14.1 MB out of 44 MB).
 ZLIB_LEVEL = 1
 
 
