@@ -115,11 +115,8 @@ def load_case(
     path: Union[str, os.PathLike],
     size: Union[float, str, dict, None] = None,
     direction: Union[float, str, Sequence[str], dict, None] = None,
-<<<<<<< HEAD
     regions: Optional[str] = None,
-=======
     corners: Union[float, str, None] = None,
->>>>>>> corners
 ) -> Case:
     """Read a case file (`squarepack-case/1` or `/2`, or a DXF drawing); errors name the file and the key.
 
@@ -149,20 +146,15 @@ def load_case(
         overrides["size"] = size_override(size)
     if direction is not None:
         overrides["direction"] = direction_override(direction)
-<<<<<<< HEAD
     if regions not in (None, "layers"):
         raise InputError(f"regions: must be 'layers' (one region per area, named by its layer) or None, got {regions!r}")
-    if path.lower().endswith(".dxf"):
-        return _drawing_case(path, overrides, regions)
-    if regions is not None:
-        raise InputError(f"{path}: regions='layers' is for a DXF drawing; a case file says what its regions are")
-=======
     rule = None if corners is None else corners_override(corners)
     if path.lower().endswith(".dxf"):
         if rule is not None:
             overrides["corners"] = rule
-        return _drawing_case(path, overrides)
->>>>>>> corners
+        return _drawing_case(path, overrides, regions)
+    if regions is not None:
+        raise InputError(f"{path}: regions='layers' is for a DXF drawing; a case file says what its regions are")
     try:
         with open(path, encoding="utf-8") as f:
             text = f.read()

@@ -68,11 +68,8 @@ def mesh_command(args: argparse.Namespace) -> int:
         except InputError as e:
             msg = str(e).removeprefix(f"{args.warm_from}: ")
             raise OptionError(f"--from {args.warm_from}: {msg}") from None
-<<<<<<< HEAD
-    case = load_case(args.case, size=args.size, direction=args.direction, regions=args.regions)
-=======
-    case = load_case(args.case, size=args.size, direction=args.direction, corners=args.corners)
->>>>>>> corners
+    case = load_case(args.case, size=args.size, direction=args.direction, regions=args.regions,
+                     corners=args.corners)
     bar = ProgressBar(not args.quiet)
     try:
         result = _named_by_option(args, mesh)(
@@ -125,11 +122,8 @@ def fields_command(args: argparse.Namespace) -> int:
     check_files([("case file", args.case)], pictures_named)
     for option, path in pictures_named:
         check_picture(option, path)
-<<<<<<< HEAD
-    case = load_case(args.case, size=args.size, direction=args.direction, regions=args.regions)
-=======
-    case = load_case(args.case, size=args.size, direction=args.direction, corners=args.corners)
->>>>>>> corners
+    case = load_case(args.case, size=args.size, direction=args.direction, regions=args.regions,
+                     corners=args.corners)
     prep = _named_by_option(args, prepare)(case, max_elements=args.max_elements)
     lo, hi = prep.size_range
     print(f"{case.name}: area {prep.area:.6g}, size d in [{lo:.4g}, {hi:.4g}]")
@@ -148,11 +142,8 @@ def check_command(args: argparse.Namespace) -> int:
     check_files([("case file", args.case), ("mesh file", args.mesh_file)],
                 outputs(args, (("--report", "report"),)))
     check_mesh_reader("mesh file", args.mesh_file)
-<<<<<<< HEAD
-    case = load_case(args.case, size=args.size, direction=args.direction, regions=args.regions)
-=======
-    case = load_case(args.case, size=args.size, direction=args.direction, corners=args.corners)
->>>>>>> corners
+    case = load_case(args.case, size=args.size, direction=args.direction, regions=args.regions,
+                     corners=args.corners)
     prep = _named_by_option(args, prepare)(case)
     points, quads, triangles = _read_mesh_file(args.mesh_file)
     report = json.loads(
