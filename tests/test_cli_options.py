@@ -71,7 +71,11 @@ BAD: dict[tuple[str, str], list] = {
     ("mesh", "--msh-version"): ["3.0", "2.2"],
     ("mesh", "--msh-binary"): [["-o", "out.vtu"]],
     ("mesh", "--element"): ["CPS3", "cps8", "CAX8", "", "CPE4", ["CPE4", "-o", "out.vtu"],
-                            ["CPE4", "-o", "out.inp", "--element", "CAX4"]],
+                            ["CPE4", "-o", "out.inp", "--element", "CAX4"],
+                            ["CPS4", "--order", "2", "--serendipity", "-o", "out.inp"]],
+    # An .inp of quad9 (Abaqus has no 9-node plane element): the message says --order 2 --serendipity.
+    ("mesh", "--order"): ["3", "0", "two", "", ["2", "-o", "out.inp"], ["2", "--order", "2"]],
+    ("mesh", "--serendipity"): [["-o", "out.msh"]],
     ("mesh", "--seed"): ["-5", "1.5", "abc", str(2**64), ["1", "--seed", "2"]],
     ("mesh", "--merge"): ["best"],
     ("mesh", "--max-iterations"): ["0", "-1", "ten"],

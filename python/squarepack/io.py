@@ -30,7 +30,7 @@ import numpy as np
 from meshio import extension_to_filetypes
 
 from ._core import InputError
-from .inp import DEFAULT_ELEMENT, check_element, element_types, write_inp
+from .inp import DEFAULT_ELEMENT, QUAD9_REFUSED, check_element, default_element, element_types, write_inp
 from .msh import write_msh41, write_msh22
 from .vtu import write_vtu
 
@@ -50,13 +50,51 @@ _INP_FORMATS = {"inp", "abaqus"}
 _CORNERS = {"quad": 4, "quad8": 4, "quad9": 4, "triangle": 3, "triangle6": 3, "triangle7": 3}
 
 
-def _as_index_array(a: object, width: int, name: str) -> np.ndarray:
+def _as_index_array(a: object, width: int | tuple[int, ...], name: str) -> np.ndarray:
+    widths = (width,) if isinstance(width, int) else width
     arr = np.asarray(a, dtype=np.int64)
     if arr.size == 0:
-        return np.zeros((0, width), dtype=np.int64)
-    if arr.ndim != 2 or arr.shape[1] != width:
-        raise ValueError(f"{name} must have shape (m, {width}), got {arr.shape}")
+        return np.zeros((0, arr.shape[1] if arr.ndim == 2 and arr.shape[1] in widths else widths[0]), dtype=np.int64)
+    if arr.ndim != 2 or arr.shape[1] not in widths:
+        want = " or ".join(f"(m, {w})" for w in widths)
+        raise ValueError(f"{name} must have shape {want}, got {arr.shape}")
     return arr
+
+
+#: meshio cell type of each element width: first order, and second order (quad9 Lagrange,
+#: quad8 serendipity, triangle6, and the boundary lines as line3: ends, then the mid node).
+QUAD_TYPES = {4: "quad", 8: "quad8", 9: "quad9"}
+TRIANGLE_TYPES = {3: "triangle", 6: "triangle6"}
+LINE_TYPES = {2: "line", 3: "line3"}
+#: The second-order cell types: a mesh holding one is written as a second-order mesh.
+SECOND_ORDER_TYPES = frozenset({"quad8", "quad9", "triangle6", "line3"})
+
+
+def mid_edge_nodes(edges: np.ndarray, quads: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """The mid-edge node of each edge (a, b) of ``edges`` (e, 2) in a second-order mesh whose
+    ``quads`` (m, 8 or 9) and ``triangles`` (k, 6) list the node of side k (corner k to k + 1)
+    in column 4 + k (triangles 3 + k), as Gmsh and meshio do; (e, 3) rows (a, b, mid), the
+    node order of a Gmsh/meshio line3. An edge of no element is a ValueError."""
+    e = _as_index_array(edges, 2, "edges")
+    q = _as_index_array(quads, (8, 9), "quads")
+    t = _as_index_array(triangles, 6, "triangles")
+    n = int(max(q.max(initial=-1), t.max(initial=-1), e.max(initial=-1))) + 1
+    keys, mids = [], []
+    for cells, corners in ((q, 4), (t, 3)):
+        for k in range(corners):
+            a, b = cells[:, k], cells[:, (k + 1) % corners]
+            keys.append(np.minimum(a, b) * n + np.maximum(a, b))
+            mids.append(cells[:, corners + k])
+    key = np.concatenate(keys)
+    order = np.argsort(key, kind="stable")
+    key, mid = key[order], np.concatenate(mids)[order]
+    wanted = np.minimum(e[:, 0], e[:, 1]) * n + np.maximum(e[:, 0], e[:, 1])
+    at = np.minimum(np.searchsorted(key, wanted), max(len(key) - 1, 0))
+    found = key[at] == wanted if len(key) else np.zeros(len(wanted), dtype=bool)
+    if not found.all():
+        a, b = e[np.flatnonzero(~found)[0]]
+        raise ValueError(f"edge ({a}, {b}) is a side of no element")
+    return np.column_stack([e, mid[at] if len(key) else np.zeros(0, np.int64)])
 
 
 def to_meshio(
@@ -75,7 +113,10 @@ def to_meshio(
     """A meshio mesh with the boundary loops as named groups.
 
     Cells: one "quad" block, one "triangle" block if there are triangles, and one "line"
-    block per boundary loop (so each loop is one Gmsh curve entity). Groups are carried three
+    block per boundary loop (so each loop is one Gmsh curve entity). A second-order mesh
+    passes ``quads`` (m, 9) or (m, 8), ``triangles`` (k, 6) and ``boundary_edges`` (e, 3)
+    (:func:`mid_edge_nodes`), which become "quad9" / "quad8", "triangle6" and "line3" blocks
+    (Gmsh/meshio node order), and a node set then holds the mid-edge nodes of its edges too. Groups are carried three
     ways, for the writers that read each: ``gmsh:physical`` / ``gmsh:geometrical`` cell data
     with ``field_data`` ``{name: [tag, dim]}`` (loop i has tag i + 1 and dimension 1, "domain"
     tag len(loop_names) + 1 and dimension 2; tags are distinct across dimensions so formats
@@ -98,9 +139,9 @@ def to_meshio(
     if pts.ndim != 2 or pts.shape[1] not in (2, 3):
         raise ValueError(f"points must have shape (n, 2), got {pts.shape}")
     n = len(pts)
-    q = _as_index_array(quads, 4, "quads")
-    t = _as_index_array(triangles, 3, "triangles")
-    e = _as_index_array(boundary_edges, 2, "boundary_edges")
+    q = _as_index_array(quads, tuple(QUAD_TYPES), "quads")
+    t = _as_index_array(triangles, tuple(TRIANGLE_TYPES), "triangles")
+    e = _as_index_array(boundary_edges, tuple(LINE_TYPES), "boundary_edges")
     loop_of_edge = np.asarray(boundary_edge_loop, dtype=np.int64).reshape(-1)
     loops = np.asarray(node_loop, dtype=np.int64).reshape(-1)
     names = list(loop_names)
@@ -146,8 +187,8 @@ def to_meshio(
     block_group: list[str] = []
     block_region: list[np.ndarray | None] = []
     first = 0
-    for kind, arr in (("quad", q), ("triangle", t)):
-        if len(arr) or (kind == "quad" and len(t) == 0):
+    for kind, arr in ((QUAD_TYPES[q.shape[1]], q), (TRIANGLE_TYPES[t.shape[1]], t)):
+        if len(arr) or (kind.startswith("quad") and len(t) == 0):
             cells.append((kind, arr))
             if region is None:
                 physical.append(np.full(len(arr), domain_tag, dtype=np.int64))
@@ -164,7 +205,7 @@ def to_meshio(
     for i, name in enumerate(names):
         edges = e[loop_of_edge == i]
         if len(edges):
-            cells.append(("line", edges))
+            cells.append((LINE_TYPES[e.shape[1]], edges))
             physical.append(np.full(len(edges), i + 1, dtype=np.int64))
             geometrical.append(np.full(len(edges), i + 1, dtype=np.int64))
             block_group.append(name)
@@ -188,7 +229,7 @@ def to_meshio(
         point_sets = {name: np.flatnonzero(loops == i) for i, name in enumerate(names)}
     line_block = {}
     for k, (kind, _) in enumerate(cells):
-        if kind == "line":
+        if kind in LINE_TYPES.values():
             line_block[block_group[k]] = k
     for name, members in (loop_groups or {}).items():
         if name in cell_sets or name in point_sets or not name:
@@ -245,6 +286,21 @@ MESH_WRITERS_REFUSED: dict[str, str] = {
     "hmf": "meshio's HMF writer writes cell data that do not match the cells",
 }
 
+#: The formats of :data:`MESH_WRITERS` that cannot hold a second-order mesh (quad8/quad9,
+#: triangle6 and line3 cells), and why. Checked with meshio 5.3.5 by writing quad9 and
+#: quad8 + triangle6 meshes with line3 boundaries and reading them back (tests/test_io_order2.py):
+#: .vtk, .mdpa (and ours: .msh, .vtu, .inp at quad8) give them back whole.
+ORDER2_REFUSED: dict[str, str] = {
+    "medit": "meshio writes second-order cells to Medit files it cannot read back",
+    "nastran": "meshio's Nastran writer has no line3 (boundary) element",
+    "netgen": "meshio's Netgen writer has no line3 or quad9 element",
+    "permas": "meshio reads a PERMAS quad9 back with its nodes in another order",
+    "ply": "PLY holds polygons: the mid-edge nodes would be corners",
+    "avsucd": "meshio's AVS-UCD writer has no quad8 or quad9 element",
+    "svg": "an SVG picture draws polygons: the mid-edge nodes would be corners",
+    "exodus": "not checked here for second-order cells (netCDF4 was not installed); use .msh or .vtu",
+}
+
 #: ``fmt`` names of the two formats written here, besides meshio's own names.
 _FMT_ALIASES = {
     **{name: "msh41" for name in _MSH_FORMATS},
@@ -291,11 +347,13 @@ def _format_for(path: Path, fmt: str | None) -> str | None:
     return None
 
 
-def check_writable(path: str | os.PathLike[str], fmt: str | None = None) -> str:
+def check_writable(path: str | os.PathLike[str], fmt: str | None = None, quad_type: str = "quad") -> str:
     """The writer :func:`write_mesh` uses for ``path`` (or ``fmt``), or an :class:`InputError`
     naming ``path`` and why a squarepack mesh cannot be written there: an unknown extension
-    or format, a format that cannot hold the mesh (:data:`MESH_WRITERS_REFUSED`), or one whose
-    module is not installed (:data:`MESH_WRITERS`)."""
+    or format, a format that cannot hold the mesh (:data:`MESH_WRITERS_REFUSED`), one whose
+    module is not installed (:data:`MESH_WRITERS`), or, for a second-order mesh (``quad_type``
+    "quad8" or "quad9"), one that cannot hold its elements (:data:`ORDER2_REFUSED`; Abaqus
+    .inp has no 9-node plane element)."""
     where = os.fspath(path)
     writer = _format_for(Path(path), fmt)
     use = f"use one of {' '.join(writable_extensions())}"
@@ -309,6 +367,10 @@ def check_writable(path: str | os.PathLike[str], fmt: str | None = None) -> str:
         raise InputError(f"{where}: cannot write {writer} files: {MESH_WRITERS_REFUSED[writer]}; {use}")
     if writer not in MESH_WRITERS:
         raise InputError(f"{where}: squarepack does not write {writer} files; {use}")
+    if quad_type != "quad" and writer in ORDER2_REFUSED:
+        raise InputError(f"{where}: cannot write a second-order mesh as {writer}: {ORDER2_REFUSED[writer]}")
+    if quad_type == "quad9" and writer == "inp":
+        raise InputError(f"{where}: {QUAD9_REFUSED}")
     need = MESH_WRITERS[writer]
     if not _installed(writer):
         raise InputError(
@@ -351,14 +413,17 @@ def write_mesh(
     by :func:`check_writable` before a file is opened, as is an ``element`` that is no family
     (:func:`squarepack.inp.check_element`) or ``binary`` for a format without a binary kind.
     """
-    writer = check_writable(path, fmt)
+    order2 = {cb.type for cb in mesh.cells} & SECOND_ORDER_TYPES
+    quad_type = next((cb.type for cb in mesh.cells if cb.type in QUAD_TYPES.values()), "quad8" if order2 else "quad")
+    writer = check_writable(path, fmt, quad_type=quad_type)
     where = os.fspath(path)
     if element is not None:
         if writer != "inp":
             raise InputError(f"{where}: element={element!r} applies to Abaqus .inp files, not {writer}")
-        types = element_types(check_element(element, where + ": element"))
+        check_element(element, where + ": element", bool(order2))
+        types = element_types(element, bool(order2))
     else:
-        types = abaqus_element_types or element_types(DEFAULT_ELEMENT)
+        types = abaqus_element_types or element_types(default_element(bool(order2)), bool(order2))
     if binary and writer not in ("msh41", "gmsh22"):
         raise InputError(f"{where}: binary=True applies to Gmsh .msh files, not {writer}")
     p = Path(path)

@@ -21,9 +21,13 @@ import numpy as np
 
 from ._text import write_table
 
-#: Gmsh element type of each cell type written here (linear cells, whose node order is the same
-#: in Gmsh and meshio).
-GMSH_TYPE = {"vertex": 15, "line": 1, "triangle": 2, "quad": 3}
+#: Gmsh element type of each cell type written here; meshio lists the nodes of every one of
+#: them in Gmsh's order (second order: corners, then the mid-edge nodes of sides 0-1, 1-2, ...,
+#: then a quad9's centre; a line3's two ends, then its middle), so rows are written as they are.
+GMSH_TYPE = {
+    "vertex": 15, "line": 1, "triangle": 2, "quad": 3,
+    "line3": 8, "triangle6": 9, "quad9": 10, "quad8": 16,
+}
 
 _SIZE_T = np.dtype("<u8")
 _INT = np.dtype("<i4")

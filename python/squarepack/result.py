@@ -343,19 +343,26 @@ class Result:
 
     def to_meshio(self) -> Any:
         """A meshio.Mesh with the boundary loops as named physical groups / node sets; for a
-        case of regions, a group per region and one per named curve (interfaces included)."""
-        from .io import to_meshio
+        case of regions, a group per region and one per named curve (interfaces included).
+        At order 2 it is the second-order mesh (:attr:`high_order`): quad9 or quad8 and
+        triangle6 cells, each boundary or curve edge a line3 through its mid-edge node, and
+        each node set holding the mid-edge nodes of its edges."""
+        from .io import mid_edge_nodes, to_meshio
 
+        h = self.high_order
+        points, quads, triangles = (self.points, self.quads, self.triangles) if h is None else (h.points, h.quads, h.triangles)
+        node_loop = self.node_loop if h is None else h.node_loop
+        edges, edge_group = self.curve_edges() if self.region_names else self.boundary_edges()
+        if h is not None:
+            edges = mid_edge_nodes(edges, h.quads, h.triangles)
         if self.region_names:
-            edges, edge_curve = self.curve_edges()
             return to_meshio(
-                self.points, self.quads, self.triangles, edges, edge_curve, self.curve_names,
-                self.node_loop, element_region=self.element_region, region_names=self.region_names,
+                points, quads, triangles, edges, edge_group, self.curve_names,
+                node_loop, element_region=self.element_region, region_names=self.region_names,
                 point_groups=self.embedded_points,
                 loop_groups=self.loop_curves,
             )
-        edges, edge_loop = self.boundary_edges()
-        return to_meshio(self.points, self.quads, self.triangles, edges, edge_loop, self.loop_names, self.node_loop)
+        return to_meshio(points, quads, triangles, edges, edge_group, self.loop_names, node_loop)
 
     def write(
         self, path: str, fmt: Optional[str] = None, *, element: Optional[str] = None, binary: bool = False
@@ -364,7 +371,10 @@ class Result:
 
         ``binary=True`` writes a Gmsh .msh (4.1, or 2.2 with ``fmt="msh22"``) in binary;
         ``element`` is the Abaqus element family of an .inp: ``"CPS4"`` (plane stress, the
-        default), ``"CPE4"`` (plane strain) or ``"CAX4"`` (axisymmetric, x the radius).
+        default), ``"CPE4"`` (plane strain) or ``"CAX4"`` (axisymmetric, x the radius); for
+        an order-2 serendipity mesh ``"CPS8"`` (the default), ``"CPE8"`` or ``"CAX8"``
+        (triangles CPS6/CPE6/CAX6). An order-2 mesh is written second order in every format;
+        a quad9 mesh cannot be an .inp (Abaqus has no 9-node plane element).
         A format that would lose part of the mesh (.stl keeps only triangles, say), or whose
         module is not installed, or an option the format does not take, raises an InputError
         saying why, and nothing is written (:func:`squarepack.io.write_mesh`).

@@ -17,8 +17,14 @@ from xml.sax.saxutils import quoteattr
 import meshio
 import numpy as np
 
-#: VTK cell type of each meshio cell type written.
-VTK_TYPE = {"vertex": 1, "line": 3, "triangle": 5, "quad": 9, "quad8": 23, "quad9": 28, "triangle6": 22}
+#: VTK cell type of each meshio cell type written. The second-order ones (VTK_QUADRATIC_EDGE 21,
+#: VTK_QUADRATIC_TRIANGLE 22, VTK_QUADRATIC_QUAD 23, VTK_BIQUADRATIC_QUAD 28) take their nodes in
+#: meshio's (Gmsh's) order: corners, the mid-edge nodes of sides 0-1, 1-2, ..., a quad9's centre
+#: last; a line's ends, then its middle.
+VTK_TYPE = {
+    "vertex": 1, "line": 3, "triangle": 5, "quad": 9,
+    "line3": 21, "triangle6": 22, "quad8": 23, "quad9": 28,
+}
 _VTK_NAME = {np.dtype(t): name for t, name in (
     ("<f8", "Float64"), ("<i4", "Int32"), ("<i8", "Int64"), ("u1", "UInt8"),
 )}

@@ -45,11 +45,13 @@ def check_mesh_args(args: argparse.Namespace) -> dict[str, Optional[str]]:
         raise OptionError("--msh-version applies to .msh outputs, and no -o names one")
     if args.msh_binary and not any(o.lower().endswith(".msh") for o in args.output):
         raise OptionError("--msh-binary applies to .msh outputs, and no -o names one")
+    if args.serendipity and args.order != 2:
+        raise OptionError("--serendipity applies to --order 2 (8-node quads), which is not given")
     if args.element is not None:
         from ..inp import check_element
 
         try:
-            args.element = check_element(args.element, "--element")
+            args.element = check_element(args.element, "--element", args.order == 2)
         except InputError as e:
             raise OptionError(str(e)) from None
         if not any(o.lower().endswith(".inp") for o in args.output):
@@ -60,7 +62,8 @@ def check_mesh_args(args: argparse.Namespace) -> dict[str, Optional[str]]:
     inputs = [("case file", args.case)] + ([("--from", args.warm_from)] if args.warm_from else [])
     named = outputs(args, MESH_OUTPUTS)
     check_files(inputs, named)
-    formats = {out: _mesh_writer("-o", out, args.msh_version or "4.1") for out in args.output}
+    quad_type = "quad" if args.order == 1 else "quad8" if args.serendipity else "quad9"
+    formats = {out: _mesh_writer("-o", out, args.msh_version or "4.1", quad_type) for out in args.output}
     for option, path in named:
         if option in _PICTURE_OPTIONS:
             check_picture(option, path)
@@ -69,13 +72,14 @@ def check_mesh_args(args: argparse.Namespace) -> dict[str, Optional[str]]:
     return formats
 
 
-def _mesh_writer(option: str, path: str, msh_version: str) -> Optional[str]:
-    """The `fmt` to pass to Result.write for `path`, or OptionError if it cannot be written."""
+def _mesh_writer(option: str, path: str, msh_version: str, quad_type: str) -> Optional[str]:
+    """The `fmt` to pass to Result.write for `path`, or OptionError if it cannot be written
+    (for a mesh of `quad_type` elements: "quad", "quad8" or "quad9")."""
     from ..io import check_writable
 
     fmt = "gmsh22" if msh_version == "2.2" and path.lower().endswith(".msh") else None
     try:
-        check_writable(path, fmt)
+        check_writable(path, fmt, quad_type)
     except InputError as e:
         raise OptionError(f"{option} {e}") from None
     return fmt

@@ -84,6 +84,8 @@ def mesh_command(args: argparse.Namespace) -> int:
             warm_start=warm,
             warm_sides=sides,
             warm_angles=angles,
+            order=args.order,
+            serendipity=args.serendipity,
         )
     except BaseException:
         bar.abandon()

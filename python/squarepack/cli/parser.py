@@ -123,12 +123,18 @@ def build_parser() -> argparse.ArgumentParser:
     _field_overrides(m)
     _drawing_option(m)
     m.add_argument("--mesh", choices=["all-quad", "quad-dominant"], **once, help="override the case's mesh kind")
+    m.add_argument("--order", type=int, choices=[1, 2], default=1, **once,
+                   help="element order: 1 (default), or 2 for quad9 (quad8 with --serendipity) and "
+                        "triangle6, mid-edge nodes on the exact curves; every -o file is then second order")
+    m.add_argument("--serendipity", action="store_true",
+                   help="with --order 2: 8-node quads (quad8, no centre node), which .inp needs (CPS8)")
     m.add_argument("--msh-version", choices=["4.1", "2.2"], **once,
                    help="Gmsh file version of the .msh outputs (default 4.1)")
     m.add_argument("--msh-binary", action="store_true", help="write the .msh outputs in binary (default ASCII)")
     m.add_argument("--element", metavar="TYPE", **once,
                    help="Abaqus element family of the .inp outputs: CPS4 (plane stress, default), "
-                        "CPE4 (plane strain), CAX4 (axisymmetric, x the radius); triangles get CPS3/CPE3/CAX3")
+                        "CPE4 (plane strain), CAX4 (axisymmetric, x the radius); triangles get CPS3/CPE3/CAX3; "
+                        "with --order 2 --serendipity CPS8 (default), CPE8, CAX8 (triangles CPS6/CPE6/CAX6)")
     m.add_argument("--seed", type=_integer(0), default=0, **once, help="seed of the initial jitter (default 0)")
     m.add_argument("--merge", choices=["auto", "greedy", "matching"], default="auto", **once,
                    help="triangle-pair selection: the paper's greedy queue, or greedy plus augmenting "
