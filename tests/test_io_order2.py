@@ -133,7 +133,7 @@ def test_inp_refuses_quad9_and_says_serendipity(tmp_path: Path, quad9: squarepac
     with pytest.raises(squarepack.InputError, match="no 9-node plane element.*serendipity"):
         quad9.write(str(tmp_path / "x.inp"))
     assert not (tmp_path / "x.inp").exists()
-    with pytest.raises(squarepack.InputError, match="8-node elements need a second-order serendipity mesh"):
+    with pytest.raises(squarepack.InputError, match="8-node elements need a second-order mesh, serendipity"):
         squarepack.mesh(ANNULUS).write(str(tmp_path / "x.inp"), element="CPS8")
 
 
@@ -194,3 +194,18 @@ def test_cli_order_2_writes_second_order_files(tmp_path: Path) -> None:
     # `check` scores a second-order file by its corners.
     run = run_cli("check", str(case_file("plate_hole")), str(out_msh), "--size", "0.1", cwd=tmp_path)
     assert run.returncode == 0, run.stdout + run.stderr
+
+
+def test_regions_at_order_2_keep_their_groups(tmp_path: Path) -> None:
+    r = squarepack.mesh(squarepack.load_case(case_file("plate_inclusion")), order=2)
+    m = r.to_meshio()
+    # The interface's node set: its corners and mid-edge nodes, all on the inclusion's circle.
+    interface = m.point_sets["interface"]
+    assert np.count_nonzero(interface >= len(r.points)) == np.count_nonzero(interface < len(r.points))
+    np.testing.assert_allclose(np.hypot(m.points[interface, 0] - 1, m.points[interface, 1] - 0.5), 0.25, rtol=1e-12)
+    path = tmp_path / "inclusion.msh"
+    r.write(str(path))
+    back = meshio.read(path)
+    assert _blocks(back) == _blocks(m)
+    for name in ("matrix", "inclusion", "interface", "domain"):
+        assert sum(len(i) for i in back.cell_sets[name]) == sum(len(i) for i in m.cell_sets[name]), name

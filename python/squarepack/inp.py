@@ -86,7 +86,7 @@ def check_element(element: str, where: str = "element", second_order: bool = Fal
         )
     if name in ELEMENT_FAMILIES_ORDER2:
         raise InputError(
-            f"{where} {element}: 8-node elements need a second-order serendipity mesh "
+            f"{where} {element}: 8-node elements need a second-order mesh, serendipity "
             f"(order=2, serendipity=True; --order 2 --serendipity); use {name[:3]}4 for this one"
         )
     families = ELEMENT_FAMILIES_ORDER2 if second_order else ELEMENT_FAMILIES

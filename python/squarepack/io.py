@@ -407,7 +407,8 @@ def write_mesh(
     ASCII, or binary with ``binary=True``. ``.inp`` is Abaqus / CalculiX with the element family
     ``element`` (``"CPS4"`` plane stress, the default; ``"CPE4"`` plane strain; ``"CAX4"``
     axisymmetric, x the radius; triangles get the family's 3-node type), or the Abaqus type of
-    each cell type in ``abaqus_element_types``. ``.vtu`` is binary and compressed, with a cell
+    each cell type in ``abaqus_element_types``; a second-order mesh (quad8 + triangle6) takes
+    ``"CPS8"`` (the default), ``"CPE8"`` or ``"CAX8"``, and a quad9 mesh no .inp at all. ``.vtu`` is binary and compressed, with a cell
     array per group (1 on its cells) and a point array per node set, named after the group.
     The other formats of :func:`writable_formats` are written by meshio; any other is refused
     by :func:`check_writable` before a file is opened, as is an ``element`` that is no family
