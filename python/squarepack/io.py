@@ -116,8 +116,8 @@ def to_meshio(
     block per boundary loop (so each loop is one Gmsh curve entity). A second-order mesh
     passes ``quads`` (m, 9) or (m, 8), ``triangles`` (k, 6) and ``boundary_edges`` (e, 3)
     (:func:`mid_edge_nodes`), which become "quad9" / "quad8", "triangle6" and "line3" blocks
-    (Gmsh/meshio node order), and a node set then holds the mid-edge nodes of its edges too. Groups are carried three
-    ways, for the writers that read each: ``gmsh:physical`` / ``gmsh:geometrical`` cell data
+    (Gmsh/meshio node order), and a node set then holds the mid-edge nodes of its edges too.
+    Groups are carried three ways, for the writers that read each: ``gmsh:physical`` / ``gmsh:geometrical`` cell data
     with ``field_data`` ``{name: [tag, dim]}`` (loop i has tag i + 1 and dimension 1, "domain"
     tag len(loop_names) + 1 and dimension 2; tags are distinct across dimensions so formats
     without dimensions stay unambiguous), ``cell_sets`` ``{name: [indices per block]}``, and
