@@ -14,10 +14,7 @@ from conftest import case_params
 FLOOR = 0.5
 #: Domain corners sharper than this (radians) only ask 0.9·sin(angle) of their elements.
 SHARP = math.radians(60)
-#: Cases still below the floor, with the figure they must keep: a triangle of the merged mesh
-#: with all three nodes on an interface arc splits into a quad with a nearly flat corner at its
-#: fixed middle node (README, Limitations). Measured 0.087 and 0.146.
-KNOWN_BELOW = {"rotor_stator": 0.08, "plate_inclusion": 0.14}
+
 
 
 def corner_sines(points: np.ndarray, quads: np.ndarray) -> np.ndarray:
@@ -50,7 +47,7 @@ def test_every_element_is_above_the_floor(path) -> None:
     assert result.report["valid"], result.report["problems"]
     points, quads = np.asarray(result.points), np.asarray(result.quads)
     assert len(quads) and not len(result.triangles)
-    allowed = np.full(len(quads), KNOWN_BELOW.get(path.stem, FLOOR))
+    allowed = np.full(len(quads), FLOOR)
     for node, angle in boundary_angles(points, quads).items():
         if angle < SHARP:
             touching = (quads == node).any(axis=1)

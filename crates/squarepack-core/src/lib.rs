@@ -98,7 +98,10 @@ pub use geometry::{
     parse_svg_loop, BoundaryPoint, Curve, CurveOnLoop, CurveShape, Domain, EmbeddedPoint, Face,
     Frame, Loop, NamedCurve, Regions, CORNER_ANGLE,
 };
-pub use merge::{is_mergeable_quad, merge_triangles, QuadDominant, MAX_QUAD_CORNER_ANGLE_DEG};
+pub use merge::{
+    is_mergeable_quad, merge_triangles, QuadDominant, MAX_BOUNDARY_CORNER_ANGLE_DEG,
+    MAX_QUAD_CORNER_ANGLE_DEG,
+};
 pub use packing::{
     arm_deviation_deg, face_cells, lattice_stats, pack, LatticeStats, Packing, PackingStats,
     WarmStart,

@@ -28,6 +28,16 @@ pub const CONVEX_SINE_TOLERANCE: f64 = 1e-9;
 /// split (step 7) makes near-degenerate sub-quads.
 pub const MAX_QUAD_CORNER_ANGLE_DEG: f64 = 170.0;
 
+/// Largest corner (degrees) a merged quad may have between two boundary sides. The split
+/// (step 7) keeps that corner in one sub-quad, between the node and its two boundary
+/// midpoints, all three fixed: no smoothing changes it. On a circular arc the midpoints sit on
+/// the arc, where the chords to them turn by half the arc's turn, so the sub-quad's corner is
+/// 90° + half the quad's; 120° here keeps it at 150°, a scaled Jacobian of sin 150° = 0.5, the
+/// floor of the all-quad meshes (issue 15). Beyond it the node keeps its two triangles, whose
+/// sub-quads there have a side inside, which smoothing moves. Measured: rotor_stator and
+/// plate_inclusion had quads of 163–170° at interface nodes, split into corners of 0.09/0.15.
+pub const MAX_BOUNDARY_CORNER_ANGLE_DEG: f64 = 120.0;
+
 /// λ of eq. (5) for a side with unit direction `u` against the cross arm at angle `theta`:
 /// |u·v| or |u·v⊥|, whichever is larger — so λ ∈ [1/√2, 1], 1 when the side follows an arm.
 pub fn side_alignment(u: [f64; 2], theta: f64) -> f64 {
@@ -120,12 +130,24 @@ fn pair_scores(
             if g == NONE || g < h {
                 return f64::NEG_INFINITY;
             }
-            if !is_mergeable_quad(quad_of(tri, h).map(|v| points[v as usize])) {
+            let q = quad_of(tri, h).map(|v| points[v as usize]);
+            if !is_mergeable_quad(q) {
                 return f64::NEG_INFINITY;
             }
-            // The quad's sides are the two triangles' other edges (see quad_of). Fixed
-            // summation order: the score, hence the merge, must not depend on threads.
+            // The quad's sides are the two triangles' other edges (see quad_of), side i
+            // starting at corner i. Fixed summation order: the score, hence the merge, must
+            // not depend on threads.
             let sides = [next(g), next(next(g)), next(h), next(next(h))];
+            let cos_max = MAX_BOUNDARY_CORNER_ANGLE_DEG.to_radians().cos();
+            let wide_fixed_corner = (0..4).any(|i| {
+                let on_boundary = |e: u32| tri.halfedges[e as usize] == NONE;
+                on_boundary(sides[i])
+                    && on_boundary(sides[(i + 3) % 4])
+                    && corner_cosine(q[(i + 3) % 4], q[i], q[(i + 1) % 4]) < cos_max
+            });
+            if wide_fixed_corner {
+                return f64::NEG_INFINITY;
+            }
             let s = sides
                 .iter()
                 .fold(0.0, |acc, &e| acc + lambda[canonical(tri, e) as usize]);
@@ -137,6 +159,13 @@ fn pair_scores(
             }
         })
         .collect()
+}
+
+/// The cosine of the corner a–b–c at b.
+fn corner_cosine(a: Point, b: Point, c: Point) -> f64 {
+    let (u, w) = ([a[0] - b[0], a[1] - b[1]], [c[0] - b[0], c[1] - b[1]]);
+    let norms = ((u[0] * u[0] + u[1] * u[1]) * (w[0] * w[0] + w[1] * w[1])).sqrt();
+    (u[0] * w[0] + u[1] * w[1]) / norms
 }
 
 /// Merge triangle pairs into quads. `cross_angle(p)` is the direction cross at p, as an angle
