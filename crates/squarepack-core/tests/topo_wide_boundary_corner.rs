@@ -4,11 +4,15 @@
 //! all fixed: a sub-quad of scaled Jacobian 0.09–0.15 that smoothing cannot move.
 
 use squarepack_core::{is_mergeable_quad, merge_triangles, triangulate};
-use squarepack_core::{MergeMode, Point, MAX_BOUNDARY_CORNER_ANGLE_DEG};
+use squarepack_core::{MergeMode, Point};
 
 /// Turn between neighbouring arc nodes, degrees: the quad across the middle node's interior
 /// edge then has a 165° corner, mergeable by [`is_mergeable_quad`] (below 170°).
 const ARC_STEP_DEG: f64 = 15.0;
+
+/// The widest corner between two boundary sides whose arc split stays at the 0.5 floor: the
+/// sub-quad's corner is 90° + half of it, and sin 150° = 0.5.
+const FLOOR_CORNER_DEG: f64 = 120.0;
 
 /// A lattice bent under an arc: five columns hanging from nodes of a circle (radius so that
 /// they are a unit apart), four rows a unit apart down each column; the outer loop runs round
@@ -70,7 +74,7 @@ fn merge_keeps_no_wide_corner_between_two_boundary_sides() {
                     let deg =
                         corner_deg(points[p as usize], points[c as usize], points[nx as usize]);
                     assert!(
-                        deg <= MAX_BOUNDARY_CORNER_ANGLE_DEG + 1e-9,
+                        deg <= FLOOR_CORNER_DEG + 1e-9,
                         "{mode:?}: quad {quad:?} has a {deg:.1}° corner at boundary node {c}"
                     );
                 }
