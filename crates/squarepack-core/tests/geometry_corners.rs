@@ -208,3 +208,62 @@ fn bad_corners_of_format_2_are_refused_naming_the_key() {
         );
     }
 }
+
+/// A 64-gon on the unit circle (every vertex turns by 5.625°, none a corner by default).
+fn polygon_circle(extra: &str) -> Domain {
+    let pts: Vec<[f64; 2]> = (0..64)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / 64.0;
+            [a.cos(), a.sin()]
+        })
+        .collect();
+    let json = case(
+        extra,
+        &format!(r#"{{"polygon": {}}}"#, serde_json::to_string(&pts).unwrap()),
+    );
+    Domain::build(&Case::from_json(&json, "t.json").unwrap().domain).unwrap()
+}
+
+/// Angle (degrees) between `t` and the circle's tangent at arc length `s` of the 64-gon.
+fn off_circle_tangent(lp: &squarepack_core::Loop, s: f64, t: [f64; 2]) -> f64 {
+    let p = lp.point_at(s);
+    let exact = [-p[1], p[0]];
+    let c = (t[0] * exact[0] + t[1] * exact[1]) / (t[0].hypot(t[1]) * exact[0].hypot(exact[1]));
+    c.clamp(-1.0, 1.0).acos().to_degrees()
+}
+
+#[test]
+fn a_sampled_outline_gives_the_direction_field_its_smoothed_tangent() {
+    let domain = polygon_circle("");
+    let lp = &domain.loops[0];
+    let side = lp.length() / 64.0;
+    for s in [0.0, 0.25 * side, 5.0 * side, 5.4 * side] {
+        // The side's own tangent is up to half the vertex turn (2.8°) off the circle's; over a
+        // window of two sides the chord is within a fraction of a degree.
+        let side_off = off_circle_tangent(lp, s, lp.tangent_at(s));
+        let smoothed = lp
+            .smoothed_tangent(s, 2.0 * side)
+            .expect("kinked smooth joins nearby");
+        let off = off_circle_tangent(lp, s, smoothed);
+        assert!(
+            off < 0.5 && off <= side_off + 1e-9,
+            "s {s}: {off}° smoothed, {side_off}° the side"
+        );
+    }
+    // With every vertex a corner, and on a circle, the exact tangent stands (None).
+    let corners = polygon_circle(r#", "corners": "all""#);
+    assert_eq!(
+        corners.loops[0].smoothed_tangent(0.3 * side, 2.0 * side),
+        None
+    );
+    let circle = Domain::build(
+        &Case::from_json(
+            &case("", r#"{"circle": {"center": [0, 0], "radius": 1}}"#),
+            "t.json",
+        )
+        .unwrap()
+        .domain,
+    )
+    .unwrap();
+    assert_eq!(circle.loops[0].smoothed_tangent(0.3, 0.2), None);
+}

@@ -20,6 +20,12 @@ const VANISHING_REGION_NODES: usize = 4;
 /// Grid nodes closer to the boundary than this many spacings take the boundary tangent as a
 /// fixed value of the "boundary" field.
 const BOUNDARY_BAND: f64 = 1.0;
+/// Half-width, in grid spacings, of the window over which the boundary tangent is smoothed
+/// where a sampled outline's vertices are not corners (`Loop::smoothed_tangent`): the tangent
+/// of one short side is the outline's direction only to within half its turn (up to 15° under
+/// the default feature angle), and two spacings is the scale the grid resolves the field at.
+/// Tangent-continuous boundaries keep their exact tangent.
+const TANGENT_WINDOW: f64 = 2.0;
 /// Grid nodes outside the domain and farther than this many grid spacings from the boundary
 /// are solved for with the inside ones instead of each asking for its nearest boundary point:
 /// a lookup inside the domain reads only nodes within √2 spacings of it, so their values
@@ -273,8 +279,11 @@ fn boundary_solve(domain: &Domain, grid: Grid, tolerance: f64) -> (Vec<f64>, Vec
             }
             // (cos 4α, sin 4α) of the tangent's angle α, as the fourth power of the unit
             // tangent taken as a complex number.
-            let n = b.tangent[0].hypot(b.tangent[1]).max(1e-300);
-            let (x, y) = (b.tangent[0] / n, b.tangent[1] / n);
+            let tangent = domain.loops[b.pos.loop_id as usize]
+                .smoothed_tangent(b.pos.s, TANGENT_WINDOW * grid.h)
+                .unwrap_or(b.tangent);
+            let n = tangent[0].hypot(tangent[1]).max(1e-300);
+            let (x, y) = (tangent[0] / n, tangent[1] / n);
             let (x2, y2) = (x * x - y * y, 2.0 * x * y);
             Some((x2 * x2 - y2 * y2, 2.0 * x2 * y2))
         })

@@ -95,6 +95,52 @@ impl Loop {
         let (i, t) = self.curve_at(s);
         self.curves.get(i).map_or([1.0, 0.0], |c| c.tangent(t))
     }
+    /// Unit tangent at arc length `s` of the outline smoothed over `±w`, where that differs from
+    /// the exact tangent (`None` elsewhere, so callers keep the tangent they have): where a kinked smooth
+    /// join lies within `w` of `s` — a join that turns by more than round-off
+    /// ([`CORNER_ANGLE`](super::spec::CORNER_ANGLE)) but is not a corner, as at the vertices of
+    /// a sampled outline under a feature angle — the exact tangent is that of one short side,
+    /// so the chord from `s − w` to `s + w` (stopped at the nearest corners) is the outline's
+    /// direction. Elsewhere, and on tangent-continuous chains, `None`.
+    pub fn smoothed_tangent(&self, s: f64, w: f64) -> Option<Point> {
+        let (n, len) = (self.curves.len(), self.length());
+        if n < 2 || w.is_nan() || w <= 0.0 || !s.is_finite() || len.is_nan() || len <= 2.0 * w {
+            return None;
+        }
+        let s = s.rem_euclid(len);
+        // The joins within w of s, on either side of the loop's start: (arc length, corner).
+        let mut joins = Vec::new();
+        for shift in [-len, 0.0, len] {
+            let first = self.cum[..n].partition_point(|&c| c + shift < s - w);
+            for j in first..n {
+                let at = self.cum[j] + shift;
+                if at > s + w {
+                    break;
+                }
+                joins.push((at, j));
+            }
+        }
+        let (mut lo, mut hi) = (s - w, s + w);
+        for &(at, j) in &joins {
+            if self.corner.get(j) == Some(&true) {
+                if at <= s {
+                    lo = lo.max(at);
+                } else {
+                    hi = hi.min(at);
+                }
+            }
+        }
+        let kinked = joins.iter().any(|&(at, j)| {
+            at > lo
+                && at < hi
+                && self.corner.get(j) != Some(&true)
+                && super::spec::turn(&self.curves[(j + n - 1) % n], &self.curves[j])
+                    > super::spec::CORNER_ANGLE
+        });
+        let chord = sub(self.point_at(hi), self.point_at(lo));
+        let norm = chord[0].hypot(chord[1]);
+        (kinked && norm > 0.0).then(|| [chord[0] / norm, chord[1] / norm])
+    }
     /// Arc lengths of the corners, ascending. Empty for a smooth loop (a circle).
     pub fn corners(&self) -> Vec<f64> {
         (0..self.curves.len())
