@@ -521,6 +521,10 @@ def _occ_curves(occ, segs: list[tuple], pts: _Points) -> list[int]:
         kind = s[0]
         if kind == "line":
             curves.append(occ.addLine(pts.get(s[1]), pts.get(s[2])))
+        elif kind == "spline":
+            ids = [pts.get(q) for q in s[1]]
+            temp += ids[1:-1]
+            curves.append(occ.addSpline(ids))
         elif kind == "circle":
             c, r = s[1], s[2]
             curves.append(occ.addCircle(c[0], c[1], 0.0, r))
@@ -557,6 +561,42 @@ def _occ_curves(occ, segs: list[tuple], pts: _Points) -> list[int]:
     return curves
 
 
+def _smooth_runs_as_splines(segs: list[tuple], corners) -> list[tuple]:
+    """A sampled outline (a polygon whose vertices turn by less than the feature angle) to Gmsh
+    as squarepack takes it: each run of lines between corners becomes one spline through their
+    vertices, as a Gmsh user does with an airfoil's coordinates. Left as lines, every short side
+    is a curve of its own and blossom full-quad recombination fails on them ("1D mesh cannot be
+    divided by 2")."""
+    if corners == "all" or len(segs) < 3 or any(sg[0] != "line" for sg in segs):
+        return segs
+    n, limit = len(segs), math.radians(float(corners))
+
+    def turn(a, b):
+        u = (a[2][0] - a[1][0], a[2][1] - a[1][1])
+        v = (b[2][0] - b[1][0], b[2][1] - b[1][1])
+        return abs(math.atan2(u[0] * v[1] - u[1] * v[0], u[0] * v[0] + u[1] * v[1]))
+
+    corner = [turn(segs[i - 1], segs[i]) > limit for i in range(n)]  # at the start of segs[i]
+    if not any(corner):
+        return segs  # a closed spline would need a periodic curve; leave a cornerless loop as lines
+    first = corner.index(True)
+    runs, run = [], []
+    for k in range(n):
+        i = (first + k) % n
+        if corner[i] and run:
+            runs.append(run)
+            run = []
+        run.append(segs[i])
+    runs.append(run)
+    out = []
+    for run in runs:
+        if len(run) == 1:
+            out.append(run[0])
+        else:
+            out.append(("spline", [sg[1] for sg in run] + [run[-1][2]]))
+    return out
+
+
 def _extent(doc: dict) -> float:
     pts = np.concatenate([poly for _, polys in region_polygons(doc) for poly in polys])
     return float(np.ptp(pts, axis=0).max()) if len(pts) else 1.0
@@ -584,6 +624,8 @@ def build_model(gmsh, doc: dict) -> GmshModel:
     loops_of = region_loops(doc)
     if doc.get("format") != "squarepack-case/2":
         (_, loops), = loops_of
+        corners = doc.get("domain", {}).get("corners", 30)
+        loops = [_smooth_runs_as_splines(segs, corners) for segs in loops]
         surf = occ.addPlaneSurface([occ.addCurveLoop(_occ_curves(occ, segs, pts)) for segs in loops])
         occ.synchronize()
         return GmshModel({"domain": [surf]}, {})

@@ -732,7 +732,7 @@ mod tests {
         let mut lifted = 0;
         for seed in 290..340u64 {
             for amp in [0.5, 0.7, 0.9] {
-                let mut m = split_grid(4, seed * 0x9E37_79B9_7F4A_7C15, amp);
+                let mut m = split_grid(4, seed.wrapping_mul(0x9E37_79B9_7F4A_7C15), amp);
                 if not_convex(&m) > 0 {
                     continue; // random jitter folded a triangle: no valid mesh to start from
                 }
