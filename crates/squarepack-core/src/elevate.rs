@@ -15,7 +15,7 @@ pub mod jacobian;
 
 use rayon::prelude::*;
 
-use crate::mesh::{BoundaryPos, Mesh, Point};
+use crate::mesh::{side_edges, BoundaryPos, Mesh, Point, SideEdges};
 use crate::vec2::lerp;
 use jacobian::{quad9_centre, sample, Shape};
 
@@ -105,28 +105,11 @@ pub fn elevate(
             (t[r % 3], t[(r + 1) % 3])
         }
     };
-    // Edges by sorting side keys, as the split numbers them: reproducible, no hash map.
-    let mut keys: Vec<(u64, u32)> = (0..n_sides)
-        .into_par_iter()
-        .map(|s| {
-            let (a, b) = side_ends(s);
-            let (lo, hi) = (u64::from(a.min(b)), u64::from(a.max(b)));
-            ((lo << 32) | hi, s as u32)
-        })
-        .collect();
-    keys.par_sort_unstable();
-    let mut edge_of_side = vec![0u32; n_sides];
-    let mut first_side: Vec<u32> = Vec::new();
-    let mut uses: Vec<u32> = Vec::new();
-    for (i, &(key, s)) in keys.iter().enumerate() {
-        if i == 0 || keys[i - 1].0 != key {
-            first_side.push(s);
-            uses.push(0);
-        }
-        *uses.last_mut().expect("pushed above") += 1;
-        edge_of_side[s as usize] = (first_side.len() - 1) as u32;
-    }
-    drop(keys);
+    let SideEdges {
+        edge_of_side,
+        first_side,
+        uses,
+    } = side_edges(n_sides, side_ends);
 
     let n_pts = points.len();
     let n_edges = first_side.len();

@@ -69,3 +69,47 @@ impl Mesh {
             .collect()
     }
 }
+
+/// The unique edges of a mesh's element sides (side `s` runs `side_ends(s)`), numbered by
+/// sorting the sides' (lower, higher) node keys: no hash map, and a numbering that does not
+/// depend on the thread count. The split and the order-2 elevation both put one node on every
+/// edge through it.
+pub(crate) struct SideEdges {
+    /// The edge each side runs along.
+    pub edge_of_side: Vec<u32>,
+    /// Each edge's first side in key order (its ends in that side's direction).
+    pub first_side: Vec<u32>,
+    /// How many sides run along each edge (1 on the mesh's boundary).
+    pub uses: Vec<u32>,
+}
+
+pub(crate) fn side_edges<F>(n_sides: usize, side_ends: F) -> SideEdges
+where
+    F: Fn(usize) -> (u32, u32) + Sync,
+{
+    use rayon::prelude::*;
+    let mut keys: Vec<(u64, u32)> = (0..n_sides)
+        .into_par_iter()
+        .map(|s| {
+            let (a, b) = side_ends(s);
+            let (lo, hi) = (u64::from(a.min(b)), u64::from(a.max(b)));
+            ((lo << 32) | hi, s as u32)
+        })
+        .collect();
+    keys.par_sort_unstable();
+    let mut edges = SideEdges {
+        edge_of_side: vec![0u32; n_sides],
+        first_side: Vec::new(),
+        uses: Vec::new(),
+    };
+    for (i, &(key, s)) in keys.iter().enumerate() {
+        if i == 0 || keys[i - 1].0 != key {
+            edges.first_side.push(s);
+            edges.uses.push(0);
+        }
+        let e = edges.first_side.len() - 1;
+        edges.uses[e] += 1;
+        edges.edge_of_side[s as usize] = e as u32;
+    }
+    edges
+}

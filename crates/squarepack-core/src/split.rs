@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 
 use crate::merge::QuadDominant;
-use crate::mesh::{BoundaryPos, Mesh, Point};
+use crate::mesh::{side_edges, BoundaryPos, Mesh, Point, SideEdges};
 use crate::polygon::min_corner_sine;
 use crate::vec2::{lerp, mean};
 
@@ -77,29 +77,11 @@ pub fn split_all_quad_along(
         (el[j], el[(j + 1) % el.len()])
     };
 
-    // Edges by sorting side keys: no hash map, and the edge numbering is reproducible.
-    let mut keys: Vec<(u64, u32)> = (0..n_sides)
-        .into_par_iter()
-        .map(|s| {
-            let (a, b) = side_ends(s);
-            let (lo, hi) = (a.min(b) as u64, a.max(b) as u64);
-            ((lo << 32) | hi, s as u32)
-        })
-        .collect();
-    keys.par_sort_unstable();
-    let mut edge_of_side = vec![0u32; n_sides];
-    let mut edge_first_side: Vec<u32> = Vec::new();
-    let mut edge_uses: Vec<u32> = Vec::new();
-    for (i, &(key, s)) in keys.iter().enumerate() {
-        if i == 0 || keys[i - 1].0 != key {
-            edge_first_side.push(s);
-            edge_uses.push(0);
-        }
-        let e = edge_first_side.len() - 1;
-        edge_uses[e] += 1;
-        edge_of_side[s as usize] = e as u32;
-    }
-    drop(keys);
+    let SideEdges {
+        edge_of_side,
+        first_side: edge_first_side,
+        uses: edge_uses,
+    } = side_edges(n_sides, side_ends);
 
     let n_pts = points.len();
     let n_edges = edge_first_side.len();
