@@ -538,27 +538,42 @@ mod tests {
         }
     }
 
-    /// A k × k grid of unit quads with its interior nodes jittered (some far enough to fold
-    /// elements, so moves are also refused), and one quad split into two triangles.
-    fn jittered_grid(k: usize) -> Mesh {
-        let idx = |i: usize, j: usize| (j * (k + 1) + i) as u32;
-        let mut seed = 0x9E37_79B9_7F4A_7C15u64;
-        let mut rnd = move || {
+    /// Uniform numbers in [-0.5, 0.5) from a xorshift generator (`seed` must not be 0).
+    fn xorshift(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
             seed ^= seed << 13;
             seed ^= seed >> 7;
             seed ^= seed << 17;
             (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        }
+    }
+
+    /// The nodes of a (k+1) × (k+1) unit lattice, each interior one moved by `amp` times two
+    /// numbers of `rnd`, the edge ones on the boundary.
+    fn jittered_lattice(
+        k: usize,
+        amp: f64,
+        rnd: &mut impl FnMut() -> f64,
+    ) -> (Vec<Point>, Vec<Option<BoundaryPos>>) {
         let mut points = Vec::new();
         let mut boundary = Vec::new();
         for j in 0..=k {
             for i in 0..=k {
                 let edge = i == 0 || j == 0 || i == k || j == k;
                 let (dx, dy) = if edge { (0.0, 0.0) } else { (rnd(), rnd()) };
-                points.push([i as f64 + 0.9 * dx, j as f64 + 0.9 * dy]);
+                points.push([i as f64 + amp * dx, j as f64 + amp * dy]);
                 boundary.push(edge.then_some(BoundaryPos { loop_id: 0, s: 0.0 }));
             }
         }
+        (points, boundary)
+    }
+
+    /// A k × k grid of unit quads with its interior nodes jittered (some far enough to fold
+    /// elements, so moves are also refused), and one quad split into two triangles.
+    fn jittered_grid(k: usize) -> Mesh {
+        let idx = |i: usize, j: usize| (j * (k + 1) + i) as u32;
+        let mut rnd = xorshift(0x9E37_79B9_7F4A_7C15);
+        let (points, boundary) = jittered_lattice(k, 0.9, &mut rnd);
         let mut quads = Vec::new();
         let mut triangles = Vec::new();
         for j in 0..k {
@@ -668,23 +683,8 @@ mod tests {
     /// all-quad: the structure of a real mesh (three quads round a triangle's centroid).
     fn split_grid(k: usize, seed0: u64, amp: f64) -> Mesh {
         let idx = |i: usize, j: usize| (j * (k + 1) + i) as u32;
-        let mut seed = seed0;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
-        let mut points = Vec::new();
-        let mut boundary = Vec::new();
-        for j in 0..=k {
-            for i in 0..=k {
-                let edge = i == 0 || j == 0 || i == k || j == k;
-                let (dx, dy) = if edge { (0.0, 0.0) } else { (rnd(), rnd()) };
-                points.push([i as f64 + amp * dx, j as f64 + amp * dy]);
-                boundary.push(edge.then_some(BoundaryPos { loop_id: 0, s: 0.0 }));
-            }
-        }
+        let mut rnd = xorshift(seed0);
+        let (points, boundary) = jittered_lattice(k, amp, &mut rnd);
         let mut triangles = Vec::new();
         for j in 0..k {
             for i in 0..k {
