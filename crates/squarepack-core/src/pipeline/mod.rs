@@ -8,7 +8,7 @@ use crate::fields::direction::fold_angle;
 use crate::fields::{CrossField, Fields, SizeField};
 use crate::geometry::{Domain, Frame};
 use crate::merge::{merge_triangles, QuadDominant};
-use crate::mesh::{Mesh, Point};
+use crate::mesh::{BoundaryPos, Mesh, Point};
 use crate::packing::{pack, Packing, PackingStats, WarmStart};
 use crate::params::{MeshKind, Params};
 use crate::progress::Progress;
@@ -434,35 +434,30 @@ fn local_cells(frame: &Frame, w: WarmStart) -> (Vec<Point>, Vec<f64>, Vec<f64>) 
     (cells, sides, angles)
 }
 
-/// The mesh in the caller's coordinates: boundary nodes on the caller's curves, the others by
-/// T; arc lengths × k.
-fn user_mesh(domain: &Domain, mut mesh: Mesh) -> Mesh {
+/// Nodes into the caller's coordinates: those with a boundary position onto the caller's
+/// curves, the others by T; arc lengths × k.
+fn to_user(domain: &Domain, points: &mut [Point], boundary: &mut [Option<BoundaryPos>]) {
     let frame = domain.frame;
     if frame.is_identity() {
-        return mesh;
+        return;
     }
-    for (p, b) in mesh.points.iter_mut().zip(&mut mesh.boundary) {
+    for (p, b) in points.iter_mut().zip(boundary) {
         *p = domain.user_point(*p, *b);
         if let Some(b) = b {
             b.s = frame.length_to_user(b.s);
         }
     }
+}
+
+/// The mesh in the caller's coordinates ([`to_user`]).
+fn user_mesh(domain: &Domain, mut mesh: Mesh) -> Mesh {
+    to_user(domain, &mut mesh.points, &mut mesh.boundary);
     mesh
 }
 
-/// The second-order mesh in the caller's coordinates, as [`user_mesh`] carries a mesh: nodes
-/// on a curve onto the caller's curve, the others by T.
+/// The second-order mesh in the caller's coordinates, as [`user_mesh`] carries a mesh.
 fn user_curved(domain: &Domain, mut c: CurvedMesh) -> CurvedMesh {
-    let frame = domain.frame;
-    if frame.is_identity() {
-        return c;
-    }
-    for (p, b) in c.points.iter_mut().zip(&mut c.boundary) {
-        *p = domain.user_point(*p, *b);
-        if let Some(b) = b {
-            b.s = frame.length_to_user(b.s);
-        }
-    }
+    to_user(domain, &mut c.points, &mut c.boundary);
     c
 }
 
