@@ -10,6 +10,7 @@ lines. Everything is formatted a chunk of rows at a time (:mod:`._text`).
 
 from __future__ import annotations
 
+import io
 import re
 from pathlib import Path
 
@@ -17,7 +18,7 @@ import meshio
 import numpy as np
 
 from ._core import InputError
-from ._text import write_id_lines, write_rows, write_table
+from ._text import CHUNK_ROWS, write_id_lines, write_rows, write_table
 
 #: The element families, by their 4-node name: what each is for.
 ELEMENT_FAMILIES: dict[str, str] = {
@@ -30,6 +31,15 @@ ELEMENT_FAMILIES: dict[str, str] = {
 ELEMENT_FAMILIES_ORDER2: dict[str, str] = {
     "CPS8": "plane stress", "CPE8": "plane strain", "CAX8": "axisymmetric (x is the radius)",
 }
+#: The brick families of an extruded mesh (:mod:`squarepack.extrude`), 8-node and 20-node.
+SOLID_FAMILIES: dict[str, str] = {
+    "C3D8": "full integration", "C3D8R": "reduced integration", "C3D8I": "incompatible modes",
+}
+SOLID_FAMILIES_ORDER2: dict[str, str] = {"C3D20": "full integration", "C3D20R": "reduced integration"}
+HEX27_REFUSED = (
+    "CalculiX has no 27-node brick (C3D27 is not one of its elements); extrude a serendipity "
+    "mesh (order=2, serendipity=True; --order 2 --serendipity) for 20-node C3D20 elements"
+)
 DEFAULT_ELEMENT = "CPS4"
 """Plane stress, the usual 2D default (CPS8 for a second-order mesh)."""
 QUAD9_REFUSED = (
@@ -45,6 +55,20 @@ _ABAQUS_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_\-.]{0,79}$")
 #: nodes of sides 1-2, 2-3, ...), so their rows are written as they are.
 _CORNERS = {"quad": 4, "triangle": 3, "quad8": 4, "triangle6": 3}
 _LINES = ("line", "line3")
+#: The bricks written, in meshio's (VTK's) node order, which is Abaqus's: corners 1-4 at the
+#: bottom, 5-8 above them, then the mid-edge nodes of 1-2, 2-3, 3-4, 4-1, of 5-6, ..., 8-5,
+#: and of the vertical edges 1-5, ..., 4-8.
+_SOLIDS = ("hexahedron", "hexahedron20")
+#: The corners of each face of the elements, in Abaqus's face numbering (S1, S2, ...): a plane
+#: element's face k runs from corner k to k + 1; a brick's faces are S1 1-2-3-4, S2 5-8-7-6,
+#: S3 1-5-6-2, S4 2-6-7-3, S5 3-7-8-4, S6 4-8-5-1 (Abaqus's and CalculiX's numbering, as the
+#: Abaqus user-element face tables list it; tests/test_extrude.py loads each face of a CalculiX
+#: run and checks the reaction).
+_FACES = {
+    **{kind: [[k, (k + 1) % c] for k in range(c)] for kind, c in _CORNERS.items()},
+    **{kind: [[0, 1, 2, 3], [4, 7, 6, 5], [0, 4, 5, 1], [1, 5, 6, 2], [2, 6, 7, 3], [3, 7, 4, 0]]
+       for kind in _SOLIDS},
+}
 
 
 #: CalculiX reads each number of a data line from its first 20 characters (Fortran
@@ -71,11 +95,16 @@ def fitting_floats(x: np.ndarray) -> np.ndarray:
     return x
 
 
-def check_element(element: str, where: str = "element", second_order: bool = False) -> str:
+def check_element(element: str, where: str = "element", second_order: bool = False, solid: bool = False) -> str:
     """The Abaqus name of ``element`` (any case), or an InputError saying why it cannot be
     written: not a family here, or an element of the other order than the mesh's (4-node for
-    a first-order mesh, 8-node for a second-order serendipity one)."""
+    a first-order mesh, 8-node for a second-order serendipity one; for an extruded, ``solid``
+    mesh C3D8 and C3D20 families)."""
     name = str(element).upper()
+    if solid:
+        return _check_solid(name, element, where, second_order)
+    if name in SOLID_FAMILIES or name in SOLID_FAMILIES_ORDER2:
+        raise InputError(f"{where} {element}: a brick element needs an extruded mesh (--extrude; Result.extrude)")
     if name in ELEMENT_FAMILIES and not second_order:
         return name
     if name in ELEMENT_FAMILIES_ORDER2 and second_order:
@@ -93,24 +122,44 @@ def check_element(element: str, where: str = "element", second_order: bool = Fal
     raise InputError(f"{where} {element!r} is not an element family; use one of {', '.join(families)}")
 
 
-def element_types(element: str, second_order: bool = False) -> dict[str, str]:
+def _check_solid(name: str, element: str, where: str, second_order: bool) -> str:
+    families = SOLID_FAMILIES_ORDER2 if second_order else SOLID_FAMILIES
+    if name in families:
+        return name
+    if name in SOLID_FAMILIES or name in SOLID_FAMILIES_ORDER2:
+        nodes = "20-node" if second_order else "8-node"
+        raise InputError(f"{where} {element}: the extruded mesh has {nodes} bricks; use one of {', '.join(families)}")
+    raise InputError(
+        f"{where} {element!r} is not a brick family for an extruded mesh; use one of {', '.join(families)}"
+    )
+
+
+def element_types(element: str, second_order: bool = False, solid: bool = False) -> dict[str, str]:
     """The Abaqus type of each cell type for the family of ``element`` (CPS4 → quads CPS4,
-    triangles CPS3; for a ``second_order`` mesh CPS8 → quad8 CPS8, triangle6 CPS6)."""
-    name = check_element(element, second_order=second_order)
+    triangles CPS3; for a ``second_order`` mesh CPS8 → quad8 CPS8, triangle6 CPS6; for a
+    ``solid`` one C3D8 → hexahedron C3D8, C3D20 → hexahedron20 C3D20)."""
+    name = check_element(element, second_order=second_order, solid=solid)
+    if solid:
+        return {"hexahedron20" if second_order else "hexahedron": name}
     if second_order:
         return {"quad8": name, "triangle6": name[:3] + "6"}
     return {"quad": name, "triangle": name[:3] + "3"}
 
 
-def default_element(second_order: bool = False) -> str:
-    """The element written when none is asked for: plane stress, 4- or 8-node."""
+def default_element(second_order: bool = False, solid: bool = False) -> str:
+    """The element written when none is asked for: plane stress, 4- or 8-node; for an extruded
+    mesh the full-integration brick, C3D8 or C3D20."""
+    if solid:
+        return "C3D20" if second_order else "C3D8"
     return DEFAULT_ELEMENT[:3] + ("8" if second_order else "4")
 
 
 def write_inp(mesh: meshio.Mesh, path: Path, types: dict[str, str]) -> None:
     """Abaqus input: nodes (x, y), plane elements of ``types`` (cell type → Abaqus type), an
     element set per 2D cell set, a node set per point set (the boundary loops, named curves and
-    embedded points) and an element-face surface per group of line cells."""
+    embedded points) and an element-face surface per group of line cells. An extruded mesh
+    (hexahedra) gives nodes (x, y, z), bricks, an element set per group of bricks, and an
+    element-face surface per group of face cells (bottom, top, the sides)."""
     # meshio's own bookkeeping sets (e.g. gmsh:bounding_entities from a .msh) are not groups.
     cell_sets = {k: v for k, v in mesh.cell_sets.items() if not k.startswith("gmsh:")}
     point_sets = {k: v for k, v in mesh.point_sets.items() if not k.startswith("gmsh:")}
@@ -133,10 +182,14 @@ def write_inp(mesh: meshio.Mesh, path: Path, types: dict[str, str]) -> None:
     n = len(pts)
     block_first: list[int | None] = []
     first = 1
+    solid = any(cb.type.startswith("hexahedron") for cb in mesh.cells)
+    elements = _SOLIDS if solid else tuple(_CORNERS)
     for cb in mesh.cells:
-        if cb.type == "quad9":
+        if cb.type == "hexahedron27":
+            raise InputError(f"{path}: {HEX27_REFUSED}")
+        if cb.type == "quad9" and not solid:
             raise InputError(f"{path}: {QUAD9_REFUSED}")
-        if cb.type in _CORNERS:
+        if cb.type in elements:
             if cb.type not in types:
                 raise ValueError(f"no Abaqus element type given for {cb.type!r} cells")
             block_first.append(first)
@@ -152,7 +205,7 @@ def write_inp(mesh: meshio.Mesh, path: Path, types: dict[str, str]) -> None:
                 continue
             fh.write(f"*ELEMENT, TYPE={types[cb.type]}\n")
             ids = np.arange(start, start + len(data)).reshape(-1, 1)
-            write_table(fh, np.hstack([ids, data + 1]), sep=", ")
+            _write_element_rows(fh, np.hstack([ids, data + 1]))
         for name, per_block in cell_sets.items():
             ids = [
                 np.asarray(idx, dtype=np.int64) + start
@@ -167,39 +220,72 @@ def write_inp(mesh: meshio.Mesh, path: Path, types: dict[str, str]) -> None:
             if len(nodes):
                 fh.write(f"*NSET, NSET={name}\n")
                 write_id_lines(fh, nodes + 1, _PER_LINE)
-        _write_surfaces(fh, mesh, cell_sets, block_first, n)
+        _write_surfaces(fh, mesh, cell_sets, block_first, n, solid)
 
 
-def _write_surfaces(fh, mesh: meshio.Mesh, cell_sets: dict, block_first: list[int | None], n: int) -> None:
-    """An element-face surface (``*SURFACE, TYPE=ELEMENT``) per group of line cells (a boundary
-    loop or named curve): the faces of the elements along its edges, Abaqus numbering (S1 from
-    node 1 to 2, S2 from 2 to 3, ...); along a curve between two regions, both sides' faces."""
-    keys, elements, faces = [], [], []
+def _write_element_rows(fh, rows: np.ndarray) -> None:
+    """Element rows, each continued on a second line past :data:`_PER_LINE` entries (a C3D20's
+    id and 20 nodes: CalculiX stops at a 17th entry on a line; a line ending in a comma goes on)."""
+    if rows.shape[1] <= _PER_LINE:
+        write_table(fh, rows, sep=", ")
+        return
+    for k in range(0, len(rows), CHUNK_ROWS):
+        part = rows[k : k + CHUNK_ROWS]
+        texts = []
+        for cols in (part[:, :_PER_LINE], part[:, _PER_LINE:]):
+            buf = io.StringIO()
+            write_table(buf, cols, sep=", ")
+            texts.append(buf.getvalue().splitlines())
+        fh.write("".join(f"{a},\n{b}\n" for a, b in zip(*texts, strict=True)))
+
+
+def _face_keys(corners: np.ndarray, n: int) -> np.ndarray:
+    """One number per face, the same for the same corners in any order: an edge's two ends as
+    min·n + max; a quad face's through the rank of its sorted corners among the rows given."""
+    corners = np.sort(corners, axis=1)
+    if corners.shape[1] == 2:
+        return corners[:, 0] * n + corners[:, 1]
+    return np.unique(corners, axis=0, return_inverse=True)[1].reshape(-1)
+
+
+def _write_surfaces(
+    fh, mesh: meshio.Mesh, cell_sets: dict, block_first: list[int | None], n: int, solid: bool = False
+) -> None:
+    """An element-face surface (``*SURFACE, TYPE=ELEMENT``) per group of face cells (lines of a
+    boundary loop or named curve; for an extruded mesh, quads of the bottom, top or a side):
+    the faces of the elements on them, Abaqus numbering (:data:`_FACES`); along a curve between
+    two regions, both sides' faces."""
+    corners, elements, faces = [], [], []
     for cb, start in zip(mesh.cells, block_first, strict=True):
         data = np.asarray(cb.data, dtype=np.int64)
         if start is None or len(data) == 0:
             continue
-        width = _CORNERS[cb.type]
-        for k in range(width):
-            a, b = data[:, k], data[:, (k + 1) % width]
-            keys.append(np.minimum(a, b) * n + np.maximum(a, b))
+        for k, face_corners in enumerate(_FACES[cb.type]):
+            corners.append(data[:, face_corners])
             elements.append(np.arange(start, start + len(data)))
             faces.append(np.full(len(data), k + 1))
-    if not keys:
+    if not corners:
         return
-    key = np.concatenate(keys)
     element = np.concatenate(elements)
     face = np.concatenate(faces)
+    element_faces = np.concatenate(corners)
+    groups = {}
     for name, per_block in cell_sets.items():
-        lines = [
+        cells = [
             np.asarray(cb.data, dtype=np.int64)[np.asarray(idx, dtype=np.int64)]
             for cb, idx, start in zip(mesh.cells, per_block, block_first, strict=True)
-            if start is None and cb.type in _LINES and len(idx)
+            if start is None and len(idx) and (cb.type in _LINES or (solid and cb.type.startswith("quad")))
         ]
-        if not lines:
-            continue
-        edges = np.concatenate([line[:, :2] for line in lines])
-        wanted = np.minimum(edges[:, 0], edges[:, 1]) * n + np.maximum(edges[:, 0], edges[:, 1])
+        if cells:
+            groups[name] = np.concatenate([c[:, : 4 if solid else 2] for c in cells])
+    if not groups:
+        return
+    # Keys over the elements' faces and every group's at once, so equal corners get one key.
+    keys = _face_keys(np.concatenate([element_faces, *groups.values()]), n)
+    key, at = keys[: len(element_faces)], len(element_faces)
+    for name, group_faces in groups.items():
+        wanted = keys[at : at + len(group_faces)]
+        at += len(group_faces)
         on = np.isin(key, wanted)
         if not on.any():
             continue

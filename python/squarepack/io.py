@@ -30,7 +30,7 @@ import numpy as np
 from meshio import extension_to_filetypes
 
 from ._core import InputError
-from .inp import DEFAULT_ELEMENT, QUAD9_REFUSED, check_element, default_element, element_types, write_inp
+from .inp import DEFAULT_ELEMENT, HEX27_REFUSED, QUAD9_REFUSED, check_element, default_element, element_types, write_inp
 from .msh import write_msh41, write_msh22
 from .vtu import write_vtu
 
@@ -67,7 +67,12 @@ QUAD_TYPES = {4: "quad", 8: "quad8", 9: "quad9"}
 TRIANGLE_TYPES = {3: "triangle", 6: "triangle6"}
 LINE_TYPES = {2: "line", 3: "line3"}
 #: The second-order cell types: a mesh holding one is written as a second-order mesh.
-SECOND_ORDER_TYPES = frozenset({"quad8", "quad9", "triangle6", "line3"})
+SECOND_ORDER_TYPES = frozenset({"quad8", "quad9", "triangle6", "line3", "hexahedron20", "hexahedron27"})
+#: The hexahedra of an extruded mesh (:mod:`squarepack.extrude`).
+SOLID_TYPES = ("hexahedron", "hexahedron20", "hexahedron27")
+#: The formats an extruded mesh is written to: the ones written here, whose 3D cells, node
+#: orders and groups tests/test_extrude.py checks with Gmsh, meshio and CalculiX.
+SOLID_WRITERS = ("msh41", "gmsh22", "inp", "vtu")
 
 
 def mid_edge_nodes(edges: np.ndarray, quads: np.ndarray, triangles: np.ndarray) -> np.ndarray:
@@ -347,13 +352,16 @@ def _format_for(path: Path, fmt: str | None) -> str | None:
     return None
 
 
-def check_writable(path: str | os.PathLike[str], fmt: str | None = None, quad_type: str = "quad") -> str:
+def check_writable(
+    path: str | os.PathLike[str], fmt: str | None = None, quad_type: str = "quad", solid: str | None = None
+) -> str:
     """The writer :func:`write_mesh` uses for ``path`` (or ``fmt``), or an :class:`InputError`
     naming ``path`` and why a squarepack mesh cannot be written there: an unknown extension
     or format, a format that cannot hold the mesh (:data:`MESH_WRITERS_REFUSED`), one whose
     module is not installed (:data:`MESH_WRITERS`), or, for a second-order mesh (``quad_type``
     "quad8" or "quad9"), one that cannot hold its elements (:data:`ORDER2_REFUSED`; Abaqus
-    .inp has no 9-node plane element)."""
+    .inp has no 9-node plane element). An extruded mesh (``solid``, its hexahedron type) is
+    written to :data:`SOLID_WRITERS` only, and a hexahedron27 one not to .inp."""
     where = os.fspath(path)
     writer = _format_for(Path(path), fmt)
     use = f"use one of {' '.join(writable_extensions())}"
@@ -367,6 +375,10 @@ def check_writable(path: str | os.PathLike[str], fmt: str | None = None, quad_ty
         raise InputError(f"{where}: cannot write {writer} files: {MESH_WRITERS_REFUSED[writer]}; {use}")
     if writer not in MESH_WRITERS:
         raise InputError(f"{where}: squarepack does not write {writer} files; {use}")
+    if solid is not None and writer not in SOLID_WRITERS:
+        raise InputError(f"{where}: an extruded mesh (hexahedra) is written as .msh, .vtu or .inp, not {writer}")
+    if solid == "hexahedron27" and writer == "inp":
+        raise InputError(f"{where}: {HEX27_REFUSED}")
     if quad_type != "quad" and writer in ORDER2_REFUSED:
         raise InputError(f"{where}: cannot write a second-order mesh as {writer}: {ORDER2_REFUSED[writer]}")
     if quad_type == "quad9" and writer == "inp":
@@ -416,15 +428,19 @@ def write_mesh(
     """
     order2 = {cb.type for cb in mesh.cells} & SECOND_ORDER_TYPES
     quad_type = next((cb.type for cb in mesh.cells if cb.type in QUAD_TYPES.values()), "quad8" if order2 else "quad")
-    writer = check_writable(path, fmt, quad_type=quad_type)
+    solid = next((cb.type for cb in mesh.cells if cb.type in SOLID_TYPES), None)
+    writer = check_writable(path, fmt, quad_type=quad_type, solid=solid)
     where = os.fspath(path)
+    is_solid = solid is not None
     if element is not None:
         if writer != "inp":
             raise InputError(f"{where}: element={element!r} applies to Abaqus .inp files, not {writer}")
-        check_element(element, where + ": element", bool(order2))
-        types = element_types(element, bool(order2))
+        check_element(element, where + ": element", bool(order2), is_solid)
+        types = element_types(element, bool(order2), is_solid)
     else:
-        types = abaqus_element_types or element_types(default_element(bool(order2)), bool(order2))
+        types = abaqus_element_types or element_types(
+            default_element(bool(order2), is_solid), bool(order2), is_solid
+        )
     if binary and writer not in ("msh41", "gmsh22"):
         raise InputError(f"{where}: binary=True applies to Gmsh .msh files, not {writer}")
     p = Path(path)

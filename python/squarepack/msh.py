@@ -27,6 +27,18 @@ from ._text import write_table
 GMSH_TYPE = {
     "vertex": 15, "line": 1, "triangle": 2, "quad": 3,
     "line3": 8, "triangle6": 9, "quad9": 10, "quad8": 16,
+    "hexahedron": 5, "hexahedron20": 17, "hexahedron27": 12,
+}
+#: The columns of a meshio (VTK-order) cell that give Gmsh's node order, for the types whose
+#: orders differ: Gmsh numbers a hexahedron's edges 0-1, 0-3, 0-4, 1-2, 1-5, 2-3, 2-6, 3-7,
+#: 4-5, 4-7, 5-6, 6-7 and its faces bottom, y-min, x-min, x-max, y-max, top (the Gmsh manual's
+#: "Node ordering"), VTK its edges bottom, top, vertical and its faces x-min, x-max, y-min,
+#: y-max, bottom, top. tests/test_extrude.py checks every node against the position Gmsh's
+#: reference element gives it, and meshio's own table.
+GMSH_ORDER = {
+    "hexahedron20": [0, 1, 2, 3, 4, 5, 6, 7, 8, 11, 16, 9, 17, 10, 18, 19, 12, 15, 13, 14],
+    "hexahedron27": [0, 1, 2, 3, 4, 5, 6, 7, 8, 11, 16, 9, 17, 10, 18, 19, 12, 15, 13, 14,
+                     24, 22, 20, 21, 23, 25, 26],
 }
 
 _SIZE_T = np.dtype("<u8")
@@ -88,6 +100,8 @@ def _model(mesh: meshio.Mesh) -> _Model | None:
             continue
         if cb.type not in GMSH_TYPE:
             raise ValueError(f"the msh writer has no element type for cell type {cb.type!r}")
+        if cb.type in GMSH_ORDER:
+            data = data[:, GMSH_ORDER[cb.type]]
         cuts = [0, *(np.flatnonzero(np.diff(geo)) + 1).tolist(), len(data)]
         for a, b in zip(cuts[:-1], cuts[1:]):
             ent = (int(cb.dim), int(geo[a]))

@@ -7,13 +7,16 @@ import functools
 import io
 import json
 import sys
-from typing import Any, Callable, Iterator, Optional, Union
+from typing import TYPE_CHECKING, Any, Callable, Iterator, Optional, Union
 
 import numpy as np
 
 from . import _core
 from ._core import InputError
 from .case import Case
+
+if TYPE_CHECKING:
+    from .extrude import Extruded
 
 ProgressHook = Callable[[str, int, int, int, float], Optional[bool]]
 
@@ -382,6 +385,23 @@ class Result:
         from .io import write_mesh
 
         write_mesh(self.to_meshio(), path, fmt, element=element, binary=binary)
+
+    def extrude(self, height: float, layers: int = 1, *, bottom: str = "bottom", top: str = "top") -> "Extruded":
+        """The mesh extruded along z, from 0 to ``height``, in ``layers`` layers of equal
+        thickness: every quad a hexahedron per layer (hexahedron; at order 2 hexahedron27, or
+        hexahedron20 for a serendipity mesh), with the face groups ``bottom`` (z = 0) and
+        ``top`` (z = height; other names with ``bottom=`` and ``top=``, for a case with curves
+        named so), a side group per boundary loop or named curve (the names of
+        :meth:`to_meshio`'s groups) and a group of hexahedra per element group ("domain", each
+        region). ``.write(path)`` writes it (.msh, .vtu, .inp). A quad-dominant mesh, a height
+        that is not a finite number > 0, layers not a whole number ≥ 1, or a cap named as
+        another group raise an InputError (:mod:`squarepack.extrude`)."""
+        from .extrude import Extruded, check_cap_names, check_extrudable, check_extrusion, extrude_mesh
+
+        h, n = check_extrusion(height, layers)
+        check_cap_names(bottom, top)
+        check_extrudable(self.kind)
+        return Extruded(extrude_mesh(self.to_meshio(), h, n, bottom, top), h, n)
 
     def polylines(self, tolerance: Optional[float] = None) -> list[np.ndarray]:
         lo, hi = self.points.min(axis=0), self.points.max(axis=0)

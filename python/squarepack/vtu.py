@@ -20,10 +20,13 @@ import numpy as np
 #: VTK cell type of each meshio cell type written. The second-order ones (VTK_QUADRATIC_EDGE 21,
 #: VTK_QUADRATIC_TRIANGLE 22, VTK_QUADRATIC_QUAD 23, VTK_BIQUADRATIC_QUAD 28) take their nodes in
 #: meshio's (Gmsh's) order: corners, the mid-edge nodes of sides 0-1, 1-2, ..., a quad9's centre
-#: last; a line's ends, then its middle.
+#: last; a line's ends, then its middle. The hexahedra of an extrusion (VTK_HEXAHEDRON 12,
+#: VTK_QUADRATIC_HEXAHEDRON 25, VTK_TRIQUADRATIC_HEXAHEDRON 29) are in meshio's order, which
+#: is VTK's.
 VTK_TYPE = {
     "vertex": 1, "line": 3, "triangle": 5, "quad": 9,
     "line3": 21, "triangle6": 22, "quad8": 23, "quad9": 28,
+    "hexahedron": 12, "hexahedron20": 25, "hexahedron27": 29,
 }
 _VTK_NAME = {np.dtype(t): name for t, name in (
     ("<f8", "Float64"), ("<i4", "Int32"), ("<i8", "Int64"), ("u1", "UInt8"),

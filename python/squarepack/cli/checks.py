@@ -47,11 +47,12 @@ def check_mesh_args(args: argparse.Namespace) -> dict[str, Optional[str]]:
         raise OptionError("--msh-binary applies to .msh outputs, and no -o names one")
     if args.serendipity and args.order != 2:
         raise OptionError("--serendipity applies to --order 2 (8-node quads), which is not given")
+    extruded = _check_extrusion_args(args)
     if args.element is not None:
         from ..inp import check_element
 
         try:
-            args.element = check_element(args.element, "--element", args.order == 2)
+            args.element = check_element(args.element, "--element", args.order == 2, extruded)
         except InputError as e:
             raise OptionError(str(e)) from None
         if not any(o.lower().endswith(".inp") for o in args.output):
@@ -63,7 +64,12 @@ def check_mesh_args(args: argparse.Namespace) -> dict[str, Optional[str]]:
     named = outputs(args, MESH_OUTPUTS)
     check_files(inputs, named)
     quad_type = "quad" if args.order == 1 else "quad8" if args.serendipity else "quad9"
-    formats = {out: _mesh_writer("-o", out, args.msh_version or "4.1", quad_type) for out in args.output}
+    solid = None
+    if extruded:
+        from ..extrude import HEX_TYPES
+
+        solid = HEX_TYPES[quad_type]
+    formats = {out: _mesh_writer("-o", out, args.msh_version or "4.1", quad_type, solid) for out in args.output}
     for option, path in named:
         if option in _PICTURE_OPTIONS:
             check_picture(option, path)
@@ -72,14 +78,57 @@ def check_mesh_args(args: argparse.Namespace) -> dict[str, Optional[str]]:
     return formats
 
 
-def _mesh_writer(option: str, path: str, msh_version: str, quad_type: str) -> Optional[str]:
+def _check_extrusion_args(args: argparse.Namespace) -> bool:
+    """--extrude and --layers, with the words of Result.extrude; True when extruding."""
+    if args.extrude is None:
+        for option, value in (("--layers", args.layers), ("--cap-names", args.cap_names)):
+            if value is not None:
+                raise OptionError(f"{option} applies to --extrude, which is not given")
+        return False
+    from ..extrude import check_cap_names, check_extrusion
+
+    names = (args.cap_names or "bottom,top").split(",")
+    try:
+        args.cap_names = check_cap_names(*names, what="--cap-names") if len(names) == 2 else None
+    except InputError as e:
+        raise OptionError(str(e)) from None
+    if args.cap_names is None:
+        raise OptionError("--cap-names: give two names, BOTTOM,TOP")
+
+    layers: object = 1
+    if args.layers is not None:
+        try:
+            layers = int(args.layers)
+        except ValueError:
+            layers = args.layers
+    try:
+        args.extrude, args.layers = check_extrusion(args.extrude, layers, "--extrude", "--layers")
+    except InputError as e:
+        raise OptionError(str(e)) from None
+    return True
+
+
+def check_extrudable_case(args: argparse.Namespace, mesh_kind: str) -> None:
+    """Once the case is read, before meshing: its mesh kind can be extruded."""
+    if args.extrude is None:
+        return
+    from ..extrude import check_extrudable
+
+    try:
+        check_extrudable(args.mesh or mesh_kind)
+    except InputError as e:
+        raise OptionError(f"--extrude: {e}") from None
+
+
+def _mesh_writer(option: str, path: str, msh_version: str, quad_type: str, solid: Optional[str] = None) -> Optional[str]:
     """The `fmt` to pass to Result.write for `path`, or OptionError if it cannot be written
-    (for a mesh of `quad_type` elements: "quad", "quad8" or "quad9")."""
+    (for a mesh of `quad_type` elements: "quad", "quad8" or "quad9"; extruded, of `solid`
+    hexahedra)."""
     from ..io import check_writable
 
     fmt = "gmsh22" if msh_version == "2.2" and path.lower().endswith(".msh") else None
     try:
-        check_writable(path, fmt, quad_type)
+        check_writable(path, fmt, quad_type, solid)
     except InputError as e:
         raise OptionError(f"{option} {e}") from None
     return fmt

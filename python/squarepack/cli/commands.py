@@ -15,7 +15,7 @@ from ..case import load_case
 from ..io import read_mesh
 from ..remesh import save_packing, warm_cells
 from ..result import mesh, prepare
-from .checks import MESH_OUTPUTS, check_drawing_args, check_files, check_mesh_args, check_mesh_reader, check_picture, outputs
+from .checks import MESH_OUTPUTS, check_drawing_args, check_extrudable_case, check_files, check_mesh_args, check_mesh_reader, check_picture, outputs
 from .errors import EXIT_MESH_ERROR, OptionError, OutputError
 from .report import ProgressBar, format_region_lines, format_report
 
@@ -70,6 +70,7 @@ def mesh_command(args: argparse.Namespace) -> int:
             raise OptionError(f"--from {args.warm_from}: {msg}") from None
     case = load_case(args.case, size=args.size, direction=args.direction, regions=args.regions,
                      corners=args.corners)
+    check_extrudable_case(args, case.mesh_kind)
     bar = ProgressBar(not args.quiet)
     try:
         result = _named_by_option(args, mesh)(
@@ -91,10 +92,18 @@ def mesh_command(args: argparse.Namespace) -> int:
         bar.abandon()
         raise
     bar.close()
+    solid = None
+    if args.extrude is not None:
+        # Before any file is written: a cap named as one of the case's groups is refused here.
+        bottom, top = args.cap_names
+        try:
+            solid = result.extrude(args.extrude, args.layers, bottom=bottom, top=top)
+        except InputError as e:
+            raise OptionError(f"--extrude: {e}") from None
     for path in args.save_packing:
         _writing("--save-packing", path, save_packing, result, path)
     for out in args.output:
-        _writing("-o", out, _write_output, result, out, formats[out], args)
+        _writing("-o", out, _write_output, solid or result, out, formats[out], args)
     for path in args.report:
         _writing("--report", path, _write_json, path, _report_document(case.name, result))
     if args.plot or args.stages or args.plot_quality:
@@ -113,6 +122,8 @@ def mesh_command(args: argparse.Namespace) -> int:
         print(format_report(case.name, result.kind, result.report, result.timings, result.packing))
         if result.region_names:
             print(format_region_lines(result.region_names, result.region_reports))
+        if solid is not None:
+            print(f"extruded: {solid!r}")
         for _, path in outputs(args, MESH_OUTPUTS):
             print(f"wrote {path}")
     return 0
