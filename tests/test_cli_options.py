@@ -66,8 +66,7 @@ BAD: dict[tuple[str, str], list] = {
                            ["out.vtu", "-o", "out.vtu"], *_refused_extensions(),
                            # hexahedra go to .msh, .vtu and .inp only; no 27-node brick in .inp
                            ["out.vtk", "--extrude", "1"], ["out.inp", "--extrude", "1", "--order", "2"]],
-    ("mesh", "--extrude"): ["0", "-1", "nan", "inf", "thick", "", ["1", "--extrude", "2"],
-                            ["1", "--mesh", "quad-dominant"]],
+    ("mesh", "--extrude"): ["0", "-1", "nan", "inf", "thick", "", ["1", "--extrude", "2"]],
     ("mesh", "--layers"): ["2", ["0", "--extrude", "1"], ["-3", "--extrude", "1"],
                            ["1.5", "--extrude", "1"], ["many", "--extrude", "1"]],
     ("mesh", "--cap-names"): ["z0,z1", ["z0", "--extrude", "1"], ["z0,z0", "--extrude", "1"],

@@ -1,25 +1,26 @@
-"""Extrusion of a 2D quad mesh into layers of hexahedra, groups and all.
+"""Extrusion of a 2D mesh into layers of hexahedra (and wedges), groups and all.
 
 A step after the 2D mesh (and after ``elevate`` at order 2), on the meshio mesh of
 :func:`squarepack.io.to_meshio`: its points, cell blocks, physical tags and groups in, the same
-things in 3D out, every array vectorised. Each quad becomes ``layers`` hexahedra between z = 0
+things in 3D out, every array vectorised. Each element becomes ``layers`` cells between z = 0
 and z = ``height``, layers of equal thickness: quad → hexahedron (8 nodes), quad8 → hexahedron20
 (serendipity: a node halfway up each vertical edge, none on the side faces), quad9 →
-hexahedron27 (Lagrange: the whole quad9 copied at every half layer). Cells are in meshio's
-(VTK's) node order; the writers put them into each format's own (:mod:`.msh`, :mod:`.inp`).
+hexahedron27 (Lagrange: the whole quad9 copied at every half layer); the triangles of a
+quad-dominant mesh → wedge (6), wedge15 (beside quad8) or wedge18 (beside quad9: centres on
+the side faces). Cells are in meshio's (VTK's) node order; the writers put them into each
+format's own (:mod:`.msh`, :mod:`.inp`).
 
 Groups: each 2D boundary group (a loop's lines, or a named curve's) becomes the side faces
 above its edges, one face per edge and layer; each 2D element group ("domain", and a region's)
-the hexahedra above its elements; ``bottom`` and ``top`` hold the faces at z = 0 (oriented
+the cells above its elements; ``bottom`` and ``top`` hold the faces at z = 0 (oriented
 outward, −z) and z = height; a node set becomes the nodes above its nodes at every level.
 
 No Jacobian is computed here: the map of an extruded element is the 2D element's map times a
-linear one in z (x(ξ, η, ζ) = x₂(ξ, η), z = z₀ + (1 + ζ)·h/2, exactly, since the hex8, hex20
-and hex27 shape functions reproduce the quad4, quad8 and quad9 ones), so det J₃ = det J₂ · h/2
-at every point, and the 2D validity check (corner sines at order 1, ``elevate``'s sampled
-det J at order 2) already holds every hexahedron positive.
+linear one in z (x(ξ, η, ζ) = x₂(ξ, η), z = z₀ + (1 + ζ)·h/2, exactly, since the 3D shape
+functions reproduce the quad4, quad8, quad9, triangle and triangle6 ones), so det J₃ = det J₂
+· h/2 at every point, and the 2D validity check (corner sines at order 1, ``elevate``'s
+sampled det J at order 2) already holds every 3D cell positive.
 """
-
 from __future__ import annotations
 
 import math
@@ -31,6 +32,12 @@ import numpy as np
 
 from ._core import InputError
 
+# meshio 5.3.5 has wedge15 in its file tables but not in the table Mesh() reads a cell type's
+# dimension from (a KeyError building a mesh of 15-node wedges): give it its dimension.
+_DIMENSIONS = getattr(getattr(meshio, "_mesh", None), "topological_dimension", None)
+if isinstance(_DIMENSIONS, dict):
+    _DIMENSIONS.setdefault("wedge15", 3)
+
 BOTTOM_GROUP = "bottom"
 """The default name of the faces at z = 0."""
 TOP_GROUP = "top"
@@ -38,14 +45,20 @@ TOP_GROUP = "top"
 
 #: The hexahedron extruded from each quad type.
 HEX_TYPES = {"quad": "hexahedron", "quad8": "hexahedron20", "quad9": "hexahedron27"}
-#: The face (side, bottom, top) type of each quad type: the quad type itself.
-_LINE_OF_QUAD = {"quad": "line", "quad8": "line3", "quad9": "line3"}
+#: The wedge extruded from the triangles of a mesh of each quad type: a triangle6 beside quad8
+#: (serendipity) quads becomes a 15-node wedge, beside quad9 (Lagrange) ones an 18-node wedge.
+WEDGE_TYPES = {"quad": "wedge", "quad8": "wedge15", "quad9": "wedge18"}
+#: The 3D cell types an extrusion makes.
+SOLID_TYPES = (*HEX_TYPES.values(), *WEDGE_TYPES.values())
+#: The triangle and line types beside each quad type.
+_TRIANGLE = {"quad": "triangle", "quad8": "triangle6", "quad9": "triangle6"}
+_LINE = {"quad": "line", "quad8": "line3", "quad9": "line3"}
 
 # Each table lists (column of the 2D cell, level above the element's bottom) per 3D node, in
 # meshio's (VTK's) order. Levels count half layers at order 2 (0 bottom, 1 middle, 2 top).
 _C, _M = range(4), range(4, 8)
 _HEX = {
-    # corners at the bottom, then the top
+    # corners at the bottom (counter-clockwise seen from +z), then the top
     "quad": [(c, 0) for c in _C] + [(c, 1) for c in _C],
     # + mid-edge nodes of the bottom and top edges (0-1, 1-2, 2-3, 3-0), then the vertical edges
     "quad8": [(c, 0) for c in _C] + [(c, 2) for c in _C] + [(c, 0) for c in _M] + [(c, 2) for c in _M]
@@ -54,6 +67,17 @@ _HEX = {
 # + the face centres, VTK's order: x-min (0-3-7-4: above edge 3-0), x-max (1-2-6-5: edge 1-2),
 # y-min (0-1-5-4: edge 0-1), y-max (3-2-6-7: edge 2-3), bottom, top; then the body centre.
 _HEX["quad9"] = _HEX["quad8"] + [(7, 1), (5, 1), (4, 1), (6, 1), (8, 0), (8, 2), (8, 1)]
+_TC, _TM = range(3), range(3, 6)
+_WEDGE = {
+    # the bottom triangle (counter-clockwise seen from +z), the top one above it: the order of
+    # VTK's parametric coordinates (vtkWedge.cxx) and of Gmsh's reference prism alike
+    "quad": [(c, 0) for c in _TC] + [(c, 1) for c in _TC],
+    # + mid-edge nodes of the bottom edges (0-1, 1-2, 2-0), the top ones, the vertical edges
+    "quad8": [(c, 0) for c in _TC] + [(c, 2) for c in _TC] + [(c, 0) for c in _TM] + [(c, 2) for c in _TM]
+    + [(c, 1) for c in _TC],
+}
+# + the centres of the side faces 0-1-4-3, 1-2-5-4, 2-0-3-5 (VTK's biquadratic wedge)
+_WEDGE["quad9"] = _WEDGE["quad8"] + [(3, 1), (4, 1), (5, 1)]
 #: The side face above an edge (a, b[, mid]): columns 0, 1, 2 of the line cell.
 _SIDE = {
     "quad": [(0, 0), (1, 0), (1, 1), (0, 1)],
@@ -65,12 +89,10 @@ _BOTTOM = {
     "quad": [0, 3, 2, 1],
     "quad8": [0, 3, 2, 1, 7, 6, 5, 4],
     "quad9": [0, 3, 2, 1, 7, 6, 5, 4, 8],
+    "triangle": [0, 2, 1],
+    "triangle6": [0, 2, 1, 5, 4, 3],
 }
-
-EXTRUDE_TRIANGLES = (
-    "extrusion makes hexahedra of quads only, and a quad-dominant mesh has triangles "
-    "(wedges are not written); mesh all-quad (mesh='all-quad'; --mesh all-quad)"
-)
+_NONE = np.zeros(0, dtype=np.int64)
 
 
 def check_extrusion(height: Any, layers: Any = 1, height_name: str = "height", layers_name: str = "layers") -> tuple[float, int]:
@@ -99,29 +121,27 @@ def check_cap_names(bottom: Any, top: Any, what: str = "bottom, top") -> tuple[s
     return bottom, top
 
 
-def check_extrudable(mesh_kind: str) -> None:
-    """An :class:`InputError` for a mesh kind that cannot be extruded (quad-dominant)."""
-    if mesh_kind != "all-quad":
-        raise InputError(EXTRUDE_TRIANGLES)
-
-
 def extrude_mesh(
     mesh: meshio.Mesh, height: float, layers: int = 1, bottom: str = BOTTOM_GROUP, top: str = TOP_GROUP
 ) -> meshio.Mesh:
     """The 3D meshio mesh of a 2D one from :func:`squarepack.io.to_meshio` (see the module
-    docstring). Physical tags and entities: a 2D group of dimension d keeps its tag with
-    dimension d + 1, the caps (named ``bottom`` and ``top``) take the next two tags and surface
-    entities of their own; cell sets and point sets are carried as described. A 2D group with
-    a cap's name is an InputError (a case of regions may well have curves named so)."""
+    docstring). Blocks: one 3D block per 2D element block, one side-face block per line block
+    (in the 2D order), then the caps: the bottom's quads and triangles, the top's. Physical
+    tags and entities: a 2D group of dimension d keeps its tag with dimension d + 1, the caps
+    (named ``bottom`` and ``top``) take the next two tags and surface entities of their own;
+    cell sets and point sets are carried as described. A 2D group with a cap's name is an
+    InputError (a case of regions may well have curves named so)."""
     h, n_layers = check_extrusion(height, layers)
     caps = check_cap_names(bottom, top)
-    kinds = [cb.type for cb in mesh.cells]
-    if any(k.startswith("triangle") for k in kinds):
-        raise InputError(EXTRUDE_TRIANGLES)
-    quad_kinds = {k for k in kinds if k in HEX_TYPES}
-    if len(quad_kinds) != 1:
+    kinds = {cb.type for cb in mesh.cells}
+    quad_kinds = kinds & set(HEX_TYPES)
+    if len(quad_kinds) > 1:
         raise ValueError(f"a mesh to extrude has one quad cell type, got {sorted(quad_kinds)}")
-    quad = quad_kinds.pop()
+    # Without quads, a triangle6 mesh extrudes to 15-node wedges.
+    quad = quad_kinds.pop() if quad_kinds else ("quad8" if kinds & {"triangle6", "line3"} else "quad")
+    unknown = kinds - {quad, _TRIANGLE[quad], _LINE[quad]}
+    if unknown:
+        raise ValueError(f"cannot extrude {sorted(unknown)} cells beside {quad}")
     for name, where in zip(caps, ("0", "height"), strict=True):
         if name in mesh.field_data or name in mesh.point_sets or name in mesh.cell_sets:
             raise InputError(
@@ -141,35 +161,36 @@ def extrude_mesh(
         full = cells2[:, cols][:, None, :] + (base + up) * n
         return full.reshape(-1, len(table))
 
+    made = {quad: (HEX_TYPES[quad], _HEX[quad]), _TRIANGLE[quad]: (WEDGE_TYPES[quad], _WEDGE[quad]),
+            _LINE[quad]: (quad, _SIDE[quad])}
     cells: list[tuple[str, np.ndarray]] = []
     physical: list[np.ndarray] = []
     geometrical: list[np.ndarray] = []
     phys2 = mesh.cell_data.get("gmsh:physical")
     geo2 = mesh.cell_data.get("gmsh:geometrical")
-    quads = []
+    faces2: dict[str, list[np.ndarray]] = {}
     for k, cb in enumerate(mesh.cells):
         data = np.asarray(cb.data, dtype=np.int64)
-        if cb.type == quad:
-            cells.append((HEX_TYPES[quad], stack(data, _HEX[quad])))
-            quads.append(data)
-        elif cb.type == _LINE_OF_QUAD[quad]:
-            cells.append((quad, stack(data, _SIDE[quad])))
-        else:
-            raise ValueError(f"cannot extrude {cb.type!r} cells")
+        kind, table = made[cb.type]
+        cells.append((kind, stack(data, table)))
+        if cb.type != _LINE[quad]:
+            faces2.setdefault(cb.type, []).append(data)
         m = len(data)
         physical.append(np.repeat(np.asarray(phys2[k]) if phys2 else np.ones(m, np.int64), n_layers))
         geometrical.append(np.repeat(np.asarray(geo2[k]) if geo2 else np.ones(m, np.int64), n_layers))
-    q = np.concatenate(quads)
-    lower = q[:, _BOTTOM[quad]]
-    upper = q[:, : lower.shape[1]] + (levels - 1) * n
     tags = [int(v[0]) for v in mesh.field_data.values()] or [0]
-    surfaces = [int(g.max()) for (kind, _), g in zip(cells, geometrical, strict=True) if kind == quad and len(g)]
     bottom_tag, top_tag = max(tags) + 1, max(tags) + 2
-    first_surface = max(surfaces, default=0) + 1
-    for k, (faces, tag) in enumerate(((lower, bottom_tag), (upper, top_tag))):
-        cells.append((quad, faces))
-        physical.append(np.full(len(faces), tag, dtype=np.int64))
-        geometrical.append(np.full(len(faces), first_surface + k, dtype=np.int64))
+    sides = [int(g.max()) for (kind, _), g in zip(cells, geometrical, strict=True) if kind == quad and len(g)]
+    first_surface = max(sides, default=0) + 1
+    cap_blocks: dict[str, list[int]] = {bottom: [], top: []}
+    for k, (name, tag) in enumerate(((bottom, bottom_tag), (top, top_tag))):
+        for kind, blocks in faces2.items():
+            flat = np.concatenate(blocks)
+            faces = flat[:, _BOTTOM[kind]] if name == bottom else flat + (levels - 1) * n
+            cap_blocks[name].append(len(cells))
+            cells.append((kind, faces))
+            physical.append(np.full(len(faces), tag, dtype=np.int64))
+            geometrical.append(np.full(len(faces), first_surface + k, dtype=np.int64))
 
     # Keep the nodes some cell uses (at order 2 serendipity, the mid-edge nodes exist only at the
     # element levels), numbered level by level: the 2D node i stays node i at z = 0.
@@ -187,16 +208,16 @@ def extrude_mesh(
     field_data[bottom] = np.array([bottom_tag, 2])
     field_data[top] = np.array([top_tag, 2])
     stacked = np.arange(n_layers)[None, :]
+    extra = len(cells) - len(mesh.cells)
     cell_sets: dict[str, list[np.ndarray]] = {}
     for name, per_block in mesh.cell_sets.items():
         if name.startswith("gmsh:") or len(per_block) != len(mesh.cells):
             continue
         cell_sets[name] = [
             (np.asarray(idx, dtype=np.int64)[:, None] * n_layers + stacked).ravel() for idx in per_block
-        ] + [np.zeros(0, dtype=np.int64)] * 2
-    none = [np.zeros(0, dtype=np.int64)] * len(mesh.cells)
-    cell_sets[bottom] = [*none, np.arange(len(lower)), np.zeros(0, dtype=np.int64)]
-    cell_sets[top] = [*none, np.zeros(0, dtype=np.int64), np.arange(len(upper))]
+        ] + [_NONE] * extra
+    for name, blocks in cap_blocks.items():
+        cell_sets[name] = [np.arange(len(cells[k][1])) if k in blocks else _NONE for k in range(len(cells))]
     point_sets: dict[str, np.ndarray] = {}
     for name, nodes in mesh.point_sets.items():
         if name.startswith("gmsh:"):
@@ -204,8 +225,8 @@ def extrude_mesh(
         column = (np.asarray(nodes, dtype=np.int64)[:, None] + np.arange(levels)[None, :] * n).ravel()
         column = np.sort(column[used[column]])
         point_sets[name] = new_id[column]
-    point_sets[bottom] = np.unique(cells[-2][1])
-    point_sets[top] = np.unique(cells[-1][1])
+    for name, blocks in cap_blocks.items():
+        point_sets[name] = np.unique(np.concatenate([cells[k][1].ravel() for k in blocks]))
     return meshio.Mesh(
         points,
         cells,
@@ -217,17 +238,21 @@ def extrude_mesh(
 
 
 class Extruded:
-    """A mesh of hexahedra extruded from a 2D all-quad mesh (:meth:`squarepack.Result.extrude`).
+    """A mesh extruded from a 2D mesh (:meth:`squarepack.Result.extrude`): hexahedra, and the
+    wedges of a quad-dominant mesh's triangles.
 
-    points: (n, 3). cells: the hexahedra, ``{"hexahedron" | "hexahedron20" | "hexahedron27":
-    (m, 8 | 20 | 27)}``, meshio's (VTK's) node order: the bottom corners counter-clockwise seen
-    from +z, the top corners above them, then (order 2) the mid-edge nodes of the bottom edges,
-    the top edges and the vertical edges, then (hex27) the face centres and the body centre.
-    Hexahedron ``i * layers + k`` stands on 2D element ``i`` in layer ``k`` (from z = 0).
-    groups: ``{name: dimension}``: 3 for the element groups ("domain", each region), 2 for the
-    face groups ("bottom", "top", one per boundary loop or named curve); :meth:`faces` gives a
-    face group's cells, :meth:`elements` an element group's hexahedra, and ``node_sets`` the
-    nodes of each group (the face groups' and the embedded points' columns).
+    points: (n, 3); the 2D mesh's nodes keep their ids at z = 0, then level by level. cells:
+    ``{type: (m, nodes)}``, of ``"hexahedron"`` (8 nodes), ``"hexahedron20"``,
+    ``"hexahedron27"``, ``"wedge"`` (6), ``"wedge15"``, ``"wedge18"``, in meshio's (VTK's) node
+    order: the bottom corners counter-clockwise seen from +z, the top corners above them, then
+    (order 2) the mid-edge nodes of the bottom edges, of the top edges and of the vertical
+    edges, then (hex27, wedge18) the side faces' centres, and a hex27's bottom, top and body
+    centres. Cell ``i * layers + k`` of a type stands on the 2D element ``i`` of its type (quads
+    for hexahedra, triangles for wedges) in layer ``k`` (from z = 0). groups: ``{name:
+    dimension}``: 3 for the element groups ("domain", each region), 2 for the face groups (the
+    caps "bottom" and "top", one per boundary loop or named curve); :meth:`elements` and
+    :meth:`faces` give their members, ``node_sets`` the nodes of each face group and embedded
+    point (its column of nodes).
     """
 
     def __init__(self, mesh: meshio.Mesh, height: float, layers: int) -> None:
@@ -236,50 +261,55 @@ class Extruded:
         self.layers: int = int(layers)
         self.points: np.ndarray = mesh.points
         self.cells: dict[str, np.ndarray] = {
-            cb.type: np.asarray(cb.data) for cb in mesh.cells if cb.type in HEX_TYPES.values()
+            cb.type: np.asarray(cb.data) for cb in mesh.cells if cb.type in SOLID_TYPES and len(cb.data)
         }
         self.groups: dict[str, int] = {name: int(v[1]) for name, v in mesh.field_data.items()}
         self.node_sets: dict[str, np.ndarray] = dict(mesh.point_sets)
 
-    @property
-    def cell_type(self) -> str:
-        """``"hexahedron"``, ``"hexahedron20"`` or ``"hexahedron27"``."""
-        return next(iter(self.cells))
-
-    def _members(self, name: str, dim: int) -> np.ndarray:
+    def _members(self, name: str, dim: int) -> dict[str, np.ndarray]:
         if self.groups.get(name) != dim:
             have = sorted(g for g, d in self.groups.items() if d == dim)
             raise KeyError(f"no {'face' if dim == 2 else 'element'} group {name!r}; the mesh has {have}")
-        blocks = [
-            np.asarray(cb.data)[np.asarray(idx, dtype=np.int64)]
-            for cb, idx in zip(self._mesh.cells, self._mesh.cell_sets[name], strict=True)
-            if cb.dim == dim and len(idx)
-        ]
-        return np.concatenate(blocks) if blocks else np.zeros((0, 4), dtype=np.int64)
+        out: dict[str, list[np.ndarray]] = {}
+        for cb, idx in zip(self._mesh.cells, self._mesh.cell_sets[name], strict=True):
+            if cb.dim == dim and len(idx):
+                out.setdefault(cb.type, []).append(np.asarray(idx, dtype=np.int64))
+        return {kind: np.concatenate(parts) for kind, parts in out.items()}
 
-    def faces(self, name: str) -> np.ndarray:
-        """The face cells (f, 4 | 8 | 9) of face group ``name``, quad node order."""
-        return self._members(name, 2)
-
-    def elements(self, name: str) -> np.ndarray:
-        """The hexahedra of element group ``name``, as rows of :attr:`cells`."""
+    def elements(self, name: str) -> dict[str, np.ndarray]:
+        """The cells of element group ``name``: cell type → indices into ``cells[type]``."""
         return self._members(name, 3)
 
+    def faces(self, name: str) -> dict[str, np.ndarray]:
+        """The faces of face group ``name``: face type (quad, quad8, quad9, triangle,
+        triangle6) → their nodes (f, 4 | 8 | 9 | 3 | 6), in the 2D types' node order."""
+        out: dict[str, list[np.ndarray]] = {}
+        for cb, idx in zip(self._mesh.cells, self._mesh.cell_sets[name], strict=True):
+            if cb.dim == 2 and len(idx):
+                out.setdefault(cb.type, []).append(np.asarray(cb.data)[np.asarray(idx, dtype=np.int64)])
+        self._members(name, 2)  # a KeyError for a name that is no face group
+        return {kind: np.concatenate(parts) for kind, parts in out.items()}
+
+    def count(self, name: str) -> int:
+        """How many cells (element group) or faces (face group) group ``name`` holds."""
+        return sum(len(v) for v in self._members(name, self.groups.get(name, 0)).values())
+
     def to_meshio(self) -> meshio.Mesh:
-        """The meshio mesh: hexahedra and face cells, groups as in :meth:`Result.to_meshio`."""
+        """The meshio mesh: 3D cells and face cells, groups as in :meth:`Result.to_meshio`."""
         return self._mesh
 
     def write(
         self, path: str, fmt: Optional[str] = None, *, element: Optional[str] = None, binary: bool = False
     ) -> None:
         """Write the mesh: Gmsh .msh (4.1; ``fmt="msh22"`` for 2.2; ``binary=True``), .vtu, or
-        Abaqus/CalculiX .inp (``element`` ``"C3D8"``, the default, ``"C3D8R"``, ``"C3D8I"``; at
-        order 2 ``"C3D20"``, the default, or ``"C3D20R"``; hexahedron27 has no .inp element).
-        Any other format raises an InputError and nothing is written."""
+        Abaqus/CalculiX .inp (``element`` ``"C3D8"``, the default, ``"C3D8R"``, ``"C3D8I"``,
+        wedges C3D6; at order 2 ``"C3D20"``, the default, or ``"C3D20R"``, wedges C3D15; a
+        hexahedron27 or wedge18 has no CalculiX element). Any other format raises an
+        InputError and nothing is written."""
         from .io import write_mesh
 
         write_mesh(self._mesh, path, fmt, element=element, binary=binary)
 
     def __repr__(self) -> str:
-        m = sum(len(c) for c in self.cells.values())
-        return f"Extruded({len(self.points)} nodes, {m} {self.cell_type}, {self.layers} layers, height {self.height:g})"
+        kinds = ", ".join(f"{len(c)} {kind}" for kind, c in self.cells.items())
+        return f"Extruded({len(self.points)} nodes, {kinds}, {self.layers} layers, height {self.height:g})"

@@ -37,9 +37,12 @@ SOLID_FAMILIES: dict[str, str] = {
 }
 SOLID_FAMILIES_ORDER2: dict[str, str] = {"C3D20": "full integration", "C3D20R": "reduced integration"}
 HEX27_REFUSED = (
-    "CalculiX has no 27-node brick (C3D27 is not one of its elements); extrude a serendipity "
-    "mesh (order=2, serendipity=True; --order 2 --serendipity) for 20-node C3D20 elements"
+    "CalculiX has no 27-node brick nor 18-node wedge (C3D27 is not one of its elements); extrude "
+    "a serendipity mesh (order=2, serendipity=True; --order 2 --serendipity) for 20-node C3D20 "
+    "elements (wedges C3D15)"
 )
+#: The wedge written beside each brick family (CalculiX has no reduced or incompatible-mode wedge).
+WEDGE_OF_FAMILY = {"C3D8": "C3D6", "C3D8R": "C3D6", "C3D8I": "C3D6", "C3D20": "C3D15", "C3D20R": "C3D15"}
 DEFAULT_ELEMENT = "CPS4"
 """Plane stress, the usual 2D default (CPS8 for a second-order mesh)."""
 QUAD9_REFUSED = (
@@ -55,20 +58,24 @@ _ABAQUS_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_\-.]{0,79}$")
 #: nodes of sides 1-2, 2-3, ...), so their rows are written as they are.
 _CORNERS = {"quad": 4, "triangle": 3, "quad8": 4, "triangle6": 3}
 _LINES = ("line", "line3")
-#: The bricks written, in meshio's (VTK's) node order, which is Abaqus's: corners 1-4 at the
-#: bottom, 5-8 above them, then the mid-edge nodes of 1-2, 2-3, 3-4, 4-1, of 5-6, ..., 8-5,
-#: and of the vertical edges 1-5, ..., 4-8.
-_SOLIDS = ("hexahedron", "hexahedron20")
+#: The bricks and wedges written, in meshio's (VTK's) node order, which is Abaqus's: corners
+#: 1-4 at the bottom, 5-8 above them, then the mid-edge nodes of 1-2, 2-3, 3-4, 4-1, of 5-6,
+#: ..., 8-5, and of the vertical edges 1-5, ..., 4-8 (a wedge: 1-3, 4-6; 1-2, 2-3, 3-1; 4-5,
+#: 5-6, 6-4; 1-4, 2-5, 3-6).
+_SOLIDS = ("hexahedron", "hexahedron20", "wedge", "wedge15")
 #: The corners of each face of the elements, in Abaqus's face numbering (S1, S2, ...): a plane
 #: element's face k runs from corner k to k + 1; a brick's faces are S1 1-2-3-4, S2 5-8-7-6,
-#: S3 1-5-6-2, S4 2-6-7-3, S5 3-7-8-4, S6 4-8-5-1 (Abaqus's and CalculiX's numbering, as the
-#: Abaqus user-element face tables list it; tests/test_extrude.py loads each face of a CalculiX
-#: run and checks the reaction).
+#: S3 1-5-6-2, S4 2-6-7-3, S5 3-7-8-4, S6 4-8-5-1; a wedge's S1 1-2-3, S2 4-5-6, S3 1-2-5-4,
+#: S4 2-3-6-5, S5 3-1-4-6 (Abaqus's and CalculiX's numbering, as the Abaqus user-element face
+#: tables list it; tests/test_extrude.py loads faces in CalculiX runs and checks the reactions).
 _FACES = {
     **{kind: [[k, (k + 1) % c] for k in range(c)] for kind, c in _CORNERS.items()},
     **{kind: [[0, 1, 2, 3], [4, 7, 6, 5], [0, 4, 5, 1], [1, 5, 6, 2], [2, 6, 7, 3], [3, 7, 4, 0]]
-       for kind in _SOLIDS},
+       for kind in ("hexahedron", "hexahedron20")},
+    **{kind: [[0, 1, 2], [3, 4, 5], [0, 1, 4, 3], [1, 2, 5, 4], [2, 0, 3, 5]] for kind in ("wedge", "wedge15")},
 }
+#: The corners of a face cell of each type (a quad face of a 3D mesh, a line of a 2D one).
+_FACE_CORNERS = {"line": 2, "line3": 2, "triangle": 3, "triangle6": 3, "quad": 4, "quad8": 4, "quad9": 4}
 
 
 #: CalculiX reads each number of a data line from its first 20 characters (Fortran
@@ -140,7 +147,8 @@ def element_types(element: str, second_order: bool = False, solid: bool = False)
     ``solid`` one C3D8 → hexahedron C3D8, C3D20 → hexahedron20 C3D20)."""
     name = check_element(element, second_order=second_order, solid=solid)
     if solid:
-        return {"hexahedron20" if second_order else "hexahedron": name}
+        return {"hexahedron20" if second_order else "hexahedron": name,
+                "wedge15" if second_order else "wedge": WEDGE_OF_FAMILY[name]}
     if second_order:
         return {"quad8": name, "triangle6": name[:3] + "6"}
     return {"quad": name, "triangle": name[:3] + "3"}
@@ -182,10 +190,10 @@ def write_inp(mesh: meshio.Mesh, path: Path, types: dict[str, str]) -> None:
     n = len(pts)
     block_first: list[int | None] = []
     first = 1
-    solid = any(cb.type.startswith("hexahedron") for cb in mesh.cells)
+    solid = any(cb.type.startswith(("hexahedron", "wedge")) for cb in mesh.cells)
     elements = _SOLIDS if solid else tuple(_CORNERS)
     for cb in mesh.cells:
-        if cb.type == "hexahedron27":
+        if cb.type in ("hexahedron27", "wedge18"):
             raise InputError(f"{path}: {HEX27_REFUSED}")
         if cb.type == "quad9" and not solid:
             raise InputError(f"{path}: {QUAD9_REFUSED}")
@@ -223,6 +231,13 @@ def write_inp(mesh: meshio.Mesh, path: Path, types: dict[str, str]) -> None:
         _write_surfaces(fh, mesh, cell_sets, block_first, n, solid)
 
 
+def _padded(corners: np.ndarray, width: int) -> np.ndarray:
+    """``corners`` with columns of −1 up to ``width`` (a triangle face beside quad faces)."""
+    if corners.shape[1] == width:
+        return corners
+    return np.hstack([corners, np.full((len(corners), width - corners.shape[1]), -1, dtype=np.int64)])
+
+
 def _write_element_rows(fh, rows: np.ndarray) -> None:
     """Element rows, each continued on a second line past :data:`_PER_LINE` entries (a C3D20's
     id and 20 nodes: CalculiX stops at a 17th entry on a line; a line ending in a comma goes on)."""
@@ -241,7 +256,8 @@ def _write_element_rows(fh, rows: np.ndarray) -> None:
 
 def _face_keys(corners: np.ndarray, n: int) -> np.ndarray:
     """One number per face, the same for the same corners in any order: an edge's two ends as
-    min·n + max; a quad face's through the rank of its sorted corners among the rows given."""
+    min·n + max; a 3D cell's face (its corners, a triangle's padded with −1) through the rank
+    of its sorted corners among the rows given."""
     corners = np.sort(corners, axis=1)
     if corners.shape[1] == 2:
         return corners[:, 0] * n + corners[:, 1]
@@ -261,7 +277,7 @@ def _write_surfaces(
         if start is None or len(data) == 0:
             continue
         for k, face_corners in enumerate(_FACES[cb.type]):
-            corners.append(data[:, face_corners])
+            corners.append(_padded(data[:, face_corners], 4 if solid else 2))
             elements.append(np.arange(start, start + len(data)))
             faces.append(np.full(len(data), k + 1))
     if not corners:
@@ -272,12 +288,12 @@ def _write_surfaces(
     groups = {}
     for name, per_block in cell_sets.items():
         cells = [
-            np.asarray(cb.data, dtype=np.int64)[np.asarray(idx, dtype=np.int64)]
+            (cb.type, np.asarray(cb.data, dtype=np.int64)[np.asarray(idx, dtype=np.int64)])
             for cb, idx, start in zip(mesh.cells, per_block, block_first, strict=True)
-            if start is None and len(idx) and (cb.type in _LINES or (solid and cb.type.startswith("quad")))
+            if start is None and len(idx) and (cb.type in _LINES if not solid else cb.type in _FACE_CORNERS)
         ]
         if cells:
-            groups[name] = np.concatenate([c[:, : 4 if solid else 2] for c in cells])
+            groups[name] = np.concatenate([_padded(c[:, : _FACE_CORNERS[t]], 4 if solid else 2) for t, c in cells])
     if not groups:
         return
     # Keys over the elements' faces and every group's at once, so equal corners get one key.

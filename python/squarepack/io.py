@@ -68,8 +68,8 @@ TRIANGLE_TYPES = {3: "triangle", 6: "triangle6"}
 LINE_TYPES = {2: "line", 3: "line3"}
 #: The second-order cell types: a mesh holding one is written as a second-order mesh.
 SECOND_ORDER_TYPES = frozenset({"quad8", "quad9", "triangle6", "line3", "hexahedron20", "hexahedron27"})
-#: The hexahedra of an extruded mesh (:mod:`squarepack.extrude`).
-SOLID_TYPES = ("hexahedron", "hexahedron20", "hexahedron27")
+#: The 3D cells of an extruded mesh (:mod:`squarepack.extrude`), hexahedra first.
+SOLID_TYPES = ("hexahedron", "hexahedron20", "hexahedron27", "wedge", "wedge15", "wedge18")
 #: The formats an extruded mesh is written to: the ones written here, whose 3D cells, node
 #: orders and groups tests/test_extrude.py checks with Gmsh, meshio and CalculiX.
 SOLID_WRITERS = ("msh41", "gmsh22", "inp", "vtu")
@@ -360,8 +360,9 @@ def check_writable(
     or format, a format that cannot hold the mesh (:data:`MESH_WRITERS_REFUSED`), one whose
     module is not installed (:data:`MESH_WRITERS`), or, for a second-order mesh (``quad_type``
     "quad8" or "quad9"), one that cannot hold its elements (:data:`ORDER2_REFUSED`; Abaqus
-    .inp has no 9-node plane element). An extruded mesh (``solid``, its hexahedron type) is
-    written to :data:`SOLID_WRITERS` only, and a hexahedron27 one not to .inp."""
+    .inp has no 9-node plane element). An extruded mesh (``solid``: its hexahedron type, or
+    its wedge type if it has no hexahedra) is written to :data:`SOLID_WRITERS` only, and a
+    hexahedron27 / wedge18 one not to .inp."""
     where = os.fspath(path)
     writer = _format_for(Path(path), fmt)
     use = f"use one of {' '.join(writable_extensions())}"
@@ -377,7 +378,7 @@ def check_writable(
         raise InputError(f"{where}: squarepack does not write {writer} files; {use}")
     if solid is not None and writer not in SOLID_WRITERS:
         raise InputError(f"{where}: an extruded mesh (hexahedra) is written as .msh, .vtu or .inp, not {writer}")
-    if solid == "hexahedron27" and writer == "inp":
+    if solid in ("hexahedron27", "wedge18") and writer == "inp":
         raise InputError(f"{where}: {HEX27_REFUSED}")
     if quad_type != "quad" and writer in ORDER2_REFUSED:
         raise InputError(f"{where}: cannot write a second-order mesh as {writer}: {ORDER2_REFUSED[writer]}")

@@ -27,15 +27,19 @@ from ._text import write_table
 GMSH_TYPE = {
     "vertex": 15, "line": 1, "triangle": 2, "quad": 3,
     "line3": 8, "triangle6": 9, "quad9": 10, "quad8": 16,
-    "hexahedron": 5, "hexahedron20": 17, "hexahedron27": 12,
+    "hexahedron": 5, "hexahedron20": 17, "hexahedron27": 12, "wedge": 6, "wedge15": 18, "wedge18": 13,
 }
 #: The columns of a meshio (VTK-order) cell that give Gmsh's node order, for the types whose
 #: orders differ: Gmsh numbers a hexahedron's edges 0-1, 0-3, 0-4, 1-2, 1-5, 2-3, 2-6, 3-7,
 #: 4-5, 4-7, 5-6, 6-7 and its faces bottom, y-min, x-min, x-max, y-max, top (the Gmsh manual's
 #: "Node ordering"), VTK its edges bottom, top, vertical and its faces x-min, x-max, y-min,
-#: y-max, bottom, top. tests/test_extrude.py checks every node against the position Gmsh's
-#: reference element gives it, and meshio's own table.
+#: y-max, bottom, top; a prism's edges 0-1, 0-2, 0-3, 1-2, 1-4, 2-5, 3-4, 3-5, 4-5 and side
+#: faces 0-1-4-3, 0-2-5-3, 1-2-5-4 against VTK's bottom, top, vertical edges and faces
+#: 0-1-4-3, 1-2-5-4, 2-0-3-5. tests/test_extrude.py checks every node against the position
+#: Gmsh's reference element gives it, and meshio's own table where it has one (not wedge18).
 GMSH_ORDER = {
+    "wedge15": [0, 1, 2, 3, 4, 5, 6, 8, 12, 7, 13, 14, 9, 11, 10],
+    "wedge18": [0, 1, 2, 3, 4, 5, 6, 8, 12, 7, 13, 14, 9, 11, 10, 15, 17, 16],
     "hexahedron20": [0, 1, 2, 3, 4, 5, 6, 7, 8, 11, 16, 9, 17, 10, 18, 19, 12, 15, 13, 14],
     "hexahedron27": [0, 1, 2, 3, 4, 5, 6, 7, 8, 11, 16, 9, 17, 10, 18, 19, 12, 15, 13, 14,
                      24, 22, 20, 21, 23, 25, 26],

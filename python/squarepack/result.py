@@ -389,18 +389,18 @@ class Result:
     def extrude(self, height: float, layers: int = 1, *, bottom: str = "bottom", top: str = "top") -> "Extruded":
         """The mesh extruded along z, from 0 to ``height``, in ``layers`` layers of equal
         thickness: every quad a hexahedron per layer (hexahedron; at order 2 hexahedron27, or
-        hexahedron20 for a serendipity mesh), with the face groups ``bottom`` (z = 0) and
+        hexahedron20 for a serendipity mesh; the triangles of a quad-dominant mesh wedges:
+        wedge, wedge18, wedge15), with the face groups ``bottom`` (z = 0) and
         ``top`` (z = height; other names with ``bottom=`` and ``top=``, for a case with curves
         named so), a side group per boundary loop or named curve (the names of
         :meth:`to_meshio`'s groups) and a group of hexahedra per element group ("domain", each
-        region). ``.write(path)`` writes it (.msh, .vtu, .inp). A quad-dominant mesh, a height
-        that is not a finite number > 0, layers not a whole number ≥ 1, or a cap named as
-        another group raise an InputError (:mod:`squarepack.extrude`)."""
-        from .extrude import Extruded, check_cap_names, check_extrudable, check_extrusion, extrude_mesh
+        region). ``.write(path)`` writes it (.msh, .vtu, .inp). A height that is not a finite
+        number > 0, layers not a whole number ≥ 1, or a cap named as another group raise an
+        InputError (:mod:`squarepack.extrude`)."""
+        from .extrude import Extruded, check_cap_names, check_extrusion, extrude_mesh
 
         h, n = check_extrusion(height, layers)
         check_cap_names(bottom, top)
-        check_extrudable(self.kind)
         return Extruded(extrude_mesh(self.to_meshio(), h, n, bottom, top), h, n)
 
     def polylines(self, tolerance: Optional[float] = None) -> list[np.ndarray]:

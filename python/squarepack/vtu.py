@@ -20,13 +20,13 @@ import numpy as np
 #: VTK cell type of each meshio cell type written. The second-order ones (VTK_QUADRATIC_EDGE 21,
 #: VTK_QUADRATIC_TRIANGLE 22, VTK_QUADRATIC_QUAD 23, VTK_BIQUADRATIC_QUAD 28) take their nodes in
 #: meshio's (Gmsh's) order: corners, the mid-edge nodes of sides 0-1, 1-2, ..., a quad9's centre
-#: last; a line's ends, then its middle. The hexahedra of an extrusion (VTK_HEXAHEDRON 12,
-#: VTK_QUADRATIC_HEXAHEDRON 25, VTK_TRIQUADRATIC_HEXAHEDRON 29) are in meshio's order, which
-#: is VTK's.
+#: last; a line's ends, then its middle. The cells of an extrusion (VTK_HEXAHEDRON 12,
+#: VTK_QUADRATIC_HEXAHEDRON 25, VTK_TRIQUADRATIC_HEXAHEDRON 29, VTK_WEDGE 13,
+#: VTK_QUADRATIC_WEDGE 26, VTK_BIQUADRATIC_QUADRATIC_WEDGE 32) are in meshio's order, VTK's.
 VTK_TYPE = {
     "vertex": 1, "line": 3, "triangle": 5, "quad": 9,
     "line3": 21, "triangle6": 22, "quad8": 23, "quad9": 28,
-    "hexahedron": 12, "hexahedron20": 25, "hexahedron27": 29,
+    "hexahedron": 12, "hexahedron20": 25, "hexahedron27": 29, "wedge": 13, "wedge15": 26, "wedge18": 32,
 }
 _VTK_NAME = {np.dtype(t): name for t, name in (
     ("<f8", "Float64"), ("<i4", "Int32"), ("<i8", "Int64"), ("u1", "UInt8"),

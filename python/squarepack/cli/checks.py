@@ -108,18 +108,6 @@ def _check_extrusion_args(args: argparse.Namespace) -> bool:
     return True
 
 
-def check_extrudable_case(args: argparse.Namespace, mesh_kind: str) -> None:
-    """Once the case is read, before meshing: its mesh kind can be extruded."""
-    if args.extrude is None:
-        return
-    from ..extrude import check_extrudable
-
-    try:
-        check_extrudable(args.mesh or mesh_kind)
-    except InputError as e:
-        raise OptionError(f"--extrude: {e}") from None
-
-
 def _mesh_writer(option: str, path: str, msh_version: str, quad_type: str, solid: Optional[str] = None) -> Optional[str]:
     """The `fmt` to pass to Result.write for `path`, or OptionError if it cannot be written
     (for a mesh of `quad_type` elements: "quad", "quad8" or "quad9"; extruded, of `solid`

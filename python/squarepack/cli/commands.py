@@ -15,7 +15,7 @@ from ..case import load_case
 from ..io import read_mesh
 from ..remesh import save_packing, warm_cells
 from ..result import mesh, prepare
-from .checks import MESH_OUTPUTS, check_drawing_args, check_extrudable_case, check_files, check_mesh_args, check_mesh_reader, check_picture, outputs
+from .checks import MESH_OUTPUTS, check_drawing_args, check_files, check_mesh_args, check_mesh_reader, check_picture, outputs
 from .errors import EXIT_MESH_ERROR, OptionError, OutputError
 from .report import ProgressBar, format_region_lines, format_report
 
@@ -70,7 +70,6 @@ def mesh_command(args: argparse.Namespace) -> int:
             raise OptionError(f"--from {args.warm_from}: {msg}") from None
     case = load_case(args.case, size=args.size, direction=args.direction, regions=args.regions,
                      corners=args.corners)
-    check_extrudable_case(args, case.mesh_kind)
     bar = ProgressBar(not args.quiet)
     try:
         result = _named_by_option(args, mesh)(

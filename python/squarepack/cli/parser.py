@@ -129,8 +129,9 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--serendipity", action="store_true",
                    help="with --order 2: 8-node quads (quad8, no centre node), which .inp needs (CPS8)")
     m.add_argument("--extrude", metavar="H", **once,
-                   help="extrude the quads along z from 0 to H into hexahedra (hex8; hex27 with "
-                        "--order 2, hex20 with --serendipity); groups bottom, top, a side per loop or curve")
+                   help="extrude the mesh along z from 0 to H into hexahedra (hex8; hex27 with --order 2, "
+                        "hex20 with --serendipity) and, for triangles, wedges; groups bottom, top, a side "
+                        "per loop or curve; -o .msh .vtu .inp")
     m.add_argument("--layers", metavar="N", **once,
                    help="with --extrude: the number of layers of hexahedra, of equal thickness (default 1)")
     m.add_argument("--cap-names", metavar="BOTTOM,TOP", **once,
@@ -142,7 +143,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="Abaqus element family of the .inp outputs: CPS4 (plane stress, default), "
                         "CPE4 (plane strain), CAX4 (axisymmetric, x the radius); triangles get CPS3/CPE3/CAX3; "
                         "with --order 2 --serendipity CPS8 (default), CPE8, CAX8 (triangles CPS6/CPE6/CAX6); "
-                        "with --extrude C3D8 (default), C3D8R, C3D8I, or C3D20 (default), C3D20R")
+                        "with --extrude C3D8 (default), C3D8R, C3D8I, or C3D20 (default), C3D20R (wedges C3D6, C3D15)")
     m.add_argument("--seed", type=_integer(0), default=0, **once, help="seed of the initial jitter (default 0)")
     m.add_argument("--merge", choices=["auto", "greedy", "matching"], default="auto", **once,
                    help="triangle-pair selection: the paper's greedy queue, or greedy plus augmenting "
