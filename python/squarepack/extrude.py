@@ -226,7 +226,10 @@ def extrude_mesh(
         column = np.sort(column[used[column]])
         point_sets[name] = new_id[column]
     for name, blocks in cap_blocks.items():
-        point_sets[name] = np.unique(np.concatenate([cells[k][1].ravel() for k in blocks]))
+        on = np.zeros(len(points), dtype=bool)  # a mask: np.unique took 2 s a cap for 10⁶ quads
+        for k in blocks:
+            on[cells[k][1].ravel()] = True
+        point_sets[name] = np.flatnonzero(on)
     return meshio.Mesh(
         points,
         cells,

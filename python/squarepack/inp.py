@@ -256,12 +256,24 @@ def _write_element_rows(fh, rows: np.ndarray) -> None:
 
 def _face_keys(corners: np.ndarray, n: int) -> np.ndarray:
     """One number per face, the same for the same corners in any order: an edge's two ends as
-    min·n + max; a 3D cell's face (its corners, a triangle's padded with −1) through the rank
-    of its sorted corners among the rows given."""
-    corners = np.sort(corners, axis=1)
+    min·n + max; a 3D cell's face (its corners, a triangle's padded with −1) by the rank of its
+    sorted corners among the rows given, as two numbers (the two smallest, the two largest) in
+    one lexicographic sort: np.unique(axis=0) took 40 s for the 8·10⁶ faces of 10⁶ bricks."""
     if corners.shape[1] == 2:
-        return corners[:, 0] * n + corners[:, 1]
-    return np.unique(corners, axis=0, return_inverse=True)[1].reshape(-1)
+        return np.minimum(corners[:, 0], corners[:, 1]) * n + np.maximum(corners[:, 0], corners[:, 1])
+    # a sorting network on the four columns: np.sort(axis=1) on short rows took 1.2 s for 8·10⁶
+    c = [corners[:, k] for k in range(4)]
+    for i, j in ((0, 1), (2, 3), (0, 2), (1, 3), (1, 2)):
+        c[i], c[j] = np.minimum(c[i], c[j]), np.maximum(c[i], c[j])
+    corners = np.column_stack(c)
+    low, high = corners[:, 0] * n + corners[:, 1], corners[:, 2] * n + corners[:, 3]
+    order = np.lexsort((high, low))
+    low, high = low[order], high[order]
+    starts = np.ones(len(order), dtype=bool)
+    starts[1:] = (low[1:] != low[:-1]) | (high[1:] != high[:-1])
+    keys = np.empty(len(order), dtype=np.int64)
+    keys[order] = np.cumsum(starts) - 1
+    return keys
 
 
 def _write_surfaces(
@@ -305,6 +317,7 @@ def _write_surfaces(
         on = np.isin(key, wanted)
         if not on.any():
             continue
-        pairs = np.unique(np.column_stack([element[on], face[on]]), axis=0)
+        # each (element, face) is there once: ordered by element, then face
+        pairs = np.column_stack([element[on], face[on]])[np.lexsort((face[on], element[on]))]
         fh.write(f"*SURFACE, NAME={name}, TYPE=ELEMENT\n")
         write_rows(fh, pairs, "%d, S%d\n")
