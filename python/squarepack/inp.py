@@ -1,4 +1,5 @@
-"""Abaqus / CalculiX .inp writer, from a mesh of :func:`squarepack.io.to_meshio`.
+"""Abaqus / CalculiX .inp writer, from a mesh of :func:`squarepack.io.to_meshio` (or its
+extrusion, :mod:`squarepack.extrude`).
 
 meshio names the elements CAX4P / R3D3 (axisymmetric pore pressure, rigid) and writes boundary
 lines as beam elements; here the plane elements of the analysis' family are written (plane
@@ -106,7 +107,7 @@ def check_element(element: str, where: str = "element", second_order: bool = Fal
     """The Abaqus name of ``element`` (any case), or an InputError saying why it cannot be
     written: not a family here, or an element of the other order than the mesh's (4-node for
     a first-order mesh, 8-node for a second-order serendipity one; for an extruded, ``solid``
-    mesh C3D8 and C3D20 families)."""
+    mesh the C3D8 and C3D20 brick families, whose wedges are C3D6 and C3D15)."""
     name = str(element).upper()
     if solid:
         return _check_solid(name, element, where, second_order)
@@ -144,7 +145,8 @@ def _check_solid(name: str, element: str, where: str, second_order: bool) -> str
 def element_types(element: str, second_order: bool = False, solid: bool = False) -> dict[str, str]:
     """The Abaqus type of each cell type for the family of ``element`` (CPS4 → quads CPS4,
     triangles CPS3; for a ``second_order`` mesh CPS8 → quad8 CPS8, triangle6 CPS6; for a
-    ``solid`` one C3D8 → hexahedron C3D8, C3D20 → hexahedron20 C3D20)."""
+    ``solid`` one C3D8 → hexahedron C3D8 and wedge C3D6, C3D20 → hexahedron20 C3D20 and
+    wedge15 C3D15)."""
     name = check_element(element, second_order=second_order, solid=solid)
     if solid:
         return {"hexahedron20" if second_order else "hexahedron": name,
@@ -166,8 +168,8 @@ def write_inp(mesh: meshio.Mesh, path: Path, types: dict[str, str]) -> None:
     """Abaqus input: nodes (x, y), plane elements of ``types`` (cell type → Abaqus type), an
     element set per 2D cell set, a node set per point set (the boundary loops, named curves and
     embedded points) and an element-face surface per group of line cells. An extruded mesh
-    (hexahedra) gives nodes (x, y, z), bricks, an element set per group of bricks, and an
-    element-face surface per group of face cells (bottom, top, the sides)."""
+    (hexahedra and wedges) gives nodes (x, y, z), bricks and wedges, an element set per group
+    of them, and an element-face surface per group of face cells (bottom, top, the sides)."""
     # meshio's own bookkeeping sets (e.g. gmsh:bounding_entities from a .msh) are not groups.
     cell_sets = {k: v for k, v in mesh.cell_sets.items() if not k.startswith("gmsh:")}
     point_sets = {k: v for k, v in mesh.point_sets.items() if not k.startswith("gmsh:")}

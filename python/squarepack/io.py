@@ -423,6 +423,9 @@ def write_mesh(
     each cell type in ``abaqus_element_types``; a second-order mesh (quad8 + triangle6) takes
     ``"CPS8"`` (the default), ``"CPE8"`` or ``"CAX8"``, and a quad9 mesh no .inp at all. ``.vtu`` is binary and compressed, with a cell
     array per group (1 on its cells) and a point array per node set, named after the group.
+    An extruded mesh (:meth:`squarepack.Result.extrude`: hexahedra, wedges) is written to
+    .msh, .vtu and .inp only, with brick families ``"C3D8"`` (default), ``"C3D8R"``, ``"C3D8I"``
+    or, second order, ``"C3D20"`` (default), ``"C3D20R"``.
     The other formats of :func:`writable_formats` are written by meshio; any other is refused
     by :func:`check_writable` before a file is opened, as is an ``element`` that is no family
     (:func:`squarepack.inp.check_element`) or ``binary`` for a format without a binary kind.
