@@ -295,7 +295,9 @@ class Extruded:
 
     def count(self, name: str) -> int:
         """How many cells (element group) or faces (face group) group ``name`` holds."""
-        return sum(len(v) for v in self._members(name, self.groups.get(name, 0)).values())
+        if name not in self.groups:
+            raise KeyError(f"no group {name!r}; the mesh has {sorted(self.groups)}")
+        return sum(len(v) for v in self._members(name, self.groups[name]).values())
 
     def to_meshio(self) -> meshio.Mesh:
         """The meshio mesh: 3D cells and face cells, groups as in :meth:`Result.to_meshio`."""
