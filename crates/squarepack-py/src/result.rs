@@ -109,25 +109,18 @@ impl PyResult_ {
         let edges = match &self.inner.regions {
             // The outer boundary's edges are the curve edges one element uses.
             Some(r) => {
-                let once: std::collections::HashSet<(u32, u32)> = self
-                    .inner
-                    .mesh
-                    .boundary_edges()
-                    .iter()
-                    .map(|(e, _)| (e[0].min(e[1]), e[0].max(e[1])))
-                    .collect();
                 let side: std::collections::HashMap<(u32, u32), [u32; 2]> = self
                     .inner
                     .mesh
                     .boundary_edges()
-                    .iter()
-                    .map(|(e, _)| ((e[0].min(e[1]), e[0].max(e[1])), *e))
+                    .into_iter()
+                    .map(|(e, _)| ((e[0].min(e[1]), e[0].max(e[1])), e))
                     .collect();
                 r.curve_edges
                     .iter()
                     .filter_map(|(e, c)| {
                         let k = (e[0].min(e[1]), e[0].max(e[1]));
-                        once.contains(&k).then(|| (side[&k], Some(*c)))
+                        side.get(&k).map(|&e| (e, Some(*c)))
                     })
                     .collect()
             }
