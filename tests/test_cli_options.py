@@ -104,10 +104,44 @@ BAD: dict[tuple[str, str], list] = {
     ("mesh", "--regions"): ["layer", "layers", ["layers", "--regions", "layers"]],
     ("fields", "--regions"): ["faces", "layers"],
     ("check", "--regions"): ["layers"],
+    # batch: its cases are slow.json too; its -o is OUTDIR (a folder, made only after the checks).
+    ("batch", "CASE"): ["missing.json", DIRECTORY],
+    ("batch", "--output"): [TEXT_FILE, "nodir/out", ["bout", "-o", "bout2"]],
+    ("batch", "--format"): ["xyz", "stl", "", ".", ["msh", "msh"], ["msh", "--format", "vtu"],
+                            *[f.removeprefix("out.") for f in _refused_extensions() if f.count(".") == 1]],
+    ("batch", "--jobs"): ["0", "-1", "two", "2000", ["2", "--jobs", "3"], ["2", "--dask", "tcp://127.0.0.1:9"]],
+    ("batch", "--table"): ["missing.csv", DIRECTORY, "unknown.csv", "badcell.csv", "header.csv", "seed.csv",
+                           "twice.csv", "names.csv"],
+    ("batch", "--dask"): ["tcp://127.0.0.1:9", ["tcp://127.0.0.1:9", "--dask", "tcp://127.0.0.1:10"]],
+    ("batch", "--size"): ["-1", "0.01+*x", ["0.1", "--size", "0.2"]],
+    ("batch", "--direction"): ["foo", "0,0"],
+    ("batch", "--corners"): ["0", "sharp"],
+    ("batch", "--regions"): ["layer", "layers"],
+    ("batch", "--mesh"): ["hex"],
+    ("batch", "--order"): ["3", ["2", "--format", "inp"]],
+    ("batch", "--serendipity"): [["--format", "msh"]],
+    ("batch", "--msh-version"): ["3.0", ["2.2", "--format", "vtu"]],
+    ("batch", "--msh-binary"): [["--format", "vtu"]],
+    ("batch", "--element"): ["CPS3", "", ["CPE4", "--format", "vtu"]],
+    ("batch", "--seed"): ["-5", "abc"],
+    ("batch", "--merge"): ["best"],
+    ("batch", "--max-iterations"): ["0"],
+    ("batch", "--smoothing"): ["-1"],
+    ("batch", "--max-elements"): ["0", "nan"],
+}
+
+#: The tables of the batch --table values above: (file, text).
+TABLES = {
+    "unknown.csv": "seed,colour\n1,red\n",
+    "badcell.csv": "seed,smoothing\n1,2\n2,-1\n",
+    "header.csv": "seed\n",
+    "seed.csv": "seed\n1\n",  # with --seed on the command line as well
+    "twice.csv": "seed,seed\n1,2\n",
+    "names.csv": "name,seed\nrun,1\nrun,2\n",
 }
 
 #: What the one line must name for a positional argument.
-POSITIONAL_LABEL = {"case": "case file", "mesh_file": "mesh file", "COMMAND": "invalid choice"}
+POSITIONAL_LABEL = {"case": "case file", "CASE": "case file", "mesh_file": "mesh file", "COMMAND": "invalid choice"}
 
 
 def _options(parser) -> dict[str, object]:
@@ -154,6 +188,8 @@ def workdir(tmp_path_factory) -> Path:
                                             [("quad", np.column_stack([k, k + 1, k + 6, k + 5]))]))
     (d / DIRECTORY).mkdir()
     (d / TEXT_FILE).write_text("not a mesh\n")
+    for name, text in TABLES.items():
+        (d / name).write_text(text)
     for name in _unreadable_mesh_extensions():
         (d / name).write_text("x\n")
     return d
@@ -164,7 +200,7 @@ def _argv(command: str, option: str, value) -> list[str]:
     values = [{"$CASE": CASE, "$MESH": MESH_FILE}.get(v, v) for v in values]
     if command == "":
         return values
-    positionals = {"mesh": {"case": CASE}, "fields": {"case": CASE},
+    positionals = {"mesh": {"case": CASE}, "fields": {"case": CASE}, "batch": {"CASE": CASE},
                    "check": {"case": CASE, "mesh_file": MESH_FILE}}[command]
     if option in positionals:
         args = [values[0] if k == option else v for k, v in positionals.items()]
@@ -173,6 +209,9 @@ def _argv(command: str, option: str, value) -> list[str]:
         # An option whose bad value is in what it qualifies: name an output that it needs.
         prefix = "-o" if option == "--output" else option
         args += [prefix, values[0], *values[1:]]
+    if command == "batch" and option != "--output":
+        # Its OUTDIR, which no check may make; seed.csv is refused for --seed given as well.
+        args += ["-o", "bout"] + (["--seed", "3"] if values[0] == "seed.csv" else [])
     return [command, *args]
 
 

@@ -1,11 +1,12 @@
-"""The `squarepack` command: `mesh`, `fields` and `check` subcommands.
+"""The `squarepack` command: `mesh`, `fields`, `check` and `batch` subcommands.
 
 Every option, input file and output file is checked when the command starts, before the case
 is meshed: a bad one exits with status 2 and one line on stderr naming the option, and nothing
 is written. A mesh that could not be made exits 1; Ctrl-C exits 130.
 
 The parser is in :mod:`.parser`, the checks made before any work in :mod:`.checks`, the
-subcommands in :mod:`.commands`, and the progress bar and quality table in :mod:`.report`.
+subcommands in :mod:`.commands` (`batch` in :mod:`.batch`, its runs in :mod:`.jobs`), and the
+progress bar, the stage times and the quality table in :mod:`.report`.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import warnings
 from typing import Optional, Sequence
 
 from .._core import InputError, MeshError
-from . import commands
+from . import batch, commands
 from .errors import EXIT_INPUT_ERROR, EXIT_INTERRUPTED, EXIT_MESH_ERROR, OptionError, OutputError
 from .parser import build_parser
 from .report import format_report
@@ -40,6 +41,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 "mesh": commands.mesh_command,
                 "fields": commands.fields_command,
                 "check": commands.check_command,
+                "batch": batch.batch_command,
             }[args.command](args)
     except OptionError as e:
         print(f"squarepack {args.command}: error: {e}", file=sys.stderr)

@@ -4,4 +4,7 @@ import sys
 
 from . import main
 
-sys.exit(main())
+# The guard keeps a process that imports this module (a spawned worker of `batch --jobs`)
+# from running the command again.
+if __name__ == "__main__":
+    sys.exit(main())

@@ -41,6 +41,25 @@ def outputs(args: argparse.Namespace, options: Sequence[tuple[str, str]]) -> lis
 def check_mesh_args(args: argparse.Namespace) -> dict[str, Optional[str]]:
     """Every check of `mesh` that needs no meshing; returns the writer format of each -o
     (and leaves ``args.element`` in Abaqus's upper case)."""
+    check_mesh_options(args)
+    if args.quality_measure is not None and not args.plot_quality:
+        raise OptionError("--quality-measure applies to --plot-quality, which is not given")
+    check_drawing_args(args)
+    inputs = [("case file", args.case)] + ([("--from", args.warm_from)] if args.warm_from else [])
+    named = outputs(args, MESH_OUTPUTS)
+    check_files(inputs, named)
+    formats = mesh_formats(args)
+    for option, path in named:
+        if option in _PICTURE_OPTIONS:
+            check_picture(option, path)
+        elif option == "--save-packing" and not path.lower().endswith(".npz"):
+            raise OptionError(f"--save-packing {path}: a packing file is an .npz archive; name it *.npz")
+    return formats
+
+
+def check_mesh_options(args: argparse.Namespace) -> None:
+    """The meshing and writing options agree with each other and with the -o names (of `mesh`
+    and of each run of `batch`); leaves ``args.element`` in Abaqus's upper case."""
     if args.msh_version is not None and not any(o.lower().endswith(".msh") for o in args.output):
         raise OptionError("--msh-version applies to .msh outputs, and no -o names one")
     if args.msh_binary and not any(o.lower().endswith(".msh") for o in args.output):
@@ -56,20 +75,13 @@ def check_mesh_args(args: argparse.Namespace) -> dict[str, Optional[str]]:
             raise OptionError(str(e)) from None
         if not any(o.lower().endswith(".inp") for o in args.output):
             raise OptionError("--element applies to .inp outputs, and no -o names one")
-    if args.quality_measure is not None and not args.plot_quality:
-        raise OptionError("--quality-measure applies to --plot-quality, which is not given")
-    check_drawing_args(args)
-    inputs = [("case file", args.case)] + ([("--from", args.warm_from)] if args.warm_from else [])
-    named = outputs(args, MESH_OUTPUTS)
-    check_files(inputs, named)
+
+
+def mesh_formats(args: argparse.Namespace, option: str = "-o") -> dict[str, Optional[str]]:
+    """The writer format of each -o file (for Result.write), or OptionError naming `option`
+    and the file when the mesh these options make cannot be written there."""
     quad_type = "quad" if args.order == 1 else "quad8" if args.serendipity else "quad9"
-    formats = {out: _mesh_writer("-o", out, args.msh_version or "4.1", quad_type) for out in args.output}
-    for option, path in named:
-        if option in _PICTURE_OPTIONS:
-            check_picture(option, path)
-        elif option == "--save-packing" and not path.lower().endswith(".npz"):
-            raise OptionError(f"--save-packing {path}: a packing file is an .npz archive; name it *.npz")
-    return formats
+    return {out: _mesh_writer(option, out, args.msh_version or "4.1", quad_type) for out in args.output}
 
 
 def _mesh_writer(option: str, path: str, msh_version: str, quad_type: str) -> Optional[str]:
@@ -120,7 +132,7 @@ def check_files(inputs: list[tuple[str, str]], outputs: list[tuple[str, str]]) -
     """Inputs exist and can be read; outputs can be written, no two outputs are one file and
     no output is an input."""
     for label, path in inputs:
-        _check_input(label, path)
+        check_input(label, path)
     inputs_at = {os.path.realpath(p): label for label, p in inputs}
     written_by: dict[str, str] = {}
     for option, path in outputs:
@@ -135,7 +147,8 @@ def check_files(inputs: list[tuple[str, str]], outputs: list[tuple[str, str]]) -
         written_by[key] = option
 
 
-def _check_input(label: str, path: str) -> None:
+def check_input(label: str, path: str) -> None:
+    """An input file exists, is a file and can be read; else OptionError naming `label`."""
     if not os.path.exists(path):
         raise OptionError(f"{label} {path}: no such file")
     if os.path.isdir(path):

@@ -1,4 +1,5 @@
-"""The subcommands `mesh`, `fields` and `check`, run once the command line is parsed."""
+"""The subcommands `mesh`, `fields` and `check`, run once the command line is parsed (and
+what `batch`, in :mod:`.batch`, shares with `mesh`)."""
 
 from __future__ import annotations
 
@@ -17,7 +18,7 @@ from ..remesh import save_packing, warm_cells
 from ..result import mesh, prepare
 from .checks import MESH_OUTPUTS, check_drawing_args, check_files, check_mesh_args, check_mesh_reader, check_picture, outputs
 from .errors import EXIT_MESH_ERROR, OptionError, OutputError
-from .report import ProgressBar, format_region_lines, format_report
+from .report import ProgressBar, StageClock, format_region_lines, format_report
 
 
 def _writing(option: str, path: str, write: Any, *args: Any) -> None:
@@ -31,8 +32,9 @@ def _writing(option: str, path: str, write: Any, *args: Any) -> None:
         raise OutputError(f"{option} {path}: could not be written: {msg}") from None
 
 
-def _write_output(result: Any, path: str, fmt: Any, args: argparse.Namespace) -> None:
-    """One -o file, with the options that apply to its format (checked by check_mesh_args)."""
+def write_output(result: Any, path: str, fmt: Any, args: argparse.Namespace) -> None:
+    """One -o file, with the options that apply to its format (checked by check_mesh_args):
+    the one writer of `mesh` and `batch`, so both give the same bytes."""
     options: dict[str, Any] = {}
     if path.lower().endswith(".msh"):
         options["binary"] = args.msh_binary
@@ -41,7 +43,7 @@ def _write_output(result: Any, path: str, fmt: Any, args: argparse.Namespace) ->
     result.write(path, fmt, **options)
 
 
-def _named_by_option(args: argparse.Namespace, run: Any) -> Any:
+def named_by_option(args: argparse.Namespace, run: Any) -> Any:
     """`run`, with the field errors found inside the domain (a size expression negative
     somewhere, say) named by --size or --direction when the field came from there."""
 
@@ -59,7 +61,28 @@ def _named_by_option(args: argparse.Namespace, run: Any) -> Any:
     return wrapped
 
 
+def load_args_case(args: argparse.Namespace) -> Any:
+    """The case of ``args.case`` with the field overrides of the command line."""
+    return load_case(args.case, size=args.size, direction=args.direction, regions=args.regions,
+                     corners=args.corners)
+
+
+def mesh_keywords(args: argparse.Namespace) -> dict[str, Any]:
+    """The keywords of squarepack.mesh the command line's options say (`mesh` and `batch`)."""
+    return {
+        "mesh": args.mesh,
+        "seed": args.seed,
+        "max_elements": args.max_elements,
+        "merge": args.merge,
+        "max_iterations": args.max_iterations,
+        "smoothing": args.smoothing,
+        "order": args.order,
+        "serendipity": args.serendipity,
+    }
+
+
 def mesh_command(args: argparse.Namespace) -> int:
+    clock = StageClock()
     formats = check_mesh_args(args)
     warm = sides = angles = None
     if args.warm_from:
@@ -68,51 +91,56 @@ def mesh_command(args: argparse.Namespace) -> int:
         except InputError as e:
             msg = str(e).removeprefix(f"{args.warm_from}: ")
             raise OptionError(f"--from {args.warm_from}: {msg}") from None
-    case = load_case(args.case, size=args.size, direction=args.direction, regions=args.regions,
-                     corners=args.corners)
+    clock.lap("checks")
+    case = load_args_case(args)
+    clock.lap("read case")
     bar = ProgressBar(not args.quiet)
     try:
-        result = _named_by_option(args, mesh)(
+        result = named_by_option(args, mesh)(
             case,
-            mesh=args.mesh,
-            seed=args.seed,
-            max_elements=args.max_elements,
-            merge=args.merge,
-            max_iterations=args.max_iterations,
-            smoothing=args.smoothing,
+            **mesh_keywords(args),
             progress=bar,
             warm_start=warm,
             warm_sides=sides,
             warm_angles=angles,
-            order=args.order,
-            serendipity=args.serendipity,
         )
     except BaseException:
         bar.abandon()
         raise
     bar.close()
+    clock.lap_core(result.timings)
     for path in args.save_packing:
         _writing("--save-packing", path, save_packing, result, path)
+        clock.lap(f"write {path}")
     for out in args.output:
-        _writing("-o", out, _write_output, result, out, formats[out], args)
+        _writing("-o", out, write_output, result, out, formats[out], args)
+        clock.lap(f"write {out}")
     for path in args.report:
         _writing("--report", path, _write_json, path, _report_document(case.name, result))
+        clock.lap(f"write {path}")
     if args.plot or args.stages or args.plot_quality:
         from .. import pictures
 
+        clock.lap("import matplotlib")
         for path in args.plot:
             _writing("--plot", path, pictures.mesh_picture, result, path)
+            clock.lap(f"draw {path}")
         for path in args.stages:
             _writing("--stages", path, pictures.stages_picture, result, path)
+            clock.lap(f"draw {path}")
         measure = args.quality_measure or "scaled_jacobian"
         for path in args.plot_quality:
             _writing("--plot-quality", path, pictures.quality_picture, result, path, measure)
+            clock.lap(f"draw {path}")
     if not args.quiet:
+        # The report and the packing statistics come from the core as JSON, read on first use.
+        report, packing, regions = result.report, result.packing, result.region_reports
+        clock.lap("quality report")
         if args.case.lower().endswith(".dxf"):
             print(f"{case.name}: {case.description}")
-        print(format_report(case.name, result.kind, result.report, result.timings, result.packing))
+        print(format_report(case.name, result.kind, report, clock.laps, packing))
         if result.region_names:
-            print(format_region_lines(result.region_names, result.region_reports))
+            print(format_region_lines(result.region_names, regions))
         for _, path in outputs(args, MESH_OUTPUTS):
             print(f"wrote {path}")
     return 0
@@ -124,9 +152,8 @@ def fields_command(args: argparse.Namespace) -> int:
     check_files([("case file", args.case)], pictures_named)
     for option, path in pictures_named:
         check_picture(option, path)
-    case = load_case(args.case, size=args.size, direction=args.direction, regions=args.regions,
-                     corners=args.corners)
-    prep = _named_by_option(args, prepare)(case, max_elements=args.max_elements)
+    case = load_args_case(args)
+    prep = named_by_option(args, prepare)(case, max_elements=args.max_elements)
     lo, hi = prep.size_range
     print(f"{case.name}: area {prep.area:.6g}, size d in [{lo:.4g}, {hi:.4g}]")
     print(f"estimated elements ({prep.kind}): {prep.estimated_elements:,.0f}")
@@ -144,9 +171,8 @@ def check_command(args: argparse.Namespace) -> int:
     check_files([("case file", args.case), ("mesh file", args.mesh_file)],
                 outputs(args, (("--report", "report"),)))
     check_mesh_reader("mesh file", args.mesh_file)
-    case = load_case(args.case, size=args.size, direction=args.direction, regions=args.regions,
-                     corners=args.corners)
-    prep = _named_by_option(args, prepare)(case)
+    case = load_args_case(args)
+    prep = named_by_option(args, prepare)(case)
     points, quads, triangles = _read_mesh_file(args.mesh_file)
     report = json.loads(
         prep.quality(

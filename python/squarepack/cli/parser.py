@@ -9,7 +9,7 @@ from typing import Any, NoReturn, Optional
 
 from .._core import InputError
 from ..case import corners_override, direction_override, size_override
-from .errors import EXIT_INPUT_ERROR
+from .errors import EXIT_INPUT_ERROR, OptionError
 
 #: The largest value of the core's unsigned 64-bit options (seed, counts).
 U64_MAX = 2**64 - 1
@@ -103,6 +103,53 @@ def _drawing_option(p: argparse.ArgumentParser) -> None:
                         "the others holes)")
 
 
+#: Options given at most once (the `_Once` action).
+ONCE = {"action": _Once}
+
+
+def mesh_options(p: argparse.ArgumentParser) -> None:
+    """The options that say how a case is meshed and how its meshes are written, shared by
+    `mesh` and `batch` (whose --table columns are these options' names)."""
+    _field_overrides(p)
+    _drawing_option(p)
+    p.add_argument("--mesh", choices=["all-quad", "quad-dominant"], **ONCE, help="override the case's mesh kind")
+    p.add_argument("--order", type=int, choices=[1, 2], default=1, **ONCE,
+                   help="element order: 1 (default), or 2 for quad9 (quad8 with --serendipity) and "
+                        "triangle6, mid-edge nodes on the exact curves; every -o file is then second order")
+    p.add_argument("--serendipity", action="store_true",
+                   help="with --order 2: 8-node quads (quad8, no centre node), which .inp needs (CPS8)")
+    p.add_argument("--msh-version", choices=["4.1", "2.2"], **ONCE,
+                   help="Gmsh file version of the .msh outputs (default 4.1)")
+    p.add_argument("--msh-binary", action="store_true", help="write the .msh outputs in binary (default ASCII)")
+    p.add_argument("--element", metavar="TYPE", **ONCE,
+                   help="Abaqus element family of the .inp outputs: CPS4 (plane stress, default), "
+                        "CPE4 (plane strain), CAX4 (axisymmetric, x the radius); triangles get CPS3/CPE3/CAX3; "
+                        "with --order 2 --serendipity CPS8 (default), CPE8, CAX8 (triangles CPS6/CPE6/CAX6)")
+    p.add_argument("--seed", type=_integer(0), default=0, **ONCE, help="seed of the initial jitter (default 0)")
+    p.add_argument("--merge", choices=["auto", "greedy", "matching"], default="auto", **ONCE,
+                   help="triangle-pair selection: the paper's greedy queue, or greedy plus augmenting "
+                        "paths (fewer triangles, worse alignment); auto (default): matching for "
+                        "quad-dominant output, greedy for all-quad")
+    p.add_argument("--max-iterations", type=_integer(1), **ONCE, help="cap on packing iterations")
+    p.add_argument("--smoothing", type=_integer(0), default=10, metavar="N", **ONCE,
+                   help="Laplacian smoothing sweeps after the split (default 10; 0 gives the paper's raw mesh)")
+    p.add_argument("--max-elements", type=_positive, default=20e6, **ONCE, help="refuse cases estimated above this")
+
+
+class _RowParser(_Parser):
+    """The options of a row of `batch --table`: a bad value is an OptionError, not an exit."""
+
+    def exit(self, status: int = 0, message: Optional[str] = None) -> NoReturn:
+        raise OptionError((message or "").strip().removeprefix(f"{self.prog}: error: "))
+
+
+def row_parser() -> argparse.ArgumentParser:
+    """A parser of `mesh_options` alone, whose errors are raised (for the rows of a table)."""
+    p = _RowParser(prog="squarepack batch", add_help=False)
+    mesh_options(p)
+    return p
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(
         prog="squarepack",
@@ -110,7 +157,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--version", action="store_true", help="print the version and exit")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
-    once = {"action": _Once}
+    once = ONCE
     files = {"action": "append", "default": []}
 
     m = sub.add_parser("mesh", help="mesh a case file", description="Mesh a squarepack-case/1 file, or a DXF drawing's closed outlines (with --size). "
@@ -120,30 +167,7 @@ def build_parser() -> argparse.ArgumentParser:
                                 "(part.dxf, with --size)")
     m.add_argument("-o", "--output", metavar="FILE", **files,
                    help="write the mesh; the format follows the extension (.msh .vtu .inp ...)")
-    _field_overrides(m)
-    _drawing_option(m)
-    m.add_argument("--mesh", choices=["all-quad", "quad-dominant"], **once, help="override the case's mesh kind")
-    m.add_argument("--order", type=int, choices=[1, 2], default=1, **once,
-                   help="element order: 1 (default), or 2 for quad9 (quad8 with --serendipity) and "
-                        "triangle6, mid-edge nodes on the exact curves; every -o file is then second order")
-    m.add_argument("--serendipity", action="store_true",
-                   help="with --order 2: 8-node quads (quad8, no centre node), which .inp needs (CPS8)")
-    m.add_argument("--msh-version", choices=["4.1", "2.2"], **once,
-                   help="Gmsh file version of the .msh outputs (default 4.1)")
-    m.add_argument("--msh-binary", action="store_true", help="write the .msh outputs in binary (default ASCII)")
-    m.add_argument("--element", metavar="TYPE", **once,
-                   help="Abaqus element family of the .inp outputs: CPS4 (plane stress, default), "
-                        "CPE4 (plane strain), CAX4 (axisymmetric, x the radius); triangles get CPS3/CPE3/CAX3; "
-                        "with --order 2 --serendipity CPS8 (default), CPE8, CAX8 (triangles CPS6/CPE6/CAX6)")
-    m.add_argument("--seed", type=_integer(0), default=0, **once, help="seed of the initial jitter (default 0)")
-    m.add_argument("--merge", choices=["auto", "greedy", "matching"], default="auto", **once,
-                   help="triangle-pair selection: the paper's greedy queue, or greedy plus augmenting "
-                        "paths (fewer triangles, worse alignment); auto (default): matching for "
-                        "quad-dominant output, greedy for all-quad")
-    m.add_argument("--max-iterations", type=_integer(1), **once, help="cap on packing iterations")
-    m.add_argument("--smoothing", type=_integer(0), default=10, metavar="N", **once,
-                   help="Laplacian smoothing sweeps after the split (default 10; 0 gives the paper's raw mesh)")
-    m.add_argument("--max-elements", type=_positive, default=20e6, **once, help="refuse cases estimated above this")
+    mesh_options(m)
     m.add_argument("--report", metavar="FILE", **files, help="write the quality report as JSON")
     m.add_argument("--plot", metavar="FILE", **files, help="draw the mesh (png, svg, pdf, ...)")
     m.add_argument("--stages", metavar="FILE", **files, help="draw the method's stages side by side")
@@ -162,6 +186,31 @@ def build_parser() -> argparse.ArgumentParser:
     _drawing_option(f)
     f.add_argument("--plot", metavar="FILE", **files, help="draw the direction crosses coloured by size")
     f.add_argument("--max-elements", type=_positive, default=20e6, **once)
+
+    b = sub.add_parser("batch", help="mesh many cases, or one case over a table of options",
+                       description="Mesh many case files, or one case file once per row of a --table "
+                       "of options, in parallel; one mesh file per case (or row) and format in "
+                       "OUTDIR, and a summary table (OUTDIR/summary.csv and summary.json). "
+                       "Exit status: 0 every run made a valid mesh, 1 some failed (said in their "
+                       "rows), 2 a bad command line, found before any work.")
+    b.add_argument("cases", nargs="+", metavar="CASE", help="case files (JSON, or DXF drawings with --size); "
+                                                           "one case with --table")
+    b.add_argument("-o", "--output", metavar="OUTDIR", required=True, **once,
+                   help="the folder the meshes and the summary are written to (made if missing)")
+    b.add_argument("--format", nargs="+", metavar="EXT", **once,
+                   help="the mesh files of each case, by extension: msh (default), vtu, inp, ...")
+    b.add_argument("--jobs", type=_integer(1, 1024), default=1, **once,
+                   help="cases meshed at once, each in a process of its own with cores/N threads "
+                        "(default 1)")
+    b.add_argument("--table", metavar="PARAMS.csv", **once,
+                   help="mesh the one case once per row of this CSV, whose header names options "
+                        "of this command (size, seed, mesh, smoothing, ...) and optionally 'name', "
+                        "the row's output file name")
+    b.add_argument("--dask", metavar="ADDRESS", **once,
+                   help="run the cases on the Dask cluster whose scheduler is at ADDRESS "
+                        "(tcp://host:8786; needs pip install 'squarepack[dask]') instead of local processes")
+    mesh_options(b)
+    b.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no table")
 
     c = sub.add_parser("check", help="quality report of any mesh file against a case",
                        description="Compute squarepack's quality measures for any mesh file meshio reads.")

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import os
 import sys
 import time
-from typing import Optional
+from typing import Optional, Sequence
 
 
 class ProgressBar:
@@ -31,6 +32,15 @@ class ProgressBar:
             )
         sys.stderr.flush()
 
+    def count(self, what: str, done: int, total: int, note: str = "") -> None:
+        """Progress over a count of things (the cases of a batch): a bar, done/total, a note."""
+        if not self.enabled:
+            return
+        filled = int(self.WIDTH * min(1.0, done / max(1, total)))
+        bar = "#" * filled + "." * (self.WIDTH - filled)
+        sys.stderr.write(f"\r\033[K{what} [{bar}] {done}/{total}  {note}")
+        sys.stderr.flush()
+
     def close(self) -> None:
         """The run finished: say how long it took."""
         if self.enabled:
@@ -42,6 +52,59 @@ class ProgressBar:
         if self.enabled:
             sys.stderr.write("\r\033[K")
             sys.stderr.flush()
+
+
+class StageClock:
+    """The wall time of a command, stage by stage: laps of one clock, so the stages add up to
+    the time from the process's start (when the system says it: Linux; with ``startup=False``
+    from now) to the last lap."""
+
+    def __init__(self, startup: bool = True) -> None:
+        self.laps: list[tuple[str, float]] = []
+        self._last = time.perf_counter()
+        age = process_age() if startup else None
+        if age is not None:
+            # The interpreter's start and the imports (numpy, meshio, the core) before main().
+            self.laps.append(("startup", age))
+
+    def lap(self, name: str) -> float:
+        """End the stage `name` now; returns its seconds."""
+        now = time.perf_counter()
+        seconds = now - self._last
+        self._last = now
+        self.laps.append((name, seconds))
+        return seconds
+
+    def lap_core(self, core: Sequence[tuple[str, float]]) -> None:
+        """End a call of the core: its own stages, then what the call took beyond them
+        ("to Python": the arrays handed over, the binding's checks)."""
+        now = time.perf_counter()
+        wall = now - self._last
+        self._last = now
+        self.laps.extend((str(name), float(s)) for name, s in core)
+        self.laps.append(("to Python", max(0.0, wall - sum(s for _, s in core))))
+
+    @property
+    def total(self) -> float:
+        return sum(s for _, s in self.laps)
+
+
+def process_age() -> Optional[float]:
+    """Seconds since this process started, from /proc (Linux); None where there is none."""
+    try:
+        with open("/proc/self/stat", encoding="ascii") as f:
+            # The command name (field 2) is in parentheses and may hold spaces; field 22,
+            # the start time in clock ticks since boot, is the 20th after it.
+            after_name = f.read().rsplit(")", 1)[1].split()
+        started = int(after_name[19]) / os.sysconf("SC_CLK_TCK")
+        return max(0.0, time.clock_gettime(time.CLOCK_BOOTTIME) - started)
+    except (OSError, ValueError, IndexError, AttributeError):
+        return None
+
+
+def format_seconds(laps: Sequence[tuple[str, float]]) -> str:
+    """"total T: stage s, stage s, ..." of a StageClock's laps."""
+    return f"total {sum(s for _, s in laps):.2f}: " + ", ".join(f"{k} {v:.2f}" for k, v in laps)
 
 
 def packing_story(packing: dict) -> str:
@@ -78,7 +141,7 @@ def format_report(name: str, kind: str, r: dict, timings: list, packing: Optiona
         rows.append(("packing", f"{packing.get('iterations')} iterations ({packing_story(packing)}), "
                                 f"{packing.get('final_cells')} face cells"))
     if timings:
-        rows.append(("seconds", ", ".join(f"{k} {v:.2f}" for k, v in timings)))
+        rows.append(("seconds", format_seconds(timings)))
     if r.get("problems"):
         rows.append(("problems", "; ".join(r["problems"][:3])))
     width = max(len(k) for k, _ in rows)
