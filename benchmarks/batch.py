@@ -42,6 +42,17 @@ def run(argv: list[str]) -> None:
         raise SystemExit(f"{' '.join(argv)} failed ({p.returncode}): {p.stderr.strip()}")
 
 
+def cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo", encoding="ascii", errors="replace") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
 def digests(folder: Path) -> dict[str, str]:
     return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.glob("*.msh"))}
 
@@ -97,18 +108,19 @@ def main() -> None:
                             text=True).stdout.strip()
     print(f"command: python benchmarks/batch.py --repeats {a.repeats}"
           + (f" --cases {' '.join(a.cases)}" if a.cases else "") + (" --no-dask" if a.no_dask else ""))
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+    print(f"machine: {cpu_model()}, {os.cpu_count()} cores, "
           f"Python {platform.python_version()}; commit {commit}; {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
     print(f"load average before {load_before[0]:.2f} / {load_before[1]:.2f} / {load_before[2]:.2f}, "
           f"after {load_after[0]:.2f} / {load_after[1]:.2f} / {load_after[2]:.2f}")
     print(f"{len(cases)} cases; every mode's .msh files the same bytes as one by one's: yes")
     print()
-    print("| mode | median s | runs (s) | speed-up over one by one |")
-    print("|---|---:|---|---:|")
+    one = statistics.median(times["batch --jobs 1"])
+    print("| mode | median s | runs (s) | speed-up over one by one | over batch --jobs 1 |")
+    print("|---|---:|---|---:|---:|")
     for mode in names:
         med = statistics.median(times[mode])
         runs = ", ".join(f"{t:.1f}" for t in times[mode])
-        print(f"| {mode} | {med:.2f} | {runs} | {base / med:.2f}× |")
+        print(f"| {mode} | {med:.2f} | {runs} | {base / med:.2f}× | {one / med:.2f}× |")
 
 
 if __name__ == "__main__":

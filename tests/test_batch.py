@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 from pathlib import Path
 
 import pytest
@@ -95,6 +96,22 @@ def test_the_mesh_is_the_same_at_any_thread_count(tmp_path: Path, singles: dict)
         assert path.read_bytes() == singles["plate_hole"]["msh"], threads
 
 
+def test_the_core_takes_its_thread_count_from_rayon_num_threads() -> None:
+    """What batch's cores/N rests on: the core's pool has RAYON_NUM_THREADS threads (counted
+    as the process's threads after a mesh; the rest of the process is the same at any count)."""
+    import subprocess
+    import sys
+
+    script = ("import os, squarepack; squarepack.mesh(squarepack.load_case(%r)); "
+              "print(len(os.listdir('/proc/self/task')))" % str(case_file("plate_hole")))
+    counts = {}
+    for threads in (1, 3):
+        p = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True,
+                           env={**os.environ, "RAYON_NUM_THREADS": str(threads)}, cwd="/")
+        counts[threads] = int(p.stdout.strip())
+    assert counts[3] - counts[1] == 2, counts
+
+
 def test_a_broken_case_is_a_row_and_the_others_are_meshed(tmp_path: Path, singles: dict) -> None:
     broken = tmp_path / "broken.json"
     broken.write_text('{"format": "squarepack-case/1", "domain": ')
@@ -168,7 +185,9 @@ def test_mesh_report_times_every_stage(tmp_path: Path) -> None:
     assert {"fields", "packing", "smooth", "quality", "to Python"} <= set(names)
     assert names[-3:] == [f"write {tmp_path / 'm.msh'}", f"write {tmp_path / 'm.vtu'}", "quality report"]
     total = float(head.split("total")[1])
-    assert total == pytest.approx(sum(float(s.strip().rsplit(" ", 1)[1]) for s in stages.split(",")), abs=0.02)
+    shown = [float(s.strip().rsplit(" ", 1)[1]) for s in stages.split(",")]
+    # Each figure is rounded to 0.01 s: the sum of the shown ones is within half of that each.
+    assert total == pytest.approx(sum(shown), abs=0.005 * (len(shown) + 1))
 
 
 # ---------------------------------------------------------------------------------------------

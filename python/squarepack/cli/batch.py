@@ -126,6 +126,9 @@ def _job(args: argparse.Namespace, outdir: str, exts: list[str], name: str, case
     ns = argparse.Namespace(**vars(args))
     for dest, value in values.items():
         setattr(ns, dest, value)
+    if args.dask is not None:
+        # A Dask worker's working folder is its own: it is given the files by their full paths.
+        case, outdir = os.path.abspath(case), os.path.abspath(outdir)
     ns.case = case
     ns.output = [os.path.join(outdir, f"{name}.{ext}") for ext in exts]
     where = f"--table {args.table} row {name}: " if args.table is not None else ""

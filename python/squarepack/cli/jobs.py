@@ -11,7 +11,10 @@ from __future__ import annotations
 
 import argparse
 import os
-from concurrent.futures import ProcessPoolExecutor, as_completed
+import queue
+import threading
+from collections import deque
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from multiprocessing import get_context
 from typing import Any, Callable, Optional, Sequence
@@ -111,20 +114,63 @@ def run_here(jobs: Sequence[Job], done: Callable[[int, dict], None]) -> None:
 
 
 def run_pool(jobs: Sequence[Job], workers: int, done: Callable[[int, dict], None]) -> None:
-    """The jobs on `workers` fresh processes (spawned: nothing of this process is shared but
-    the job), each process's core given cores/workers threads so the jobs do not fight
-    over the cores."""
+    """The jobs on `workers` processes: this one and workers − 1 fresh ones (spawned: nothing
+    of this process is shared but the job). This process meshes too, from the start, because
+    a spawned process takes a second or two to import numpy, meshio and the core, longer than
+    a small case takes to mesh. Each process's core gets cores/workers threads, so the jobs do
+    not fight over the cores. `done` is called in this thread only."""
     threads = max(1, usable_cores() // workers)
-    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"),
+    set_threads(threads)  # this process's core has not run yet: only checks came before
+    pending = deque(range(len(jobs)))
+    lock = threading.Lock()
+    results: queue.Queue = queue.Queue()
+    with ProcessPoolExecutor(max_workers=workers - 1, mp_context=get_context("spawn"),
                              initializer=set_threads, initargs=(threads,)) as pool:
-        futures = {pool.submit(run_job, job): i for i, job in enumerate(jobs)}
+
+        def submit_next() -> None:
+            """Give a waiting job to the pool (called again as each of its jobs ends, in the
+            pool's own thread, so a worker never waits for this process)."""
+            with lock:
+                if not pending:
+                    return
+                i = pending.popleft()
+            try:
+                fut = pool.submit(run_job, jobs[i])
+            except RuntimeError:  # the pool is shut down or broken: this process takes the job
+                with lock:
+                    pending.appendleft(i)
+                return
+            fut.add_done_callback(lambda f, i=i: finished_in_pool(f, i))
+
+        def finished_in_pool(fut: Any, i: int) -> None:
+            try:
+                row = _outcome(fut, jobs[i])
+            except BaseException as e:  # a worker's Ctrl-C: this process has its own
+                row = _failed_row(jobs[i], e)
+            results.put((i, row))
+            submit_next()
+
         try:
-            for fut in as_completed(futures):
-                i = futures[fut]
-                done(i, _outcome(fut, jobs[i]))
+            for _ in range(workers - 1):
+                submit_next()
+            finished = 0
+            while True:
+                while not results.empty():
+                    done(*results.get())
+                    finished += 1
+                with lock:
+                    i = pending.popleft() if pending else None
+                if i is None:
+                    break
+                done(i, run_job(jobs[i]))
+                finished += 1
+            while finished < len(jobs):
+                done(*results.get())
+                finished += 1
         except BaseException:
-            for fut in futures:
-                fut.cancel()
+            with lock:
+                pending.clear()
+            pool.shutdown(wait=False, cancel_futures=True)
             raise
 
 
@@ -183,7 +229,11 @@ def _outcome(fut: Any, job: Job) -> dict[str, Any]:
     except KeyboardInterrupt:
         raise
     except BaseException as e:
-        row: dict[str, Any] = {c: None for c in COLUMNS}
-        row.update(name=job.name, case=job.args.case, options=dict(job.options), files=[], timings=[],
-                   valid=False, error=f"the run did not finish: {_one_line(e)}")
-        return row
+        return _failed_row(job, e)
+
+
+def _failed_row(job: Job, e: BaseException) -> dict[str, Any]:
+    row: dict[str, Any] = {c: None for c in COLUMNS}
+    row.update(name=job.name, case=job.args.case, options=dict(job.options), files=[], timings=[],
+               valid=False, error=f"the run did not finish: {_one_line(e)}")
+    return row
