@@ -176,18 +176,49 @@ def test_dask_local_cluster_gives_the_same_summary_and_bytes(tmp_path: Path, poo
 
 def test_mesh_report_times_every_stage(tmp_path: Path) -> None:
     """`mesh` says the time of every stage, startup to the quality report, and their total."""
-    run = run_cli("mesh", case_file("square_aligned"), "-o", tmp_path / "m.msh", "-o", tmp_path / "m.vtu")
+    report = tmp_path / "r.json"
+    run = run_cli("mesh", case_file("square_aligned"), "-o", tmp_path / "m.msh", "-o", tmp_path / "m.vtu",
+                  "--report", report)
     assert run.returncode == 0, run.stderr
     line = next(ln for ln in run.stdout.splitlines() if ln.strip().startswith("seconds"))
     head, stages = line.split(":", 1)
     names = [s.strip().rsplit(" ", 1)[0] for s in stages.split(",")]
     assert names[:3] == ["startup", "checks", "read case"]
     assert {"fields", "packing", "smooth", "quality", "to Python"} <= set(names)
-    assert names[-3:] == [f"write {tmp_path / 'm.msh'}", f"write {tmp_path / 'm.vtu'}", "quality report"]
+    writes = [f"write {tmp_path / 'm.msh'}", f"write {tmp_path / 'm.vtu'}", f"write {report}"]
+    assert names[-4:] == [*writes, "quality report"]
+    # The report file has the stages up to its own writing.
+    assert [k for k, _ in json.loads(report.read_text())["command_seconds"]] == names[:-2]
     total = float(head.split("total")[1])
     shown = [float(s.strip().rsplit(" ", 1)[1]) for s in stages.split(",")]
     # Each figure is rounded to 0.01 s: the sum of the shown ones is within half of that each.
     assert total == pytest.approx(sum(shown), abs=0.005 * (len(shown) + 1))
+
+
+def test_ctrl_c_stops_every_process_of_a_batch(tmp_path: Path) -> None:
+    """SIGINT to the batch's process group (as a terminal sends it) while both processes mesh:
+    exit 130, one line, no job started after it. (A bound, not a timing test.)"""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    big = ["--size", "0.004"]  # each run lasts well past the signal
+    argv = [sys.executable, "-m", "squarepack.cli", "batch", *(str(case_file(n)) for n in CASES),
+            "-o", str(tmp_path / "out"), "--jobs", "2", *big]
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    p = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, stdin=subprocess.DEVNULL,
+                         text=True, env=env, start_new_session=True)
+    try:
+        time.sleep(8.0)  # the worker is spawned and both processes are in the core
+        os.killpg(p.pid, signal.SIGINT)
+        out, err = p.communicate(timeout=120)
+    finally:
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGKILL)
+    assert p.returncode == 130, err
+    assert err.strip().splitlines() == ["squarepack: interrupted"]
+    assert not (tmp_path / "out" / "summary.csv").exists()
 
 
 # ---------------------------------------------------------------------------------------------

@@ -116,7 +116,7 @@ def mesh_command(args: argparse.Namespace) -> int:
         _writing("-o", out, write_output, result, out, formats[out], args)
         clock.lap(f"write {out}")
     for path in args.report:
-        _writing("--report", path, _write_json, path, _report_document(case.name, result))
+        _writing("--report", path, _write_json, path, _report_document(case.name, result, clock.laps))
         clock.lap(f"write {path}")
     if args.plot or args.stages or args.plot_quality:
         from .. import pictures
@@ -201,13 +201,16 @@ def _read_mesh_file(path: str) -> Any:
         raise InputError(f"{path}: cannot read the mesh file: {msg}") from None
 
 
-def _report_document(name: str, result: Any) -> dict:
+def _report_document(name: str, result: Any, laps: list) -> dict:
+    """The --report JSON: the quality report, the packing, the core's stage times, and the
+    command's stages up to this file (a list of [stage, seconds])."""
     return {
         "case": name,
         "mesh": result.kind,
         **result.report,
         "packing": {k: v for k, v in result.packing.items() if k != "history"},
         "timings": dict(result.timings),
+        "command_seconds": [[k, v] for k, v in laps],
         **({"regions": dict(zip(result.region_names, result.region_reports, strict=True))} if result.region_names else {}),
     }
 

@@ -122,6 +122,7 @@ def run_pool(jobs: Sequence[Job], workers: int, done: Callable[[int, dict], None
     threads = max(1, usable_cores() // workers)
     set_threads(threads)  # this process's core has not run yet: only checks came before
     pending = deque(range(len(jobs)))
+    stopping = False  # Ctrl-C: no job is started any more, here or in the pool
     lock = threading.Lock()
     results: queue.Queue = queue.Queue()
     with ProcessPoolExecutor(max_workers=workers - 1, mp_context=get_context("spawn"),
@@ -131,7 +132,7 @@ def run_pool(jobs: Sequence[Job], workers: int, done: Callable[[int, dict], None
             """Give a waiting job to the pool (called again as each of its jobs ends, in the
             pool's own thread, so a worker never waits for this process)."""
             with lock:
-                if not pending:
+                if not pending or stopping:
                     return
                 i = pending.popleft()
             try:
@@ -143,9 +144,12 @@ def run_pool(jobs: Sequence[Job], workers: int, done: Callable[[int, dict], None
             fut.add_done_callback(lambda f, i=i: finished_in_pool(f, i))
 
         def finished_in_pool(fut: Any, i: int) -> None:
+            nonlocal stopping
             try:
                 row = _outcome(fut, jobs[i])
-            except BaseException as e:  # a worker's Ctrl-C: this process has its own
+            except BaseException as e:  # a worker's Ctrl-C (this process has its own): no more jobs
+                with lock:
+                    stopping = True
                 row = _failed_row(jobs[i], e)
             results.put((i, row))
             submit_next()
@@ -169,7 +173,9 @@ def run_pool(jobs: Sequence[Job], workers: int, done: Callable[[int, dict], None
                 finished += 1
         except BaseException:
             with lock:
-                pending.clear()
+                stopping = True
+            # The jobs not started are dropped; the `with` waits for those running (a Ctrl-C at
+            # a terminal has reached their processes too, and stops them at once).
             pool.shutdown(wait=False, cancel_futures=True)
             raise
 
