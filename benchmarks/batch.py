@@ -7,8 +7,8 @@ thread each), as commands, wall clock.
   core on every core): what a user without `batch` runs;
 - batch --jobs 1: the cases in turn in one process (no start-up per case);
 - batch --jobs 2: two worker processes, each core on cores/2 threads;
-- batch --dask: the same cases on a LocalCluster started once beforehand (its start-up is not
-  timed; connecting and sending the jobs are).
+- batch --dask: the same cases on a LocalCluster started once beforehand, its workers having
+  imported squarepack (its start-up is not timed; connecting and sending the jobs are).
 
 With --study CASE the work is one case over a --table of seeds instead (each run seconds long
 at a small --size, where the benchmark cases take a fraction of a second and a process's
@@ -93,10 +93,13 @@ def main() -> None:
         "batch --jobs 2": lambda out: run([*CLI, "batch", *batch_args, "-o", str(out), "-q", "--jobs", "2"]),
     }
     if not a.no_dask:
-        from distributed import LocalCluster
+        from distributed import Client, LocalCluster
 
         cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
         address = cluster.scheduler_address
+        # The cluster's start-up is not timed: its workers import squarepack now, once.
+        with Client(address) as client:
+            client.run(lambda: bool(__import__("squarepack.cli.jobs")))
         modes["batch --dask (2 workers)"] = lambda out: run(
             [*CLI, "batch", *batch_args, "-o", str(out), "-q", "--dask", address])
     load_before = os.getloadavg()

@@ -43,8 +43,11 @@ def batch_command(args: argparse.Namespace) -> int:
     runs = _table_runs(args) if args.table is not None else [(Path(c).stem, c, {}, {}) for c in args.cases]
     _check_names(runs, outdir, f"--table {args.table}: " if args.table is not None else "")
     jobs = [_job(args, outdir, exts, *run) for run in runs]
-    client = connect_dask(args.dask) if args.dask is not None else None
     clock.lap("checks")
+    client = None
+    if args.dask is not None:
+        client = connect_dask(args.dask)  # importing distributed is most of it: seconds
+        clock.lap("connect to Dask")
     try:
         os.makedirs(outdir, exist_ok=True)
         rows = _run(args, jobs, client)
