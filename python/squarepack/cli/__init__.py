@@ -11,12 +11,13 @@ progress bar, the stage times and the quality table in :mod:`.report`.
 
 from __future__ import annotations
 
+import argparse
 import sys
 import warnings
 from typing import Optional, Sequence
 
 from .._core import InputError, MeshError
-from . import batch, commands
+from . import commands
 from .errors import EXIT_INPUT_ERROR, EXIT_INTERRUPTED, EXIT_MESH_ERROR, OptionError, OutputError
 from .parser import build_parser
 from .report import format_report
@@ -41,7 +42,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 "mesh": commands.mesh_command,
                 "fields": commands.fields_command,
                 "check": commands.check_command,
-                "batch": batch.batch_command,
+                "batch": _batch_command,
             }[args.command](args)
     except OptionError as e:
         print(f"squarepack {args.command}: error: {e}", file=sys.stderr)
@@ -61,6 +62,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except OSError as e:
         print(f"squarepack: error: {e}", file=sys.stderr)
         return EXIT_INPUT_ERROR
+
+
+def _batch_command(args: argparse.Namespace) -> int:
+    """`batch`, imported when asked for: the other commands do not pay for its process pool's
+    modules at start-up, where Ctrl-C must find the command running."""
+    from .batch import batch_command
+
+    return batch_command(args)
 
 
 def _show_warning(message: Warning | str, category: type, filename: str, lineno: int,
