@@ -1,15 +1,17 @@
-"""The `squarepack` command: `mesh`, `fields` and `check` subcommands.
+"""The `squarepack` command: `mesh`, `fields`, `check` and `batch` subcommands.
 
 Every option, input file and output file is checked when the command starts, before the case
 is meshed: a bad one exits with status 2 and one line on stderr naming the option, and nothing
 is written. A mesh that could not be made exits 1; Ctrl-C exits 130.
 
 The parser is in :mod:`.parser`, the checks made before any work in :mod:`.checks`, the
-subcommands in :mod:`.commands`, and the progress bar and quality table in :mod:`.report`.
+subcommands in :mod:`.commands` (`batch` in :mod:`.batch`, its runs in :mod:`.jobs`), and the
+progress bar, the stage times and the quality table in :mod:`.report`.
 """
 
 from __future__ import annotations
 
+import argparse
 import sys
 import warnings
 from typing import Optional, Sequence
@@ -40,6 +42,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 "mesh": commands.mesh_command,
                 "fields": commands.fields_command,
                 "check": commands.check_command,
+                "batch": _batch_command,
             }[args.command](args)
     except OptionError as e:
         print(f"squarepack {args.command}: error: {e}", file=sys.stderr)
@@ -59,6 +62,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except OSError as e:
         print(f"squarepack: error: {e}", file=sys.stderr)
         return EXIT_INPUT_ERROR
+
+
+def _batch_command(args: argparse.Namespace) -> int:
+    """`batch`, imported when asked for: the other commands do not pay for its process pool's
+    modules at start-up, where Ctrl-C must find the command running."""
+    from .batch import batch_command
+
+    return batch_command(args)
 
 
 def _show_warning(message: Warning | str, category: type, filename: str, lineno: int,
