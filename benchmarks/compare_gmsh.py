@@ -18,6 +18,14 @@ alone (quality does not depend on timing):
 
     python benchmarks/compare_gmsh.py --repeats 1 --no-gmsh11
 
+Every table gives the alignment by distance band (the quality report's alignment_bands: edges
+by the distance of their midpoint from the boundary, [0,1)·d, [1,3)·d, ≥3·d). With
+--quad-dominant the directed cases (a direction field, not the boundary's) are meshed
+quad-dominant as well, squarepack and Gmsh 8 with blossom quad-dominant recombination, and the
+run ends with a table of the bands for those cases, both mesh kinds (issue 17):
+
+    python benchmarks/compare_gmsh.py --repeats 1 --no-gmsh11 --quad-dominant
+
 Seconds are medians of --repeats runs (squarepack: the `mesh()` call minus its own quality
 stage; Gmsh: geometry + generate(2) + reading the mesh back). Each Gmsh run is made in a forked
 child process, so that a case on which Gmsh aborts is reported and the run goes on; for timing
@@ -54,8 +62,9 @@ ROWS = [
     ("mean abs(angle - 90) (deg)", lambda r, m: _f(r["angle_deviation_mean_deg"], 1)),
     ("alignment mean, all (deg)", lambda r, m: f"{r['alignment_mean_deg']:.1f}"),
     ("alignment p95, all (deg)", lambda r, m: f"{r['alignment_p95_deg']:.1f}"),
-    ("alignment mean, interior (deg)", lambda r, m: _f(r["alignment_interior_mean_deg"], 1)),
-    ("alignment p95, interior (deg)", lambda r, m: _f(r["alignment_interior_p95_deg"], 1)),
+    ("alignment [0,1)·d mean / p95 (deg)", lambda r, m: _band(r, 0)),
+    ("alignment [1,3)·d mean / p95 (deg)", lambda r, m: _band(r, 1)),
+    ("alignment ≥3·d mean / p95 (deg)", lambda r, m: _band(r, 2)),
     ("size ratio median", lambda r, m: f"{r['size_ratio_median']:.2f}"),
     ("size share in [0.7, 1.4]", lambda r, m: f"{r['size_ratio_in_range']:.2f}"),
     ("valid", lambda r, m: "yes" if r["valid"] else "NO"),
@@ -66,11 +75,40 @@ def _f(v, n):
     return "-" if v is None else f"{v:.{n}f}"
 
 
-def run_squarepack(squarepack, case, repeats: int, seed: int):
+def _band(r: dict, k: int) -> str:
+    """Mean / p95 of distance band k of the report's alignment_bands ("-" when empty)."""
+    b = r["alignment_bands"][k]
+    return "-" if b["mean_deg"] is None else f"{b['mean_deg']:.1f} / {b['p95_deg']:.1f}"
+
+
+def directed(doc: dict) -> bool:
+    """The case (or one of its regions) prescribes a direction field rather than taking the
+    boundary's."""
+    fields = [doc.get("direction", "boundary")] + [r.get("direction", "boundary") for r in doc.get("regions", [])]
+    return any(f != "boundary" for f in fields)
+
+
+def print_bands(summary: list[tuple[str, dict]], out=sys.stdout) -> None:
+    """The closing table of issue 17: per directed case, the alignment mean / p95 in each
+    distance band, all-quad and quad-dominant, squarepack against Gmsh 8 + blossom."""
+    print("\n### Alignment by distance from the boundary, squarepack / Gmsh 8 + blossom (directed cases)\n", file=out)
+    print("| case | mesh | [0,1)·d, squarepack | [0,1)·d, Gmsh | [1,3)·d, squarepack | [1,3)·d, Gmsh "
+          "| ≥3·d, squarepack | ≥3·d, Gmsh |", file=out)
+    print("|---|---|" + "---:|" * 6, file=out)
+    for name, runs in summary:
+        for kind, pair in (("all-quad", ("squarepack", "Gmsh 8+blossom")),
+                           ("quad-dominant", ("squarepack quad-dominant", "Gmsh 8+blossom quad-dominant"))):
+            if not any(lab in runs for lab in pair):
+                continue
+            cells = [("failed" if lab not in runs else _band(runs[lab]["report"], k)) for k in range(3) for lab in pair]
+            print(f"| {name} | {kind} | " + " | ".join(cells) + " |", file=out)
+
+
+def run_squarepack(squarepack, case, repeats: int, seed: int, kind: str = "all-quad"):
     times, result = [], None
     for _ in range(repeats):
         t = time.perf_counter()
-        result = squarepack.mesh(case, seed=seed, check=False)
+        result = squarepack.mesh(case, seed=seed, check=False, mesh=kind)
         wall = time.perf_counter() - t
         times.append(wall - dict(result.timings).get("quality", 0.0))
     return result, G.median(times)
@@ -150,6 +188,9 @@ def main(argv=None) -> int:
     p.add_argument("--gmsh-in-process", action="store_true",
                    help="run Gmsh in this process, not in a forked child per run (for timing runs:"
                         " no fork's page copying; a case on which Gmsh aborts then ends the run)")
+    p.add_argument("--quad-dominant", action="store_true",
+                   help="also mesh the directed cases quad-dominant (squarepack, and Gmsh 8 with blossom"
+                        " quad-dominant recombination) for the table of alignment bands")
     p.add_argument("--json", metavar="FILE", help="write every report and time as JSON")
     args = p.parse_args(argv)
 
@@ -171,11 +212,13 @@ def main(argv=None) -> int:
     print(f"# seconds are medians of {args.repeats} runs (squarepack: mesh() minus its quality stage;"
           " Gmsh: geometry + generate + read-back"
           f"{', in this process' if args.gmsh_in_process else ', each run in a forked child'}).")
-    print("# 'interior' alignment = edges with neither end on the boundary.")
-    everything, summary = {}, []
+    print("# alignment bands: edges by the distance of their midpoint from the domain boundary, in units of the"
+          " local size d (the quality report's alignment_bands).")
+    everything, summary, paths = {}, [], {}
     for path in G.case_paths(args.cases):
         doc = G.load_doc(path)
         name = doc.get("name", os.path.basename(path))
+        paths[name] = path
         try:
             case = squarepack.load_case(path)
             prepared = squarepack.prepare(case)
@@ -193,7 +236,18 @@ def main(argv=None) -> int:
                                              "timings": res.timings}))
         except Exception as e:
             print(f"\nsquarepack failed on {name}: {e}")
+        quad_dominant = args.quad_dominant and directed(doc)
+        if quad_dominant:
+            try:
+                res, secs = run_squarepack(squarepack, case, args.repeats, args.seed, "quad-dominant")
+                rep = G.score(prepared, res.points, res.quads, res.triangles)
+                worst = G.worst_element(doc, res.points, res.quads, res.element_region, res.region_names)
+                cols.append(("squarepack quad-dominant", rep, {"seconds": secs, "worst": worst}))
+            except Exception as e:
+                print(f"\nsquarepack quad-dominant failed on {name}: {e}")
         algos = [("gmsh8", "Gmsh 8+blossom", 1.0)]
+        if quad_dominant:
+            algos.append(("gmsh8qd", "Gmsh 8+blossom quad-dominant", 1.0))
         if not args.no_gmsh11:
             algos.append(("gmsh11", "Gmsh 11 (2d)", 1.0))
             if args.gmsh11_at_d:
@@ -212,6 +266,7 @@ def main(argv=None) -> int:
         summary.append((name, everything[name]))
         sys.stdout.flush()
     print_worst(summary)
+    print_bands([(n, r) for n, r in summary if r and directed(G.load_doc(paths[n]))])
     if args.json:
         with open(args.json, "w") as f:
             json.dump(everything, f, indent=1, default=str)

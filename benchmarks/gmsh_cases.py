@@ -668,6 +668,7 @@ def build_model(gmsh, doc: dict) -> GmshModel:
 GMSH_ALGORITHMS = {
     # name: (description, Mesh.Algorithm, recombine options, size factor)
     "gmsh8": ("Gmsh alg. 8 + blossom full-quad", 8, {"Mesh.RecombineAll": 1, "Mesh.RecombinationAlgorithm": 3}, 1.0),
+    "gmsh8qd": ("Gmsh alg. 8 + blossom quad-dominant", 8, {"Mesh.RecombineAll": 1, "Mesh.RecombinationAlgorithm": 1}, 1.0),
     "gmsh11": ("Gmsh alg. 11 quasi-structured (size 2d)", 11, {}, 2.0),
 }
 

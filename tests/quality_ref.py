@@ -120,24 +120,44 @@ def paper_lambda(points: np.ndarray, edges: np.ndarray, cross: CrossField) -> np
     return np.where(dot >= 1 / np.sqrt(2), dot, np.sqrt(np.clip(1 - dot**2, 0, 1)))
 
 
+#: Where the distance bands part, in units of the local size d (the Rust ALIGNMENT_BANDS).
+BANDS = (1.0, 3.0)
+
+
 def alignment(
-    points: np.ndarray, quads: np.ndarray, triangles: np.ndarray, cross: CrossField
-) -> dict[str, float]:
-    """The README's alignment statistics in degrees (percentiles linear, as numpy's default),
-    over all edges and over edges with neither end on the boundary, and λ's mean."""
+    points: np.ndarray,
+    quads: np.ndarray,
+    triangles: np.ndarray,
+    cross: CrossField,
+    size: Callable[[np.ndarray], np.ndarray] | None = None,
+    distance: Callable[[np.ndarray], np.ndarray] | None = None,
+) -> dict[str, object]:
+    """The README's alignment statistics in degrees (percentiles linear, as numpy's default)
+    over all edges, and λ's mean; given the size and the boundary distance (both of midpoints
+    (k, 2)), also ``alignment_bands``: per band of midpoint distance over size, [0, 1), [1, 3)
+    and ≥ 3, the edge count and the mean and p95 (None for an empty band)."""
     edges, _ = unique_edges(quads, triangles)
     dev = np.degrees(edge_deviation(points, edges, cross))
-    on_boundary = boundary_mask(len(points), quads, triangles)
-    inner = ~on_boundary[edges[:, 0]] & ~on_boundary[edges[:, 1]]
-    out = {
+    out: dict[str, object] = {
         "alignment_mean_deg": float(dev.mean()),
         "alignment_p95_deg": float(np.percentile(dev, 95)),
         "alignment_max_deg": float(dev.max()),
         "lambda": float(paper_lambda(points, edges, cross).mean()),
     }
-    if inner.any():
-        out["alignment_interior_mean_deg"] = float(dev[inner].mean())
-        out["alignment_interior_p95_deg"] = float(np.percentile(dev[inner], 95))
+    if size is not None and distance is not None:
+        p = np.asarray(points, dtype=float)
+        mid = 0.5 * (p[edges[:, 0]] + p[edges[:, 1]])
+        ratio = np.abs(distance(mid)) / size(mid)
+        which = np.digitize(ratio, BANDS)  # 0 below 1, 1 in [1, 3), 2 from 3 on
+        bands = []
+        for k in range(3):
+            d = dev[which == k]
+            bands.append({
+                "edges": int(len(d)),
+                "mean_deg": float(d.mean()) if len(d) else None,
+                "p95_deg": float(np.percentile(d, 95)) if len(d) else None,
+            })
+        out["alignment_bands"] = bands
     return out
 
 

@@ -58,6 +58,16 @@ def test_mesh_succeeds_and_prints_the_table(meshed: dict) -> None:
     assert "wrote " in run.stdout
 
 
+def test_table_shows_the_alignment_bands(meshed: dict) -> None:
+    """One row per distance band, with the figures and edge counts of the JSON report."""
+    out = meshed["run"].stdout
+    r = json.loads((meshed["dir"] / "r.json").read_text())
+    for label, band in zip(("[0, 1) d", "[1, 3) d", ">= 3 d"), r["alignment_bands"]):
+        (row,) = [line for line in out.splitlines() if label in line]
+        assert f"{band['mean_deg']:.2f} / {band['p95_deg']:.2f} deg ({band['edges']} edges)" in row
+    assert sum(b["edges"] for b in r["alignment_bands"]) == r["edges"]
+
+
 def test_mesh_report_json_has_the_issue_5_keys(meshed: dict) -> None:
     r = json.loads((meshed["dir"] / "r.json").read_text())
     assert REPORT_KEYS <= set(r), REPORT_KEYS - set(r)

@@ -25,6 +25,11 @@ def _source_grid(n: int = 31, lo: float = -0.1, hi: float = 1.1) -> tuple[np.nda
     return pts, quads
 
 
+def far(report: dict) -> float:
+    """Mean alignment of the edges 3·d or more from the boundary (the report's last band)."""
+    return report["alignment_bands"][2]["mean_deg"]
+
+
 def _write_case(tmp: Path, size, direction, name: str = "from_file") -> Path:
     path = tmp / f"{name}.json"
     doc = {
@@ -81,29 +86,30 @@ def test_uniform_vector_field_from_vtu_aligns(field_file: Path) -> None:
     np.testing.assert_allclose(got, 30.0, atol=0.1)
     r = squarepack.mesh(case)
     assert r.report["valid"]
-    # Measured 2.75° (all edges 5.2°: the boundary at 0° cannot follow a 30° field).
-    assert r.report["alignment_interior_mean_deg"] < 5.0
+    # Measured 0.8° for the same field given directly (3.8° over all edges: the boundary at 0°
+    # cannot follow a 30° field).
+    assert far(r.report) < 5.0
     direct = squarepack.mesh(squarepack.Case(SQUARE["outer"], size=0.025, direction=30.0)).report
     assert (
-        abs(r.report["alignment_interior_mean_deg"] - direct["alignment_interior_mean_deg"]) < 0.5
+        abs(far(r.report) - far(direct)) < 0.5
     )
 
 
 def test_circular_vector_field_from_vtu(field_file: Path) -> None:
     """A circular field centred outside the square (its cross turns by ~90° across it): the file
-    gives the same mesh quality as the same field as a callable, within 1°. Measured: interior
-    alignment 5.5° from the file, 5.1° from the callable (the 31 × 31 source grid is coarse
-    near the corner closest to the centre)."""
+    gives the same mesh quality as the same field as a callable, within 1° (the 31 × 31 source
+    grid is coarse near the corner closest to the centre). Measured 3·d or more from the
+    boundary: 4.1° from the callable."""
     case = squarepack.load_case(
         _write_case(field_file.parent, 0.025, {"file": "field.vtu", "array": "circle"})
     )
     r = squarepack.mesh(case).report
     assert r["valid"]
-    assert r["alignment_interior_mean_deg"] < 8.0
+    assert far(r) < 8.0
     direct = squarepack.mesh(
         squarepack.Case(SQUARE["outer"], size=0.025, direction=lambda x, y: (-(y + 0.3), x + 0.3))
     ).report
-    assert abs(r["alignment_interior_mean_deg"] - direct["alignment_interior_mean_deg"]) < 1.0
+    assert abs(far(r) - far(direct)) < 1.0
 
 
 def test_size_from_file(field_file: Path) -> None:
@@ -127,7 +133,7 @@ def test_stress_tensor_principal_direction(field_file: Path) -> None:
     got = np.degrees(prep.angle_at(np.array([0.3, 0.7]), np.array([0.4, 0.6])))
     assert np.all(np.abs(((got - 20.0) + 45.0) % 90.0 - 45.0) < 0.1)
     r = squarepack.mesh(case).report
-    assert r["valid"] and r["alignment_interior_mean_deg"] < 5.0
+    assert r["valid"] and far(r) < 5.0
 
 
 @pytest.mark.parametrize(

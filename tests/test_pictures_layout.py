@@ -95,7 +95,7 @@ def test_fields_picture_frames_the_whole_domain(name: str, tmp_path: Path) -> No
     assert 0 <= pos.x0 and pos.x1 <= 1 and 0 <= pos.y0 and pos.y1 <= 1
 
 
-@pytest.mark.parametrize("measure, lo, hi", [("scaled_jacobian", 0.0, 1.0), ("alignment", 0.0, 45.0)])
+@pytest.mark.parametrize("measure, lo, hi", [("scaled_jacobian", 0.0, 1.0), ("alignment", 0.0, 20.0)])
 def test_quality_picture_fixed_scale_and_log_histogram(results: dict, tmp_path: Path, measure: str,
                                                        lo: float, hi: float) -> None:
     result = results["plate_hole"]

@@ -107,6 +107,23 @@ def test_structured_answer_on_the_aligned_square() -> None:
     assert r["size_ratio_median"] == pytest.approx(1.0, abs=0.05)
 
 
+def test_alignment_bands_on_a_uniform_field_square() -> None:
+    """square_rot30 (a 30° field on a square whose sides are at 0°): away from the boundary
+    the mesh follows the field closely, the band at the boundary is the boundary's own 30°.
+    Measured (all-quad, seed 0): [0, 1)·d 20.8° mean / 31.8° p95, [1, 3)·d 4.8° / 16.2°,
+    ≥ 3·d 1.2° / 3.9°."""
+    r = meshed(case_file("square_rot30")).report
+    near, mid, far = r["alignment_bands"]
+    assert near["edges"] + mid["edges"] + far["edges"] == r["edges"]
+    assert min(b["edges"] for b in (near, mid, far)) > 100
+    assert far["mean_deg"] < 2.0 and far["p95_deg"] < 6.0
+    assert mid["mean_deg"] < 7.0
+    assert 15.0 < near["mean_deg"] < 25.0
+    # square_aligned: the field along the sides, a structured grid, every band at 0°.
+    aligned = meshed(case_file("square_aligned")).report
+    assert all(b["mean_deg"] < 0.1 and b["p95_deg"] < 0.1 for b in aligned["alignment_bands"])
+
+
 # ---------------------------------------------------------------------------------------------
 # Reproducibility.
 

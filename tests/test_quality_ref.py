@@ -81,15 +81,21 @@ def test_rhombus_closed_form() -> None:
 
 def test_turned_grid_alignment_is_the_turn() -> None:
     pts, quads = grid(8, 8, 0.125, turn_deg=10.0)
-    a = alignment(pts, quads, NO_TRIANGLES, zero_cross)
-    for key in (
-        "alignment_mean_deg",
-        "alignment_p95_deg",
-        "alignment_max_deg",
-        "alignment_interior_mean_deg",
-        "alignment_interior_p95_deg",
-    ):
+    # The 1 × 1 grid turned with it; d = 0.125, so every band holds edges.
+    c, s = np.cos(np.radians(10.0)), np.sin(np.radians(10.0))
+
+    def distance(m: np.ndarray) -> np.ndarray:
+        u, v = c * m[:, 0] + s * m[:, 1], -s * m[:, 0] + c * m[:, 1]
+        return np.minimum(np.minimum(u, 1 - u), np.minimum(v, 1 - v))
+
+    a = alignment(pts, quads, NO_TRIANGLES, zero_cross, lambda m: np.full(len(m), 0.125), distance)
+    for key in ("alignment_mean_deg", "alignment_p95_deg", "alignment_max_deg"):
         assert a[key] == pytest.approx(10.0, abs=1e-9), key
+    for band in a["alignment_bands"]:
+        assert band["edges"] > 0
+        assert band["mean_deg"] == pytest.approx(10.0, abs=1e-9)
+        assert band["p95_deg"] == pytest.approx(10.0, abs=1e-9)
+    assert sum(b["edges"] for b in a["alignment_bands"]) == len(unique_edges(quads, NO_TRIANGLES)[0])
     assert a["lambda"] == pytest.approx(np.cos(np.radians(10.0)))
 
 

@@ -16,6 +16,28 @@ from conftest import case_file
 CASES = ["plate_hole", "vortex", "graded_square", "square_rot30"]
 
 
+def boundary_distance(doc: dict):
+    """Distance of midpoints (k, 2) to the case's boundary, from its polygons and circles (the
+    only loops these cases have): point-segment distances over every side, and |ρ − r|."""
+    domain = doc["domain"]
+    loops = [domain["outer"], *domain.get("holes", [])]
+
+    def distance(m: np.ndarray) -> np.ndarray:
+        best = np.full(len(m), np.inf)
+        for loop in loops:
+            if "circle" in loop:
+                c, r = np.asarray(loop["circle"]["center"], float), loop["circle"]["radius"]
+                best = np.minimum(best, np.abs(np.linalg.norm(m - c, axis=1) - r))
+                continue
+            v = np.asarray(loop["polygon"], float)
+            for a, b in zip(v, np.roll(v, -1, axis=0)):
+                t = np.clip(((m - a) @ (b - a)) / ((b - a) @ (b - a)), 0.0, 1.0)
+                best = np.minimum(best, np.linalg.norm(m - (a + t[:, None] * (b - a)), axis=1))
+        return best
+
+    return distance
+
+
 @pytest.mark.parametrize("name", CASES)
 @pytest.mark.parametrize("kind", ["all-quad", "quad-dominant"])
 def test_rust_report_agrees_with_the_numpy_reference(name: str, kind: str) -> None:
@@ -35,7 +57,15 @@ def test_rust_report_agrees_with_the_numpy_reference(name: str, kind: str) -> No
 
     assert rust["eps_t"] == pytest.approx(ref.eps_t(p, q, t), abs=1e-12)
     assert rust["eps_g"] == pytest.approx(ref.eps_g(p, q), abs=1e-12)
-    for key, value in ref.alignment(p, q, t, cross).items():
-        assert rust[key] == pytest.approx(value, abs=1e-9), key
+    with open(case_file(name)) as f:
+        distance = boundary_distance(json.load(f))
+    for key, value in ref.alignment(p, q, t, cross, size, distance).items():
+        if key == "alignment_bands":
+            for got, want in zip(rust[key], value):
+                assert got["edges"] == want["edges"], key
+                assert got["mean_deg"] == pytest.approx(want["mean_deg"], abs=1e-9), key
+                assert got["p95_deg"] == pytest.approx(want["p95_deg"], abs=1e-9), key
+        else:
+            assert rust[key] == pytest.approx(value, abs=1e-9), key
     for key, value in ref.size_ratios(p, q, t, size).items():
         assert rust[key] == pytest.approx(value, abs=1e-9), key

@@ -18,9 +18,14 @@ PICTURE_INCHES = 9.0
 #: Room for a title and tick labels, and for a colour bar, inches.
 LABELS_INCHES = 0.8
 COLOR_BAR_INCHES = 1.3
-#: Each measure's natural range, fixed so the colours mean the same on every mesh: the scaled
-#: Jacobian of a valid quad is in (0, 1], the alignment error in [0°, 45°].
-MEASURE_RANGE = {"scaled_jacobian": (0.0, 1.0), "alignment": (0.0, 45.0)}
+#: Each measure's range, fixed so the colours mean the same on every mesh: the scaled Jacobian
+#: of a valid quad is in (0, 1]; the alignment error is in [0°, 45°], but the colours span
+#: [0°, 20°] (worse quads get the end colour, the histogram still shows them) so the figures
+#: that matter, issue 17's 2°, 5° and 8°, look different.
+MEASURE_RANGE = {"scaled_jacobian": (0.0, 1.0), "alignment": (0.0, 20.0)}
+#: The alignment picture outlines the report's distance bands: these distances from the
+#: boundary, in units of the local size d (the quality module's ALIGNMENT_BANDS).
+BAND_LEVELS = (1.0, 3.0)
 #: Which end of each measure is bad.
 MEASURE_WORST = {"scaled_jacobian": "min", "alignment": "max"}
 #: Below this aspect (height / width) the quality histogram goes under the map, not beside it.
@@ -173,6 +178,19 @@ def element_quality(result: Any, measure: str) -> tuple[np.ndarray, str]:
     return dev.mean(axis=1), "alignment error (deg)"
 
 
+def _band_lines(ax: Any, result: Any) -> None:
+    """Dashed lines where the distance from the boundary is 1·d and 3·d (d the local size),
+    interpolated over the quads' nodes: the edges of the report's alignment bands."""
+    p = np.asarray(result.points, dtype=float)
+    q = np.asarray(result.quads, dtype=np.int64)
+    if len(q) == 0:
+        return
+    ratio = result.boundary_distance_at(p[:, 0], p[:, 1]) / result.size_at(p[:, 0], p[:, 1])
+    tris = np.concatenate([q[:, [0, 1, 2]], q[:, [0, 2, 3]]])
+    ax.tricontour(p[:, 0], p[:, 1], tris, ratio, levels=list(BAND_LEVELS), colors="white",
+                  linestyles="dashed", linewidths=0.8)
+
+
 def quality_picture(result: Any, path: str, measure: str = "scaled_jacobian") -> Figure:
     """The elements coloured by ``measure`` on its natural range, and the histogram of the
     values with log counts: beside the map, or under it for a wide domain. Returns the figure
@@ -190,6 +208,13 @@ def quality_picture(result: Any, path: str, measure: str = "scaled_jacobian") ->
     lo, hi = MEASURE_RANGE[measure]
     plot.plot_quality(ax, result.points, result.quads, values, label, vmin=lo, vmax=hi,
                       hist_ax=hist, worst=MEASURE_WORST[measure])
-    ax.set_title(f"{label}: {len(values)} quads")
+    title = f"{label}: {len(values)} quads"
+    if measure == "alignment":
+        _band_lines(ax, result)
+        bands = result.report.get("alignment_bands") or []
+        text = [f"{name}: {b['mean_deg']:.1f}/{b['p95_deg']:.1f}" for name, b in
+                zip(("<1d", "1-3d", ">=3d"), bands) if b.get("mean_deg") is not None]
+        title += "\nmean/p95 by distance from the boundary (dashed): " + ", ".join(text)
+    ax.set_title(title)
     fig.savefig(path, dpi=150)
     return fig

@@ -395,6 +395,11 @@ class Result:
     def size_at(self, x: Any, y: Any) -> np.ndarray:
         return self._core.size_at(*_xy(x, y))
 
+    def boundary_distance_at(self, x: Any, y: Any) -> np.ndarray:
+        """Distance to the domain boundary (every loop; interfaces between regions are not
+        boundary) at points of any shape (flattened): what the report's alignment bands use."""
+        return self._core.boundary_distance_at(*_xy(x, y))
+
     def plot(self, ax: Any = None, *, boundary: bool = True, **style: Any) -> Any:
         """Draw the mesh (quads, triangles in a second colour, and the true boundary when
         ``boundary``) on ``ax``, a new figure's axes when None; returns the axes. ``style``:

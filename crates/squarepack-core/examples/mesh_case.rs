@@ -22,11 +22,11 @@ fn main() {
             if let Some(reg) = &r.regions {
                 for (n, rep) in reg.names.iter().zip(&reg.reports) {
                     println!(
-                        "  {n}: {} elements valid {} area {:.6} align interior {:?} problems {:?}",
+                        "  {n}: {} elements valid {} area {:.6} align >=3d {:?} problems {:?}",
                         rep.quads + rep.triangles,
                         rep.valid,
                         rep.area,
-                        rep.alignment_interior_mean_deg,
+                        rep.alignment_bands[2].mean_deg,
                         rep.problems
                     );
                 }

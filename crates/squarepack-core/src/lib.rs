@@ -111,9 +111,12 @@ pub use packing::{
 };
 pub use polygon::{corner_sine, min_corner_sine};
 pub use quality::{
-    report as quality_report, CurvedReport, QualityReport, Reference as QualityReference,
-    AREA_TOL_REL, BOUNDARY_TOL_REL, CHORD_ALLOWANCE_FACTOR, CURVED_SCORING, SIZE_RANGE,
+    report as quality_report, AlignmentBand, CurvedReport, QualityReport,
+    Reference as QualityReference, ALIGNMENT_BANDS, AREA_TOL_REL, BOUNDARY_TOL_REL,
+    CHORD_ALLOWANCE_FACTOR, CURVED_SCORING, SIZE_RANGE,
 };
-pub use smooth::{optimise_shape, smooth_interior, SHAPE_FLOOR};
+pub use smooth::{
+    optimise_shape, smooth_along_cross, smooth_interior, CROSS_SWEEPS, CROSS_WEIGHT, SHAPE_FLOOR,
+};
 pub use split::{split_all_quad, split_all_quad_along};
 pub use triangulate::{triangulate, triangulate_with_chains, Triangulation, NONE as NO_TWIN};

@@ -165,6 +165,11 @@ pub struct Params {
     /// the worst scaled Jacobian around it, so the rest of the mesh is untouched. It runs only
     /// with the smoothing: `smoothing_iterations` 0 still gives the raw mesh.
     pub shape_sweeps: usize,
+    /// Sweeps of the smoothing along the direction cross after the Laplacian one and before
+    /// the shape optimisation (0 = none; `smooth::CROSS_SWEEPS` by default): each free node is
+    /// pulled toward where its neighbours predict it along the cross, never lowering the worst
+    /// corner sine around it. Like the shape optimisation it runs only with the smoothing.
+    pub cross_sweeps: usize,
     /// Element order of the output: 1 (linear quads and triangles) or 2 (quad9, or quad8 with
     /// `serendipity`, and tri6; mid-edge nodes on the curves).
     pub order: u32,
@@ -200,6 +205,7 @@ impl Default for Params {
             merge: MergeMode::default(),
             smoothing_iterations: DEFAULT_SMOOTHING,
             shape_sweeps: DEFAULT_SHAPE_SWEEPS,
+            cross_sweeps: crate::smooth::CROSS_SWEEPS,
             order: 1,
             serendipity: false,
         }

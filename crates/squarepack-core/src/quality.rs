@@ -34,6 +34,25 @@ pub struct Reference<'a> {
     pub scale: f64,
 }
 
+/// Where the distance bands of [`QualityReport::alignment_bands`] part, in units of the local
+/// target size d. Within 1·d lie the edges of the cells that touch the boundary, which the
+/// boundary's tangent directs rather than the field; by 3·d the packing has rows of its own,
+/// so the band beyond measures how well the method follows the field where nothing else
+/// constrains it (issue 17's bands).
+pub const ALIGNMENT_BANDS: [f64; 2] = [1.0, 3.0];
+
+/// The alignment statistics of one distance band. Angles in degrees; `None` (JSON null) for
+/// an empty band.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct AlignmentBand {
+    /// Edges whose midpoint lies in the band.
+    pub edges: usize,
+    /// Mean alignment angle over them.
+    pub mean_deg: Option<f64>,
+    /// 95th percentile over them.
+    pub p95_deg: Option<f64>,
+}
+
 /// Edge length over target size counted as conforming (`size_ratio_in_range`).
 pub const SIZE_RANGE: (f64, f64) = (0.7, 1.4);
 /// Boundary nodes must lie within this times `Reference::scale` of the true boundary.
@@ -94,10 +113,11 @@ pub struct QualityReport {
     pub alignment_p95_deg: f64,
     /// Largest alignment angle.
     pub alignment_max_deg: f64,
-    /// The same over edges with neither end on the boundary.
-    pub alignment_interior_mean_deg: Option<f64>,
-    /// 95th percentile over the interior edges.
-    pub alignment_interior_p95_deg: Option<f64>,
+    /// The alignment angle by distance band: edges by the distance of their midpoint from the
+    /// domain boundary (every loop; interfaces between regions and embedded curves are not
+    /// boundary) over the target size d there, in `[0, 1)·d`, `[1, 3)·d` and `≥ 3·d`
+    /// ([`ALIGNMENT_BANDS`]). The counts sum to `edges`.
+    pub alignment_bands: [AlignmentBand; 3],
     /// Mean of cos(alignment angle) over all edges: the paper's λ (eq. 5) averaged.
     pub lambda: f64,
 

@@ -1,6 +1,8 @@
 //! Step 8: Laplacian smoothing of the interior nodes of a mesh, in colour classes so that the
 //! moves of one class run in parallel and the result does not depend on the thread count. A
 //! move that would lower the worst corner sine of the elements around its node is refused.
+//! Then a few sweeps that pull each node toward where its neighbours predict it along the
+//! direction cross ([`smooth_along_cross`]), under the same guard.
 //! Then a local shape optimisation around the elements still below [`SHAPE_FLOOR`]: each free
 //! node of such an element is moved by a pattern search to raise the worst corner sine of its
 //! elements, in the same colour classes.
@@ -34,6 +36,58 @@ struct Move {
 /// elements around the node does not drop and stays positive: smoothing may never invert or
 /// worsen the worst element it touches.
 pub fn smooth_interior(mesh: &mut Mesh, iterations: usize) {
+    relax(mesh, iterations, &|pts, _, nbs| {
+        mean(nbs.iter().map(|&j| pts[j as usize]))
+    });
+}
+
+/// Sweeps of [`smooth_along_cross`] after the Laplacian smoothing, by default. Measured on the
+/// directed cases (all-quad): 5 sweeps lower the mean alignment 1–3·d from the boundary by
+/// 5–11% and beyond 3·d by 1–4% (vortex 10.23° → 9.59° and 7.20° → 7.09°, square_rot30
+/// 5.41° → 4.79° and 1.21° → 1.16°), lower ε_g by up to 2% and leave the smallest scaled
+/// Jacobian as it was; 20 sweeps gain little more.
+pub const CROSS_SWEEPS: usize = 5;
+
+/// How far a [`smooth_along_cross`] move goes from the Laplacian centroid toward the cross
+/// prediction. Measured: 0.5 helps alignment and ε_g on every directed case; 1.0 aligns
+/// square_rot30 a little better but raises ε_g by up to 30% (vortex), since the prediction
+/// alone does not even out the spacing along a row.
+pub const CROSS_WEIGHT: f64 = 0.5;
+
+/// Smoothing that keeps edges on the direction cross: each free node moves to the point
+/// [`CROSS_WEIGHT`] of the way from the centroid of its neighbours to the mean of the
+/// positions they predict for it, each neighbour q predicting q plus the node's offset from q
+/// projected on the arm of the cross (at the node) nearest that offset. An edge on an arm
+/// predicts the node where it is; an edge off the arms predicts it turned onto them. Moves
+/// are guarded as in [`smooth_interior`], so the worst corner sine around a node never drops.
+pub fn smooth_along_cross(mesh: &mut Mesh, sweeps: usize, cross: &(dyn Fn(Point) -> f64 + Sync)) {
+    relax(mesh, sweeps, &|pts, i, nbs| {
+        let x = pts[i];
+        let (s, c) = cross(x).sin_cos();
+        let centroid = mean(nbs.iter().map(|&j| pts[j as usize]));
+        let predicted = mean(nbs.iter().map(|&j| {
+            let q = pts[j as usize];
+            let v = sub(x, q);
+            // v in the cross's own axes; keep its larger component, on that arm.
+            let (a, b) = (v[0] * c + v[1] * s, -v[0] * s + v[1] * c);
+            if a.abs() >= b.abs() {
+                [q[0] + a * c, q[1] + a * s]
+            } else {
+                [q[0] - b * s, q[1] + b * c]
+            }
+        }));
+        [
+            centroid[0] + CROSS_WEIGHT * (predicted[0] - centroid[0]),
+            centroid[1] + CROSS_WEIGHT * (predicted[1] - centroid[1]),
+        ]
+    });
+}
+
+/// Where a free node should go: from the positions, the node and its neighbours.
+type Target<'a> = dyn Fn(&[Point], usize, &[u32]) -> Point + Sync + 'a;
+
+/// Guarded Gauss–Seidel sweeps of the interior nodes toward `target`, in colour classes.
+fn relax(mesh: &mut Mesh, iterations: usize, target: &Target) {
     let n = mesh.points.len();
     let elems: Vec<&[u32]> = mesh
         .quads
@@ -91,7 +145,7 @@ pub fn smooth_interior(mesh: &mut Mesh, iterations: usize) {
                     .iter()
                     .map(|&e| quality[e as usize])
                     .fold(f64::INFINITY, f64::min);
-                let to = mean(nbs.iter().map(|&j| pts[j as usize]));
+                let to = target(pts, i, nbs);
                 let mut carried = [0.0; CARRIED_ELEMENTS];
                 let mut after = f64::INFINITY;
                 for (k, &e) in around.iter().enumerate() {
@@ -612,6 +666,49 @@ mod tests {
             };
             assert_eq!(bits(&fast), bits(&plain), "k = {k}");
         }
+    }
+
+    /// Mean angle of the quads' sides to the nearest axis, degrees.
+    fn axis_deviation(m: &Mesh) -> f64 {
+        let mut sum = 0.0;
+        let mut n = 0.0;
+        for q in &m.quads {
+            for k in 0..4 {
+                let (a, b) = (m.points[q[k] as usize], m.points[q[(k + 1) % 4] as usize]);
+                let t = (b[1] - a[1])
+                    .atan2(b[0] - a[0])
+                    .rem_euclid(std::f64::consts::FRAC_PI_2);
+                sum += t.min(std::f64::consts::FRAC_PI_2 - t).to_degrees();
+                n += 1.0;
+            }
+        }
+        sum / n
+    }
+
+    #[test]
+    fn smoothing_along_the_cross_aligns_more_and_keeps_the_worst_element() {
+        let mut lap = jittered_grid(20);
+        lap.triangles.clear();
+        lap.quads.push([22, 23, 44, 43]); // the (1, 1) cell back as a quad: k = 20, idx = j·21 + i
+        smooth_interior(&mut lap, 10);
+        let mut along = lap.clone();
+        smooth_along_cross(&mut along, CROSS_SWEEPS, &|_| 0.0);
+        let (before, after) = (axis_deviation(&lap), axis_deviation(&along));
+        assert!(after < 0.95 * before, "{before}° -> {after}°");
+        assert!(min_quality(&along) >= min_quality(&lap));
+        // An aligned unit lattice is where every neighbour predicts its node: nothing moves.
+        let k = 6;
+        let mut grid = jittered_grid(k);
+        for j in 0..=k {
+            for i in 0..=k {
+                grid.points[j * (k + 1) + i] = [i as f64, j as f64];
+            }
+        }
+        grid.triangles.clear();
+        grid.quads.push([8, 9, 16, 15]);
+        let still = grid.points.clone();
+        smooth_along_cross(&mut grid, CROSS_SWEEPS, &|_| 0.0);
+        assert_eq!(grid.points, still);
     }
 
     /// A 6 × 6 grid of unit quads with one interior node pulled far enough that its four quads

@@ -159,11 +159,19 @@ fn turned_grid_is_misaligned_by_the_turn() {
         r.alignment_mean_deg,
         r.alignment_p95_deg,
         r.alignment_max_deg,
-        r.alignment_interior_mean_deg.unwrap(),
-        r.alignment_interior_p95_deg.unwrap(),
     ] {
         assert!(close(a, 10.0), "{a}");
     }
+    // Every distance band holds edges, all turned by the same 10°.
+    for b in r.alignment_bands {
+        assert!(b.edges > 0, "{b:?}");
+        assert!(
+            close(b.mean_deg.unwrap(), 10.0) && close(b.p95_deg.unwrap(), 10.0),
+            "{b:?}"
+        );
+    }
+    let counts: usize = r.alignment_bands.iter().map(|b| b.edges).sum();
+    assert_eq!(counts, r.edges);
     assert!(close(r.lambda, 10f64.to_radians().cos()));
     assert!(r.valid, "{:?}", r.problems);
     // Against a cross turned with it (or by 90° more) it is aligned again.
@@ -295,7 +303,11 @@ fn missing_element_is_a_hole() {
     };
     let r = report(&p, &q, &[], &reference);
     assert!(r.valid, "{:?}", r.problems);
-    assert_eq!(r.alignment_interior_mean_deg, None);
+    // d = 1 and every edge midpoint within ½ of a boundary: only the first band has edges.
+    assert_eq!(r.alignment_bands[0].edges, r.edges);
+    for b in &r.alignment_bands[1..] {
+        assert_eq!((b.edges, b.mean_deg, b.p95_deg), (0, None, None));
+    }
 }
 
 #[test]

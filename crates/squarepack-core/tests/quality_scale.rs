@@ -56,7 +56,7 @@ fn jittered_grid_is_valid_and_irregular() {
     assert!(r.valid, "{:?}", r.problems);
     assert_eq!(r.eps_t_corners, 0.0);
     assert!(r.eps_g > 0.01 && r.eps_g < 0.3, "{}", r.eps_g);
-    assert!(r.alignment_mean_deg > 1.0 && r.alignment_interior_mean_deg.unwrap() > 1.0);
+    assert!(r.alignment_mean_deg > 1.0 && r.alignment_bands[2].mean_deg.unwrap() > 1.0);
     assert!(r.size_ratio_p5 < 1.0 && r.size_ratio_p95 > 1.0);
     assert!(r.scaled_jacobian_min.unwrap() > 0.0 && r.scaled_jacobian_min.unwrap() < 1.0);
 }

@@ -344,6 +344,15 @@ impl PyResult_ {
         let frame = self.inner.domain.frame;
         query(py, x, y, |p| self.inner.fields.user_size_at(&frame, p))
     }
+    /// Distance from the points to the domain boundary (every loop; not the interfaces).
+    fn boundary_distance_at<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray1<f64>,
+        y: PyReadonlyArray1<f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        query(py, x, y, |p| self.inner.domain.user_distance_to_boundary(p))
+    }
     /// Cross angle (radians, in (−π/4, π/4]) at the points.
     fn angle_at<'py>(
         &self,

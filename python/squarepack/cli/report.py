@@ -54,6 +54,20 @@ def packing_story(packing: dict) -> str:
     return "iteration cap reached"
 
 
+#: The distance bands of the report's ``alignment_bands``, in its order (units of the size d).
+BAND_LABELS = ("[0, 1)", "[1, 3)", ">= 3")
+
+
+def band_rows(r: dict) -> list[tuple[str, str]]:
+    """One table row per distance band: mean / p95 alignment and the band's edge count."""
+    rows = []
+    for label, band in zip(BAND_LABELS, r.get("alignment_bands") or []):
+        mean, p95 = band.get("mean_deg"), band.get("p95_deg")
+        value = "-" if mean is None else f"{mean:.2f} / {p95:.2f} deg"
+        rows.append((f"  {label} d from boundary", f"{value} ({band.get('edges', 0)} edges)"))
+    return rows
+
+
 def format_report(name: str, kind: str, r: dict, timings: list, packing: Optional[dict]) -> str:
     """The short quality table printed at the end of a run."""
 
@@ -70,7 +84,7 @@ def format_report(name: str, kind: str, r: dict, timings: list, packing: Optiona
         ("scaled Jacobian min / mean", f"{g('scaled_jacobian_min', '{:.3f}')} / {g('scaled_jacobian_mean', '{:.3f}')}"),
         ("|angle - 90| mean / max", f"{g('angle_deviation_mean_deg', '{:.2f}')} / {g('angle_deviation_max_deg', '{:.2f}')} deg"),
         ("alignment mean / p95", f"{g('alignment_mean_deg', '{:.2f}')} / {g('alignment_p95_deg', '{:.2f}')} deg"),
-        ("  away from boundary", f"{g('alignment_interior_mean_deg', '{:.2f}')} / {g('alignment_interior_p95_deg', '{:.2f}')} deg"),
+        *band_rows(r),
         ("size ratio median [p5, p95]", f"{g('size_ratio_median', '{:.3f}')} [{g('size_ratio_p5', '{:.3f}')}, {g('size_ratio_p95', '{:.3f}')}]"),
         ("  share in [0.7, 1.4]", g("size_ratio_in_range", "{:.1%}")),
     ]

@@ -370,6 +370,12 @@ impl Domain {
     pub fn user_contains(&self, p: Point) -> bool {
         self.contains(self.frame.to_local(p))
     }
+    /// [`distance_to_boundary`](Self::distance_to_boundary) of a point in the caller's
+    /// coordinates, in the caller's units.
+    pub fn user_distance_to_boundary(&self, p: Point) -> f64 {
+        self.frame
+            .length_to_user(self.distance_to_boundary(self.frame.to_local(p)))
+    }
     /// A point of this domain in the caller's coordinates: a boundary point (`pos`) on the
     /// caller's own curves where they are known, any other by the frame.
     pub fn user_point(&self, p: Point, pos: Option<BoundaryPos>) -> Point {

@@ -13,7 +13,7 @@ use crate::packing::{pack, Packing, PackingStats, WarmStart};
 use crate::params::{MeshKind, Params};
 use crate::progress::Progress;
 use crate::quality::{report, CurvedReport, QualityReport, Reference, CURVED_SCORING};
-use crate::smooth::{optimise_shape, smooth_interior};
+use crate::smooth::{optimise_shape, smooth_along_cross, smooth_interior};
 use crate::split::split_all_quad;
 use crate::triangulate::{triangulate, Triangulation};
 use std::time::Instant;
@@ -303,6 +303,7 @@ pub fn generate_unchecked(
     if params.smoothing_iterations > 0 {
         progress.stage("smooth");
         smooth_interior(&mut mesh, params.smoothing_iterations);
+        smooth_along_cross(&mut mesh, params.cross_sweeps, &angle);
         optimise_shape(&mut mesh, params.shape_sweeps);
     }
     lap("smooth", &mut timings)?;

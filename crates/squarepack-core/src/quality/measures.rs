@@ -6,7 +6,7 @@
 use super::hanging::{self, HangingNode};
 use super::shape::{self, Class, QuadShape, TriShape};
 use super::topology::{self, Topology};
-use super::{edges, stats, QualityReport, Reference, SIZE_RANGE};
+use super::{edges, stats, AlignmentBand, QualityReport, Reference, SIZE_RANGE};
 use crate::mesh::Point;
 use rayon::prelude::*;
 
@@ -112,17 +112,22 @@ pub(super) fn measure(
     r.triangle_angle_max_deg = stats::max(&tri_max);
 
     // Edges against the fields.
-    let em = edges::measure(points, &topo.edges, &topo.on_boundary, reference);
+    let em = edges::measure(points, &topo.edges, reference);
     let mut dev_all: Vec<f64> = em.iter().map(|e| e.deviation.to_degrees()).collect();
-    let mut dev_inner: Vec<f64> = em
-        .iter()
-        .filter(|e| e.interior)
-        .map(|e| e.deviation.to_degrees())
-        .collect();
+    let mut banded: [Vec<f64>; 3] = Default::default();
+    for e in &em {
+        banded[e.band].push(e.deviation.to_degrees());
+    }
+    for (k, dev) in banded.iter_mut().enumerate() {
+        r.alignment_bands[k] = AlignmentBand {
+            edges: dev.len(),
+            mean_deg: stats::mean(dev),
+            p95_deg: stats::percentile(dev, 0.95),
+        };
+    }
     let cosines: Vec<f64> = em.iter().map(|e| e.deviation.cos()).collect();
     let mut ratios: Vec<f64> = em.iter().map(|e| e.size_ratio).collect();
     r.alignment_mean_deg = stats::mean(&dev_all).unwrap_or(0.0);
-    r.alignment_interior_mean_deg = stats::mean(&dev_inner);
     r.lambda = stats::mean(&cosines).unwrap_or(0.0);
     r.size_ratio_in_range = ratios
         .iter()
@@ -131,7 +136,6 @@ pub(super) fn measure(
         / ratios.len().max(1) as f64;
     r.alignment_p95_deg = stats::percentile(&mut dev_all, 0.95).unwrap_or(0.0);
     r.alignment_max_deg = stats::max(&dev_all).unwrap_or(0.0);
-    r.alignment_interior_p95_deg = stats::percentile(&mut dev_inner, 0.95);
     r.size_ratio_median = stats::percentile(&mut ratios, 0.5).unwrap_or(0.0);
     r.size_ratio_p5 = stats::percentile(&mut ratios, 0.05).unwrap_or(0.0);
     r.size_ratio_p95 = stats::percentile(&mut ratios, 0.95).unwrap_or(0.0);
