@@ -10,7 +10,9 @@ arrays and the name → [tag, dim] table as ``FieldData`` (meshio reads all of i
 from __future__ import annotations
 
 import base64
+import os
 import zlib
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -43,11 +45,21 @@ ZLIB_LEVEL = 1
 def _encoded(data: np.ndarray) -> str:
     """VTK's compressed binary: a UInt64 header (blocks, block size, last block size, each
     compressed size) and the compressed blocks, each part base64-encoded."""
-    raw = np.ascontiguousarray(data).tobytes()
-    blocks = [zlib.compress(raw[k : k + BLOCK_BYTES], ZLIB_LEVEL) for k in range(0, len(raw), BLOCK_BYTES)]
+    raw = memoryview(np.ascontiguousarray(data).tobytes())
+    chunks = [raw[k : k + BLOCK_BYTES] for k in range(0, len(raw), BLOCK_BYTES)]
+    blocks = _compressed(chunks)
     last = len(raw) - (len(blocks) - 1) * BLOCK_BYTES if blocks else 0
     header = np.array([len(blocks), BLOCK_BYTES, last, *map(len, blocks)], dtype="<u8")
     return base64.b64encode(header.tobytes()).decode() + base64.b64encode(b"".join(blocks)).decode()
+
+
+def _compressed(chunks: list) -> list[bytes]:
+    """The chunks deflated, on every core when there are several: zlib lets go of the GIL while
+    it compresses, and the blocks are independent (the same bytes in the same order)."""
+    if len(chunks) < 2:
+        return [zlib.compress(c, ZLIB_LEVEL) for c in chunks]
+    with ThreadPoolExecutor(min(len(chunks), os.cpu_count() or 1)) as pool:
+        return list(pool.map(lambda c: zlib.compress(c, ZLIB_LEVEL), chunks))
 
 
 def _array(name: str, data: np.ndarray, components: int = 1) -> str:

@@ -42,29 +42,29 @@ impl Mesh {
     /// two nodes, `None` when neither is on the boundary. Output files name their boundary
     /// groups by it.
     pub fn boundary_edges(&self) -> Vec<([u32; 2], Option<u32>)> {
-        fn sides(v: &[u32]) -> impl Iterator<Item = [u32; 2]> + '_ {
-            (0..v.len()).map(move |k| [v[k], v[(k + 1) % v.len()]])
-        }
-        let all = || {
-            let quads = self.quads.iter().flat_map(|q| sides(q));
-            quads.chain(self.triangles.iter().flat_map(|t| sides(t)))
+        let nq = 4 * self.quads.len();
+        let side_ends = |s: usize| -> (u32, u32) {
+            if s < nq {
+                let q = &self.quads[s / 4];
+                (q[s % 4], q[(s + 1) % 4])
+            } else {
+                let t = &self.triangles[(s - nq) / 3];
+                let k = (s - nq) % 3;
+                (t[k], t[(k + 1) % 3])
+            }
         };
-        let key = |[a, b]: [u32; 2]| (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
-        let mut keys: Vec<u64> = all().map(key).collect();
-        keys.sort_unstable();
-        let used_once = |k: u64| {
-            let first = keys.partition_point(|&x| x < k);
-            keys.get(first + 1) != Some(&k)
-        };
+        let n_sides = nq + 3 * self.triangles.len();
+        let edges = side_edges(n_sides, side_ends);
         let loop_of = |n: u32| self.boundary.get(n as usize).copied().flatten();
-        all()
-            .filter(|&e| used_once(key(e)))
-            .map(|e| {
-                let l = match (loop_of(e[0]), loop_of(e[1])) {
-                    (Some(a), Some(b)) => Some(a.loop_id.max(b.loop_id)),
-                    (a, b) => a.or(b).map(|p| p.loop_id),
+        (0..n_sides)
+            .filter(|&s| edges.uses[edges.edge_of_side[s] as usize] == 1)
+            .map(|s| {
+                let (a, b) = side_ends(s);
+                let l = match (loop_of(a), loop_of(b)) {
+                    (Some(p), Some(q)) => Some(p.loop_id.max(q.loop_id)),
+                    (p, q) => p.or(q).map(|p| p.loop_id),
                 };
-                (e, l)
+                ([a, b], l)
             })
             .collect()
     }
