@@ -697,24 +697,19 @@ mod tests {
         assert!(after < 0.95 * before, "{before}° -> {after}°");
         assert!(min_quality(&along) >= min_quality(&lap));
         // An aligned unit lattice is where every neighbour predicts its node: nothing moves.
-        let k = 6;
-        let mut grid = jittered_grid(k);
-        for j in 0..=k {
-            for i in 0..=k {
-                grid.points[j * (k + 1) + i] = [i as f64, j as f64];
-            }
-        }
-        grid.triangles.clear();
-        grid.quads.push([8, 9, 16, 15]);
+        let mut grid = unit_grid();
         let still = grid.points.clone();
         smooth_along_cross(&mut grid, CROSS_SWEEPS, &|_| 0.0);
         assert_eq!(grid.points, still);
     }
 
-    /// A 6 × 6 grid of unit quads with one interior node pulled far enough that its four quads
-    /// drop below the floor (but stay valid).
-    fn grid_with_a_bad_node() -> (Mesh, usize) {
-        let k = 6;
+    /// Quads per side of [`unit_grid`].
+    const UNIT_GRID: usize = 6;
+
+    /// A 6 × 6 grid of unit quads, all quads (the jittered grid's nodes put back on the lattice
+    /// and its one split cell made a quad again).
+    fn unit_grid() -> Mesh {
+        let k = UNIT_GRID;
         let mut m = jittered_grid(k);
         for j in 0..=k {
             for i in 0..=k {
@@ -723,7 +718,14 @@ mod tests {
         }
         m.triangles.clear();
         m.quads.push([8, 9, 16, 15]);
-        let bad = 3 * (k + 1) + 3;
+        m
+    }
+
+    /// A 6 × 6 grid of unit quads with one interior node pulled far enough that its four quads
+    /// drop below the floor (but stay valid).
+    fn grid_with_a_bad_node() -> (Mesh, usize) {
+        let mut m = unit_grid();
+        let bad = 3 * (UNIT_GRID + 1) + 3;
         m.points[bad] = [3.7, 3.6];
         (m, bad)
     }
