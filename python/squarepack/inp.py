@@ -310,6 +310,14 @@ def _write_surfaces(
             groups[name] = np.concatenate([_padded(c[:, : _FACE_CORNERS[t]], 4 if solid else 2) for t, c in cells])
     if not groups:
         return
+    # Only an element face whose corners are all nodes of some group can be a group's face: the
+    # keys are then made for the few faces along the groups, not for every face of the mesh.
+    in_groups = np.zeros(n + 1, dtype=bool)  # the last entry stands for a padding −1
+    in_groups[-1] = True
+    for group_faces in groups.values():
+        in_groups[group_faces] = True
+    near = in_groups[element_faces].all(axis=1)
+    element, face, element_faces = element[near], face[near], element_faces[near]
     # Keys over the elements' faces and every group's at once, so equal corners get one key.
     keys = _face_keys(np.concatenate([element_faces, *groups.values()]), n)
     key, at = keys[: len(element_faces)], len(element_faces)
