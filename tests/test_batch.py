@@ -161,6 +161,34 @@ def test_one_case_over_a_table_of_options(tmp_path: Path) -> None:
     assert rows[1]["triangles"] > 0 and rows[0]["triangles"] == 0
 
 
+def test_batch_extrudes_as_mesh_does(tmp_path: Path) -> None:
+    """--extrude and --layers apply to every run of a batch, as to `mesh`: the same hexahedra,
+    byte for byte; a bad --layers in a table row is refused before any work."""
+    import meshio
+
+    table = tmp_path / "layers.csv"
+    table.write_text("name,layers\ntwo,2\n")
+    out = tmp_path / "out"
+    run = run_cli("batch", case_file("plate_hole"), "--table", table, "-o", out, "--size", "0.08",
+                  "--extrude", "0.1")
+    assert run.returncode == 0, run.stderr
+    (row,) = _summary(out)
+    assert row["name"] == "two" and row["valid"]
+    single = tmp_path / "two.msh"
+    alone = run_cli("mesh", case_file("plate_hole"), "--size", "0.08", "--extrude", "0.1", "--layers", "2",
+                    "-o", single, "-q")
+    assert alone.returncode == 0, alone.stderr
+    assert (out / "two.msh").read_bytes() == single.read_bytes()
+    hexes = sum(len(c.data) for c in meshio.read(single).cells if c.type == "hexahedron")
+    assert hexes == 2 * row["quads"] > 0
+
+    table.write_text("name,layers\ntwo,2\nnone,0\n")
+    bad = run_cli("batch", case_file("plate_hole"), "--table", table, "-o", tmp_path / "bad",
+                  "--extrude", "0.1")
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1, bad.stderr
+    assert "--layers" in bad.stderr and not (tmp_path / "bad").exists()
+
+
 def test_dask_local_cluster_gives_the_same_summary_and_bytes(tmp_path: Path, pooled: dict) -> None:
     from distributed import LocalCluster
 
