@@ -286,11 +286,11 @@ class Extruded:
     def faces(self, name: str) -> dict[str, np.ndarray]:
         """The faces of face group ``name``: face type (quad, quad8, quad9, triangle,
         triangle6) → their nodes (f, 4 | 8 | 9 | 3 | 6), in the 2D types' node order."""
+        self._members(name, 2)  # a KeyError for a name that is no face group
         out: dict[str, list[np.ndarray]] = {}
         for cb, idx in zip(self._mesh.cells, self._mesh.cell_sets[name], strict=True):
             if cb.dim == 2 and len(idx):
                 out.setdefault(cb.type, []).append(np.asarray(cb.data)[np.asarray(idx, dtype=np.int64)])
-        self._members(name, 2)  # a KeyError for a name that is no face group
         return {kind: np.concatenate(parts) for kind, parts in out.items()}
 
     def count(self, name: str) -> int:

@@ -30,6 +30,7 @@ import numpy as np
 from meshio import extension_to_filetypes
 
 from ._core import InputError
+from .extrude import SOLID_TYPES
 from .inp import DEFAULT_ELEMENT, HEX27_REFUSED, QUAD9_REFUSED, check_element, default_element, element_types, write_inp
 from .msh import write_msh41, write_msh22
 from .vtu import write_vtu
@@ -68,8 +69,6 @@ TRIANGLE_TYPES = {3: "triangle", 6: "triangle6"}
 LINE_TYPES = {2: "line", 3: "line3"}
 #: The second-order cell types: a mesh holding one is written as a second-order mesh.
 SECOND_ORDER_TYPES = frozenset({"quad8", "quad9", "triangle6", "line3", "hexahedron20", "hexahedron27"})
-#: The 3D cells of an extruded mesh (:mod:`squarepack.extrude`), hexahedra first.
-SOLID_TYPES = ("hexahedron", "hexahedron20", "hexahedron27", "wedge", "wedge15", "wedge18")
 #: The formats an extruded mesh is written to: the ones written here, whose 3D cells, node
 #: orders and groups tests/test_extrude.py checks with Gmsh, meshio and CalculiX.
 SOLID_WRITERS = ("msh41", "gmsh22", "inp", "vtu")

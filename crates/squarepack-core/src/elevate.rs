@@ -15,7 +15,7 @@ pub mod jacobian;
 
 use rayon::prelude::*;
 
-use crate::mesh::{side_edges, BoundaryPos, Mesh, Point, SideEdges};
+use crate::mesh::{element_side, side_edges, BoundaryPos, Mesh, Point, SideEdges};
 use crate::vec2::lerp;
 use jacobian::{quad9_centre, sample, Shape};
 
@@ -95,16 +95,7 @@ pub fn elevate(
 ) -> CurvedMesh {
     let nq = quads.len();
     let n_sides = 4 * nq + 3 * triangles.len();
-    let side_ends = |s: usize| -> (u32, u32) {
-        if s < 4 * nq {
-            let q = &quads[s / 4];
-            (q[s % 4], q[(s + 1) % 4])
-        } else {
-            let r = s - 4 * nq;
-            let t = &triangles[r / 3];
-            (t[r % 3], t[(r + 1) % 3])
-        }
-    };
+    let side_ends = |s: usize| element_side(quads, triangles, s);
     let SideEdges {
         edge_of_side,
         first_side,

@@ -42,18 +42,8 @@ impl Mesh {
     /// two nodes, `None` when neither is on the boundary. Output files name their boundary
     /// groups by it.
     pub fn boundary_edges(&self) -> Vec<([u32; 2], Option<u32>)> {
-        let nq = 4 * self.quads.len();
-        let side_ends = |s: usize| -> (u32, u32) {
-            if s < nq {
-                let q = &self.quads[s / 4];
-                (q[s % 4], q[(s + 1) % 4])
-            } else {
-                let t = &self.triangles[(s - nq) / 3];
-                let k = (s - nq) % 3;
-                (t[k], t[(k + 1) % 3])
-            }
-        };
-        let n_sides = nq + 3 * self.triangles.len();
+        let n_sides = 4 * self.quads.len() + 3 * self.triangles.len();
+        let side_ends = |s: usize| element_side(&self.quads, &self.triangles, s);
         let edges = side_edges(n_sides, side_ends);
         let loop_of = |n: u32| self.boundary.get(n as usize).copied().flatten();
         (0..n_sides)
@@ -67,6 +57,21 @@ impl Mesh {
                 ([a, b], l)
             })
             .collect()
+    }
+}
+
+/// Side `s` of the elements, numbered quads' first (4 a quad, in element order), then
+/// triangles' (3 each): its two ends as the element runs it.
+#[inline]
+pub(crate) fn element_side(quads: &[[u32; 4]], triangles: &[[u32; 3]], s: usize) -> (u32, u32) {
+    let nq = 4 * quads.len();
+    if s < nq {
+        let q = &quads[s / 4];
+        (q[s % 4], q[(s + 1) % 4])
+    } else {
+        let t = &triangles[(s - nq) / 3];
+        let k = (s - nq) % 3;
+        (t[k], t[(k + 1) % 3])
     }
 }
 
