@@ -1,5 +1,6 @@
 //! The expression parser on arbitrary UTF-8, then evaluation at a few points: parsing either
-//! succeeds or refuses with an input error; evaluation never panics.
+//! succeeds or refuses with an input error; evaluation, also of the program about an anchor
+//! (`Expr::anchored`), never panics.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -38,6 +39,15 @@ fuzz_target!(|data: &[u8]| {
                 );
             }
             let _ = (e.constant_value(), e.uses_xy());
+            // The program about an anchor (the local frame's) runs as the original does.
+            for a in [[0.0, 0.0], [5e6, -1e7], [f64::MAX, 1e-300]] {
+                if let Some(z) = e.anchored(a) {
+                    assert_eq!(z.source(), text);
+                    for [x, y] in POINTS {
+                        let _ = z.eval(x, y);
+                    }
+                }
+            }
         }
         Err(Error::Input(msg)) => assert!(!msg.is_empty()),
         Err(e) => panic!("not an input error: {e:?}"),

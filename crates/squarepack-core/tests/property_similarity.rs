@@ -7,8 +7,9 @@
 //! and radii, SVG path coordinates; the size expression with x, y replaced by the inverse map
 //! and multiplied by the scale; angles, vector expressions and samples turned): any rotation,
 //! scales 10⁻⁶ to 10⁶, and shifts up to 10³ of the case's size must give the same mesh; shifts
-//! of 10³ to 10⁷ of its size a valid one of about the same count (see
-//! `every_benchmark_case_meshes_validly_far_from_the_origin` for why no more). Seeds are fixed
+//! of 10³ to 10⁷ of its size the mesh of the moved numbers moved back to the origin, and a
+//! valid one of about the count of the case itself (see
+//! `every_benchmark_case_far_away_meshes_as_its_numbers_moved_back` for why no more). Seeds are fixed
 //! and the number of cases small, so CI is deterministic and quick; set `PROPTEST_CASES=500`
 //! (say) for a longer run of each property.
 
@@ -84,6 +85,48 @@ impl Similarity {
             }),
             ..case.clone()
         }
+    }
+
+    /// `moved` (this similarity's [`case`](Self::case) of `case`) moved back by the shift:
+    /// its geometry is `moved`'s own numbers minus the shift (the same part, moved back
+    /// exactly wherever its numbers allow, as far from the origin they do), its fields those
+    /// of `case` turned and scaled only.
+    fn moved_back(&self, case: &Case, moved: &Case) -> Case {
+        let back = Similarity {
+            shift: [-self.shift[0], -self.shift[1]],
+            scale: 1.0,
+            angle: 0.0,
+        };
+        let turned = Similarity {
+            shift: [0.0, 0.0],
+            ..*self
+        };
+        let direction = |moved: &DirectionSpec, original: &DirectionSpec| match moved {
+            DirectionSpec::Samples(_) => back.direction(moved),
+            _ => turned.direction(original),
+        };
+        let mut out = turned.case(case);
+        out.domain = back.domain(&moved.domain);
+        out.direction = direction(&moved.direction, &case.direction);
+        if let (Some(r), Some(m), Some(c)) = (&mut out.regions, &moved.regions, &case.regions) {
+            r.curves = m
+                .curves
+                .iter()
+                .map(|(n, c)| (n.clone(), back.curve_spec(c)))
+                .collect();
+            r.embedded_points = m
+                .embedded_points
+                .iter()
+                .map(|(n, p)| (n.clone(), back.point(*p)))
+                .collect();
+            for ((g, m), c) in r.regions.iter_mut().zip(&m.regions).zip(&c.regions) {
+                g.domain = back.domain(&m.domain);
+                if let (Some(d), Some(o)) = (&m.direction, &c.direction) {
+                    g.direction = Some(direction(d, o));
+                }
+            }
+        }
+        out
     }
 
     fn domain(&self, d: &DomainSpec) -> DomainSpec {
@@ -600,12 +643,21 @@ fn references() -> &'static [(Case, [MeshResult; 2])] {
 
 const KINDS: [MeshKind; 2] = [MeshKind::AllQuad, MeshKind::QuadDominant];
 
-/// Run `check` on random (benchmark case, kind, similarity) triples, the shift between
-/// 10^`shift.0` and 10^`shift.1` of the case's scale in a random direction.
+/// Run `check(case, kind, t, reference, moved, what)` on random (benchmark case, kind,
+/// similarity t) triples, the shift between 10^`shift.0` and 10^`shift.1` of the case's scale
+/// in a random direction; `reference` is the case's mesh at the origin, `moved` the moved
+/// case's.
 fn for_random_similarities(
     seed: &[u8; 32],
     shift: (f64, f64),
-    check: impl Fn(&MeshResult, &MeshResult, &str) -> Result<(), TestCaseError>,
+    check: impl Fn(
+        &Case,
+        MeshKind,
+        &Similarity,
+        &MeshResult,
+        &MeshResult,
+        &str,
+    ) -> Result<(), TestCaseError>,
 ) {
     let refs = references();
     let cases = std::env::var("PROPTEST_CASES")
@@ -641,7 +693,7 @@ fn for_random_similarities(
                 let what = format!("{} ({}) under {t:?}", case.name, KINDS[k].name());
                 let moved = mesh(&t.case(case), KINDS[k])
                     .map_err(|e| TestCaseError::fail(format!("{what}: {e}")))?;
-                check(reference, &moved, &what)
+                check(case, KINDS[k], &t, reference, &moved, &what)
             },
         )
         .unwrap();
@@ -650,7 +702,7 @@ fn for_random_similarities(
 /// Any rotation, scales 10⁻⁶ to 10⁶, shifts up to 10³ of the case's size: the same mesh.
 #[test]
 fn every_benchmark_case_meshes_alike_after_a_random_similarity() {
-    for_random_similarities(&SEED, (-1.0, 3.0), |reference, moved, what| {
+    for_random_similarities(&SEED, (-1.0, 3.0), |_, _, _, reference, moved, what| {
         let (a, b) = (&reference.report, &moved.report);
         prop_assert!(b.valid, "{}: not valid: {:?}", what, b.problems);
         prop_assert_eq!(
@@ -673,31 +725,56 @@ fn every_benchmark_case_meshes_alike_after_a_random_similarity() {
     });
 }
 
-/// Shifts of 10³ to 10⁷ of the case's size: the caller's coordinates themselves are rounded to
-/// 10⁻¹³–10⁻⁹ of the size there, a different problem in the last bits, and the packing's
-/// outcome depends on every bit (at the origin, moving plate_hole by 1e-15 changes its mesh
-/// from 1138 to 1109 elements). So only what holds for such a perturbation is asserted: a
-/// valid mesh with the element count within [`FAR_COUNT_TOL`] of the origin's.
+/// Shifts of 10³ to 10⁷ of the case's size. The moved case's numbers are rounded there to
+/// 10⁻¹³–10⁻⁹ of its size: it is the case at the origin perturbed in its last bits, and the
+/// packing's outcome depends on every bit (at the origin, moving plate_hole by 1e-15 changes
+/// its mesh from 1138 to 1109 elements). So against the case at the origin only a valid mesh
+/// with the element count within [`FAR_COUNT_TOL`] is asserted; the same mesh (count, ε_t and
+/// ε_g to [`REL_TOL`]) is asserted against the moved case's own numbers moved back to the
+/// origin, which is the same part.
 #[test]
-fn every_benchmark_case_meshes_validly_far_from_the_origin() {
-    for_random_similarities(&FAR_SEED, (3.0, 7.0), |reference, moved, what| {
-        prop_assert!(
-            moved.report.valid,
-            "{}: not valid: {:?}",
-            what,
-            moved.report.problems
-        );
-        let (a, b) = (
-            reference.mesh.element_count() as f64,
-            moved.mesh.element_count() as f64,
-        );
-        prop_assert!(
-            (a - b).abs() <= FAR_COUNT_TOL * a,
-            "{}: {} elements, {} at the origin",
-            what,
-            b,
-            a
-        );
-        Ok(())
-    });
+fn every_benchmark_case_far_away_meshes_as_its_numbers_moved_back() {
+    for_random_similarities(
+        &FAR_SEED,
+        (3.0, 7.0),
+        |case, kind, t, reference, moved, what| {
+            prop_assert!(
+                moved.report.valid,
+                "{}: not valid: {:?}",
+                what,
+                moved.report.problems
+            );
+            let (a, b) = (
+                reference.mesh.element_count() as f64,
+                moved.mesh.element_count() as f64,
+            );
+            prop_assert!(
+                (a - b).abs() <= FAR_COUNT_TOL * a,
+                "{}: {} elements, {} at the origin",
+                what,
+                b,
+                a
+            );
+            let back = mesh(&t.moved_back(case, &t.case(case)), kind)
+                .map_err(|e| TestCaseError::fail(format!("{what}, moved back: {e}")))?;
+            let (x, y) = (&back.report, &moved.report);
+            prop_assert_eq!(
+                back.mesh.element_count(),
+                moved.mesh.element_count(),
+                "{}: element count, moved back and far",
+                what
+            );
+            for (name, u, v) in [("ε_t", x.eps_t, y.eps_t), ("ε_g", x.eps_g, y.eps_g)] {
+                prop_assert!(
+                    (u - v).abs() <= REL_TOL * u.abs().max(v.abs()),
+                    "{}: {} {} moved back, {} far",
+                    what,
+                    name,
+                    u,
+                    v
+                );
+            }
+            Ok(())
+        },
+    );
 }

@@ -14,6 +14,7 @@
 //!
 //! so `-x^2` is `-(x^2)`, `2^3^2` is `2^9` and `2^-1` is `0.5`.
 
+mod anchor;
 mod parse;
 
 use crate::error::Result;

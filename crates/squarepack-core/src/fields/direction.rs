@@ -118,11 +118,15 @@ impl CrossField {
             }
             DirectionSpec::VectorExpr(ex, ey) => {
                 let g = grid();
+                let (ex_local, ey_local) = (
+                    super::ExprInFrame::new(ex, frame),
+                    super::ExprInFrame::new(ey, frame),
+                );
                 let v = (0..g.len())
                     .into_par_iter()
                     .map(|k| {
-                        let q = frame.to_user(g.node(k % g.nx, k / g.nx));
-                        frame.vector_to_local([ex.eval(q[0], q[1]), ey.eval(q[0], q[1])])
+                        let p = g.node(k % g.nx, k / g.nx);
+                        frame.vector_to_local([ex_local.at(p), ey_local.at(p)])
                     })
                     .collect();
                 from_vectors(

@@ -34,6 +34,43 @@ pub const MAX_DIRECTION_GRID_NODES: usize = 80_000;
 /// pay for a task, so small grids cost what a serial loop costs and large ones use every core.
 const EXPR_CHUNK: usize = 4096;
 
+/// A caller's expression at the points of a local frame: evaluated at the offset from the
+/// frame's anchor ([`Expr::anchored`]), so that far from the origin a field written about a
+/// point of the part keeps the precision of the caller's numbers; at T(p) where the anchored
+/// program would not fit the evaluation stack.
+pub(crate) struct ExprInFrame {
+    expr: Expr,
+    anchored: bool,
+    frame: crate::geometry::Frame,
+}
+
+impl ExprInFrame {
+    pub(crate) fn new(e: &Expr, frame: crate::geometry::Frame) -> ExprInFrame {
+        match e.anchored(frame.anchor) {
+            Some(expr) => ExprInFrame {
+                expr,
+                anchored: true,
+                frame,
+            },
+            None => ExprInFrame {
+                expr: e.clone(),
+                anchored: false,
+                frame,
+            },
+        }
+    }
+    /// The value at the local point p.
+    #[inline]
+    pub(crate) fn at(&self, p: Point) -> f64 {
+        let q = if self.anchored {
+            self.frame.from_anchor(p)
+        } else {
+            self.frame.to_user(p)
+        };
+        self.expr.eval(q[0], q[1])
+    }
+}
+
 /// Both fields of one case.
 #[derive(Clone, Debug)]
 pub struct Fields {

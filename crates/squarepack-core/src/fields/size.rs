@@ -91,12 +91,8 @@ impl SizeField {
                 spacing_factor,
             ),
             SizeSpec::Expr(e) => {
-                let f = |grid: &Grid| {
-                    sample_on(grid, &|p| {
-                        let q = frame.to_user(p);
-                        local(e.eval(q[0], q[1]))
-                    })
-                };
+                let e_local = super::ExprInFrame::new(e, frame);
+                let f = |grid: &Grid| sample_on(grid, &|p| local(e_local.at(p)));
                 Self::sample(
                     domain,
                     &f,

@@ -7,6 +7,12 @@
 //!   for a circular outer loop φ points to the first hole off its centre, or is 0, and in the
 //!   local frame every circle starts at local angle 0. All three turn, scale and move with the
 //!   loops, so the local problem is the same whatever the caller's axes.
+//! - c is kept as an anchor a, one of the caller's own points (the outer loop's first vertex,
+//!   or its circle's centre), and the offset c − a computed from differences with it. Every
+//!   local number comes from p − a, and the caller's expressions are evaluated at the offset
+//!   w = T(p) − a ([`crate::Expr::anchored`]). A part moved by a translation its numbers hold
+//!   exactly (as the numbers of a part far from the origin moved back to it do) then gives
+//!   the same local problem bit for bit, and its fields the same values.
 //! - The local numbers are rounded to a fixed quantum (`GEOMETRY_QUANTUM`, `SIZE_BITS`,
 //!   `ANGLE_BITS`):
 //!   the round-off of the caller's transform (a point rotated by 30° is not exactly
@@ -67,11 +73,14 @@ pub const MIN_EXTENT: f64 = 1e-150;
 /// orientation (fuzz/regressions/svg_domain_long_thin_arc_flips_local_orientation).
 const KEPT_AREA_REL: f64 = 1e-2;
 
-/// The similarity from local to the caller's coordinates, T(p) = c + k·R(φ)·p.
+/// The similarity from local to the caller's coordinates, T(p) = c + k·R(φ)·p, with
+/// c = anchor + offset.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Frame {
-    /// c: where the local origin sits in the caller's coordinates.
-    pub centre: Point,
+    /// a: one of the caller's own points, which every local number is a difference with.
+    pub anchor: Point,
+    /// c − a: where the local origin sits, from the anchor.
+    pub offset: Point,
     /// k: one local unit in the caller's units.
     pub scale: f64,
     /// φ, radians.
@@ -88,7 +97,8 @@ impl Frame {
     /// T = identity.
     pub fn identity() -> Frame {
         Frame {
-            centre: [0.0, 0.0],
+            anchor: [0.0, 0.0],
+            offset: [0.0, 0.0],
             scale: 1.0,
             angle: 0.0,
         }
@@ -108,30 +118,31 @@ impl Frame {
             outlines.push(shape);
         }
         let outer = &outlines[0];
-        let n = outer.vertices.len() as f64;
-        let sum = outer
-            .vertices
+        let (anchor, relative) = (outer.anchor, &outer.relative);
+        let n = relative.len() as f64;
+        let sum = relative
             .iter()
             .fold([0.0, 0.0], |s, p| [s[0] + p[0], s[1] + p[1]]);
-        let centre = outer.centre.unwrap_or([sum[0] / n, sum[1] / n]);
+        let offset = match outer.radius {
+            Some(_) => [0.0, 0.0],
+            None => [sum[0] / n, sum[1] / n],
+        };
         let scale = outer.radius.unwrap_or_else(|| {
-            outer
-                .vertices
+            relative
                 .iter()
-                .map(|&p| dist(p, centre))
+                .map(|&p| dist(p, offset))
                 .fold(0.0, f64::max)
         });
-        let start = outer.vertices[0];
+        let start = relative[0];
         let angle = match outer.radius {
             // A circle has no direction of its own: the first hole clearly off its centre
             // gives one (its centre, or its first vertex), else there is none to follow.
             Some(r) => outlines[1..]
                 .iter()
-                .map(|h| h.centre.unwrap_or(h.vertices[0]))
-                .find(|&a| dist(a, centre) > ANCHOR_REL * r)
-                .map_or(0.0, |a| (a[1] - centre[1]).atan2(a[0] - centre[0])),
-            None => outer
-                .vertices
+                .map(|h| sub(h.anchor, anchor))
+                .find(|&a| a[0].hypot(a[1]) > ANCHOR_REL * r)
+                .map_or(0.0, |a| a[1].atan2(a[0])),
+            None => relative
                 .iter()
                 .find(|&&p| p != start)
                 .map_or(0.0, |p| (p[1] - start[1]).atan2(p[0] - start[0])),
@@ -140,7 +151,8 @@ impl Frame {
             return Err(Error::input("outer loop has no extent"));
         }
         Ok(Frame {
-            centre,
+            anchor,
+            offset,
             scale,
             angle,
         })
@@ -152,8 +164,18 @@ impl Frame {
         if self.is_identity() {
             return p;
         }
+        let w = self.from_anchor(p);
+        [self.anchor[0] + w[0], self.anchor[1] + w[1]]
+    }
+    /// T(p) − a: a point as the caller's offset from the anchor, where anchored expressions
+    /// ([`Expr::anchored`](crate::Expr::anchored)) take it (T(p) itself for the identity).
+    #[inline]
+    pub fn from_anchor(self, p: Point) -> Point {
+        if self.is_identity() {
+            return p;
+        }
         let q = rotate(scale(p, self.scale), self.angle);
-        [self.centre[0] + q[0], self.centre[1] + q[1]]
+        [self.offset[0] + q[0], self.offset[1] + q[1]]
     }
     /// T⁻¹(p), not rounded.
     #[inline]
@@ -161,7 +183,10 @@ impl Frame {
         if self.is_identity() {
             return p;
         }
-        scale(rotate(sub(p, self.centre), -self.angle), 1.0 / self.scale)
+        scale(
+            rotate(sub(sub(p, self.anchor), self.offset), -self.angle),
+            1.0 / self.scale,
+        )
     }
     /// T⁻¹(p) rounded to `GEOMETRY_QUANTUM`.
     pub fn point_to_local(&self, p: Point) -> Point {
@@ -264,77 +289,28 @@ impl Frame {
     /// become L: they are not horizontal or vertical once turned), one command for each
     /// command of `data`, so messages still count commands as the caller wrote them.
     fn local_svg(&self, data: &str) -> Result<String> {
-        use std::fmt::Write;
-        let mut out = String::new();
-        let pt = |out: &mut String, p: Point| {
-            let q = self.point_to_local(p);
-            let _ = write!(out, " {:?} {:?}", q[0], q[1]);
-        };
-        walk_svg(data, |seg| {
-            match seg {
-                Segment::Move(p) => {
-                    out.push_str(" M");
-                    pt(&mut out, p);
-                }
-                Segment::Line(p) => {
-                    out.push_str(" L");
-                    pt(&mut out, p);
-                }
-                Segment::Cubic(c1, c2, p) => {
-                    out.push_str(" C");
-                    pt(&mut out, c1);
-                    pt(&mut out, c2);
-                    pt(&mut out, p);
-                }
-                Segment::SmoothCubic(c2, p) => {
-                    out.push_str(" S");
-                    pt(&mut out, c2);
-                    pt(&mut out, p);
-                }
-                Segment::Quadratic(c, p) => {
-                    out.push_str(" Q");
-                    pt(&mut out, c);
-                    pt(&mut out, p);
-                }
-                Segment::SmoothQuadratic(p) => {
-                    out.push_str(" T");
-                    pt(&mut out, p);
-                }
-                Segment::Arc {
-                    from,
-                    radii,
-                    rotation_deg,
-                    large_arc,
-                    sweep,
-                    end,
-                } => {
-                    let radii = reaching_radii(from, end, radii, rotation_deg);
-                    // A zero radius makes the arc a straight line (SVG F.6.2), and stays zero:
-                    // snapped it would become a tiny radius that F.6.6 scales up to a vast
-                    // ellipse. Snapping never sends a radius that is not zero to zero.
-                    let r = radii.map(|r| {
-                        if r == 0.0 {
-                            0.0
-                        } else {
-                            snap(self.length_to_local(r), GEOMETRY_QUANTUM)
-                        }
-                    });
-                    // Folded to [−180°, 180°) before rounding, so that a turn by a whole
-                    // revolution more or less gives the same number.
-                    let turned = rotation_deg - self.angle.to_degrees();
-                    let rot = snap((turned + 180.0).rem_euclid(360.0) - 180.0, GEOMETRY_QUANTUM);
-                    let _ = write!(
-                        out,
-                        " A {:?} {:?} {:?} {} {}",
-                        r[0], r[1], rot, large_arc as u8, sweep as u8
-                    );
-                    pt(&mut out, end);
-                }
-                Segment::Close => out.push_str(" Z"),
-            }
-            Ok(())
-        })?;
-        Ok(out)
+        map_svg(
+            data,
+            |p| self.point_to_local(p),
+            |from, end, radii, rotation_deg| {
+                let radii = reaching_radii(from, end, radii, rotation_deg);
+                // A zero radius makes the arc a straight line (SVG F.6.2), and stays zero:
+                // snapped it would become a tiny radius that F.6.6 scales up to a vast
+                // ellipse. Snapping never sends a radius that is not zero to zero.
+                let r = radii.map(|r| {
+                    if r == 0.0 {
+                        0.0
+                    } else {
+                        snap(self.length_to_local(r), GEOMETRY_QUANTUM)
+                    }
+                });
+                // Folded to [−180°, 180°) before rounding, so that a turn by a whole
+                // revolution more or less gives the same number.
+                let turned = rotation_deg - self.angle.to_degrees();
+                let rot = snap((turned + 180.0).rem_euclid(360.0) - 180.0, GEOMETRY_QUANTUM);
+                (r, rot)
+            },
+        )
     }
 
     /// Refuse a loop whose local copy is not the caller's shape: `user` are its curves in the
@@ -390,7 +366,7 @@ impl Frame {
     /// The signed area of a loop of the caller's `curves`, taken about the frame's centre so
     /// that far from the origin no large products cancel.
     pub(crate) fn area_about_centre(&self, curves: &[Curve]) -> f64 {
-        let about = |p: Point| sub(p, self.centre);
+        let about = |p: Point| sub(sub(p, self.anchor), self.offset);
         curves
             .iter()
             .map(|curve| {
@@ -477,19 +453,54 @@ fn snap_relative(x: f64, bits: i32) -> f64 {
     snap(x, q)
 }
 
-/// What the frame needs of one loop spec, in the caller's coordinates: its vertices (and for a
-/// circle its centre and radius), and every point that bounds it.
+/// What the frame needs of one loop spec: an anchor (one of the caller's own points: the
+/// loop's first, or a circle's centre), its vertices as differences with the anchor (and for
+/// a circle its radius), and every point that bounds it, in the caller's coordinates.
 struct Outline {
-    vertices: Vec<Point>,
+    anchor: Point,
+    relative: Vec<Point>,
     bounds: Vec<Point>,
-    centre: Option<Point>,
     radius: Option<f64>,
 }
 
 impl Outline {
     fn of(ls: &LoopSpec) -> Result<Outline> {
+        let absolute = Outline::of_written(ls)?;
+        let LoopSpec::Chain(chain) = ls else {
+            return Ok(absolute);
+        };
+        // A chain's vertices are the ends of its pieces, which for an arc are computed from
+        // its centre and would carry the round-off of the caller's magnitudes: they are
+        // computed from the curves moved to the anchor instead.
+        let first = chain
+            .first()
+            .ok_or_else(|| Error::input("loop has no curves"))?;
+        let anchor = written_start(&first.spec, first.reversed)?;
+        let moved = chain
+            .iter()
+            .map(|u| {
+                Ok(CurveUse {
+                    spec: curve_from(&u.spec, anchor)?,
+                    ..u.clone()
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let near = Outline::of_written(&LoopSpec::Svg(chain_svg(&moved)?))?;
+        Ok(Outline {
+            anchor,
+            relative: near
+                .relative
+                .iter()
+                .map(|p| [near.anchor[0] + p[0], near.anchor[1] + p[1]])
+                .collect(),
+            ..absolute
+        })
+    }
+
+    /// [`of`](Self::of) of the loop as written: a chain as the path of its pieces.
+    fn of_written(ls: &LoopSpec) -> Result<Outline> {
         match ls {
-            LoopSpec::Chain(chain) => Outline::of(&LoopSpec::Svg(chain_svg(chain)?)),
+            LoopSpec::Chain(chain) => Outline::of_written(&LoopSpec::Svg(chain_svg(chain)?)),
             LoopSpec::Polygon(pts) => {
                 if let Some(i) = pts
                     .iter()
@@ -500,10 +511,13 @@ impl Outline {
                         i + 1
                     )));
                 }
+                let anchor = *pts
+                    .first()
+                    .ok_or_else(|| Error::input("polygon has no points"))?;
                 Ok(Outline {
-                    vertices: pts.clone(),
+                    anchor,
+                    relative: pts.iter().map(|&p| sub(p, anchor)).collect(),
                     bounds: pts.clone(),
-                    centre: None,
                     radius: None,
                 })
             }
@@ -518,12 +532,12 @@ impl Outline {
                 }
                 let r = *radius;
                 Ok(Outline {
-                    vertices: vec![[center[0] + r, center[1]]],
+                    anchor: *center,
+                    relative: vec![[r, 0.0]],
                     bounds: vec![
                         [center[0] - r, center[1] - r],
                         [center[0] + r, center[1] + r],
                     ],
-                    centre: Some(*center),
                     radius: Some(r),
                 })
             }
@@ -552,13 +566,13 @@ impl Outline {
                     bounds.extend(controls);
                     Ok(())
                 })?;
-                if vertices.is_empty() {
+                let Some(&anchor) = vertices.first() else {
                     return Err(Error::input("SVG path is empty"));
-                }
+                };
                 Ok(Outline {
-                    vertices,
+                    anchor,
+                    relative: vertices.iter().map(|&p| sub(p, anchor)).collect(),
                     bounds,
-                    centre: None,
                     radius: None,
                 })
             }
@@ -611,6 +625,122 @@ impl Outline {
         }
         Ok(())
     }
+}
+
+/// SVG path data with every point mapped by `point` and every arc's radii and rotation by
+/// `arc(from, end, radii, rotation_deg)`, all commands absolute (H and V become L), one
+/// command for each command of `data`.
+fn map_svg(
+    data: &str,
+    point: impl Fn(Point) -> Point,
+    arc: impl Fn(Point, Point, [f64; 2], f64) -> ([f64; 2], f64),
+) -> Result<String> {
+    use std::fmt::Write;
+    let mut out = String::new();
+    let pt = |out: &mut String, p: Point| {
+        let q = point(p);
+        let _ = write!(out, " {:?} {:?}", q[0], q[1]);
+    };
+    walk_svg(data, |seg| {
+        match seg {
+            Segment::Move(p) => {
+                out.push_str(" M");
+                pt(&mut out, p);
+            }
+            Segment::Line(p) => {
+                out.push_str(" L");
+                pt(&mut out, p);
+            }
+            Segment::Cubic(c1, c2, p) => {
+                out.push_str(" C");
+                pt(&mut out, c1);
+                pt(&mut out, c2);
+                pt(&mut out, p);
+            }
+            Segment::SmoothCubic(c2, p) => {
+                out.push_str(" S");
+                pt(&mut out, c2);
+                pt(&mut out, p);
+            }
+            Segment::Quadratic(c, p) => {
+                out.push_str(" Q");
+                pt(&mut out, c);
+                pt(&mut out, p);
+            }
+            Segment::SmoothQuadratic(p) => {
+                out.push_str(" T");
+                pt(&mut out, p);
+            }
+            Segment::Arc {
+                from,
+                radii,
+                rotation_deg,
+                large_arc,
+                sweep,
+                end,
+            } => {
+                let (r, rot) = arc(from, end, radii, rotation_deg);
+                let _ = write!(
+                    out,
+                    " A {:?} {:?} {:?} {} {}",
+                    r[0], r[1], rot, large_arc as u8, sweep as u8
+                );
+                pt(&mut out, end);
+            }
+            Segment::Close => out.push_str(" Z"),
+        }
+        Ok(())
+    })?;
+    Ok(out)
+}
+
+/// The point a named curve is written from (its last point if `reversed`; a circle's centre),
+/// in the caller's own numbers.
+fn written_start(spec: &CurveSpec, reversed: bool) -> Result<Point> {
+    let pick = |pts: &[Point]| -> Option<Point> {
+        if reversed {
+            pts.last().copied()
+        } else {
+            pts.first().copied()
+        }
+    };
+    let start = match spec {
+        CurveSpec::Polyline(pts) => pick(pts),
+        CurveSpec::Circle { center, .. } => Some(*center),
+        CurveSpec::Svg(data) => {
+            let mut ends = Vec::new();
+            walk_svg(data, |seg| {
+                match seg {
+                    Segment::Move(p)
+                    | Segment::Line(p)
+                    | Segment::Cubic(_, _, p)
+                    | Segment::SmoothCubic(_, p)
+                    | Segment::Quadratic(_, p)
+                    | Segment::SmoothQuadratic(p)
+                    | Segment::Arc { end: p, .. } => ends.push(p),
+                    Segment::Close => {}
+                }
+                Ok(())
+            })?;
+            pick(&ends)
+        }
+    };
+    start.ok_or_else(|| Error::input("a curve of the loop has no points"))
+}
+
+/// A named curve moved by −`a`, its numbers otherwise as written: a part and the same part
+/// moved by a translation its numbers hold exactly give the same differences.
+fn curve_from(spec: &CurveSpec, a: Point) -> Result<CurveSpec> {
+    Ok(match spec {
+        CurveSpec::Polyline(pts) => CurveSpec::Polyline(pts.iter().map(|&p| sub(p, a)).collect()),
+        CurveSpec::Circle { center, radius } => CurveSpec::Circle {
+            center: sub(*center, a),
+            radius: *radius,
+        },
+        CurveSpec::Svg(data) => {
+            CurveSpec::Svg(map_svg(data, |p| sub(p, a), |_, _, r, rot| (r, rot))?)
+        }
+    })
 }
 
 /// One SVG command with its points absolute, in the caller's coordinates.
