@@ -469,6 +469,31 @@ fn a_square_far_from_the_origin_meshes_as_at_the_origin() {
 }
 
 #[test]
+fn fields_written_about_a_far_part_mesh_as_at_the_origin() {
+    // A part in global coordinates whose fields are written about its own points: moved by
+    // 5·10⁶ (exactly, in its numbers), a graded size and a vortex give the origin's mesh.
+    let at = |c: f64| {
+        let mut case = square(c, 1.0);
+        let e = |t: &str| Expr::parse(t).unwrap_or_else(|e| panic!("{t}: {e}"));
+        case.size = SizeSpec::Expr(e(&format!("0.02 + 0.06*sqrt((x - {c})^2 + (y - {c})^2)")));
+        case.direction = DirectionSpec::VectorExpr(
+            e(&format!("-(y - {})", c + 0.5)),
+            e(&format!("x - {}", c + 0.5)),
+        );
+        case
+    };
+    for kind in KINDS {
+        let reference = mesh(&at(0.0), kind).unwrap();
+        let moved = mesh(&at(5e6), kind).unwrap();
+        assert_same(
+            &reference,
+            &moved,
+            &format!("graded vortex at 5e6 ({})", kind.name()),
+        );
+    }
+}
+
+#[test]
 fn a_large_square_far_away_meshes_as_a_unit_square() {
     let reference = mesh(&square(0.0, 1.0), MeshKind::AllQuad).unwrap();
     for at in [1e100, -1e140] {

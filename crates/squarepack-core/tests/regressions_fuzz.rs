@@ -338,3 +338,29 @@ fn domain_merged_points_keep_the_callers_area() {
     // The two points are one in the frame: the local polygon has one side fewer.
     assert_eq!(framed.loops[0].curves.len(), sliver.len() - 1);
 }
+
+/// fuzz target `domain` (fuzz/regressions/domain_repeated_point_hides_the_reversal): a
+/// clockwise polygon 6e8 across whose second and last points, (2.125, 1.8e-226) and
+/// (2.125, 0), are one point in its local frame. The local build turned the loop round to
+/// counter-clockwise, and the caller's sides were matched to it by its first side alone, which
+/// the reversed loop shares (it leaves the repeated point the way the loop first enters it):
+/// they were kept clockwise and the caller's area came out negative. Now the whole loop is
+/// compared.
+#[test]
+fn domain_repeated_point_hides_the_reversal_keeps_the_callers_area_positive() {
+    let poly = vec![
+        [17.0 / 8.0, 17.0 / 8.0],
+        [17.0 / 8.0, 1.8010757365944223e-226],
+        [-595821442.007847, -595821443.5137254],
+        [-92.0 / 8.0, 17.0 / 8.0],
+        [17.0 / 8.0, 0.0],
+    ];
+    let framed = build_in_frame(LoopSpec::Polygon(poly.clone()), vec![]).unwrap();
+    // The caller's signed area is -4692093868.33 (clockwise); the domain's is positive.
+    let area = framed.user_area();
+    assert!(
+        (area - 4692093868.328404).abs() < 1e-6 * area,
+        "caller's area {area}"
+    );
+    assert!(framed.area() > 0.0);
+}

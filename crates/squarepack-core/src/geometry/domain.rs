@@ -306,7 +306,14 @@ impl Domain {
                     return Vec::new();
                 }
                 let n = curves.len();
-                if as_given[0].shape == lp.curves[0].shape {
+                // The whole loop, not its first curve: a loop through one point twice has a
+                // reversed copy that starts as it does
+                // (fuzz/regressions/domain_repeated_point_hides_the_reversal).
+                let kept = as_given
+                    .iter()
+                    .zip(&lp.curves)
+                    .all(|(a, b)| a.shape == b.shape);
+                if kept {
                     curves
                 } else {
                     Loop::new("", curves, vec![false; n]).reversed().curves
