@@ -471,7 +471,9 @@ fn a_square_far_from_the_origin_meshes_as_at_the_origin() {
 #[test]
 fn fields_written_about_a_far_part_mesh_as_at_the_origin() {
     // A part in global coordinates whose fields are written about its own points: moved by
-    // 5·10⁶ (exactly, in its numbers), a graded size and a vortex give the origin's mesh.
+    // 5·10⁶ to 3·10⁷ (exactly, in its numbers), a graded size and a vortex give the origin's
+    // mesh (evaluated at the rounded caller's point instead, ε_g moved by 1.5e-5 at 10⁷ and
+    // 0.5% at 3·10⁷).
     let at = |c: f64| {
         let mut case = square(c, 1.0);
         let e = |t: &str| Expr::parse(t).unwrap_or_else(|e| panic!("{t}: {e}"));
@@ -484,12 +486,10 @@ fn fields_written_about_a_far_part_mesh_as_at_the_origin() {
     };
     for kind in KINDS {
         let reference = mesh(&at(0.0), kind).unwrap();
-        let moved = mesh(&at(5e6), kind).unwrap();
-        assert_same(
-            &reference,
-            &moved,
-            &format!("graded vortex at 5e6 ({})", kind.name()),
-        );
+        for c in [5e6, 1e7, 12345678.0, -7e6, 3e7] {
+            let moved = mesh(&at(c), kind).unwrap();
+            assert_same(&reference, &moved, &format!("at {c:e} ({})", kind.name()));
+        }
     }
 }
 
