@@ -710,16 +710,7 @@ fn written_start(spec: &CurveSpec, reversed: bool) -> Result<Point> {
         CurveSpec::Svg(data) => {
             let mut ends = Vec::new();
             walk_svg(data, |seg| {
-                match seg {
-                    Segment::Move(p)
-                    | Segment::Line(p)
-                    | Segment::Cubic(_, _, p)
-                    | Segment::SmoothCubic(_, p)
-                    | Segment::Quadratic(_, p)
-                    | Segment::SmoothQuadratic(p)
-                    | Segment::Arc { end: p, .. } => ends.push(p),
-                    Segment::Close => {}
-                }
+                ends.extend(seg.end());
                 Ok(())
             })?;
             pick(&ends)
@@ -761,6 +752,22 @@ enum Segment {
         end: Point,
     },
     Close,
+}
+
+impl Segment {
+    /// Where the command ends (None for a close, which ends where its subpath starts).
+    fn end(&self) -> Option<Point> {
+        match self {
+            Segment::Move(p)
+            | Segment::Line(p)
+            | Segment::Cubic(_, _, p)
+            | Segment::SmoothCubic(_, p)
+            | Segment::Quadratic(_, p)
+            | Segment::SmoothQuadratic(p)
+            | Segment::Arc { end: p, .. } => Some(*p),
+            Segment::Close => None,
+        }
+    }
 }
 
 /// The commands of SVG path data with relative coordinates resolved as `geometry::svg` does
@@ -824,16 +831,7 @@ fn walk_svg(data: &str, mut f: impl FnMut(Segment) -> Result<()>) -> Result<()> 
             },
             PathSegment::ClosePath { .. } => Segment::Close,
         };
-        cur = match &s {
-            Segment::Move(p)
-            | Segment::Line(p)
-            | Segment::Cubic(_, _, p)
-            | Segment::SmoothCubic(_, p)
-            | Segment::Quadratic(_, p)
-            | Segment::SmoothQuadratic(p)
-            | Segment::Arc { end: p, .. } => *p,
-            Segment::Close => start,
-        };
+        cur = s.end().unwrap_or(start);
         f(s)?;
     }
     Ok(())
