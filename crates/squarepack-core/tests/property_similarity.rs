@@ -395,20 +395,43 @@ fn mesh(case: &Case, kind: MeshKind) -> Result<MeshResult, Error> {
     generate(case, &params, &Silent)
 }
 
-/// `moved` is `reference` up to the transform: same element count, ε_t and ε_g, valid.
-fn assert_same(reference: &MeshResult, moved: &MeshResult, what: &str) {
+/// `moved` is `reference` up to the transform: valid, the same element count, ε_t and ε_g to
+/// [`REL_TOL`]; `names` say which mesh is which in a failure.
+fn check_same(
+    reference: &MeshResult,
+    moved: &MeshResult,
+    what: &str,
+    names: (&str, &str),
+) -> Result<(), TestCaseError> {
     let (a, b) = (&reference.report, &moved.report);
-    assert!(b.valid, "{what}: not valid: {:?}", b.problems);
-    assert_eq!(
+    prop_assert!(b.valid, "{}: not valid: {:?}", what, b.problems);
+    prop_assert_eq!(
         reference.mesh.element_count(),
         moved.mesh.element_count(),
-        "{what}: element count"
+        "{}: element count, {} and {}",
+        what,
+        names.0,
+        names.1
     );
     for (name, x, y) in [("ε_t", a.eps_t, b.eps_t), ("ε_g", a.eps_g, b.eps_g)] {
-        assert!(
+        prop_assert!(
             (x - y).abs() <= REL_TOL * x.abs().max(y.abs()),
-            "{what}: {name} {x} at the origin, {y} moved"
+            "{}: {} {} {}, {} {}",
+            what,
+            name,
+            x,
+            names.0,
+            y,
+            names.1
         );
+    }
+    Ok(())
+}
+
+/// [`check_same`] of a mesh at the origin and moved, panicking.
+fn assert_same(reference: &MeshResult, moved: &MeshResult, what: &str) {
+    if let Err(e) = check_same(reference, moved, what, ("at the origin", "moved")) {
+        panic!("{e}");
     }
 }
 
@@ -728,25 +751,7 @@ fn for_random_similarities(
 #[test]
 fn every_benchmark_case_meshes_alike_after_a_random_similarity() {
     for_random_similarities(&SEED, (-1.0, 3.0), |_, _, _, reference, moved, what| {
-        let (a, b) = (&reference.report, &moved.report);
-        prop_assert!(b.valid, "{}: not valid: {:?}", what, b.problems);
-        prop_assert_eq!(
-            reference.mesh.element_count(),
-            moved.mesh.element_count(),
-            "{}: element count",
-            what
-        );
-        for (name, x, y) in [("ε_t", a.eps_t, b.eps_t), ("ε_g", a.eps_g, b.eps_g)] {
-            prop_assert!(
-                (x - y).abs() <= REL_TOL * x.abs().max(y.abs()),
-                "{}: {} {} at the origin, {} moved",
-                what,
-                name,
-                x,
-                y
-            );
-        }
-        Ok(())
+        check_same(reference, moved, what, ("at the origin", "moved"))
     });
 }
 
@@ -782,24 +787,7 @@ fn every_benchmark_case_far_away_meshes_as_its_numbers_moved_back() {
             );
             let back = mesh(&t.moved_back(case, &t.case(case)), kind)
                 .map_err(|e| TestCaseError::fail(format!("{what}, moved back: {e}")))?;
-            let (x, y) = (&back.report, &moved.report);
-            prop_assert_eq!(
-                back.mesh.element_count(),
-                moved.mesh.element_count(),
-                "{}: element count, moved back and far",
-                what
-            );
-            for (name, u, v) in [("ε_t", x.eps_t, y.eps_t), ("ε_g", x.eps_g, y.eps_g)] {
-                prop_assert!(
-                    (u - v).abs() <= REL_TOL * u.abs().max(v.abs()),
-                    "{}: {} {} moved back, {} far",
-                    what,
-                    name,
-                    u,
-                    v
-                );
-            }
-            Ok(())
+            check_same(&back, moved, what, ("moved back", "far"))
         },
     );
 }
