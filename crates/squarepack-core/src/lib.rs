@@ -56,6 +56,7 @@ mod expr;
 mod fields;
 mod geometry;
 mod grid;
+mod layers;
 mod merge;
 mod mesh;
 mod packing;
@@ -71,7 +72,7 @@ mod vec2;
 
 // Shared by every step: points, the mesh, its boundary positions, errors, options, progress.
 pub use error::{Error, Result};
-pub use mesh::{BoundaryPos, Mesh, Point};
+pub use mesh::{BoundaryPos, LayerColumns, Mesh, Point};
 pub use params::{ForceKind, Integrator, MergeMode, MeshKind, PackingParams, Params, Seeding};
 pub use progress::{Progress, Silent};
 
@@ -83,8 +84,8 @@ pub use pipeline::{
 
 // The input: a case and what it is made of.
 pub use case::{
-    Case, CornerRule, CurveSpec, CurveUse, DirectionSpec, DomainSpec, LoopSpec, RegionSpec,
-    RegionsSpec, SizeSpec, DEFAULT_FEATURE_ANGLE, FORMAT, FORMAT_V2,
+    Case, CornerRule, CurveSpec, CurveUse, DirectionSpec, DomainSpec, LayerRows, LayerSpec,
+    LoopSpec, RegionSpec, RegionsSpec, SizeSpec, DEFAULT_FEATURE_ANGLE, FORMAT, FORMAT_V2,
 };
 pub use expr::Expr;
 pub use grid::{Grid, GridValues};
@@ -111,8 +112,8 @@ pub use packing::{
 };
 pub use polygon::{corner_sine, min_corner_sine};
 pub use quality::{
-    report as quality_report, AlignmentBand, CurvedReport, QualityReport,
-    Reference as QualityReference, ALIGNMENT_BANDS, AREA_TOL_REL, BOUNDARY_TOL_REL,
+    layer_report, report as quality_report, AlignmentBand, CurvedReport, LayerReport,
+    QualityReport, Reference as QualityReference, ALIGNMENT_BANDS, AREA_TOL_REL, BOUNDARY_TOL_REL,
     CHORD_ALLOWANCE_FACTOR, CURVED_SCORING, SIZE_RANGE,
 };
 pub use smooth::{

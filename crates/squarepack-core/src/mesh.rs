@@ -29,6 +29,23 @@ pub struct Mesh {
     pub boundary: Vec<Option<BoundaryPos>>,
 }
 
+/// The rows of a boundary layer in a mesh: which nodes stand in a column from the wall up, and
+/// what the rows were asked to be (lengths in the mesh's units).
+#[derive(Clone, Debug, Default)]
+pub struct LayerColumns {
+    /// The wall loop (`outer`, `hole_1`, …).
+    pub loop_name: String,
+    /// The first row's target height.
+    pub first: f64,
+    /// The target growth ratio.
+    pub growth: f64,
+    /// The layer's thickness.
+    pub thickness: f64,
+    /// Each column's node ids from the wall to the layer's inner edge, in wall order;
+    /// neighbouring columns of a fan share their wall node.
+    pub columns: Vec<Vec<u32>>,
+}
+
 impl Mesh {
     /// Quads plus triangles.
     pub fn element_count(&self) -> usize {

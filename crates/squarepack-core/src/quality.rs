@@ -8,6 +8,7 @@
 
 mod edges;
 mod hanging;
+mod layers;
 mod measures;
 mod problems;
 mod shape;
@@ -17,6 +18,8 @@ mod verdict;
 
 use crate::mesh::Point;
 use serde::Serialize;
+
+pub use layers::{layer_report, LayerReport};
 
 /// What the quality module needs to know of the problem the mesh is for.
 pub struct Reference<'a> {
@@ -102,6 +105,11 @@ pub struct QualityReport {
     pub angle_deviation_max_deg: Option<f64>,
     /// Mean |corner angle − 90°| over all quad corners.
     pub angle_deviation_mean_deg: Option<f64>,
+    /// Largest quad aspect ratio: the longer mean side length over the shorter (sides 0 and
+    /// 2 against 1 and 3); 1 for a square.
+    pub aspect_ratio_max: Option<f64>,
+    /// Mean quad aspect ratio.
+    pub aspect_ratio_mean: Option<f64>,
     /// Smallest triangle corner angle.
     pub triangle_angle_min_deg: Option<f64>,
     /// Largest triangle corner angle.
@@ -160,6 +168,12 @@ pub struct QualityReport {
     pub valid: bool,
     /// Human-readable: one line per kind of problem with its count and first examples.
     pub problems: Vec<String>,
+    /// The rows along each wall loop with a boundary layer (absent from the JSON without). For
+    /// a mesh with layers, `eps_t`, `eps_t_corners`, `eps_g`, the alignment figures, `lambda`
+    /// and the size ratios are over the elements outside the layers, which the isotropic size
+    /// and the cross direct; everything else is over all elements.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub boundary_layers: Vec<LayerReport>,
     /// For a second-order mesh: how its curved elements score (absent from the JSON at order 1).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub curved: Option<CurvedReport>,

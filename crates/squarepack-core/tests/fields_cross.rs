@@ -239,6 +239,7 @@ fn the_element_estimate_is_refused_past_the_limit() {
         mesh: Default::default(),
         source: String::new(),
         regions: None,
+        boundary_layers: Vec::new(),
     };
     let Err(Error::Input(msg)) = squarepack_core::prepare(&case, &Params::default()) else {
         panic!()

@@ -13,7 +13,9 @@ use squarepack_core::Domain;
 use squarepack_core::Silent;
 use squarepack_core::{generate, MeshResult};
 use squarepack_core::{Case, MeshKind, Params, Point};
-use squarepack_core::{CornerRule, DirectionSpec, DomainSpec, LoopSpec, SizeSpec};
+use squarepack_core::{
+    CornerRule, DirectionSpec, DomainSpec, LayerRows, LayerSpec, LoopSpec, SizeSpec,
+};
 
 /// Cases per property in CI; `PROPTEST_CASES` overrides.
 const CASES: u32 = 48;
@@ -223,6 +225,7 @@ fn build_case(g: &CaseGen) -> Case {
         mesh: g.kind,
         source: String::new(),
         regions: None,
+        boundary_layers: Vec::new(),
     }
 }
 
@@ -243,6 +246,13 @@ fn runner(cases: u32) -> TestRunner {
 
 /// What every generated case must satisfy.
 fn check(case: &Case, r: &MeshResult) -> Result<(), TestCaseError> {
+    check_within(case, r, 0.0)
+}
+
+/// [`check`], with element centroids allowed `outside` beyond the true boundary: a boundary
+/// layer thinner than the sagitta of its wall's chords has its first rows' centroids beyond
+/// the arc, as any linear element on a curved wall would.
+fn check_within(case: &Case, r: &MeshResult, outside: f64) -> Result<(), TestCaseError> {
     let area = r.domain.user_area();
     let rep = &r.report;
     prop_assert!(rep.valid, "invalid mesh: {:?}", rep.problems);
@@ -276,7 +286,7 @@ fn check(case: &Case, r: &MeshResult) -> Result<(), TestCaseError> {
     for q in &r.mesh.quads {
         let c = centroid(q.iter().map(|&v| r.mesh.points[v as usize]));
         prop_assert!(
-            r.domain.user_contains(c),
+            r.domain.user_contains(c) || r.domain.user_distance_to_boundary(c) <= outside,
             "quad {:?} has its centroid {:?} outside the domain",
             q,
             c
@@ -441,5 +451,96 @@ fn boundary_direction_grid_is_independent_of_the_thread_count() {
         point_bits(&a.mesh.points),
         point_bits(&b.mesh.points),
         "points differ"
+    );
+}
+
+/// A boundary layer on one loop: the first height as a share of the size, growth, rows.
+#[derive(Clone, Debug)]
+struct LayerGen {
+    loop_pick: usize,
+    first: f64,
+    growth: f64,
+    rows: usize,
+}
+
+fn layer_gen() -> impl Strategy<Value = LayerGen> {
+    (0usize..3, 0.02..0.4f64, 1.0..1.3f64, 1usize..=8).prop_map(
+        |(loop_pick, first, growth, rows)| LayerGen {
+            loop_pick,
+            first,
+            growth,
+            rows,
+        },
+    )
+}
+
+/// Random domains with boundary layers on one or two of their loops: a valid mesh of the
+/// domain with the rows asked for, or an input error saying why the layers do not fit; never a
+/// mesh error or an invalid mesh.
+#[test]
+fn random_domains_with_boundary_layers_mesh_or_say_why_not() {
+    let mut runner = runner(CASES / 3);
+    let meshed = std::cell::Cell::new(0);
+    let result = runner.run(
+        &(case_gen(), prop::collection::vec(layer_gen(), 1..=2)),
+        |(g, layers)| {
+            let mut case = build_case(&g);
+            let SizeSpec::Constant(d) = case.size else {
+                unreachable!()
+            };
+            let loops = 1 + case.domain.holes.len();
+            for l in &layers {
+                let k = l.loop_pick % loops;
+                let name = if k == 0 {
+                    "outer".to_string()
+                } else {
+                    format!("hole_{k}")
+                };
+                if case.boundary_layers.iter().all(|s| s.loop_name != name) {
+                    case.boundary_layers.push(LayerSpec {
+                        loop_name: name,
+                        first: l.first * d,
+                        growth: l.growth,
+                        rows: LayerRows::Count(l.rows),
+                    });
+                }
+            }
+            match generate(&case, &Params::default(), &Silent) {
+                Ok(r) => {
+                    meshed.set(meshed.get() + 1);
+                    // Wall chords about the size long cut a circle of radius ≥ 1.25·d (the
+                    // generator's chord cap) by at most a tenth of d.
+                    check_within(&case, &r, 0.1 * d)
+                        .map_err(|e| TestCaseError::fail(format!("{e}\ncase: {case:?}")))?;
+                    let rows: Vec<usize> =
+                        r.report.boundary_layers.iter().map(|l| l.rows).collect();
+                    let asked: Vec<usize> = case
+                        .boundary_layers
+                        .iter()
+                        .map(|l| match l.rows {
+                            LayerRows::Count(n) => n,
+                            LayerRows::UntilIsotropic => unreachable!(),
+                        })
+                        .collect();
+                    prop_assert_eq!(rows, asked);
+                    Ok(())
+                }
+                Err(squarepack_core::Error::Input(m)) if m.contains("boundary_layers") => {
+                    if std::env::var("PROPERTY_VERBOSE").is_ok() {
+                        eprintln!("refused: {m}");
+                    }
+                    Ok(())
+                }
+                Err(e) => Err(TestCaseError::fail(format!("{e:?}\ncase: {case:?}"))),
+            }
+        },
+    );
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+    assert!(
+        meshed.get() >= (CASES / 3) as usize / 3,
+        "only {} of the cases meshed",
+        meshed.get()
     );
 }

@@ -442,6 +442,7 @@ fn square(at: f64, side: f64) -> Case {
         description: String::new(),
         source: String::new(),
         regions: None,
+        boundary_layers: Vec::new(),
         domain: DomainSpec {
             outer: LoopSpec::Polygon(vec![
                 [at, at],
@@ -606,6 +607,7 @@ fn a_disc_turns_with_its_first_hole() {
         description: String::new(),
         source: String::new(),
         regions: None,
+        boundary_layers: Vec::new(),
         domain: DomainSpec {
             outer: LoopSpec::Circle {
                 center: [0.3, -0.2],

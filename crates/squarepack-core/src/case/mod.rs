@@ -10,10 +10,12 @@ use crate::params::MeshKind;
 use std::path::Path;
 
 mod json;
+mod layers;
 mod parse;
 mod parse_v2;
 mod regions;
 
+pub use layers::{loop_names, LayerRows, LayerSpec, MAX_LAYERS};
 pub use regions::{CurveSpec, CurveUse, RegionSpec, RegionsSpec};
 
 /// The `format` of a one-face document (an outer loop and its holes).
@@ -156,6 +158,9 @@ pub struct Case {
     pub direction: DirectionSpec,
     /// The mesh kind the case asks for (`Params::mesh` overrides it).
     pub mesh: MeshKind,
+    /// Rows of thin quads along wall loops (`boundary_layers`; one-face cases only), in case
+    /// order.
+    pub boundary_layers: Vec<LayerSpec>,
     /// Where the case came from (its file, or the source name given to [`Case::from_json`]):
     /// the errors found in it later — its geometry, its fields — start with it, as the errors of
     /// reading it do. Empty for no prefix.

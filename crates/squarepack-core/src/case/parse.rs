@@ -18,6 +18,7 @@ const TOP_KEYS: &[&str] = &[
     "size",
     "direction",
     "mesh",
+    "boundary_layers",
 ];
 
 /// Alternatives of an object-valued field: each is told apart by the keys it owns (no key is
@@ -70,7 +71,12 @@ pub(super) fn case_from_json(text: &str, default_name: &str) -> Result<Case> {
     }
     check_keys(top, "", TOP_KEYS)?;
     let domain = domain(required(top, "", "domain")?)?;
-    common(top, default_name, domain, None)
+    let holes = domain.holes.len();
+    let mut case = common(top, default_name, domain, None)?;
+    if let Some(v) = top.get("boundary_layers") {
+        case.boundary_layers = super::layers::boundary_layers(v, holes)?;
+    }
+    Ok(case)
 }
 
 /// The case from the keys both formats share (name, description, size, direction, mesh) and
@@ -121,6 +127,7 @@ pub(super) fn common(
         size,
         direction,
         mesh,
+        boundary_layers: Vec::new(),
         source: String::new(),
     })
 }

@@ -7,12 +7,15 @@ use crate::error::{Error, Result};
 use crate::fields::direction::fold_angle;
 use crate::fields::{CrossField, Fields, SizeField};
 use crate::geometry::{Domain, Frame};
+use crate::layers;
 use crate::merge::{merge_triangles, QuadDominant};
 use crate::mesh::{BoundaryPos, Mesh, Point};
 use crate::packing::{pack, Packing, PackingStats, WarmStart};
 use crate::params::{MeshKind, Params};
 use crate::progress::Progress;
-use crate::quality::{report, CurvedReport, QualityReport, Reference, CURVED_SCORING};
+use crate::quality::{
+    layer_report, report, CurvedReport, QualityReport, Reference, CURVED_SCORING,
+};
 use crate::smooth::{optimise_shape, smooth_along_cross, smooth_interior};
 use crate::split::split_all_quad;
 use crate::triangulate::{triangulate, Triangulation};
@@ -214,6 +217,14 @@ pub fn generate_unchecked(
         fields,
         kind,
     } = prepare_from(case, params, previous)?;
+    let plan = layers::plan(case, &domain, &fields).map_err(|e| case.locate(e))?;
+    if plan.is_some() && warm_start.is_some() {
+        return Err(Error::input(
+            "warm remeshing of a case with boundary layers is not supported; mesh it afresh",
+        ));
+    }
+    // With layers, the pipeline meshes the domain less them and stands the rows on it last.
+    let meshed = plan.as_ref().map_or(&domain, |p| &p.inner);
     lap("fields", &mut timings)?;
     let frame = domain.frame;
     let face_cells = previous.map(|p| {
@@ -252,7 +263,7 @@ pub fn generate_unchecked(
 
     progress.stage("packing");
     let (packing, packing_stats) = pack(
-        &domain,
+        meshed,
         &fields,
         kind.spacing_factor(),
         &params.packing,
@@ -288,8 +299,8 @@ pub fn generate_unchecked(
         MeshKind::AllQuad => {
             progress.stage("split");
             let midpoint = |a, b| {
-                let m = domain.midpoint(a, b);
-                (domain.point_at(m), m)
+                let m = meshed.midpoint(a, b);
+                (meshed.point_at(m), m)
             };
             split_all_quad(
                 &packing.points,
@@ -307,6 +318,17 @@ pub fn generate_unchecked(
         optimise_shape(&mut mesh, params.shape_sweeps);
     }
     lap("smooth", &mut timings)?;
+    let elements_outside = (mesh.quads.len(), mesh.triangles.len());
+    let layer_columns = match &plan {
+        Some(plan) => {
+            progress.stage("layers");
+            let columns =
+                layers::attach(&mut mesh, &domain, plan).map_err(|e| frame.user_error(e))?;
+            lap("layers", &mut timings)?;
+            columns
+        }
+        None => Vec::new(),
+    };
 
     let mut curved = None;
     if params.order == 2 {
@@ -326,14 +348,21 @@ pub fn generate_unchecked(
 
     progress.stage("quality");
     let mut report = local_quality(&mesh, &domain, &fields);
+    if plan.is_some() {
+        measure_outside_layers(&mut report, &mesh, elements_outside, &domain, &fields);
+    }
     if let Some(c) = &curved {
         add_curved_report(&mut report, c);
     }
-    let report = user_report(&frame, report);
-    lap("quality", &mut timings)?;
+    let mut report = user_report(&frame, report);
     let mesh = user_mesh(&domain, mesh);
+    report.boundary_layers = layer_columns
+        .iter()
+        .map(|c| layer_report(&mesh.points, c))
+        .collect();
+    lap("quality", &mut timings)?;
     let curved = curved.map(|c| user_curved(&domain, c));
-    let packing = user_packing(&domain, packing);
+    let packing = user_packing(meshed, packing);
     Ok(MeshResult {
         case: case.clone(),
         kind,
@@ -405,6 +434,37 @@ pub fn quality_of(mesh: &Mesh, domain: &Domain, fields: &Fields) -> QualityRepor
         ..mesh.clone()
     };
     user_report(&frame, local_quality(&local, domain, fields))
+}
+
+/// The measures the isotropic size and the cross direct (ε, alignment, size ratios) of the
+/// elements outside the boundary layers, the first `outside` quads and triangles of `mesh`:
+/// the layers' rows are thin by design, and their own report says how they came out.
+fn measure_outside_layers(
+    report: &mut QualityReport,
+    mesh: &Mesh,
+    outside: (usize, usize),
+    domain: &Domain,
+    fields: &Fields,
+) {
+    let rest = Mesh {
+        points: mesh.points.clone(),
+        quads: mesh.quads[..outside.0].to_vec(),
+        triangles: mesh.triangles[..outside.1].to_vec(),
+        boundary: mesh.boundary.clone(),
+    };
+    let r = local_quality(&rest, domain, fields);
+    report.eps_t = r.eps_t;
+    report.eps_t_corners = r.eps_t_corners;
+    report.eps_g = r.eps_g;
+    report.alignment_mean_deg = r.alignment_mean_deg;
+    report.alignment_p95_deg = r.alignment_p95_deg;
+    report.alignment_max_deg = r.alignment_max_deg;
+    report.alignment_bands = r.alignment_bands;
+    report.lambda = r.lambda;
+    report.size_ratio_median = r.size_ratio_median;
+    report.size_ratio_p5 = r.size_ratio_p5;
+    report.size_ratio_p95 = r.size_ratio_p95;
+    report.size_ratio_in_range = r.size_ratio_in_range;
 }
 
 /// The quality report of a mesh in the domain's own coordinates.

@@ -102,6 +102,12 @@ pub(super) fn measure(
         r.scaled_jacobian_below_half =
             Some(sj.iter().filter(|&&s| s < 0.5).count() as f64 / sj.len() as f64);
     }
+    let aspect: Vec<f64> = quads
+        .par_iter()
+        .map(|q| shape::aspect_ratio(&q.map(|i| points[i as usize])))
+        .collect();
+    r.aspect_ratio_max = stats::max(&aspect);
+    r.aspect_ratio_mean = stats::mean(&aspect);
     let dev_max: Vec<f64> = quad_shapes.iter().map(|q| q.angle_dev_max).collect();
     let dev_sum: Vec<f64> = quad_shapes.iter().map(|q| q.angle_dev_sum).collect();
     r.angle_deviation_max_deg = stats::max(&dev_max);

@@ -48,6 +48,19 @@ pub(super) fn signed_area(p: &[Point]) -> f64 {
     0.5 * (0..n).map(|k| cross(p[k], p[(k + 1) % n])).sum::<f64>()
 }
 
+/// A quad's aspect ratio: the longer of its two mean side lengths (sides 0 and 2, sides 1 and
+/// 3) over the shorter; 1 for a square, h/w for a w × h rectangle, infinite for a collapsed one.
+pub(crate) fn aspect_ratio(p: &[Point; 4]) -> f64 {
+    let side = |k: usize| norm(sub(p[(k + 1) % 4], p[k]));
+    let (a, b) = (0.5 * (side(0) + side(2)), 0.5 * (side(1) + side(3)));
+    let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+    if lo > 0.0 {
+        hi / lo
+    } else {
+        f64::INFINITY
+    }
+}
+
 fn circumradius(a: Point, b: Point, c: Point) -> f64 {
     let twice_area = cross(sub(b, a), sub(c, a)).abs();
     if twice_area == 0.0 {
