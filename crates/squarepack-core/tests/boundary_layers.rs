@@ -116,6 +116,13 @@ fn layers_a_wall_cannot_hold_are_refused_at_its_corner_or_side() {
         Case::from_json(thin, "thin.json"),
         "thin.json: boundary_layers[0] (outer): the side ending near",
     );
+    let regions = r#"{"format": "squarepack-case/2", "curves": {"c": {"circle": {"center": [0, 0], "radius": 1}}},
+        "regions": [{"name": "a", "outer": ["c"]}], "size": 0.1, "direction": "boundary",
+        "boundary_layers": [{"loop": "outer", "first": 0.005, "growth": 1.2, "layers": 3}]}"#;
+    refused(
+        Case::from_json(regions, "regions.json"),
+        "regions.json: boundary_layers: boundary layers are for one-face cases (squarepack-case/1) for now",
+    );
 }
 
 #[test]

@@ -31,6 +31,12 @@ pub(super) fn case_from_json(top: &Map<String, Value>, default_name: &str) -> Re
              and 'regions' built from them",
         ));
     }
+    if top.contains_key("boundary_layers") {
+        return Err(at(
+            "boundary_layers",
+            "boundary layers are for one-face cases (squarepack-case/1) for now",
+        ));
+    }
     check_keys(top, "", TOP_KEYS)?;
     let curves = curves(required(top, "", "curves")?)?;
     let regions_v = array(required(top, "", "regions")?, "regions")?;
