@@ -63,7 +63,43 @@ fn channel_walls_and_a_cylinder_get_rows_at_right_angle_corners_too() {
         );
         assert!(rep.valid, "{:?}", rep.problems);
         assert_eq!(rep.boundary_layers.len(), 2);
+        let (walls, cylinder) = (&rep.boundary_layers[0], &rep.boundary_layers[1]);
+        // Straight walls: the rows exact, also where they meet at the channel's corners.
+        assert!(walls.first_height_error_max.unwrap() < 1e-6, "{walls:?}");
+        assert!(
+            (walls.growth_mean.unwrap() - 1.25).abs() < 1e-6,
+            "{walls:?}"
+        );
+        // Until isotropic: 0.002·1.3^13 ≥ 0.05 > 0.002·1.3^12.
+        assert_eq!(cylinder.rows, 13);
+        assert!(
+            cylinder.first_height_error_max.unwrap() < 0.02,
+            "{cylinder:?}"
+        );
     }
+}
+
+#[test]
+fn a_mesh_with_layers_is_the_same_on_one_thread_and_two() {
+    let c = read("boundary_layers/airfoil_channel");
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| mesh(&c, MeshKind::AllQuad))
+    };
+    let (a, b) = (run(1), run(2));
+    let bits = |r: &MeshResult| -> Vec<[u64; 2]> {
+        r.mesh
+            .points
+            .iter()
+            .map(|p| [p[0].to_bits(), p[1].to_bits()])
+            .collect()
+    };
+    assert_eq!(bits(&a), bits(&b));
+    assert_eq!(a.mesh.quads, b.mesh.quads);
+    assert_eq!(a.mesh.boundary, b.mesh.boundary);
 }
 
 /// The input error `case` gives, with the message it must contain.

@@ -5,7 +5,8 @@ use super::offset::Offset;
 use crate::error::{Error, Result};
 use crate::geometry::Loop;
 use crate::mesh::{BoundaryPos, Mesh, Point};
-use crate::vec2::{add, cross, dot, lerp, norm, point_segment, scale, sub};
+use crate::vec2::{add, cross, dist, dot, lerp, norm, point_segment, scale, sub};
+use std::collections::HashMap;
 
 /// A column whose wall position lies this close to a fan's corner, in units of the distance to
 /// its neighbour on the other side, starts at the corner: its first quad would otherwise be a
@@ -30,9 +31,10 @@ pub(crate) struct Rows<'a> {
 pub(crate) fn attach(mesh: &mut Mesh, rows: &Rows) -> Result<Vec<Vec<u32>>> {
     let mut top = edge_nodes(mesh, rows.loop_id);
     let length = rows.offset.length;
+    let index = SideIndex::new(rows.offset);
     let mut feet: Vec<f64> = top
         .iter()
-        .map(|&i| foot_of(rows.offset, mesh.points[i as usize]))
+        .map(|&i| index.foot_of(mesh.points[i as usize]))
         .collect();
     check_order(&feet, rows, &mesh.points, &top)?;
     snap_to_corners(&mut feet, rows.offset);
@@ -99,22 +101,79 @@ fn edge_nodes(mesh: &Mesh, loop_id: u32) -> Vec<u32> {
     nodes.into_iter().map(|(_, i)| i).collect()
 }
 
-/// The wall arc length beneath `p`, a point on the offset polygon: interpolated along the
-/// nearest side, in [0, L).
-fn foot_of(offset: &Offset, p: Point) -> f64 {
-    let k = offset.points.len();
-    let mut best = (f64::INFINITY, 0.0);
-    for i in 0..k {
-        let (a, b) = (offset.points[i], offset.points[(i + 1) % k]);
-        let (d, t) = point_segment(p, a, b);
-        if d < best.0 {
-            let fa = offset.foot[i];
-            // The last side runs back to the loop's start.
-            let fb = offset.foot[(i + 1) % k] + if i + 1 == k { offset.length } else { 0.0 };
-            best = (d, fa + t * (fb - fa));
+/// The offset polygon's sides by the grid cells their bounding boxes cover, a cell as large as
+/// the longest side: a point on the polygon lies in a cell its own side covers.
+struct SideIndex<'a> {
+    offset: &'a Offset,
+    cell: f64,
+    sides: HashMap<(i64, i64), Vec<usize>>,
+}
+
+impl<'a> SideIndex<'a> {
+    fn new(offset: &'a Offset) -> SideIndex<'a> {
+        let k = offset.points.len();
+        let side = |i: usize| (offset.points[i], offset.points[(i + 1) % k]);
+        let longest = (0..k)
+            .map(|i| dist(side(i).0, side(i).1))
+            .fold(0.0, f64::max);
+        let cell = longest.max(f64::MIN_POSITIVE);
+        let mut sides: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+        for i in 0..k {
+            let (a, b) = side(i);
+            let (lo, hi) = (
+                key(cell, [a[0].min(b[0]), a[1].min(b[1])]),
+                key(cell, [a[0].max(b[0]), a[1].max(b[1])]),
+            );
+            for x in lo.0..=hi.0 {
+                for y in lo.1..=hi.1 {
+                    sides.entry((x, y)).or_default().push(i);
+                }
+            }
+        }
+        SideIndex {
+            offset,
+            cell,
+            sides,
         }
     }
-    best.1.rem_euclid(offset.length)
+
+    /// The wall arc length beneath `p`, a point on the offset polygon: interpolated along the
+    /// nearest side, in [0, L). The sides through the cells about p's are enough; a point off
+    /// them all (none is) would be matched against every side.
+    fn foot_of(&self, p: Point) -> f64 {
+        let (x, y) = key(self.cell, p);
+        let near = (x - 1..=x + 1)
+            .flat_map(|a| (y - 1..=y + 1).map(move |b| (a, b)))
+            .filter_map(|c| self.sides.get(&c))
+            .flatten()
+            .copied();
+        let best = self.nearest(p, near);
+        if best.0 <= self.cell {
+            return best.1;
+        }
+        self.nearest(p, 0..self.offset.points.len()).1
+    }
+
+    /// (distance, foot) of the nearest of `sides` to `p`; ties to the lowest side index.
+    fn nearest(&self, p: Point, sides: impl Iterator<Item = usize>) -> (f64, f64) {
+        let offset = self.offset;
+        let k = offset.points.len();
+        let mut best = (f64::INFINITY, usize::MAX, 0.0);
+        for i in sides {
+            let (d, t) = point_segment(p, offset.points[i], offset.points[(i + 1) % k]);
+            if d < best.0 || (d == best.0 && i < best.1) {
+                let fa = offset.foot[i];
+                // The last side runs back to the loop's start.
+                let fb = offset.foot[(i + 1) % k] + if i + 1 == k { offset.length } else { 0.0 };
+                best = (d, i, fa + t * (fb - fa));
+            }
+        }
+        (best.0, best.2.rem_euclid(offset.length))
+    }
+}
+
+fn key(cell: f64, p: Point) -> (i64, i64) {
+    ((p[0] / cell).floor() as i64, (p[1] / cell).floor() as i64)
 }
 
 /// Columns must meet the wall in the inner edge's order, or they would cross.
