@@ -69,7 +69,7 @@ pub(crate) fn attach(mesh: &mut Mesh, rows: &Rows) -> Result<Vec<Vec<u32>>> {
         mesh.boundary[t as usize] = None;
         columns.push(column);
     }
-    let first_new = mesh.quads.len();
+    let first_new = (mesh.quads.len(), mesh.triangles.len());
     let m = columns.len();
     for j in 0..m {
         let (a, b) = (&columns[j], &columns[(j + 1) % m]);
@@ -297,9 +297,10 @@ fn fan_tips(mesh: &mut Mesh, columns: &[Vec<u32>], heights: &[f64]) {
     }
 }
 
-/// The new elements turned to run as the mesh's own (counter-clockwise) if they do not.
-fn orient(mesh: &mut Mesh, first_new: usize) {
-    let area: f64 = mesh.quads[first_new..]
+/// The new elements (from these quad and triangle indices on) turned to run as the mesh's own
+/// (counter-clockwise) if they do not.
+fn orient(mesh: &mut Mesh, first_new: (usize, usize)) {
+    let area: f64 = mesh.quads[first_new.0..]
         .iter()
         .map(|q| {
             let p = |i: usize| mesh.points[q[i] as usize];
@@ -307,8 +308,11 @@ fn orient(mesh: &mut Mesh, first_new: usize) {
         })
         .sum();
     if area < 0.0 {
-        for q in &mut mesh.quads[first_new..] {
+        for q in &mut mesh.quads[first_new.0..] {
             q.reverse();
+        }
+        for t in &mut mesh.triangles[first_new.1..] {
+            t.reverse();
         }
     }
 }

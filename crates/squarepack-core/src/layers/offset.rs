@@ -180,3 +180,74 @@ fn swallow(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::{CornerRule, DomainSpec, LoopSpec};
+    use crate::geometry::Domain;
+
+    fn outer(points: &[Point]) -> Loop {
+        let spec = DomainSpec {
+            outer: LoopSpec::Polygon(points.to_vec()),
+            holes: Vec::new(),
+            corners: CornerRule::default(),
+        };
+        Domain::build(&spec).expect("a domain").loops.remove(0)
+    }
+
+    #[test]
+    fn a_square_offsets_to_the_square_inside_its_corners_at_the_corners() {
+        let wall = outer(&[[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]]);
+        let o = offset_loop(&wall, 0.25, 0.1).expect("an offset");
+        assert_eq!(o.points.len(), 4);
+        for (p, f) in o.points.iter().zip(&o.foot) {
+            let c = wall.point_at(*f);
+            assert!(
+                (p[0] - c[0]).abs() == 0.25 && (p[1] - c[1]).abs() == 0.25,
+                "{p:?} over {c:?}"
+            );
+        }
+        assert_eq!(o.corner_points.len(), 4);
+        assert!(o.fans.is_empty());
+    }
+
+    #[test]
+    fn a_reentrant_corner_fans_in_an_even_number_of_stretches_of_at_most_30_degrees() {
+        // An L: the corner at (1, 1) turns the wall away from the domain by 90°.
+        let wall = outer(&[
+            [0.0, 0.0],
+            [2.0, 0.0],
+            [2.0, 1.0],
+            [1.0, 1.0],
+            [1.0, 2.0],
+            [0.0, 2.0],
+        ]);
+        let o = offset_loop(&wall, 0.1, 0.05).expect("an offset");
+        assert_eq!(o.fans.len(), 1);
+        let around: Vec<&Point> = o
+            .points
+            .iter()
+            .zip(&o.foot)
+            .filter(|(_, &f)| f == o.fans[0])
+            .map(|(p, _)| p)
+            .collect();
+        for p in &around {
+            assert!(((p[0] - 1.0).hypot(p[1] - 1.0) - 0.1).abs() < 1e-12);
+        }
+        // Nodes at both ends and every 30° or less, an even number of stretches: 90° in 4.
+        let nodes = o
+            .corner_points
+            .iter()
+            .filter(|q| around.contains(q))
+            .count();
+        assert_eq!(nodes, 5);
+    }
+
+    #[test]
+    fn a_corner_sharper_than_30_degrees_is_refused() {
+        let wall = outer(&[[0.0, 0.0], [2.0, 0.0], [0.0, 0.4]]);
+        let e = offset_loop(&wall, 0.01, 0.01).expect_err("refused");
+        assert!(e.to_string().contains("too sharp"), "{e}");
+    }
+}
