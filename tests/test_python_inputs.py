@@ -4,6 +4,8 @@ hole or field, never a raw TypeError or numpy broadcast error (issue 20)."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 from shapely.geometry import LinearRing, MultiPolygon, Point, Polygon
@@ -299,3 +301,69 @@ def test_the_typed_stubs_list_exactly_what_the_binding_exports() -> None:
     for cls in ("CoreCase", "Prepared", "MeshResult"):
         public = {k for k in dir(getattr(_core, cls)) if not k.startswith("_")}
         assert public == top[cls], cls
+
+
+# ---------------------------------------------------------------------------------------------
+# Boundary layers: handed to the core as the case file's "boundary_layers".
+
+LAYER = {"loop": "hole_1", "first": 0.001, "growth": 1.2, "layers": 15}
+
+
+class _Sent(Exception):
+    """Raised by the stand-in core once it has the document (what the core makes of it is the
+    core's tests' business)."""
+
+
+def _document(monkeypatch, **kwargs) -> dict:
+    """The case document `squarepack.Case(**kwargs)` hands the core."""
+    from types import SimpleNamespace
+
+    from squarepack import case as case_module
+
+    sent = []
+
+    def from_json(text: str, source: str):
+        sent.append(json.loads(text))
+        raise _Sent
+
+    monkeypatch.setattr(case_module, "_core", SimpleNamespace(CoreCase=SimpleNamespace(from_json=from_json)))
+    with pytest.raises(_Sent):
+        squarepack.Case(**kwargs)
+    (doc,) = sent
+    return doc
+
+
+def test_boundary_layers_go_into_the_case_document(monkeypatch) -> None:
+    hole = SQUARE * 0.2 + 0.4
+    until = {"loop": "outer", "first": 0.002, "growth": 1.1, "layers": "until isotropic"}
+    doc = _document(monkeypatch, outer=SQUARE, holes=[hole], size=0.05, boundary_layers=[LAYER, until])
+    assert doc["format"] == "squarepack-case/1"
+    assert doc["boundary_layers"] == [LAYER, until]
+    assert len(doc["domain"]["holes"]) == 1
+    # numpy scalars (a parameter study's values) are sent as plain JSON numbers, a tuple as a list.
+    numpy_layer = {"loop": "hole_1", "first": np.float32(0.5), "growth": np.float64(1.25), "layers": np.int64(3)}
+    doc = _document(monkeypatch, outer=SQUARE, holes=[hole], boundary_layers=(numpy_layer,))
+    assert doc["boundary_layers"] == [{"loop": "hole_1", "first": 0.5, "growth": 1.25, "layers": 3}]
+    assert type(doc["boundary_layers"][0]["layers"]) is int
+
+
+def test_no_boundary_layers_no_key(monkeypatch) -> None:
+    assert "boundary_layers" not in _document(monkeypatch, outer=SQUARE)
+    assert _document(monkeypatch, outer=SQUARE, boundary_layers=[])["boundary_layers"] == []
+
+
+@pytest.mark.parametrize(
+    "given, words",
+    [
+        (LAYER, ["boundary_layers", "list", "dict"]),
+        ("hole_1", ["boundary_layers", "list", "str"]),
+        (15, ["boundary_layers", "list", "int"]),
+        ([{**LAYER, "first": {1, 2}}], ["boundary_layers[0].first", "set"]),
+    ],
+    ids=["a dict", "a string", "a number", "a set inside"],
+)
+def test_bad_boundary_layers_are_refused_by_name(given, words: list) -> None:
+    with pytest.raises(squarepack.InputError) as info:
+        squarepack.Case(SQUARE, holes=[SQUARE * 0.2 + 0.4], boundary_layers=given)
+    for w in words:
+        assert w.lower() in str(info.value).lower(), f"{info.value} does not name {w!r}"

@@ -42,6 +42,12 @@ class Case:
         boundary turns by more than it; ``None`` for the default, 30 — or ``"all"`` (every
         polygon vertex). Between corners a polygon is one smooth boundary curve, its nodes
         placed by the size field, so a finely sampled outline meshes as the curve it samples.
+    boundary_layers: structured rows of quads along walls (a case of one face), a list of dicts
+        as the case file's ``"boundary_layers"`` holds them, e.g. ``[{"loop": "hole_1",
+        "first": 0.001, "growth": 1.2, "layers": 15}]``: ``loop`` ``"outer"`` or
+        ``"hole_N"``, ``first`` the first row's height, ``growth`` the ratio of successive
+        heights (≥ 1), ``layers`` a count ≥ 1 or ``"until isotropic"``. The core checks each
+        entry and names it; ``None`` (default) for none.
     """
 
     def __init__(
@@ -54,8 +60,10 @@ class Case:
         name: str = "case",
         description: str = "",
         corners: Union[float, str, None] = None,
+        boundary_layers: Optional[Sequence[dict]] = None,
     ) -> None:
         rule = None if corners is None else corners_override(corners)
+        layers = None if boundary_layers is None else _boundary_layers_spec(boundary_layers)
         size = _field_object(size, "size")
         direction = _field_object(direction, "direction")
         self._size_fn = size if callable(size) else None
@@ -81,6 +89,8 @@ class Case:
             doc["domain"] = {"outer": outer_spec, "holes": hole_specs}
         if rule is not None:
             _set_corners(doc, rule)
+        if layers is not None:
+            doc["boundary_layers"] = layers
         self._core = _core.CoreCase.from_json(json.dumps(doc), name)
         if self._size_fn is not None:
             self._core = _sample_size(self._core, self._size_fn)
@@ -570,6 +580,36 @@ def _loop_spec(loop: LoopLike, where: str) -> Any:
 
 def _num(v: float) -> Any:
     return float(v) if math.isfinite(v) else str(v)
+
+
+def _boundary_layers_spec(given: Any) -> list:
+    """The case file's "boundary_layers" for ``Case(boundary_layers=...)``: a list (or tuple)
+    of entries, numpy scalars made plain so that they are JSON; what the entries hold is the
+    core's to check, as it checks a case file's."""
+    if not isinstance(given, (list, tuple)):
+        raise InputError(
+            f"boundary_layers: must be a list of dicts such as {{'loop': 'hole_1', 'first': 0.001, "
+            f"'growth': 1.2, 'layers': 15}}, got {type(given).__name__}"
+        )
+    return [_json_value(entry, f"boundary_layers[{k}]") for k, entry in enumerate(given)]
+
+
+def _json_value(value: Any, where: str) -> Any:
+    """``value`` with numpy scalars and arrays as Python numbers and lists; anything JSON has no
+    form for is an InputError naming ``where``."""
+    if isinstance(value, np.generic):
+        value = value.item()
+    elif isinstance(value, np.ndarray):
+        value = value.tolist()
+    if isinstance(value, dict):
+        return {str(k): _json_value(v, f"{where}.{k}") for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_value(v, f"{where}[{i}]") for i, v in enumerate(value)]
+    if isinstance(value, float):
+        return _num(value)  # non-finite as a string, for the core to name
+    if value is None or isinstance(value, (str, bool, int)):
+        return value
+    raise InputError(f"{where}: a {type(value).__name__} has no JSON form (give numbers and strings)")
 
 
 def _size_spec(size: SizeLike) -> Any:
