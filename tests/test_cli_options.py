@@ -375,6 +375,86 @@ def test_the_table_tells_how_the_packing_stopped(packing: dict, story: str) -> N
     assert not any(o in row for o in others), row
 
 
+#: A report of a mesh without layers, as the core writes one (the keys the table shows).
+PLAIN_REPORT = {
+    "quads": 1200, "triangles": 0, "nodes": 1281, "valid": True, "eps_t": 0.0123, "eps_g": 0.0456,
+    "scaled_jacobian_min": 0.61, "scaled_jacobian_mean": 0.95, "angle_deviation_mean_deg": 4.2,
+    "angle_deviation_max_deg": 38.0, "alignment_mean_deg": 1.5, "alignment_p95_deg": 4.0,
+    "size_ratio_median": 1.01, "size_ratio_p5": 0.85, "size_ratio_p95": 1.2, "size_ratio_in_range": 0.97,
+}
+#: One layered loop's entry of the report's "boundary_layers".
+LAYER_REPORT = {
+    "loop": "hole_1", "rows": 15, "first": 0.001, "growth": 1.2, "thickness": 0.0720, "columns": 160,
+    "elements": 2430, "fan_elements": 30, "first_height_mean": 0.001004, "first_height_min": 0.000981,
+    "first_height_max": 0.001042, "first_height_error_max": 0.042, "first_height_within_10pct": 0.982,
+    "growth_mean": 1.2003, "growth_min": 1.18, "growth_max": 1.23, "wall_alignment_mean_deg": 0.35,
+    "wall_alignment_max_deg": 2.1, "aspect_ratio_mean": 45.24, "aspect_ratio_max": 310.04,
+}
+
+
+def _rows(table: str) -> dict:
+    """The table's rows by their label (stripped), each its value."""
+    rows = {}
+    for line in table.splitlines()[1:]:
+        label, _, value = line.strip().partition("  ")
+        rows[label.strip()] = value.strip()
+    return rows
+
+
+def test_the_table_of_a_report_without_layers_has_no_layer_rows() -> None:
+    for report in (PLAIN_REPORT, {**PLAIN_REPORT, "aspect_ratio_mean": None, "aspect_ratio_max": None},
+                   {**PLAIN_REPORT, "boundary_layers": []}):
+        table = cli.format_report("c", "all-quad", report, [], None)
+        assert cli.format_report("c", "all-quad", PLAIN_REPORT, [], None) == table
+        assert "aspect" not in table and "layer" not in table and "first height" not in table
+        assert _rows(table)["eps_t / eps_g"] == "0.0123 / 0.0456"
+
+
+def test_the_table_shows_the_aspect_ratio_when_the_report_has_it() -> None:
+    report = {**PLAIN_REPORT, "aspect_ratio_mean": 1.0834, "aspect_ratio_max": 2.5}
+    table = cli.format_report("c", "all-quad", report, [], None)
+    assert _rows(table)["aspect ratio mean / max"] == "1.08 / 2.50"
+    lines = table.splitlines()
+    # Among the general lines, after the angles; every value starts in the same column.
+    at = [k for k, line in enumerate(lines) if "aspect ratio" in line]
+    assert at == [[k for k, line in enumerate(lines) if "|angle - 90|" in line][0] + 1]
+    _assert_one_value_column(lines)
+
+
+def _assert_one_value_column(lines: list) -> None:
+    """Every row's value starts in the column of the first row's (after the name line)."""
+    column = lines[1].index("1200 quads")
+    for line in lines[1:]:
+        assert line[column - 2:column] == "  " and line[column] != " ", line
+
+
+def test_the_table_has_two_rows_per_layered_loop() -> None:
+    outer = {**LAYER_REPORT, "loop": "outer", "rows": 4, "first_height_error_max": None,
+             "first_height_within_10pct": None}
+    report = {**PLAIN_REPORT, "aspect_ratio_mean": 8.5, "aspect_ratio_max": 310.04,
+              "boundary_layers": [LAYER_REPORT, outer]}
+    table = cli.format_report("c", "all-quad", report, [], None)
+    lines = table.splitlines()
+    start = [k for k, line in enumerate(lines) if line.strip().startswith("boundary layers")]
+    assert len(start) == 1 and "outside the layers" in lines[start[0]]
+    hole, hole_first, out, out_first = lines[start[0] + 1:start[0] + 5]
+    assert hole.strip().startswith("hole_1") and out.strip().startswith("outer")
+    for part in ("15 rows (thickness 0.072)", "2430 quads (30 in fans)",
+                 "growth 1.200 (target 1.2)", "wall alignment 0.35 deg", "aspect ratio 45.2 / 310.0"):
+        assert part in hole, f"{part!r} not in {hole!r}"
+    assert hole_first.strip().startswith("first height")
+    for part in ("target 0.001", "mean 0.001004", "[0.000981, 0.001042]", "error max 4.2%", "98.2% within 10%"):
+        assert part in hole_first, f"{part!r} not in {hole_first!r}"
+    # A figure the core could not measure (no first-row quad away from the fans) is a dash.
+    assert "4 rows" in out and "error max -, - within 10%" in out_first
+    _assert_one_value_column(lines)
+    # The layer rows sit under the general ones, before the packing and the seconds.
+    table = cli.format_report("c", "all-quad", report, [("packing", 1.0)], {"iterations": 9, "converged": True})
+    labels = [line.strip().split("  ")[0] for line in table.splitlines()[1:]]
+    assert labels.index("boundary layers") > labels.index("share in [0.7, 1.4]")
+    assert labels.index("boundary layers") < labels.index("packing") < labels.index("seconds")
+
+
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals and terminals")
 def test_after_ctrl_c_only_the_interruption_is_printed(tmp_path: Path) -> None:
     """With the progress bar on (stderr a terminal), SIGINT: exit 130 and "interrupted" is the

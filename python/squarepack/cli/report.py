@@ -131,14 +131,57 @@ def band_rows(r: dict) -> list[tuple[str, str]]:
     return rows
 
 
+def _value(r: dict, key: str, fmt: str = "{:.4f}") -> str:
+    """``r[key]`` formatted, "-" when missing or null, as it is when not a number."""
+    v = r.get(key)
+    if v is None:
+        return "-"
+    return fmt.format(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v)
+
+
+def aspect_rows(r: dict) -> list[tuple[str, str]]:
+    """The quads' aspect ratio, mean / max: a row when the report has it (not null)."""
+    if r.get("aspect_ratio_mean") is None:
+        return []
+    return [("aspect ratio mean / max", f"{_value(r, 'aspect_ratio_mean', '{:.2f}')} / "
+                                        f"{_value(r, 'aspect_ratio_max', '{:.2f}')}")]
+
+
+def layer_rows(r: dict) -> list[tuple[str, str]]:
+    """Two rows per layered loop of the report's ``boundary_layers``: its rows, thickness,
+    elements, growth, wall alignment and aspect ratio (means, and the aspect ratio's max); then
+    the first row's height, target against measured. Under a row that says the general figures
+    above are measured outside the layers; nothing for a report without layers."""
+    layers = r.get("boundary_layers") or []
+    if not layers:
+        return []
+    rows = [("boundary layers", "eps_t, eps_g, alignment and size ratio above: outside the layers")]
+    for bl in layers:
+        def v(key: str, fmt: str, bl: dict = bl) -> str:
+            return _value(bl, key, fmt)
+
+        rows.append((
+            f"  {bl.get('loop', '?')}",
+            f"{v('rows', '{:d}')} rows (thickness {v('thickness', '{:.4g}')}), {v('elements', '{:d}')} quads "
+            f"({v('fan_elements', '{:d}')} in fans), growth {v('growth_mean', '{:.3f}')} (target "
+            f"{v('growth', '{:g}')}), wall alignment "
+            f"{v('wall_alignment_mean_deg', '{:.2f}')} deg, aspect ratio "
+            f"{v('aspect_ratio_mean', '{:.1f}')} / {v('aspect_ratio_max', '{:.1f}')}",
+        ))
+        rows.append((
+            "    first height",
+            f"target {v('first', '{:.4g}')}, mean {v('first_height_mean', '{:.4g}')} "
+            f"[{v('first_height_min', '{:.4g}')}, {v('first_height_max', '{:.4g}')}], error max "
+            f"{v('first_height_error_max', '{:.1%}')}, {v('first_height_within_10pct', '{:.1%}')} within 10%",
+        ))
+    return rows
+
+
 def format_report(name: str, kind: str, r: dict, timings: list, packing: Optional[dict]) -> str:
     """The short quality table printed at the end of a run."""
 
     def g(key: str, fmt: str = "{:.4f}") -> str:
-        v = r.get(key)
-        if v is None:
-            return "-"
-        return fmt.format(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v)
+        return _value(r, key, fmt)
 
     rows = [
         ("elements", f"{g('quads', '{:d}')} quads, {g('triangles', '{:d}')} triangles, {g('nodes', '{:d}')} nodes"),
@@ -146,10 +189,12 @@ def format_report(name: str, kind: str, r: dict, timings: list, packing: Optiona
         ("eps_t / eps_g", f"{g('eps_t')} / {g('eps_g')}"),
         ("scaled Jacobian min / mean", f"{g('scaled_jacobian_min', '{:.3f}')} / {g('scaled_jacobian_mean', '{:.3f}')}"),
         ("|angle - 90| mean / max", f"{g('angle_deviation_mean_deg', '{:.2f}')} / {g('angle_deviation_max_deg', '{:.2f}')} deg"),
+        *aspect_rows(r),
         ("alignment mean / p95", f"{g('alignment_mean_deg', '{:.2f}')} / {g('alignment_p95_deg', '{:.2f}')} deg"),
         *band_rows(r),
         ("size ratio median [p5, p95]", f"{g('size_ratio_median', '{:.3f}')} [{g('size_ratio_p5', '{:.3f}')}, {g('size_ratio_p95', '{:.3f}')}]"),
         ("  share in [0.7, 1.4]", g("size_ratio_in_range", "{:.1%}")),
+        *layer_rows(r),
     ]
     if packing:
         rows.append(("packing", f"{packing.get('iterations')} iterations ({packing_story(packing)}), "
