@@ -6,9 +6,11 @@ from __future__ import annotations
 
 import struct
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from matplotlib.colors import LogNorm
 
 import squarepack
 from conftest import REPO
@@ -95,14 +97,16 @@ def test_fields_picture_frames_the_whole_domain(name: str, tmp_path: Path) -> No
     assert 0 <= pos.x0 and pos.x1 <= 1 and 0 <= pos.y0 and pos.y1 <= 1
 
 
-@pytest.mark.parametrize("measure, lo, hi", [("scaled_jacobian", 0.0, 1.0), ("alignment", 0.0, 20.0)])
+@pytest.mark.parametrize("measure, lo, hi", [("scaled_jacobian", 0.0, 1.0), ("alignment", 0.0, 20.0),
+                                             ("aspect_ratio", 1.0, 20.0)])
 def test_quality_picture_fixed_scale_and_log_histogram(results: dict, tmp_path: Path, measure: str,
                                                        lo: float, hi: float) -> None:
     result = results["plate_hole"]
     fig = pictures.quality_picture(result, str(tmp_path / "q.png"), measure)
     (bar,) = _colour_bars(fig)
     assert bar._colorbar.mappable.norm.vmin == lo and bar._colorbar.mappable.norm.vmax == hi
-    hist = [ax for ax in fig.axes if ax.get_yscale() == "log"]
+    assert isinstance(bar._colorbar.mappable.norm, LogNorm) == (measure == "aspect_ratio")
+    hist = [ax for ax in fig.axes if ax.get_yscale() == "log" and not hasattr(ax, "_colorbar")]
     assert len(hist) == 1, "one histogram, with log counts"
     hist = hist[0]
     assert hist.get_xlim()[0] <= lo and hist.get_xlim()[1] >= hi
@@ -113,6 +117,49 @@ def test_quality_picture_fixed_scale_and_log_histogram(results: dict, tmp_path: 
     values, _ = pictures.element_quality(result, measure)
     worst = values.min() if measure == "scaled_jacobian" else values.max()
     assert any(abs(line.get_xdata()[0] - worst) < 1e-12 for line in hist.get_lines())
+    assert hist.get_xscale() == ("log" if measure == "aspect_ratio" else "linear")
+
+
+def _grid(nx: int, ny: int, dx: float, dy: float, angle_deg: float = 0.0) -> SimpleNamespace:
+    """A structured nx × ny mesh of dx × dy rectangles, turned by angle_deg: what element_quality
+    and quality_picture read of a result (points, quads, report)."""
+    x, y = np.meshgrid(dx * np.arange(nx + 1), dy * np.arange(ny + 1))
+    t = np.radians(angle_deg)
+    points = np.column_stack([x.ravel() * np.cos(t) - y.ravel() * np.sin(t),
+                              x.ravel() * np.sin(t) + y.ravel() * np.cos(t)])
+    node = np.arange((nx + 1) * (ny + 1)).reshape(ny + 1, nx + 1)
+    quads = np.column_stack([node[:-1, :-1].ravel(), node[:-1, 1:].ravel(), node[1:, 1:].ravel(),
+                             node[1:, :-1].ravel()])
+    return SimpleNamespace(points=points, quads=quads, report={})
+
+
+def test_aspect_ratio_of_structured_rectangles_and_of_a_trapezoid(tmp_path: Path) -> None:
+    # The ratio of the longer mean side pair to the shorter, whichever pair is longer, turned or not.
+    for dx, dy, angle, expect in ((0.3, 0.1, 0.0, 3.0), (0.1, 0.3, 0.0, 3.0), (0.05, 0.05, 0.0, 1.0),
+                                  (0.2, 0.001, 37.0, 200.0)):
+        values, label = pictures.element_quality(_grid(6, 4, dx, dy, angle), "aspect_ratio")
+        assert label == "aspect ratio" and values.shape == (24,)
+        assert values == pytest.approx(np.full(24, expect), rel=1e-12)
+    # A trapezoid: sides 0 and 2 of lengths 4 and 2 (mean 3), sides 1 and 3 of √2 each.
+    trapezoid = SimpleNamespace(points=np.array([[0.0, 0.0], [4.0, 0.0], [3.0, 1.0], [1.0, 1.0]]),
+                                quads=np.array([[0, 1, 2, 3], [1, 2, 3, 0]]), report={})
+    values, _ = pictures.element_quality(trapezoid, "aspect_ratio")
+    assert values == pytest.approx([3.0 / np.sqrt(2.0)] * 2, rel=1e-12)
+    # The picture of a graded layer: rows of 1, 2, 4, ..., 512 times the wall height under
+    # columns 0.2 wide: aspect ratios 200 at the wall down to 1.28, then 2.56 (past 20: the end colour).
+    heights = 0.001 * 2.0 ** np.arange(10)
+    ys = np.concatenate([[0.0], np.cumsum(heights)])
+    layer = _grid(5, 10, 0.2, 1.0)
+    layer.points[:, 1] = np.repeat(ys, 6)
+    values, _ = pictures.element_quality(layer, "aspect_ratio")
+    row_aspect = np.maximum(0.2 / heights, heights / 0.2)
+    assert values == pytest.approx(np.repeat(row_aspect, 5), rel=1e-9)
+    fig = pictures.quality_picture(layer, str(tmp_path / "a.png"), "aspect_ratio")
+    (bar,) = _colour_bars(fig)
+    assert isinstance(bar._colorbar.mappable.norm, LogNorm)
+    (hist,) = [ax for ax in fig.axes if ax.get_xscale() == "log" and not hasattr(ax, "_colorbar")]
+    assert sum(p.get_height() for p in hist.patches) == 50
+    assert hist.get_xlim()[1] >= values.max()
 
 
 def test_quality_histogram_sits_under_a_wide_map_and_beside_a_square_one(results: dict, tmp_path: Path) -> None:

@@ -21,13 +21,17 @@ COLOR_BAR_INCHES = 1.3
 #: Each measure's range, fixed so the colours mean the same on every mesh: the scaled Jacobian
 #: of a valid quad is in (0, 1]; the alignment error is in [0°, 45°], but the colours span
 #: [0°, 20°] (worse quads get the end colour, the histogram still shows them) so the figures
-#: that matter, issue 17's 2°, 5° and 8°, look different.
-MEASURE_RANGE = {"scaled_jacobian": (0.0, 1.0), "alignment": (0.0, 20.0)}
+#: that matter, issue 17's 2°, 5° and 8°, look different. The aspect ratio is ≥ 1; the colours
+#: span [1, 20] on a log scale (a layer's wall rows reach hundreds: they get the end colour), so
+#: the isotropic mesh's 1–1.5 and a layer's outer rows' 2–20 look different.
+MEASURE_RANGE = {"scaled_jacobian": (0.0, 1.0), "alignment": (0.0, 20.0), "aspect_ratio": (1.0, 20.0)}
+#: The measures whose colours go by the value's logarithm.
+MEASURE_LOG = frozenset({"aspect_ratio"})
 #: The alignment picture outlines the report's distance bands: these distances from the
 #: boundary, in units of the local size d (the quality module's ALIGNMENT_BANDS).
 BAND_LEVELS = (1.0, 3.0)
 #: Which end of each measure is bad.
-MEASURE_WORST = {"scaled_jacobian": "min", "alignment": "max"}
+MEASURE_WORST = {"scaled_jacobian": "min", "alignment": "max", "aspect_ratio": "max"}
 #: Below this aspect (height / width) the quality histogram goes under the map, not beside it.
 WIDE_ASPECT = 0.75
 
@@ -160,10 +164,20 @@ def stages_picture(result: Any, path: str) -> Figure:
 
 
 def element_quality(result: Any, measure: str) -> tuple[np.ndarray, str]:
-    """Per-quad scaled Jacobian, or alignment error (degrees, mean over the quad's sides)."""
+    """Per-quad scaled Jacobian, alignment error (degrees, mean over the quad's sides), or
+    aspect ratio: max(a, b) / min(a, b), a the mean length of sides 0 and 2 (corner 0 to 1 and
+    2 to 3), b of sides 1 and 3 — the definition of the core's report (``aspect_ratio_max``,
+    ``aspect_ratio_mean``); infinite for a quad with a side pair of length 0."""
     p = np.asarray(result.points, dtype=float)
     q = np.asarray(result.quads, dtype=np.int64)
     corners = p[q]
+    if measure == "aspect_ratio":
+        sides = np.linalg.norm(np.roll(corners, -1, axis=1) - corners, axis=2)
+        a = 0.5 * (sides[:, 0] + sides[:, 2])
+        b = 0.5 * (sides[:, 1] + sides[:, 3])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.maximum(a, b) / np.minimum(a, b)
+        return np.where(np.maximum(a, b) > 0, ratio, np.inf), "aspect ratio"
     prev = np.roll(corners, 1, axis=1) - corners
     nxt = np.roll(corners, -1, axis=1) - corners
     if measure == "scaled_jacobian":
@@ -207,7 +221,7 @@ def quality_picture(result: Any, path: str, measure: str = "scaled_jacobian") ->
         ax, hist = fig.subplots(1, 2, gridspec_kw={"width_ratios": [w, 5.0]})
     lo, hi = MEASURE_RANGE[measure]
     plot.plot_quality(ax, result.points, result.quads, values, label, vmin=lo, vmax=hi,
-                      hist_ax=hist, worst=MEASURE_WORST[measure])
+                      hist_ax=hist, worst=MEASURE_WORST[measure], log=measure in MEASURE_LOG)
     title = f"{label}: {len(values)} quads"
     if measure == "alignment":
         _band_lines(ax, result)

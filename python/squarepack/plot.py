@@ -22,12 +22,14 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.axis import Axis
 from matplotlib import colormaps
 from matplotlib.collections import Collection, LineCollection, PathCollection
-from matplotlib.colors import ListedColormap, Normalize
+from matplotlib.colors import ListedColormap, LogNorm, Normalize
 from matplotlib.cm import ScalarMappable
 from matplotlib.figure import Figure, SubFigure
 from matplotlib.path import Path as MplPath
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 RASTERIZE_ABOVE = 20_000
 """Collections with more items than this are rasterized in vector output, where 10^6
@@ -54,6 +56,10 @@ POLYGONS_PER_PATH = 20_000
 """Polygons per compound path: long enough to be cheap, short enough for Agg's limits."""
 
 COLOR_LEVELS = 256
+
+HISTOGRAM_FLOOR = 0.5
+"""The bottom of a quality histogram's log count axis: under one element, so a bin of one is a
+visible bar (left to matplotlib, the axis starts near the smallest bar)."""
 
 CONSTANT_SIZE_SPREAD = 1e-6
 """A size field whose spread is below this fraction of its largest value is drawn as constant."""
@@ -184,13 +190,16 @@ def plot_quality(
     bins: int = 50,
     hist_ax: Axes | None = None,
     worst: str | None = None,
+    log: bool = False,
 ) -> tuple[Axes, Axes | None]:
     """Quads coloured by one value each, with a colour bar, and a histogram of the values with
     log counts (so the few bad elements show beside the thousands of good ones). Non-finite
     values are left blank. ``vmin``/``vmax`` fix the colour scale and the histogram's range
     (a measure's natural range, so a mesh of good elements does not look bad); values past them
     get the end colours and widen the histogram. ``worst`` ("min" or "max") marks the worst
-    value on the histogram.
+    value on the histogram. ``log``: colours, colour bar and the histogram's bins and value axis
+    go by the value's logarithm (for a measure spanning decades, such as the aspect ratio);
+    values ≤ 0 are then left blank.
 
     Given a Figure, the map and the histogram get one panel each; given an Axes, the map goes
     there and the histogram into ``hist_ax`` if one is passed. Returns (map, histogram).
@@ -205,12 +214,13 @@ def plot_quality(
     else:
         fig = target
         ax, hist_ax = fig.subplots(1, 2, gridspec_kw={"width_ratios": [3, 2]})
-    finite = vals[np.isfinite(vals)]
-    lo = vmin if vmin is not None else (float(finite.min()) if len(finite) else 0.0)
-    hi = vmax if vmax is not None else (float(finite.max()) if len(finite) else 1.0)
-    span = hi - lo if hi > lo else 1.0
-    ok = np.isfinite(vals)
-    level = np.clip(((vals[ok] - lo) / span * COLOR_LEVELS).astype(np.int64), 0, COLOR_LEVELS - 1)
+    ok = np.isfinite(vals) & (vals > 0 if log else True)
+    finite = vals[ok]
+    lo = vmin if vmin is not None else (float(finite.min()) if len(finite) else 1.0 if log else 0.0)
+    hi = vmax if vmax is not None else (float(finite.max()) if len(finite) else 10.0 if log else 1.0)
+    scale = np.log if log else (lambda x: x)
+    span = scale(hi) - scale(lo) if hi > lo else 1.0
+    level = np.clip(((scale(vals[ok]) - scale(lo)) / span * COLOR_LEVELS).astype(np.int64), 0, COLOR_LEVELS - 1)
     cells = q[ok]
     order = np.argsort(level, kind="stable")
     counts = np.bincount(level, minlength=COLOR_LEVELS)
@@ -224,14 +234,23 @@ def plot_quality(
     pc = PathCollection(paths, facecolors=facecolors, edgecolors="none")
     _add(ax, pc, len(q))
     _finish(ax)
-    mappable = ScalarMappable(norm=Normalize(lo, hi), cmap=cmap)
-    fig.colorbar(mappable, ax=ax, label=label, shrink=0.8)
+    mappable = ScalarMappable(norm=(LogNorm if log else Normalize)(lo, hi), cmap=cmap)
+    bar = fig.colorbar(mappable, ax=ax, label=label, shrink=0.8)
+    if log:
+        _log_ticks(bar.ax.yaxis)
     if hist_ax is not None and len(finite):
         h_lo, h_hi = min(lo, float(finite.min())), max(hi, float(finite.max()))
         if h_hi <= h_lo:
-            h_lo, h_hi = h_lo - 0.5, h_hi + 0.5
-        hist_ax.hist(finite, bins=bins, range=(h_lo, h_hi), color="C0", log=True)
+            h_lo, h_hi = (h_lo / 1.5, h_hi * 1.5) if log else (h_lo - 0.5, h_hi + 0.5)
+        if log:
+            hist_ax.hist(finite, bins=np.geomspace(h_lo, h_hi, bins + 1), color="C0", log=True)
+            hist_ax.set_xscale("log")
+            _log_ticks(hist_ax.xaxis)
+        else:
+            hist_ax.hist(finite, bins=bins, range=(h_lo, h_hi), color="C0", log=True)
         hist_ax.set_xlim(h_lo, h_hi)
+        # Below 1 on the log count axis, whatever the smallest bar: a bin of one element shows.
+        hist_ax.set_ylim(bottom=HISTOGRAM_FLOOR)
         hist_ax.set_xlabel(label)
         hist_ax.set_ylabel("elements (log scale)")
         if worst in ("min", "max"):
@@ -241,6 +260,14 @@ def plot_quality(
                              xytext=(3 if worst == "min" else -3, -12), textcoords="offset points",
                              ha="left" if worst == "min" else "right", color="C3")
     return ax, hist_ax
+
+
+def _log_ticks(axis: Axis) -> None:
+    """Ticks at 1, 2 and 5 of each decade, labelled as plain numbers: a range such as [1, 20]
+    would otherwise show only 1 and 10."""
+    axis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    axis.set_minor_formatter(NullFormatter())
 
 
 def _cross_segments(cx: np.ndarray, cy: np.ndarray, theta: np.ndarray, arm: float) -> np.ndarray:

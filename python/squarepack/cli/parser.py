@@ -181,8 +181,9 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--plot", metavar="FILE", **files, help="draw the mesh (png, svg, pdf, ...)")
     m.add_argument("--stages", metavar="FILE", **files, help="draw the method's stages side by side")
     m.add_argument("--plot-quality", metavar="FILE", **files, help="colour elements by a quality measure")
-    m.add_argument("--quality-measure", choices=["scaled_jacobian", "alignment"], **once,
-                   help="the measure of --plot-quality (default scaled_jacobian)")
+    m.add_argument("--quality-measure", choices=["scaled_jacobian", "alignment", "aspect_ratio"], **once,
+                   help="the measure of --plot-quality (default scaled_jacobian); aspect_ratio "
+                        "on a log scale over [1, 20]")
     m.add_argument("--from", dest="warm_from", metavar="PREV.npz", **once,
                    help="warm start: begin the packing from a packing saved by --save-packing")
     m.add_argument("--save-packing", metavar="OUT.npz", **files, help="save the packing, for a later --from")
