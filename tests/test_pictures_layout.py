@@ -162,6 +162,23 @@ def test_aspect_ratio_of_structured_rectangles_and_of_a_trapezoid(tmp_path: Path
     assert hist.get_xlim()[1] >= values.max()
 
 
+def test_aspect_ratio_is_the_reports(results: dict) -> None:
+    """element_quality's aspect ratio is the one the core's report sums up, on a mesh without
+    layers and on one with a layer (rows 10 times thinner than the size at the wall)."""
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    layered = squarepack.mesh(squarepack.Case(
+        square, holes=[square * 0.2 + 0.4], size=0.05,
+        boundary_layers=[{"loop": "hole_1", "first": 0.005, "growth": 1.2, "layers": 4}]))
+    # The report measures the core's local-frame points, these are the caller's: they agree to
+    # about 1e-9 (1.1e-9 measured on plate_hole's max), not bit for bit; another definition (the
+    # longest side over the shortest, say) is off by percents.
+    for result in (results["plate_hole"], layered):
+        values, _ = pictures.element_quality(result, "aspect_ratio")
+        assert values.mean() == pytest.approx(result.report["aspect_ratio_mean"], rel=1e-7)
+        assert values.max() == pytest.approx(result.report["aspect_ratio_max"], rel=1e-7)
+    assert layered.report["aspect_ratio_max"] > 5.0 > results["plate_hole"].report["aspect_ratio_max"]
+
+
 def test_quality_histogram_sits_under_a_wide_map_and_beside_a_square_one(results: dict, tmp_path: Path) -> None:
     wide = pictures.quality_picture(results["airfoil_channel"], str(tmp_path / "w.png"))
     square = pictures.quality_picture(results["graded_square"], str(tmp_path / "s.png"))

@@ -367,3 +367,18 @@ def test_bad_boundary_layers_are_refused_by_name(given, words: list) -> None:
         squarepack.Case(SQUARE, holes=[SQUARE * 0.2 + 0.4], boundary_layers=given)
     for w in words:
         assert w.lower() in str(info.value).lower(), f"{info.value} does not name {w!r}"
+
+
+def test_the_core_reads_the_boundary_layers_case_hands_it() -> None:
+    # The core's own check of an entry reaches the caller, naming the entry.
+    bad = {**LAYER, "loop": "hole_2"}
+    with pytest.raises(squarepack.InputError, match=r"boundary_layers\[0\]\.loop: no loop named 'hole_2'"):
+        squarepack.Case(SQUARE, holes=[SQUARE * 0.2 + 0.4], boundary_layers=[bad])
+    # A field given as a callable is put on the core's case after the document: the layers stay.
+    layer = {"loop": "hole_1", "first": 0.005, "growth": 1.2, "layers": 4}
+    case = squarepack.Case(SQUARE, holes=[SQUARE * 0.2 + 0.4], size=lambda x, y: 0.05 + 0.0 * x,
+                           direction=lambda x, y: 0.0 * x, boundary_layers=[layer])
+    report = squarepack.mesh(case).report
+    assert report["valid"]
+    (got,) = report["boundary_layers"]
+    assert (got["loop"], got["rows"], got["first"], got["growth"]) == ("hole_1", 4, 0.005, 1.2)

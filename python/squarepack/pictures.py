@@ -167,7 +167,8 @@ def element_quality(result: Any, measure: str) -> tuple[np.ndarray, str]:
     """Per-quad scaled Jacobian, alignment error (degrees, mean over the quad's sides), or
     aspect ratio: max(a, b) / min(a, b), a the mean length of sides 0 and 2 (corner 0 to 1 and
     2 to 3), b of sides 1 and 3 — the definition of the core's report (``aspect_ratio_max``,
-    ``aspect_ratio_mean``); infinite for a quad with a side pair of length 0."""
+    ``aspect_ratio_mean``; it measures the points in its local frame, these the caller's, so the
+    two agree to rounding, about 1e-9); infinite for a quad with a side pair of length 0."""
     p = np.asarray(result.points, dtype=float)
     q = np.asarray(result.quads, dtype=np.int64)
     corners = p[q]
