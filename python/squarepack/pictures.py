@@ -22,8 +22,8 @@ COLOR_BAR_INCHES = 1.3
 #: of a valid quad is in (0, 1]; the alignment error is in [0°, 45°], but the colours span
 #: [0°, 20°] (worse quads get the end colour, the histogram still shows them) so the figures
 #: that matter, issue 17's 2°, 5° and 8°, look different. The aspect ratio is ≥ 1; the colours
-#: span [1, 20] on a log scale (a layer's wall rows reach hundreds: they get the end colour), so
-#: the isotropic mesh's 1–1.5 and a layer's outer rows' 2–20 look different.
+#: span [1, 20] on a log scale, so the isotropic mesh's 1–2 and a layer's outer rows' 2–20 look
+#: different (a layer's wall rows, 27 on the airfoil's, can reach hundreds: the end colour).
 MEASURE_RANGE = {"scaled_jacobian": (0.0, 1.0), "alignment": (0.0, 20.0), "aspect_ratio": (1.0, 20.0)}
 #: The measures whose colours go by the value's logarithm.
 MEASURE_LOG = frozenset({"aspect_ratio"})
