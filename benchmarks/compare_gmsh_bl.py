@@ -7,10 +7,10 @@ Both meshes are measured by the same functions: squarepack's own quality module 
 first row along the wall is measured here by `first_row_heights` (for every mesh edge on the
 wall loop, the element on it; its height is the mean distance of its off-wall nodes from the
 wall edge's line), summarised over all wall edges and without the wall edges within
-`NEAR_FAN_COLUMNS` of each fan corner (the trailing edge). The rows are counted along the ray
-from the wall node nearest the leading edge, against the wall's inner normal (`rows_along_ray`):
-elements crossed until one is more than `ROW_JUMP` times as tall as the one before it, or the
-layer thickness T is left. Seconds are case -> .msh on disk (squarepack: `mesh()` + `write`;
+`NEAR_FAN_COLUMNS` of each fan corner (the trailing edge). The rows are counted along a ray
+from the wall into the domain (--ray; default from the leading edge (0, 0) towards -x, the
+wall's normal there) by `rows_along_ray`: the elements crossed until one is more than
+`ROW_JUMP` times as tall as the one before it, or the layer thickness T is left. Seconds are case -> .msh on disk (squarepack: `mesh()` + `write`;
 Gmsh: geometry + generate + write), medians of --repeats runs, the meshers interleaved.
 
 Gmsh gets the geometry of gmsh_cases.py (exact curves through OpenCASCADE), the case's size as
@@ -24,8 +24,18 @@ for layers "until isotropic" gives Gmsh as many rows as squarepack made. Gmsh ru
 threaded, each run in a forked child process (a setting on which Gmsh aborts is reported and the
 run goes on).
 
-The Gmsh settings (measured on airfoil_channel, Gmsh 4.15; see RESULTS.md):
-GMSH_BL_VARIANTS lists the variants run, and their docstring says which is Gmsh's best.
+Gmsh's best layered mesh here is quad-dominant: algorithm 8 (Frontal-Delaunay for quads) with
+blossom recombination (Mesh.RecombinationAlgorithm 1) keeps the field's rows as they are (first
+row at h0, growth r, n rows) and is valid; the full-quad recombination (2 or 3) splits every
+element after recombining, which halves each row (the first row at h0/2, 2n rows) and, on the
+airfoil, inverts elements at the leading edge whatever the algorithm (5, 6, 8) and whether the
+field's Size is h0 or 2·h0 (the doubled height that would bring the split first row back to
+h0). Both are in the table (GMSH_BL_VARIANTS says what was measured), the full-quad runs marked
+invalid by the quality module rather than left out. Fans take Gmsh's default element count
+(Mesh.BoundaryLayerFanElements, 5 per half turn).
+
+    python benchmarks/compare_gmsh_bl.py                      # the default case, 3 repeats
+    python benchmarks/compare_gmsh_bl.py CASE.json --repeats 1 --keep out/   # the .msh files kept
 """
 
 from __future__ import annotations
@@ -430,6 +440,8 @@ def table_rows(h0: float) -> list:
         ("valid (squarepack's quality module)", lambda m: "yes" if m["report"]["valid"] else "NO"),
         ("scaled Jacobian min", lambda m: _f(m["report"]["scaled_jacobian_min"], 3)),
         ("quads below 0.5", lambda m: str(m["worst"]["below_half"])),
+        ("aspect ratio max / mean (quads)", lambda m: f"{_f(m['report'].get('aspect_ratio_max'), 1)} / "
+                                                     f"{_f(m['report'].get('aspect_ratio_mean'), 2)}"),
     ]
     for key, what in (("first_all", "all wall edges"), ("first_away", f"without {NEAR_FAN_COLUMNS} columns at the fan")):
         rows += [
@@ -508,6 +520,7 @@ def main(argv=None) -> int:
     os.makedirs(workdir, exist_ok=True)
 
     times: dict[str, list[float]] = {}
+    quality: list[float] = []  # squarepack's own quality stage, part of its seconds
     last: dict[str, tuple] = {}
     failed: dict[str, str] = {}
     extra: dict[str, dict] = {}
@@ -518,6 +531,7 @@ def main(argv=None) -> int:
             res = squarepack.mesh(squarepack.load_case(args.case), seed=args.seed, check=False)
             res.write(path)
             times.setdefault("squarepack", []).append(time.perf_counter() - t)
+            quality.append(dict(res.timings).get("quality", 0.0))
             last["squarepack"] = (res.points, res.quads, res.triangles)
             layers_report = res.report.get("boundary_layers") or []
             extra["squarepack"] = {"report_layers": layers_report, "timings": dict(res.timings)}
@@ -550,7 +564,8 @@ def main(argv=None) -> int:
           f"{rows} rows, T = {thickness:.5g}")
     print(f"# machine: {G.machine_description()}")
     print(f"# seconds: case -> .msh on disk, medians of {args.repeats} runs, interleaved; Gmsh single-threaded,"
-          " each run in a forked child")
+          " each run in a forked child"
+          + (f"; squarepack's include its quality report ({G.median(quality):.3f} s)" if quality else ""))
     for label, m in columns:
         if "field_rows" in m:
             print(f"# {label}: BoundaryLayer Size = {m['field_size']:g}, Ratio = {r:g},"
@@ -558,6 +573,13 @@ def main(argv=None) -> int:
                   f" ({m['field_rows']} rows before any split)")
     print()
     print_table(columns, h0)
+    for label, m in columns:
+        for b in m.get("report_layers", []):
+            if b.get("loop") == layer["loop"]:
+                keys = ("rows", "columns", "elements", "fan_elements", "first_height_error_max",
+                        "first_height_within_10pct", "growth_mean", "aspect_ratio_max")
+                print(f"\n{label}'s own report of the layer: "
+                      + ", ".join(f"{k} {b[k]:.4g}" if isinstance(b.get(k), float) else f"{k} {b.get(k)}" for k in keys))
     for label, why in failed.items():
         print(f"\n{label} failed: {why}")
     if args.json:
