@@ -439,6 +439,7 @@ def table_rows(h0: float) -> list:
         ("elements (quads + triangles)", lambda m: f"{m['report']['quads']} + {m['report']['triangles']}"),
         ("valid (squarepack's quality module)", lambda m: "yes" if m["report"]["valid"] else "NO"),
         ("scaled Jacobian min", lambda m: _f(m["report"]["scaled_jacobian_min"], 3)),
+        ("  the worst quad (centroid, corner)", lambda m: G.where_text(m["worst"])),
         ("quads below 0.5", lambda m: str(m["worst"]["below_half"])),
         ("aspect ratio max / mean (quads)", lambda m: f"{_f(m['report'].get('aspect_ratio_max'), 1)} / "
                                                      f"{_f(m['report'].get('aspect_ratio_mean'), 2)}"),
