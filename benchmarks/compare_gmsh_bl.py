@@ -44,6 +44,7 @@ import argparse
 import json
 import math
 import os
+import shutil
 import sys
 import tempfile
 import time
@@ -493,7 +494,8 @@ def main(argv=None) -> int:
                    help="the Gmsh variants to run (default: all of GMSH_BL_VARIANTS)")
     p.add_argument("--no-squarepack", action="store_true",
                    help="Gmsh alone (the case must then give an integer number of layers)")
-    p.add_argument("--keep", metavar="DIR", help="leave the last .msh of each mesher in DIR")
+    p.add_argument("--keep", metavar="DIR", help="leave the last .msh of each mesher in DIR"
+                   " (squarepack.msh, gmsh-K.msh for the K-th variant)")
     p.add_argument("--json", metavar="FILE", help="write every measure as JSON")
     args = p.parse_args(argv)
 
@@ -538,10 +540,10 @@ def main(argv=None) -> int:
             extra["squarepack"] = {"report_layers": layers_report, "timings": dict(res.timings)}
             if rows is None:
                 rows = int(next(b["rows"] for b in layers_report if b["loop"] == layer["loop"]))
-        for variant in args.variants:
+        for k, variant in enumerate(args.variants):
             if variant in failed:
                 continue
-            path = os.path.join(workdir, f"gmsh-{len(times)}.msh")
+            path = os.path.join(workdir, f"gmsh-{k}.msh")
             try:
                 out = isolated(_gmsh_bl_child, doc, layer, rows, variant, path)
             except Exception as e:  # Gmsh failing on a setting is a result, not a crash
@@ -586,6 +588,8 @@ def main(argv=None) -> int:
     if args.json:
         with open(args.json, "w") as f:
             json.dump({label: m for label, m in columns} | {"failed": failed}, f, indent=1, default=str)
+    if not args.keep:
+        shutil.rmtree(workdir, ignore_errors=True)
     return 0
 
 
