@@ -368,35 +368,6 @@ def gmsh_bl_mesh(gmsh, doc: dict, layer: dict, rows: int, variant: str, path: st
     return out
 
 
-def isolated(fn, *args):
-    """fn(*args) in a forked child process: a Gmsh that aborts there raises RuntimeError here
-    instead of ending this process (as `gmsh_cases.gmsh_mesh_isolated`)."""
-    import multiprocessing
-
-    ctx = multiprocessing.get_context("fork")
-    receive, send = ctx.Pipe(duplex=False)
-
-    def work() -> None:
-        try:
-            send.send(("ok", fn(*args)))
-        except Exception as e:  # noqa: BLE001 - the parent reports it
-            send.send(("error", f"{type(e).__name__}: {e}"))
-
-    child = ctx.Process(target=work)
-    child.start()
-    send.close()
-    try:
-        status, out = receive.recv()
-    except EOFError:
-        status, out = "died", None
-    child.join()
-    if status == "ok":
-        return out
-    if status == "error":
-        raise RuntimeError(out)
-    raise RuntimeError(f"Gmsh ended the process (exit code {child.exitcode})")
-
-
 def _gmsh_bl_child(doc: dict, layer: dict, rows: int, variant: str, path: str) -> dict:
     return gmsh_bl_mesh(G.gmsh_session(threads=1), doc, layer, rows, variant, path)
 
@@ -545,7 +516,7 @@ def main(argv=None) -> int:
                 continue
             path = os.path.join(workdir, f"gmsh-{k}.msh")
             try:
-                out = isolated(_gmsh_bl_child, doc, layer, rows, variant, path)
+                out = G.isolated(_gmsh_bl_child, doc, layer, rows, variant, path)
             except Exception as e:  # Gmsh failing on a setting is a result, not a crash
                 failed[variant] = str(e)
                 continue

@@ -733,6 +733,12 @@ def gmsh_mesh_isolated(doc: dict, algo: str, threads: int = 1, scale: float = 1.
     """`gmsh_mesh` in a forked child process: a Gmsh that aborts (an uncaught C++ exception, a
     crash) on a case raises RuntimeError here instead of ending the caller. The seconds are the
     child's own (geometry + generate + read-back), as `gmsh_mesh` measures them."""
+    return isolated(lambda: gmsh_mesh(gmsh_session(threads), doc, algo, threads, scale))
+
+
+def isolated(fn, *args):
+    """fn(*args) in a forked child process, its result sent back: a Gmsh that aborts there (an
+    uncaught C++ exception, a crash) raises RuntimeError here instead of ending the caller."""
     import multiprocessing
 
     ctx = multiprocessing.get_context("fork")
@@ -740,7 +746,7 @@ def gmsh_mesh_isolated(doc: dict, algo: str, threads: int = 1, scale: float = 1.
 
     def work() -> None:
         try:
-            send.send(("ok", gmsh_mesh(gmsh_session(threads), doc, algo, threads, scale)))
+            send.send(("ok", fn(*args)))
         except Exception as e:  # noqa: BLE001 - the parent reports it
             send.send(("error", f"{type(e).__name__}: {e}"))
 
