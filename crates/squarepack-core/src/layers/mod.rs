@@ -136,9 +136,10 @@ pub(crate) fn plan(case: &Case, domain: &Domain, fields: &Fields) -> Result<Opti
     Ok(Some(Plan { inner, layers }))
 }
 
-/// An inner edge's corners are where its wall's corners turn into the domain, and nowhere else:
-/// its other vertices sample curves and fans, which the domain's corner rule (a feature angle,
-/// or `"all"`) would otherwise make corners wherever they turn enough.
+/// An inner edge's corners are the offset's must-be-node vertices (where the wall's corners
+/// turn into the domain, and every 30° or less around a fan), and nowhere else: its other
+/// vertices sample curves and fans, which the domain's corner rule (a feature angle, or
+/// `"all"`) would otherwise make corners wherever they turn enough.
 fn mark_corners(edge: &mut Loop, offset: &Offset) {
     let tolerance = CORNER_MATCH_REL * edge.length();
     edge.corner = edge
