@@ -114,10 +114,6 @@ def run_squarepack(squarepack, case, repeats: int, seed: int, kind: str = "all-q
     return result, G.median(times)
 
 
-#: A unit square meshed once before the cases, so that Gmsh's first-use costs (OpenCASCADE and
-#: the mesher setting themselves up, about 0.1 s measured) are paid outside the timings, and by
-#: the parent before it forks the isolated runs.
-WARM_UP = {"domain": {"outer": {"polygon": [[0, 0], [1, 0], [1, 1], [0, 1]]}}, "size": 0.25}
 
 
 def run_gmsh(gmsh, doc, algo: str, repeats: int, scale: float = 1.0, isolated: bool = True):
@@ -196,13 +192,9 @@ def main(argv=None) -> int:
 
     import squarepack
 
-    try:
-        import gmsh  # noqa: F401
-    except ImportError:
-        print("Gmsh is not installed: pip install .[bench]  (or pip install gmsh)", file=sys.stderr)
+    gmsh = G.warm_session()
+    if gmsh is None:
         return 2
-    gmsh = G.gmsh_session(threads=1)
-    G.gmsh_mesh(gmsh, WARM_UP, "gmsh8", threads=1)
 
     print(f"# squarepack {squarepack.__version__} vs Gmsh {gmsh.__version__}")
     print(f"# machine: {G.machine_description()}")

@@ -446,9 +446,6 @@ def print_table(columns: list[tuple[str, dict]], h0: float, out=sys.stdout) -> N
         print("| " + label.ljust(w0) + " | " + " | ".join(c.rjust(w) for c, w in zip(row, widths)) + " |", file=out)
 
 
-#: A unit square meshed once before the runs, so that Gmsh's first-use costs are paid outside the
-#: timings, by the parent before it forks the runs (as compare_gmsh.py).
-WARM_UP = {"domain": {"outer": {"polygon": [[0, 0], [1, 0], [1, 1], [0, 1]]}}, "size": 0.25}
 
 
 def main(argv=None) -> int:
@@ -481,13 +478,9 @@ def main(argv=None) -> int:
     if rows is None and args.no_squarepack:
         print("layers 'until isotropic' takes squarepack's row count: run it too", file=sys.stderr)
         return 2
-    try:
-        import gmsh  # noqa: F401
-    except ImportError:
-        print("Gmsh is not installed: pip install .[bench]  (or pip install gmsh)", file=sys.stderr)
+    gmsh = G.warm_session()
+    if gmsh is None:
         return 2
-    gmsh = G.gmsh_session(threads=1)
-    G.gmsh_mesh(gmsh, WARM_UP, "gmsh8", threads=1)
     import squarepack  # scores both meshes, whether or not it meshes
     ray = ((args.ray[0], args.ray[1]), (args.ray[2], args.ray[3]))
     workdir = args.keep or tempfile.mkdtemp(prefix="compare_gmsh_bl_")

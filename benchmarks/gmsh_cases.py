@@ -34,6 +34,7 @@ import math
 import os
 import re
 import statistics
+import sys
 import time
 from typing import Any, Callable, Optional, Sequence
 
@@ -933,6 +934,25 @@ def gmsh_session(threads: int = 1):
     gmsh.option.setNumber("General.Terminal", 0)
     gmsh.option.setNumber("General.Verbosity", 1)
     gmsh.option.setNumber("General.NumThreads", threads)
+    return gmsh
+
+
+#: A unit square meshed once before a comparison's runs, so that Gmsh's first-use costs
+#: (OpenCASCADE and the mesher setting themselves up, about 0.1 s measured) are paid outside the
+#: timings, and by the parent before it forks the isolated runs.
+WARM_UP = {"domain": {"outer": {"polygon": [[0, 0], [1, 0], [1, 1], [0, 1]]}}, "size": 0.25}
+
+
+def warm_session():
+    """A single-threaded Gmsh session that has meshed `WARM_UP`, or None (the reason printed)
+    when Gmsh is not installed."""
+    try:
+        import gmsh  # noqa: F401
+    except ImportError:
+        print("Gmsh is not installed: pip install .[bench]  (or pip install gmsh)", file=sys.stderr)
+        return None
+    gmsh = gmsh_session(threads=1)
+    gmsh_mesh(gmsh, WARM_UP, "gmsh8", threads=1)
     return gmsh
 
 

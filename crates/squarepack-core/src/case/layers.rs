@@ -30,11 +30,19 @@ pub struct LayerSpec {
     pub rows: LayerRows,
 }
 
+/// The name of loop `k` (0 the outer loop, 1.. the holes in case order): `outer`, `hole_1`, …,
+/// the name its output group gets and a layer's `loop` gives.
+pub fn loop_name(k: usize) -> String {
+    if k == 0 {
+        "outer".to_string()
+    } else {
+        format!("hole_{k}")
+    }
+}
+
 /// The loop names of a case with `holes` holes, in loop order.
 pub fn loop_names(holes: usize) -> Vec<String> {
-    std::iter::once("outer".to_string())
-        .chain((1..=holes).map(|k| format!("hole_{k}")))
-        .collect()
+    (0..=holes).map(loop_name).collect()
 }
 
 /// The `boundary_layers` array of a case whose domain has `holes` holes.

@@ -15,7 +15,7 @@ mod parse;
 mod parse_v2;
 mod regions;
 
-pub use layers::{loop_names, LayerRows, LayerSpec, MAX_LAYERS};
+pub use layers::{loop_name, loop_names, LayerRows, LayerSpec, MAX_LAYERS};
 pub use regions::{CurveSpec, CurveUse, RegionSpec, RegionsSpec};
 
 /// The `format` of a one-face document (an outer loop and its holes).

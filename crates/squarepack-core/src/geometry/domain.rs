@@ -3,7 +3,7 @@
 //! asks: area, point-in-domain, distance and nearest point on the boundary, positions by arc
 //! length along a loop.
 
-use crate::case::{CornerRule, DomainSpec, LoopSpec};
+use crate::case::{loop_name, CornerRule, DomainSpec, LoopSpec};
 use crate::error::{Error, Result};
 use crate::geometry::index::{flatten, Seg, SegIndex};
 use crate::geometry::spec::{extent, loop_curves};
@@ -402,12 +402,7 @@ impl Domain {
         for (k, ls) in std::iter::once(&spec.outer).chain(&spec.holes).enumerate() {
             let label = loop_label(k);
             let (curves, corner) = loop_curves(ls, spec.corners).map_err(|e| e.context(&label))?;
-            let name = if k == 0 {
-                "outer".to_string()
-            } else {
-                format!("hole_{k}")
-            };
-            let mut lp = Loop::new(name, curves, corner);
+            let mut lp = Loop::new(loop_name(k), curves, corner);
             let pts: Vec<Point> = lp
                 .curves
                 .iter()
