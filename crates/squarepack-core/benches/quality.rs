@@ -49,6 +49,7 @@ fn million_quads(c: &mut Criterion) {
     let reference = Reference {
         cross_angle: &cross,
         size: &size,
+        metric: None,
         boundary_distance: &square_distance,
         area: 1.0,
         holes: 0,

@@ -8,7 +8,7 @@ fn main() {
     match generate_unchecked(&case, &Params::default(), None, &Silent) {
         Ok(r) => {
             println!(
-                "{}: {} quads {} triangles valid {} eps_t {:.3} eps_g {:.3} sj_min {:.3} problems {:?} ({:.2} s)",
+                "{}: {} quads {} triangles valid {} eps_t {:.3} eps_g {:.3} sj_min {:.3} metric_in_band {:?} aspect {:?} size_ratio p5/med/p95 {:.2}/{:.2}/{:.2} problems {:?} ({:.2} s)",
                 case.name,
                 r.mesh.quads.len(),
                 r.mesh.triangles.len(),
@@ -16,6 +16,11 @@ fn main() {
                 r.report.eps_t,
                 r.report.eps_g,
                 r.report.scaled_jacobian_min.unwrap_or(0.0),
+                r.report.metric_in_band,
+                r.report.aspect_ratio_mean,
+                r.report.size_ratio_p5,
+                r.report.size_ratio_median,
+                r.report.size_ratio_p95,
                 r.report.problems,
                 t.elapsed().as_secs_f64()
             );

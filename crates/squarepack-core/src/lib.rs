@@ -85,7 +85,7 @@ pub use pipeline::{
 // The input: a case and what it is made of.
 pub use case::{
     Case, CornerRule, CurveSpec, CurveUse, DirectionSpec, DomainSpec, LayerRows, LayerSpec,
-    LoopSpec, RegionSpec, RegionsSpec, SizeSpec, DEFAULT_FEATURE_ANGLE, FORMAT, FORMAT_V2,
+    LoopSpec, MetricSpec, RegionSpec, RegionsSpec, SizeSpec, DEFAULT_FEATURE_ANGLE, FORMAT, FORMAT_V2,
 };
 pub use expr::Expr;
 pub use grid::{Grid, GridValues};
@@ -95,8 +95,9 @@ pub use grid::{Grid, GridValues};
 pub use elevate::jacobian::{quad9_centre, sample as sample_jacobian, JacobianSample, Shape};
 pub use elevate::{elevate, elevate_mesh, score as score_curved, CurvedMesh, CurvedScore};
 pub use fields::{
-    angles_from_vectors, caller_grid, fold_angle, grid_over, sample_by_caller, CrossField, Fields,
-    SizeField, MAX_GRID_NODES, NODES_PER_SPACING,
+    angles_from_vectors, caller_grid, fold_angle, grid_over, metric_length, principal,
+    sample_by_caller, CrossField, Fields, MetricField, SizeField, Tensor, MAX_GRID_NODES,
+    NODES_PER_SPACING,
 };
 pub use geometry::{
     is_corner, parse_svg_loop, BoundaryPoint, Curve, CurveOnLoop, CurveShape, Domain,

@@ -27,6 +27,9 @@ pub struct Reference<'a> {
     pub cross_angle: &'a (dyn Fn(Point) -> f64 + Sync),
     /// Target edge length d at p.
     pub size: &'a (dyn Fn(Point) -> f64 + Sync),
+    /// The metric of anisotropic sizes at p (`None` for square cells): edges are then measured
+    /// in it instead of against d.
+    pub metric: Option<&'a (dyn Fn(Point) -> crate::fields::Tensor + Sync)>,
     /// Distance from p to the true boundary.
     pub boundary_distance: &'a (dyn Fn(Point) -> f64 + Sync),
     /// Exact area of the domain.
@@ -110,6 +113,10 @@ pub struct QualityReport {
     pub aspect_ratio_max: Option<f64>,
     /// Mean quad aspect ratio.
     pub aspect_ratio_mean: Option<f64>,
+    /// With a metric: the share of elements whose two edge lengths (a quad's mean sides 0 and
+    /// 2, and 1 and 3; each edge of a triangle) measured in the metric at the element's
+    /// centroid are both within [`SIZE_RANGE`]; `None` without one.
+    pub metric_in_band: Option<f64>,
     /// Smallest triangle corner angle.
     pub triangle_angle_min_deg: Option<f64>,
     /// Largest triangle corner angle.
@@ -129,7 +136,7 @@ pub struct QualityReport {
     /// Mean of cos(alignment angle) over all edges: the paper's λ (eq. 5) averaged.
     pub lambda: f64,
 
-    /// Edge length / d(midpoint).
+    /// Edge length / d(midpoint); with a metric, the edge's length in the metric there.
     pub size_ratio_median: f64,
     /// 5th percentile of the size ratio.
     pub size_ratio_p5: f64,

@@ -59,6 +59,7 @@ fn measure_rect(
     let reference = Reference {
         cross_angle: &cross,
         size: &size,
+        metric: None,
         boundary_distance: &dist,
         area: w * hgt,
         holes,
@@ -122,6 +123,7 @@ fn structured_annulus_grid_has_zero_eps_t() {
     let reference = Reference {
         cross_angle: &cross,
         size: &size,
+        metric: None,
         boundary_distance: &dist,
         area: polygon_area(r1) - polygon_area(r0),
         holes: 1,
@@ -296,6 +298,7 @@ fn missing_element_is_a_hole() {
     let reference = Reference {
         cross_angle: &cross,
         size: &size,
+        metric: None,
         boundary_distance: &dist,
         area: 8.0,
         holes: 1,

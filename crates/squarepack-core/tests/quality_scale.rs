@@ -47,6 +47,7 @@ fn jittered_grid_is_valid_and_irregular() {
     let reference = Reference {
         cross_angle: &cross,
         size: &size,
+        metric: None,
         boundary_distance: &square_distance,
         area: 1.0,
         holes: 0,
@@ -70,6 +71,7 @@ fn million_quads_report_the_same_bits_on_any_thread_count() {
     let reference = Reference {
         cross_angle: &cross,
         size: &size,
+        metric: None,
         boundary_distance: &square_distance,
         area: 1.0,
         holes: 0,

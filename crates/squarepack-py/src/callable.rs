@@ -15,7 +15,7 @@
 use crate::errors::{guarded, InputError};
 use numpy::{PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use squarepack_core::{angles_from_vectors, caller_grid, sample_by_caller};
+use squarepack_core::{angles_from_vectors, caller_grid, principal, sample_by_caller};
 use squarepack_core::{Case, Result};
 use squarepack_core::{Domain, Frame, Grid, GridValues, SizeField};
 use std::sync::Mutex;
@@ -58,6 +58,50 @@ pub(crate) fn size_grid(py: Python<'_>, case: &Case, evaluate: &Py<PyAny>) -> Py
                 grid: caller_grid_of(&frame, &grid),
                 values,
             })
+        })
+    });
+    first_failure(failure, result)
+}
+
+/// The metric components (xx, yy, xy) of `case` from `evaluate`, on the grid the core picks
+/// for the geometric mean of their two spacings (as for a size callable), as they came.
+pub(crate) fn metric_grid(
+    py: Python<'_>,
+    case: &Case,
+    evaluate: &Py<PyAny>,
+) -> PyResult<[GridValues; 3]> {
+    let failure = Mutex::new(None);
+    let last = Mutex::new(None);
+    let result = py.detach(|| {
+        guarded(|| {
+            let domain = domain_on_caller_axes(case)?;
+            let frame = domain.frame;
+            let local_spacing = |grid: &Grid| {
+                let flat = caller_values(evaluate, &caller_grid_of(&frame, grid), 3, &failure);
+                // The mean spacing, as `fields::metric` sizes its grid; NaN where the tensor is
+                // not positive definite, which the core refuses.
+                let local = flat
+                    .chunks_exact(3)
+                    .map(|m| {
+                        let (h1, h2, _) = principal([m[0], m[1], m[2]]);
+                        frame.length_to_local((h1 * h2).sqrt())
+                    })
+                    .collect();
+                *last.lock().expect("not poisoned") = Some((*grid, flat));
+                local
+            };
+            sample_by_caller(&domain, &local_spacing, "metric callable (its mean spacing)")
+                .map_err(|e| frame.user_error(e))?;
+            let (grid, flat) = last
+                .lock()
+                .expect("not poisoned")
+                .take()
+                .expect("a sampled metric asked for a grid");
+            let grid = caller_grid_of(&frame, &grid);
+            Ok([0, 1, 2].map(|c| GridValues {
+                grid,
+                values: flat.iter().skip(c).step_by(3).copied().collect(),
+            }))
         })
     });
     first_failure(failure, result)

@@ -4,7 +4,7 @@ use crate::callable;
 use crate::errors::guarded;
 use pyo3::prelude::*;
 use squarepack_core::Case;
-use squarepack_core::{DirectionSpec, SizeSpec};
+use squarepack_core::{DirectionSpec, MetricSpec, SizeSpec};
 
 /// A case as the core reads it.
 #[pyclass(name = "CoreCase", module = "squarepack._core", frozen)]
@@ -38,6 +38,26 @@ impl PyCase {
             SizeSpec::File { path, array } => Some((path.clone(), array.clone())),
             _ => None,
         }
+    }
+    /// `(path, array)` of a metric given by a file, for the Python layer to resolve.
+    fn metric_file(&self) -> Option<(String, String)> {
+        match &self.inner.metric {
+            Some(MetricSpec::File { path, array }) => Some((path.clone(), array.clone())),
+            _ => None,
+        }
+    }
+    /// This case with its metric from `evaluate(x0, y0, h, nx, ny)`, an (ny, nx, 3) array of
+    /// (mxx, myy, mxy) at the nodes of each grid the core asks for (chosen as for a size).
+    fn with_metric_callable(&self, py: Python<'_>, evaluate: Py<PyAny>) -> PyResult<PyCase> {
+        let mut inner = self.inner.clone();
+        inner.metric = Some(MetricSpec::Grid(callable::metric_grid(
+            py,
+            &self.inner,
+            &evaluate,
+        )?));
+        inner.size = SizeSpec::Constant(1.0);
+        inner.direction = DirectionSpec::Boundary;
+        Ok(PyCase { inner })
     }
     fn direction_file(&self) -> Option<(String, String)> {
         match &self.inner.direction {

@@ -11,10 +11,12 @@ use std::path::Path;
 
 mod json;
 mod layers;
+mod metric;
 mod parse;
 mod parse_v2;
 mod regions;
 
+pub use metric::{positive_definite, MetricSpec};
 pub use layers::{loop_name, loop_names, LayerRows, LayerSpec, MAX_LAYERS};
 pub use regions::{CurveSpec, CurveUse, RegionSpec, RegionsSpec};
 
@@ -161,6 +163,9 @@ pub struct Case {
     /// Rows of thin quads along wall loops (`boundary_layers`; one-face cases only), in case
     /// order.
     pub boundary_layers: Vec<LayerSpec>,
+    /// Anisotropic sizes (`metric`, or `size` along and across; one-face cases only): when
+    /// given, the mesh follows it, and `size` and `direction` are what [`MetricSpec`] says.
+    pub metric: Option<MetricSpec>,
     /// Where the case came from (its file, or the source name given to [`Case::from_json`]):
     /// the errors found in it later — its geometry, its fields — start with it, as the errors of
     /// reading it do. Empty for no prefix.

@@ -19,6 +19,7 @@ const TOP_KEYS: &[&str] = &[
     "direction",
     "mesh",
     "boundary_layers",
+    "metric",
 ];
 
 /// Alternatives of an object-valued field: each is told apart by the keys it owns (no key is
@@ -101,8 +102,7 @@ pub(super) fn common(
         None => String::new(),
         Some(v) => string(v, "description")?.to_string(),
     };
-    let size = size(required(top, "", "size")?, "size")?;
-    let direction = direction(required(top, "", "direction")?, "direction")?;
+    let (size, direction, metric) = super::metric::fields(top)?;
     let mesh = match top.get("mesh") {
         None => MeshKind::default(),
         Some(v) => {
@@ -128,6 +128,7 @@ pub(super) fn common(
         direction,
         mesh,
         boundary_layers: Vec::new(),
+        metric,
         source: String::new(),
     })
 }
@@ -339,7 +340,7 @@ pub(super) fn direction(v: &Value, path: &str) -> Result<DirectionSpec> {
 
 /// `{"file": ..., "array": ...}`: kept as written; resolving the path against the case file
 /// and reading it is the Python layer's job.
-fn file_ref(m: &Map<String, Value>, path: &str) -> Result<(String, String)> {
+pub(super) fn file_ref(m: &Map<String, Value>, path: &str) -> Result<(String, String)> {
     let get = |key: &str| -> Result<String> {
         let p = join(path, key);
         let s = string(&m[key], &p)?;
@@ -356,6 +357,11 @@ fn file_ref(m: &Map<String, Value>, path: &str) -> Result<(String, String)> {
 fn expr(v: &Value, path: &str) -> Result<Expr> {
     let s = string(v, path)?;
     Expr::parse(s).map_err(|e| e.context(path))
+}
+
+/// [`expr`] for the other field modules of the case.
+pub(super) fn expr_at(v: &Value, path: &str) -> Result<Expr> {
+    expr(v, path)
 }
 
 /// Which alternative of `variants` the object `m` is; unknown keys, mixed alternatives and

@@ -37,6 +37,12 @@ pub(super) fn case_from_json(top: &Map<String, Value>, default_name: &str) -> Re
             "boundary layers are for one-face cases (squarepack-case/1) for now",
         ));
     }
+    if top.contains_key("metric") {
+        return Err(at(
+            "metric",
+            "a metric is for one-face cases (squarepack-case/1) for now",
+        ));
+    }
     check_keys(top, "", TOP_KEYS)?;
     let curves = curves(required(top, "", "curves")?)?;
     let regions_v = array(required(top, "", "regions")?, "regions")?;
@@ -76,7 +82,14 @@ pub(super) fn case_from_json(top: &Map<String, Value>, default_name: &str) -> Re
     };
     let mut union = spec.union()?;
     union.corners = rule;
-    common(top, default_name, union, Some(spec))
+    let case = common(top, default_name, union, Some(spec))?;
+    if case.metric.is_some() {
+        return Err(at(
+            "size",
+            "spacings along and across are for one-face cases (squarepack-case/1) for now",
+        ));
+    }
+    Ok(case)
 }
 
 /// `"curves": {"name": CURVE, ...}`, in the order written.

@@ -167,6 +167,13 @@ impl CrossField {
         built.map_err(|e| frame.user_error(e))
     }
 
+    /// The cross of local angles (radians) at the nodes of `grid` (a metric's eigenvectors).
+    pub(crate) fn from_local_angles(grid: Grid, angles: Vec<f64>) -> CrossField {
+        let c = angles.iter().map(|a| (4.0 * a).cos()).collect();
+        let s = angles.iter().map(|a| (4.0 * a).sin()).collect();
+        finish(grid, c, s)
+    }
+
     /// The "boundary" field with its Laplace solve stopped at `tolerance` (relative residual)
     /// instead of the built-in one: a tight solve is the reference the looser one is measured
     /// against (examples/bench_fields).

@@ -5,10 +5,12 @@
 
 pub mod direction;
 mod laplace;
+pub mod metric;
 pub mod size;
 
 pub use crate::grid::{Grid, GridValues};
 pub use direction::{angles_from_vectors, caller_grid, fold_angle, CrossField};
+pub use metric::{metric_length, principal, MetricField, Tensor};
 pub use size::{sample_by_caller, SizeField};
 
 use crate::case::{DirectionSpec, SizeSpec};
@@ -78,6 +80,9 @@ pub struct Fields {
     pub size: SizeField,
     /// The direction cross v(x).
     pub direction: CrossField,
+    /// The metric of anisotropic sizes, `None` for square cells (then `size` is the only
+    /// spacing); with it, `size` is the geometric mean of its two spacings.
+    pub metric: Option<MetricField>,
 }
 
 impl Fields {
@@ -86,12 +91,21 @@ impl Fields {
     pub fn build(domain: &Domain, size: &SizeSpec, direction: &DirectionSpec) -> Result<Fields> {
         let size = SizeField::build(domain, size, 1.0)?;
         let direction = CrossField::build(domain, direction, size.min())?;
-        Ok(Fields { size, direction })
+        Ok(Fields {
+            size,
+            direction,
+            metric: None,
+        })
     }
     /// Target edge length d at p.
     #[inline]
     pub fn size_at(&self, p: Point) -> f64 {
         self.size.at(p)
+    }
+    /// The metric at p, `None` for square cells.
+    #[inline]
+    pub fn metric_at(&self, p: Point) -> Option<Tensor> {
+        self.metric.as_ref().map(|m| m.at(p))
     }
     /// Angle of the direction cross at p, in radians (one of its four arms, in (−π/4, π/4]).
     #[inline]

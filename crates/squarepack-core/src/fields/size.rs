@@ -111,7 +111,7 @@ impl SizeField {
 
     /// Sample a field on a grid of spacing `step` times its smallest value inside the domain;
     /// `f` gives the field's values at the nodes of a grid.
-    fn sample(
+    pub(crate) fn sample(
         domain: &Domain,
         f: &(dyn Fn(&Grid) -> Vec<f64> + Sync),
         step: f64,

@@ -39,12 +39,21 @@ pub fn crossing_cosine(tangent: Point, cross_angle: f64) -> f64 {
     delta.to_radians().cos()
 }
 
+/// Where the arms of a rectangle with sides `sides` (along the arm at `angle`, then across it)
+/// meet a boundary of unit tangent t, the rows cross it min(s₁/|cos δ|, s₂/|sin δ|) apart (δ
+/// from the first arm): [`crossing_cosine`]'s rule for a square, s / cos δ to the nearest arm.
+pub fn rectangle_extent(tangent: Point, angle: f64, sides: [f64; 2]) -> f64 {
+    let (s, c) = angle.sin_cos();
+    let along = (c * tangent[0] + s * tangent[1]).abs();
+    let across = (-s * tangent[0] + c * tangent[1]).abs();
+    (sides[0] / along).min(sides[1] / across)
+}
+
 /// Vertex cells on the corners (step 1) and edge cells along the chains (step 2), at the packing
-/// spacing `spacing(p)` stretched by where the cross `angle(p)` crosses the boundary.
+/// spacing `along(p, t)` along the boundary of unit tangent t at p.
 pub fn pack_boundary_cells(
     domain: &Domain,
-    spacing: &(dyn Fn(Point) -> f64 + Sync),
-    angle: &(dyn Fn(Point) -> f64 + Sync),
+    along: &(dyn Fn(Point, Point) -> f64 + Sync),
 ) -> Result<BoundaryCells> {
     let mut out = BoundaryCells::default();
     for (loop_id, lp) in domain.loops.iter().enumerate() {
@@ -53,8 +62,7 @@ pub fn pack_boundary_cells(
         let at = |u: f64| {
             let s = u.rem_euclid(length);
             let p = lp.point_at(s);
-            let t = lp.tangent_at(s);
-            spacing(p) / crossing_cosine(t, angle(p))
+            along(p, lp.tangent_at(s))
         };
         let mut positions: Vec<f64> = Vec::new();
         if corners.is_empty() {

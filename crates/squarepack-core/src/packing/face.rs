@@ -5,6 +5,7 @@
 
 use super::force::{CellState, ForceModel};
 use super::neighbours::{BucketMap, CellGrid};
+use crate::fields::Tensor;
 use crate::error::{Error, Result};
 use crate::geometry::Domain;
 use crate::mesh::Point;
@@ -122,16 +123,21 @@ impl Start {
     }
 }
 
-/// The fields the dynamics read: spacing s(p) and cross angle θ(p).
+/// The fields the dynamics read: spacing s(p) and cross angle θ(p), and for rectangles the
+/// packing metric M(p) (the mesh's metric over the spacing factor squared).
 pub struct Fieldview<'a> {
     pub spacing: &'a (dyn Fn(Point) -> f64 + Sync),
     pub angle: &'a (dyn Fn(Point) -> f64 + Sync),
+    pub metric: Option<&'a (dyn Fn(Point) -> Tensor + Sync)>,
 }
 
 impl Fieldview<'_> {
     #[inline]
     pub(crate) fn state(&self, x: Point) -> CellState {
-        CellState::new(x, (self.spacing)(x), (self.angle)(x))
+        match self.metric {
+            None => CellState::new(x, (self.spacing)(x), (self.angle)(x)),
+            Some(m) => CellState::rectangle(x, (self.angle)(x), m(x)),
+        }
     }
 }
 
@@ -242,7 +248,7 @@ pub fn relax_face_cells(
                     force[1] += g[1];
                 }
             });
-            let s = a.side;
+            let s = a.short_side();
             let mut v = [STEP * s * force[0], STEP * s * force[1]];
             if params.integrator == Integrator::SecondOrder {
                 v = [
@@ -394,7 +400,10 @@ fn control_population(
             let (sn, cs) = a.angle.sin_cos();
             [[cs, sn], [-sn, cs], [-cs, -sn], [sn, -cs]]
                 .into_iter()
-                .map(move |arm| [a.x[0] + a.side * arm[0], a.x[1] + a.side * arm[1]])
+                .map(move |arm| {
+                    let s = a.side_along(arm);
+                    [a.x[0] + s * arm[0], a.x[1] + s * arm[1]]
+                })
         })
         .filter_map(|q| {
             let c = fields.state(q);
@@ -410,7 +419,7 @@ fn control_population(
                     free_here = false;
                 }
             });
-            let gap = INSERT_BOUNDARY_GAP * c.side;
+            let gap = INSERT_BOUNDARY_GAP * c.short_side();
             if !free_here || !domain.contains(q) || domain.distance_to_boundary_near(q, gap) < gap {
                 return None;
             }

@@ -5,6 +5,7 @@
 //! stable neighbour positions are side by side; and the paper's central potential plus four
 //! corner sub-potentials.
 
+use crate::fields::metric::{principal, spacing_along, Tensor};
 use crate::mesh::Point;
 
 /// The bubble force of eq. (1) with k0/l0 taken as 1 (only the shape matters for the
@@ -35,16 +36,20 @@ pub enum ForceModel {
 }
 
 /// One cell as the force sees it: centre, side s (the packing spacing there) and cross angle,
-/// with the cross as the unit complex number e^{4iθ} ready for the pair frame.
+/// with the cross as the unit complex number e^{4iθ} ready for the pair frame. A rectangle
+/// (anisotropic sizes) also has its metric, and `side` is then its longer side.
 #[derive(Clone, Copy, Debug)]
 pub struct CellState {
     pub x: Point,
     pub side: f64,
     pub angle: f64,
     pub cross: Point,
+    /// The packing metric (xx, yy, xy) of a rectangle; zeros for a square cell.
+    pub metric: Tensor,
 }
 
 impl CellState {
+    /// A square cell of side `side`.
     pub fn new(x: Point, side: f64, angle: f64) -> CellState {
         let (s, c) = (4.0 * angle).sin_cos();
         CellState {
@@ -52,6 +57,38 @@ impl CellState {
             side,
             angle,
             cross: [c, s],
+            metric: [0.0; 3],
+        }
+    }
+    /// A rectangle of the packing metric `m` (its spacings are the packing's, not the mesh's).
+    pub fn rectangle(x: Point, angle: f64, m: Tensor) -> CellState {
+        let (_, longer, _) = principal(m);
+        CellState {
+            metric: m,
+            ..CellState::new(x, longer, angle)
+        }
+    }
+    /// Whether this is a rectangle of a metric.
+    #[inline]
+    pub fn is_rectangle(&self) -> bool {
+        self.metric[0] != 0.0
+    }
+    /// The shorter side: the unit of a step and of the gaps to the boundary.
+    #[inline]
+    pub fn short_side(&self) -> f64 {
+        if self.is_rectangle() {
+            principal(self.metric).0
+        } else {
+            self.side
+        }
+    }
+    /// The side along the unit vector `arm` (one of the cross's arms).
+    #[inline]
+    pub fn side_along(&self, arm: Point) -> f64 {
+        if self.is_rectangle() {
+            spacing_along(self.metric, arm)
+        } else {
+            self.side
         }
     }
 }
@@ -101,6 +138,9 @@ impl ForceModel {
     /// The force on cell `a` from cell `b` (the force on b is its negative).
     #[inline]
     pub fn on(&self, a: &CellState, b: &CellState) -> Point {
+        if a.is_rectangle() {
+            return metric_force(a, b, self.exponent());
+        }
         match *self {
             ForceModel::LpNorm { p } => lp_force(a, b, p),
             ForceModel::Corners { weight } => corner_force(a, b, weight),
@@ -138,12 +178,70 @@ impl ForceModel {
     #[inline]
     pub fn ratio(&self, a: &CellState, b: &CellState) -> f64 {
         let r = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
+        if a.is_rectangle() {
+            return metric_norm_grad(a, b, r, self.exponent()).0;
+        }
         let l0 = 0.5 * (a.side + b.side);
         match *self {
             ForceModel::LpNorm { p } => lp_norm_grad(r, pair_frame(a, b), p).0 / l0,
             ForceModel::Corners { .. } => r[0].hypot(r[1]) / l0,
         }
     }
+}
+
+impl ForceModel {
+    /// The L^p exponent rectangles are packed with: the model's, or the default 8 for the
+    /// corner model, whose corners are a square's.
+    fn exponent(&self) -> f64 {
+        match *self {
+            ForceModel::LpNorm { p } => p,
+            ForceModel::Corners { .. } => 8.0,
+        }
+    }
+}
+
+/// The pair distance w of two rectangles and the pair's sides: in the pair's cross frame φ,
+/// each component of r over the side the pair's mean metric gives along that arm, and the
+/// L^p norm of the two (a square cell's ‖R(−φ) r‖_p / l0 when both sides are l0). Returns w,
+/// its gradient with respect to the scaled components, the frame and the two sides.
+#[inline]
+fn metric_norm_grad(
+    a: &CellState,
+    b: &CellState,
+    r: Point,
+    p: f64,
+) -> (f64, Point, (f64, f64), Point) {
+    let m = [
+        0.5 * (a.metric[0] + b.metric[0]),
+        0.5 * (a.metric[1] + b.metric[1]),
+        0.5 * (a.metric[2] + b.metric[2]),
+    ];
+    let (s, c) = pair_frame(a, b);
+    let sides = [spacing_along(m, [c, s]), spacing_along(m, [-s, c])];
+    let scaled = [
+        (c * r[0] + s * r[1]) / sides[0],
+        (-s * r[0] + c * r[1]) / sides[1],
+    ];
+    let (w, g) = lp_norm_grad(scaled, (0.0, 1.0), p);
+    (w, g, (s, c), sides)
+}
+
+/// The force on rectangle `a` from `b`: eq. (1) at the pair distance of [`metric_norm_grad`],
+/// as the move it asks for in units of a's shorter side (the dynamics scale a step by it).
+/// The move follows the gradient in the scaled coordinates, mapped back by each arm's side, so
+/// a rectangle settles as fast along its long side as along its short one.
+#[inline]
+fn metric_force(a: &CellState, b: &CellState, p: f64) -> Point {
+    let r = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
+    let reach = LP_REACH * 0.5 * (a.side + b.side);
+    if r[0] * r[0] + r[1] * r[1] > reach * reach {
+        return [0.0, 0.0];
+    }
+    let (w, g, (s, c), sides) = metric_norm_grad(a, b, r, p);
+    let f = bubble_force(w) / a.short_side();
+    let (ga, gb) = (g[0] * sides[0], g[1] * sides[1]);
+    // f > 0 repels: a moves against the gradient of the distance to b.
+    [-f * (c * ga - s * gb), -f * (s * ga + c * gb)]
 }
 
 /// ‖R(−φ) r‖_p and its gradient with respect to r; `frame` is (sin φ, cos φ).

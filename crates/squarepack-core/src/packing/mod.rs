@@ -27,7 +27,9 @@ pub mod neighbours;
 pub mod seed;
 pub mod warm;
 
-pub use boundary::{crossing_cosine, pack_boundary_cells, pack_curve_positions, BoundaryCells};
+pub use boundary::{
+    crossing_cosine, pack_boundary_cells, pack_curve_positions, rectangle_extent, BoundaryCells,
+};
 pub use face::{relax_face_cells, Fieldview, PackingStats};
 pub use metrics::{arm_deviation_deg, lattice_stats, LatticeStats};
 pub use seed::{seed_lattice, seed_quadtree};
@@ -58,7 +60,18 @@ pub fn pack(
 ) -> Result<(Packing, PackingStats)> {
     let spacing = |p: Point| spacing_factor * fields.size_at(p);
     let angle = |p: Point| fields.angle_at(p);
-    let boundary = pack_boundary_cells(domain, &spacing, &angle)?;
+    let boundary = match packing_metric(fields, spacing_factor) {
+        None => pack_boundary_cells(domain, &|p, t| spacing(p) / crossing_cosine(t, angle(p)))?,
+        Some(metric) => pack_boundary_cells(domain, &|p, t| {
+            let (m, a) = (metric(p), angle(p));
+            let (s, c) = a.sin_cos();
+            let sides = [
+                crate::fields::metric::spacing_along(m, [c, s]),
+                crate::fields::metric::spacing_along(m, [-s, c]),
+            ];
+            rectangle_extent(t, a, sides)
+        })?,
+    };
     pack_face(
         domain,
         fields,
@@ -86,9 +99,11 @@ pub fn pack_face(
 ) -> Result<(Packing, PackingStats)> {
     let spacing = |p: Point| spacing_factor * fields.size_at(p);
     let angle = |p: Point| fields.angle_at(p);
+    let metric = packing_metric(fields, spacing_factor);
     let view = Fieldview {
         spacing: &spacing,
         angle: &angle,
+        metric: metric.as_ref().map(|m| m as &(dyn Fn(Point) -> crate::fields::Tensor + Sync)),
     };
     let seeding_started = std::time::Instant::now();
     let (initial, start) = match (warm_start, params.seeding) {
@@ -142,4 +157,19 @@ pub fn pack_face(
     packing.angle = packing.points.iter().map(|&p| angle(p)).collect();
     chords::drop_nodes_outside_chords(&mut packing, domain);
     Ok((packing, stats))
+}
+
+/// The metric the cells are packed at, the mesh's over `spacing_factor`² (sides × the factor),
+/// or `None` for square cells.
+fn packing_metric(
+    fields: &Fields,
+    spacing_factor: f64,
+) -> Option<impl Fn(Point) -> crate::fields::Tensor + Sync + '_> {
+    let k = 1.0 / (spacing_factor * spacing_factor);
+    fields.metric.as_ref().map(move |m| {
+        move |p: Point| {
+            let t = m.at(p);
+            [k * t[0], k * t[1], k * t[2]]
+        }
+    })
 }

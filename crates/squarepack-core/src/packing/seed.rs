@@ -131,7 +131,7 @@ pub fn grow_lattice(
     let first = occ.cells.len();
     // The cheap test first: most offered positions of a growing lattice are taken already.
     let admissible = |c: &CellState, occ: &Occupancy| {
-        let gap = SEED_BOUNDARY_GAP * c.side;
+        let gap = SEED_BOUNDARY_GAP * c.short_side();
         !occ.crowded(c, model, ratio)
             && domain.contains(c.x)
             && domain.distance_to_boundary_near(c.x, gap) >= gap
@@ -152,11 +152,13 @@ pub fn grow_lattice(
             let arm = a.angle + k as f64 * std::f64::consts::FRAC_PI_2;
             // Step along the arm, then correct the step to the pair's mean cross and size, so a
             // turning or graded field bends and stretches the lattice as it grows.
-            let guess = [a.x[0] + a.side * arm.cos(), a.x[1] + a.side * arm.sin()];
+            let e = [arm.cos(), arm.sin()];
+            let step = a.side_along(e);
+            let guess = [a.x[0] + step * e[0], a.x[1] + step * e[1]];
             let g = fields.state(guess);
             let phi = mean_cross(a.angle, g.angle);
             let turn = phi - a.angle;
-            let l = 0.5 * (a.side + g.side);
+            let l = 0.5 * (step + g.side_along([(arm + turn).cos(), (arm + turn).sin()]));
             let q = [
                 a.x[0] + l * (arm + turn).cos(),
                 a.x[1] + l * (arm + turn).sin(),
@@ -204,8 +206,9 @@ fn snapped_to_boundary_lattice(p: Point, fixed: &[Point], fields: &Fieldview) ->
     let (sn, cs) = c.angle.sin_cos();
     let d = [p[0] - anchor[0], p[1] - anchor[1]];
     // Lattice coordinates of p relative to the anchor, rounded to whole cells.
-    let u = ((cs * d[0] + sn * d[1]) / c.side).round() * c.side;
-    let v = ((-sn * d[0] + cs * d[1]) / c.side).round() * c.side;
+    let (su, sv) = (c.side_along([cs, sn]), c.side_along([-sn, cs]));
+    let u = ((cs * d[0] + sn * d[1]) / su).round() * su;
+    let v = ((-sn * d[0] + cs * d[1]) / sv).round() * sv;
     [anchor[0] + cs * u - sn * v, anchor[1] + sn * u + cs * v]
 }
 

@@ -139,6 +139,25 @@ fn prepare_unlocated(
     };
     let kind = params.mesh.unwrap_or(case.mesh);
     let factor = kind.spacing_factor();
+    if let Some(spec) = &case.metric {
+        if !case.boundary_layers.is_empty() {
+            return Err(Error::input(
+                "boundary_layers: a case with anisotropic sizes (a metric, or spacings along and across) takes no boundary layers for now",
+            ));
+        }
+        let (metric, size, direction) =
+            crate::fields::metric::build_in_frame(&domain, spec, &case.direction, factor)?;
+        let fields = Fields {
+            size,
+            direction,
+            metric: Some(metric),
+        };
+        return checked_estimate(fields, params).map(|fields| Prepared {
+            domain,
+            fields,
+            kind,
+        });
+    }
     // The size grid's resolution follows the packing spacing, so a field is only the same when
     // its spec, the domain and the mesh kind are.
     let same_grids = same_domain.filter(|p| p.kind == kind);
@@ -153,7 +172,20 @@ fn prepare_unlocated(
         Some(p) => p.fields.direction.clone(),
         None => CrossField::build_in_frame(&domain, &case.direction, size.min())?,
     };
-    let fields = Fields { size, direction };
+    let fields = Fields {
+        size,
+        direction,
+        metric: None,
+    };
+    checked_estimate(fields, params).map(|fields| Prepared {
+        domain,
+        fields,
+        kind,
+    })
+}
+
+/// `fields`, refused when they would pass `params.max_elements`.
+fn checked_estimate(fields: Fields, params: &Params) -> Result<Fields> {
     let estimate = fields.size.estimated_elements();
     if estimate > params.max_elements {
         return Err(Error::input(format!(
@@ -161,11 +193,7 @@ fn prepare_unlocated(
             params.max_elements
         )));
     }
-    Ok(Prepared {
-        domain,
-        fields,
-        kind,
-    })
+    Ok(fields)
 }
 
 /// Run the pipeline; a mesh that fails the validity check is an error, never a result.
@@ -218,6 +246,11 @@ pub fn generate_unchecked(
         kind,
     } = prepare_from(case, params, previous)?;
     let plan = layers::plan(case, &domain, &fields).map_err(|e| case.locate(e))?;
+    if case.metric.is_some() && warm_start.is_some() {
+        return Err(Error::input(
+            "warm remeshing of a case with anisotropic sizes is not supported; mesh it afresh",
+        ));
+    }
     if plan.is_some() && warm_start.is_some() {
         return Err(Error::input(
             "warm remeshing of a case with boundary layers is not supported; mesh it afresh",
@@ -471,11 +504,15 @@ fn measure_outside_layers(
 fn local_quality(mesh: &Mesh, domain: &Domain, fields: &Fields) -> QualityReport {
     let angle = |p: Point| fields.angle_at(p);
     let size = |p: Point| fields.size_at(p);
+    let metric = fields.metric.as_ref().map(|m| move |p: Point| m.at(p));
     let distance = |p: Point| domain.distance_to_boundary(p);
     let (lo, hi) = domain.bbox();
     let reference = Reference {
         cross_angle: &angle,
         size: &size,
+        metric: metric
+            .as_ref()
+            .map(|m| m as &(dyn Fn(Point) -> crate::fields::Tensor + Sync)),
         boundary_distance: &distance,
         area: domain.area(),
         holes: domain.loops.len() - 1,

@@ -438,7 +438,11 @@ fn face_fields(
         let d = r.direction.as_ref().unwrap_or(&case.direction);
         let direction =
             CrossField::build_in_frame(&face.domain, d, d_min).map_err(|e| e.context(&label))?;
-        out.push(Fields { size, direction });
+        out.push(Fields {
+            size,
+            direction,
+            metric: None,
+        });
     }
     Ok(out)
 }
@@ -474,7 +478,11 @@ fn union_fields(regions: &Regions, fields: &[Fields], factor: f64) -> Result<Fie
         }),
         size.min(),
     )?;
-    Ok(Fields { size, direction })
+    Ok(Fields {
+        size,
+        direction,
+        metric: None,
+    })
 }
 
 /// The region a point lies in; one on a curve between regions (or just outside, by
@@ -843,6 +851,7 @@ fn measure(
     let reference = Reference {
         cross_angle: angle,
         size,
+        metric: None,
         boundary_distance: &distance,
         area: domain.area(),
         holes: domain.loops.len() - 1,

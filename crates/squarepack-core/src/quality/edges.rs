@@ -55,10 +55,14 @@ pub(super) fn measure(
             let mid = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
             let length = dx.hypot(dy);
             let size = (reference.size)(mid);
+            let size_ratio = match reference.metric {
+                None => length / size,
+                Some(m) => crate::fields::metric_length(m(mid), [dx, dy]),
+            };
             EdgeMeasure {
                 deviation: cross_deviation(dy.atan2(dx), (reference.cross_angle)(mid)),
                 length,
-                size_ratio: length / size,
+                size_ratio,
                 band: band((reference.boundary_distance)(mid), size),
             }
         })

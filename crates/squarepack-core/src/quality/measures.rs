@@ -108,6 +108,9 @@ pub(super) fn measure(
         .collect();
     r.aspect_ratio_max = stats::max(&aspect);
     r.aspect_ratio_mean = stats::mean(&aspect);
+    if let Some(metric) = reference.metric {
+        r.metric_in_band = Some(shape::metric_in_band(points, quads, triangles, metric));
+    }
     let dev_max: Vec<f64> = quad_shapes.iter().map(|q| q.angle_dev_max).collect();
     let dev_sum: Vec<f64> = quad_shapes.iter().map(|q| q.angle_dev_sum).collect();
     r.angle_deviation_max_deg = stats::max(&dev_max);

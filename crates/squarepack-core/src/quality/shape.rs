@@ -61,6 +61,44 @@ pub(crate) fn aspect_ratio(p: &[Point; 4]) -> f64 {
     }
 }
 
+/// The share of elements whose edge lengths in the metric at their centroid are all within
+/// [`super::SIZE_RANGE`]: a quad's two mean side lengths (sides 0 and 2, sides 1 and 3, as
+/// [`aspect_ratio`] pairs them), a triangle's three edges.
+pub(super) fn metric_in_band(
+    points: &[Point],
+    quads: &[[u32; 4]],
+    triangles: &[[u32; 3]],
+    metric: &(dyn Fn(Point) -> crate::fields::Tensor + Sync),
+) -> f64 {
+    use rayon::prelude::*;
+    let (lo, hi) = super::SIZE_RANGE;
+    let inside = |l: f64| (lo..=hi).contains(&l);
+    let centroid = |p: &[Point]| {
+        let n = p.len() as f64;
+        let (x, y) = p.iter().fold((0.0, 0.0), |(x, y), q| (x + q[0], y + q[1]));
+        [x / n, y / n]
+    };
+    let length = |m, a: Point, b: Point| crate::fields::metric_length(m, sub(b, a));
+    let quads_in = quads
+        .par_iter()
+        .filter(|q| {
+            let p = q.map(|i| points[i as usize]);
+            let m = metric(centroid(&p));
+            let side = |k: usize| length(m, p[k], p[(k + 1) % 4]);
+            inside(0.5 * (side(0) + side(2))) && inside(0.5 * (side(1) + side(3)))
+        })
+        .count();
+    let triangles_in = triangles
+        .par_iter()
+        .filter(|t| {
+            let p = t.map(|i| points[i as usize]);
+            let m = metric(centroid(&p));
+            (0..3).all(|k| inside(length(m, p[k], p[(k + 1) % 3])))
+        })
+        .count();
+    (quads_in + triangles_in) as f64 / (quads.len() + triangles.len()).max(1) as f64
+}
+
 fn circumradius(a: Point, b: Point, c: Point) -> f64 {
     let twice_area = cross(sub(b, a), sub(c, a)).abs();
     if twice_area == 0.0 {
