@@ -24,6 +24,12 @@ fn main() {
                 r.report.problems,
                 t.elapsed().as_secs_f64()
             );
+            let st = &r.packing_stats;
+            println!(
+                "  packing: {} -> {} cells, {} iterations, converged {} stagnated {}, +{} -{} in {} rounds, residual {:.2e}",
+                st.initial_cells, st.final_cells, st.iterations, st.converged, st.stagnated,
+                st.inserted, st.deleted, st.population_rounds, st.residual
+            );
             if let Some(reg) = &r.regions {
                 for (n, rep) in reg.names.iter().zip(&reg.reports) {
                     println!(

@@ -57,6 +57,13 @@ pub fn principal(m: Tensor) -> (f64, f64, f64) {
     (1.0 / big.sqrt(), 1.0 / small.sqrt(), theta)
 }
 
+/// The shorter of a positive definite metric's two spacings, 1 / √λ_max (no angle).
+#[inline]
+pub fn shorter_spacing(m: Tensor) -> f64 {
+    let r = (0.5 * (m[0] - m[1])).hypot(m[2]);
+    1.0 / (0.5 * (m[0] + m[1]) + r).sqrt()
+}
+
 /// The metric of spacing h₁ along the direction at angle θ and h₂ across it.
 pub fn compose(h1: f64, h2: f64, theta: f64) -> Tensor {
     let (s, c) = theta.sin_cos();

@@ -249,7 +249,8 @@ pub fn relax_face_cells(
                 }
             });
             let s = a.short_side();
-            let mut v = [STEP * s * force[0], STEP * s * force[1]];
+            let k = STEP * a.step_scale();
+            let mut v = [k * force[0], k * force[1]];
             if params.integrator == Integrator::SecondOrder {
                 v = [
                     MOMENTUM * velocity[i][0] + v[0],

@@ -5,7 +5,7 @@
 //! stable neighbour positions are side by side; and the paper's central potential plus four
 //! corner sub-potentials.
 
-use crate::fields::metric::{principal, spacing_along, Tensor};
+use crate::fields::metric::{principal, shorter_spacing, spacing_along, Tensor};
 use crate::mesh::Point;
 
 /// The bubble force of eq. (1) with k0/l0 taken as 1 (only the shape matters for the
@@ -77,7 +77,17 @@ impl CellState {
     #[inline]
     pub fn short_side(&self) -> f64 {
         if self.is_rectangle() {
-            principal(self.metric).0
+            shorter_spacing(self.metric)
+        } else {
+            self.side
+        }
+    }
+    /// What [`ForceModel::on`] is multiplied by to be a move: a square's force is in units of
+    /// its side, a rectangle's already a length.
+    #[inline]
+    pub fn step_scale(&self) -> f64 {
+        if self.is_rectangle() {
+            1.0
         } else {
             self.side
         }
@@ -227,7 +237,8 @@ fn metric_norm_grad(
 }
 
 /// The force on rectangle `a` from `b`: eq. (1) at the pair distance of [`metric_norm_grad`],
-/// as the move it asks for in units of a's shorter side (the dynamics scale a step by it).
+/// as the move it asks for, a length (a square's force is in units of its side, which the
+/// dynamics multiply a step by; see [`CellState::step_scale`]).
 /// The move follows the gradient in the scaled coordinates, mapped back by each arm's side, so
 /// a rectangle settles as fast along its long side as along its short one.
 #[inline]
@@ -238,7 +249,7 @@ fn metric_force(a: &CellState, b: &CellState, p: f64) -> Point {
         return [0.0, 0.0];
     }
     let (w, g, (s, c), sides) = metric_norm_grad(a, b, r, p);
-    let f = bubble_force(w) / a.short_side();
+    let f = bubble_force(w);
     let (ga, gb) = (g[0] * sides[0], g[1] * sides[1]);
     // f > 0 repels: a moves against the gradient of the distance to b.
     [-f * (c * ga - s * gb), -f * (s * ga + c * gb)]

@@ -18,7 +18,7 @@ use crate::quality::{
 };
 use crate::smooth::{optimise_shape, smooth_along_cross, smooth_interior};
 use crate::split::split_all_quad;
-use crate::triangulate::{triangulate, Triangulation};
+use crate::triangulate::{flip_to_metric, triangulate, Triangulation};
 use std::time::Instant;
 
 mod regions;
@@ -308,8 +308,11 @@ pub fn generate_unchecked(
     lap("packing", &mut timings)?;
 
     progress.stage("triangulate");
-    let triangulation =
+    let mut triangulation =
         triangulate(&packing.points, &packing.loops).map_err(|e| frame.user_error(e))?;
+    if let Some(metric) = &fields.metric {
+        flip_to_metric(&packing.points, &mut triangulation, &|p| metric.at(p));
+    }
     lap("triangulate", &mut timings)?;
 
     progress.stage("merge");

@@ -5,6 +5,10 @@
 //! The nodes are bulk-loaded: packed cells end close to a lattice, and cocircular points are
 //! the slow path of incremental insertion (method README, spade timing notes).
 
+mod metric;
+
+pub use metric::flip_to_metric;
+
 use spade::handles::FixedVertexHandle;
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation as _};
 
