@@ -85,7 +85,8 @@ pub use pipeline::{
 // The input: a case and what it is made of.
 pub use case::{
     Case, CornerRule, CurveSpec, CurveUse, DirectionSpec, DomainSpec, LayerRows, LayerSpec,
-    LoopSpec, MetricSpec, RegionSpec, RegionsSpec, SizeSpec, DEFAULT_FEATURE_ANGLE, FORMAT, FORMAT_V2,
+    LoopSpec, MetricSpec, RegionSpec, RegionsSpec, SizeSpec, DEFAULT_FEATURE_ANGLE, FORMAT,
+    FORMAT_V2,
 };
 pub use expr::Expr;
 pub use grid::{Grid, GridValues};

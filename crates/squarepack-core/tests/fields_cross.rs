@@ -240,6 +240,7 @@ fn the_element_estimate_is_refused_past_the_limit() {
         source: String::new(),
         regions: None,
         boundary_layers: Vec::new(),
+        metric: None,
     };
     let Err(Error::Input(msg)) = squarepack_core::prepare(&case, &Params::default()) else {
         panic!()

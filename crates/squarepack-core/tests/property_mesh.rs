@@ -226,6 +226,7 @@ fn build_case(g: &CaseGen) -> Case {
         source: String::new(),
         regions: None,
         boundary_layers: Vec::new(),
+        metric: None,
     }
 }
 

@@ -443,6 +443,7 @@ fn square(at: f64, side: f64) -> Case {
         source: String::new(),
         regions: None,
         boundary_layers: Vec::new(),
+        metric: None,
         domain: DomainSpec {
             outer: LoopSpec::Polygon(vec![
                 [at, at],
@@ -608,6 +609,7 @@ fn a_disc_turns_with_its_first_hole() {
         source: String::new(),
         regions: None,
         boundary_layers: Vec::new(),
+        metric: None,
         domain: DomainSpec {
             outer: LoopSpec::Circle {
                 center: [0.3, -0.2],

@@ -90,8 +90,12 @@ pub(crate) fn metric_grid(
                 *last.lock().expect("not poisoned") = Some((*grid, flat));
                 local
             };
-            sample_by_caller(&domain, &local_spacing, "metric callable (its mean spacing)")
-                .map_err(|e| frame.user_error(e))?;
+            sample_by_caller(
+                &domain,
+                &local_spacing,
+                "metric callable (its mean spacing)",
+            )
+            .map_err(|e| frame.user_error(e))?;
             let (grid, flat) = last
                 .lock()
                 .expect("not poisoned")

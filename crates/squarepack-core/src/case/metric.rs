@@ -58,10 +58,8 @@ pub(super) fn fields(
         ));
     }
     let size_v = super::parse::required(top, "", "size")?;
-    let direction = super::parse::direction(
-        super::parse::required(top, "", "direction")?,
-        "direction",
-    )?;
+    let direction =
+        super::parse::direction(super::parse::required(top, "", "direction")?, "direction")?;
     match size_v {
         Value::Object(m) if m.contains_key("along") || m.contains_key("across") => {
             check_keys(m, "size", &["along", "across"])?;

@@ -16,8 +16,8 @@ mod parse;
 mod parse_v2;
 mod regions;
 
-pub use metric::{positive_definite, MetricSpec};
 pub use layers::{loop_name, loop_names, LayerRows, LayerSpec, MAX_LAYERS};
+pub use metric::{positive_definite, MetricSpec};
 pub use regions::{CurveSpec, CurveUse, RegionSpec, RegionsSpec};
 
 /// The `format` of a one-face document (an outer loop and its holes).

@@ -100,7 +100,7 @@ pub fn build_in_frame(
     spacing_factor: f64,
 ) -> Result<(MetricField, SizeField, CrossField)> {
     let frame = domain.frame;
-    let user = user_tensor(spec, direction, frame)?;
+    let (user, describe) = user_tensor(spec, direction, frame)?;
     let local = |p: Point| to_local(&frame, user(p));
     let mean_spacing = |m: Tensor| {
         let (h1, h2, _) = principal(m);
@@ -116,22 +116,19 @@ pub fn build_in_frame(
         Err(e) => {
             let grid = last_grid.into_inner().expect("not poisoned");
             return Err(frame.user_error(
-                grid.and_then(|g| not_positive_definite(domain, &g, &user, &local, &frame))
+                grid.and_then(|g| not_positive_definite(domain, &g, &describe, &local))
                     .unwrap_or(e),
             ));
         }
     };
-    let grid = size
-        .grid()
-        .expect("a sampled size field has a grid")
-        .grid;
+    let grid = size.grid().expect("a sampled size field has a grid").grid;
     let mut values: Vec<Tensor> = nodes(&grid).map(local).collect();
     let mut known: Vec<bool> = values.iter().map(|&m| positive_definite(m)).collect();
     let inside = inside_mask(domain, &grid);
     if let Some(k) = (0..grid.len()).find(|&k| inside[k] && !known[k]) {
         // The size grid found every inside node good; a node it did not reach is named here.
         let p = grid.node(k % grid.nx, k / grid.nx);
-        return Err(frame.user_error(bad_point(p, user(frame.to_user(p)))));
+        return Err(frame.user_error(bad_point(p, &describe)));
     }
     let mut components: Vec<Vec<f64>> = (0..3)
         .map(|c| values.iter().map(|m| m[c]).collect())
@@ -166,32 +163,66 @@ fn nodes(grid: &Grid) -> impl IndexedParallelIterator<Item = Point> + '_ {
 
 /// The caller's tensor at a local point p (the spec read at T(p)), in the caller's axes.
 type UserTensor<'a> = Box<dyn Fn(Point) -> Tensor + Sync + 'a>;
+/// What the spec gives at a local point, and what it must be, for a message.
+type Describe<'a> = Box<dyn Fn(Point) -> String + 'a>;
 
 fn user_tensor<'a>(
+    spec: &'a MetricSpec,
+    direction: &'a DirectionSpec,
+    frame: Frame,
+) -> Result<(UserTensor<'a>, Describe<'a>)> {
+    if let MetricSpec::AlongAcross { along, across } = spec {
+        let (a, b) = (spacing_of(along, frame)?, spacing_of(across, frame)?);
+        let describe = Box::new(move |p: Point| {
+            format!(
+                "size.along is {} and size.across {}; both must be finite and > 0",
+                a(p),
+                b(p)
+            )
+        });
+        return Ok((user_tensor_of(spec, direction, frame)?, describe));
+    }
+    let tensor = user_tensor_of(spec, direction, frame)?;
+    let shown = user_tensor_of(spec, direction, frame)?;
+    let describe = Box::new(move |p: Point| {
+        let m = shown(p);
+        format!(
+            "[mxx, myy, mxy] = [{}, {}, {}]; it needs mxx > 0 and mxx·myy − mxy² > 0",
+            m[0], m[1], m[2]
+        )
+    });
+    Ok((tensor, describe))
+}
+
+type Spacing<'a> = Box<dyn Fn(Point) -> f64 + Sync + 'a>;
+
+/// A spacing along or across, at a local point, in the caller's units.
+fn spacing_of(s: &SizeSpec, frame: Frame) -> Result<Spacing<'_>> {
+    Ok(match s {
+        SizeSpec::Constant(d) => {
+            let d = *d;
+            Box::new(move |_| d)
+        }
+        SizeSpec::Expr(e) => {
+            let e = ExprInFrame::new(e, frame);
+            Box::new(move |p| e.at(p))
+        }
+        _ => {
+            return Err(Error::input(
+                "size: a spacing along or across is a number or an expression",
+            ))
+        }
+    })
+}
+
+fn user_tensor_of<'a>(
     spec: &'a MetricSpec,
     direction: &'a DirectionSpec,
     frame: Frame,
 ) -> Result<UserTensor<'a>> {
     Ok(match spec {
         MetricSpec::AlongAcross { along, across } => {
-            let spacing = |s: &'a SizeSpec| -> Result<Box<dyn Fn(Point) -> f64 + Sync + 'a>> {
-                Ok(match s {
-                    SizeSpec::Constant(d) => {
-                        let d = *d;
-                        Box::new(move |_| d)
-                    }
-                    SizeSpec::Expr(e) => {
-                        let e = ExprInFrame::new(e, frame);
-                        Box::new(move |p| e.at(p))
-                    }
-                    _ => {
-                        return Err(Error::input(
-                            "size: a spacing along or across is a number or an expression",
-                        ))
-                    }
-                })
-            };
-            let (h1, h2) = (spacing(along)?, spacing(across)?);
+            let (h1, h2) = (spacing_of(along, frame)?, spacing_of(across, frame)?);
             let angle: Box<dyn Fn(Point) -> f64 + Sync> = match direction {
                 DirectionSpec::Angle(deg) => {
                     let a = deg.to_radians();
@@ -250,24 +281,25 @@ fn to_local(frame: &Frame, m: Tensor) -> Tensor {
 fn not_positive_definite(
     domain: &Domain,
     grid: &Grid,
-    user: &UserTensor,
+    describe: &Describe,
     local: &(dyn Fn(Point) -> Tensor + Sync),
-    frame: &Frame,
 ) -> Option<Error> {
     let inside = inside_mask(domain, grid);
     (0..grid.len())
         .map(|k| grid.node(k % grid.nx, k / grid.nx))
         .zip(inside)
         .find(|&(p, inside)| inside && !positive_definite(local(p)))
-        .map(|(p, _)| bad_point(p, user(frame.to_user(p))))
+        .map(|(p, _)| bad_point(p, describe))
 }
 
-fn bad_point(p: Point, m: Tensor) -> Error {
+/// At local point p: the message names p (in the caller's coordinates once the frame rewrites
+/// it) and what the spec gives there.
+fn bad_point(p: Point, describe: &Describe) -> Error {
     Error::input(format!(
-        "metric: not a positive definite tensor at ({:.6}, {:.6}) inside the domain: \
-         [mxx, myy, mxy] = [{}, {}, {}]; it needs mxx > 0 and mxx·myy − mxy² > 0 (or both \
-         spacings finite and > 0)",
-        p[0], p[1], m[0], m[1], m[2]
+        "metric: not a positive definite tensor at ({:.6}, {:.6}) inside the domain: {}",
+        p[0],
+        p[1],
+        describe(p)
     ))
 }
 
@@ -282,7 +314,10 @@ mod tests {
             assert!((a - h1).abs() < 1e-12 && (b - h2).abs() < 1e-12, "{a} {b}");
             if h1 != h2 {
                 let d = (theta - t).rem_euclid(std::f64::consts::PI);
-                assert!(d < 1e-9 || std::f64::consts::PI - d < 1e-9, "{theta} vs {t}");
+                assert!(
+                    d < 1e-9 || std::f64::consts::PI - d < 1e-9,
+                    "{theta} vs {t}"
+                );
             }
         }
         assert!(principal([1.0, 1.0, 2.0]).0.is_nan());

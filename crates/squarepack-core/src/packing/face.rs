@@ -5,8 +5,8 @@
 
 use super::force::{CellState, ForceModel};
 use super::neighbours::{BucketMap, CellGrid};
-use crate::fields::Tensor;
 use crate::error::{Error, Result};
+use crate::fields::Tensor;
 use crate::geometry::Domain;
 use crate::mesh::Point;
 use crate::params::{ForceKind, Integrator, PackingParams};

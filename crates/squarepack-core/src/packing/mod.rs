@@ -103,7 +103,9 @@ pub fn pack_face(
     let view = Fieldview {
         spacing: &spacing,
         angle: &angle,
-        metric: metric.as_ref().map(|m| m as &(dyn Fn(Point) -> crate::fields::Tensor + Sync)),
+        metric: metric
+            .as_ref()
+            .map(|m| m as &(dyn Fn(Point) -> crate::fields::Tensor + Sync)),
     };
     let seeding_started = std::time::Instant::now();
     let (initial, start) = match (warm_start, params.seeding) {
