@@ -6,8 +6,10 @@
 //! have if the metric were the plane's own (the anisotropic Delaunay criterion).
 
 use super::{Triangulation, NONE};
-use crate::fields::Tensor;
 use crate::mesh::Point;
+
+/// A metric tensor (xx, yy, xy), as the caller's closure gives it.
+type Tensor = [f64; 3];
 
 /// Sweeps over the edges at most: a metric that varies from point to point has no global
 /// Delaunay triangulation, and flips driven by it could in principle cycle.
@@ -162,9 +164,9 @@ mod tests {
     #[test]
     fn a_metric_short_along_one_diagonal_flips_to_it() {
         let (points, mut tri) = square();
-        // Spacing 0.2 along (1, 1): the diagonal 0–2 is five times longer in the metric than
-        // 1–3, so the metric joins 1 and 3.
-        let m = crate::fields::metric::compose(0.2, 1.0, std::f64::consts::FRAC_PI_4);
+        // Spacing 0.2 along (1, 1) and 1 across: 25 and 1 the eigenvalues, so the diagonal
+        // 0–2 is five times longer in the metric than 1–3, and the metric joins 1 and 3.
+        let m = [13.0, 13.0, 12.0];
         assert_eq!(flip_to_metric(&points, &mut tri, &|_| m), 1);
         assert_eq!(interior_edges(&tri), vec![[1, 3]]);
         for (h, &g) in tri.halfedges.iter().enumerate() {
