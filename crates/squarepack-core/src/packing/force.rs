@@ -44,8 +44,10 @@ pub struct CellState {
     pub side: f64,
     pub angle: f64,
     pub cross: Point,
-    /// The packing metric (xx, yy, xy) of a rectangle; zeros for a square cell.
-    pub metric: Tensor,
+    /// The packing metric (xx, yy, xy) of a rectangle, zeros for a square cell: in single
+    /// precision, so a cell fills one 64-byte cache line (the neighbour loops stream them, and
+    /// square cells must not pay for rectangles). 7 digits of a metric are sides to 4 ppm.
+    metric: [f32; 3],
 }
 
 impl CellState {
@@ -57,16 +59,23 @@ impl CellState {
             side,
             angle,
             cross: [c, s],
-            metric: [0.0; 3],
+            metric: [0.0f32; 3],
         }
     }
     /// A rectangle of the packing metric `m` (its spacings are the packing's, not the mesh's).
     pub fn rectangle(x: Point, angle: f64, m: Tensor) -> CellState {
-        let (_, longer, _) = principal(m);
+        let metric = m.map(|v| v as f32);
+        // The longer side of the metric as stored, so the search radii bound what it gives.
+        let (_, longer, _) = principal(metric.map(f64::from));
         CellState {
-            metric: m,
+            metric,
             ..CellState::new(x, longer, angle)
         }
+    }
+    /// The packing metric of a rectangle (zeros for a square cell).
+    #[inline]
+    pub fn metric(&self) -> Tensor {
+        self.metric.map(f64::from)
     }
     /// Whether this is a rectangle of a metric.
     #[inline]
@@ -77,7 +86,7 @@ impl CellState {
     #[inline]
     pub fn short_side(&self) -> f64 {
         if self.is_rectangle() {
-            shorter_spacing(self.metric)
+            shorter_spacing(self.metric())
         } else {
             self.side
         }
@@ -96,7 +105,7 @@ impl CellState {
     #[inline]
     pub fn side_along(&self, arm: Point) -> f64 {
         if self.is_rectangle() {
-            spacing_along(self.metric, arm)
+            spacing_along(self.metric(), arm)
         } else {
             self.side
         }
@@ -221,10 +230,11 @@ fn metric_norm_grad(
     r: Point,
     p: f64,
 ) -> (f64, Point, (f64, f64), Point) {
+    let (ma, mb) = (a.metric(), b.metric());
     let m = [
-        0.5 * (a.metric[0] + b.metric[0]),
-        0.5 * (a.metric[1] + b.metric[1]),
-        0.5 * (a.metric[2] + b.metric[2]),
+        0.5 * (ma[0] + mb[0]),
+        0.5 * (ma[1] + mb[1]),
+        0.5 * (ma[2] + mb[2]),
     ];
     let (s, c) = pair_frame(a, b);
     let sides = [spacing_along(m, [c, s]), spacing_along(m, [-s, c])];
