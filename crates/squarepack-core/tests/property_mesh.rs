@@ -545,3 +545,56 @@ fn random_domains_with_boundary_layers_mesh_or_say_why_not() {
         meshed.get()
     );
 }
+
+/// Random domains with rectangles of a random aspect (1–5) at a random angle, as many
+/// elements as the square cells' case: a valid mesh of the domain, most of its elements within
+/// the metric's band.
+#[test]
+fn random_domains_with_anisotropic_sizes_give_valid_meshes() {
+    let mut runner = runner(CASES / 3);
+    let result = runner.run(
+        &(case_gen(), 1.0..5.0f64, -180.0..180.0f64),
+        |(g, aspect, angle)| {
+            let mut case = build_case(&g);
+            let SizeSpec::Constant(d) = case.size else {
+                unreachable!()
+            };
+            let along = SizeSpec::Constant(d * aspect.sqrt());
+            case.metric = Some(squarepack_core::MetricSpec::AlongAcross {
+                along: along.clone(),
+                across: SizeSpec::Constant(d / aspect.sqrt()),
+            });
+            case.size = along;
+            case.direction = DirectionSpec::Angle(angle);
+            let r = generate(&case, &Params::default(), &Silent).map_err(|e| {
+                TestCaseError::fail(format!("generate failed: {e}\ncase: {case:?}"))
+            })?;
+            check(&case, &r).map_err(|e| TestCaseError::fail(format!("{e}\ncase: {case:?}")))?;
+            let band = r.report.metric_in_band.unwrap();
+            if std::env::var("PROPERTY_VERBOSE").is_ok() {
+                eprintln!(
+                    "{:>5} elements, aspect {aspect:.2}: {band:.3} in band",
+                    r.mesh.element_count()
+                );
+            }
+            prop_assert!(band >= 0.6, "{band} in band\ncase: {case:?}");
+            Ok(())
+        },
+    );
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+}
+
+/// Rectangles of a metric, meshed in rayon pools of 1 and 2 threads, give the same mesh bit
+/// for bit.
+#[test]
+fn a_metric_mesh_is_independent_of_the_thread_count() {
+    let text = r#"{
+        "format": "squarepack-case/1", "name": "determinism metric",
+        "domain": {"outer": {"polygon": [[0, 0], [3, 0], [3.4, 1.2], [2, 2.4], [0.3, 2]]},
+                   "holes": [{"circle": {"center": [1.2, 1.1], "radius": 0.45}}]},
+        "metric": ["400 + 300*x", "1500 - 200*y", "150*x - 100"]
+    }"#;
+    assert_thread_independent(&Case::from_json(text, "determinism").unwrap());
+}
