@@ -1,25 +1,14 @@
-//! Mesh one case file and print its report: `cargo run --release --example mesh_case -- FILE
-//! [--no-smoothing] [--no-shape] [--no-cross]`.
+//! Mesh one case file and print its report: `cargo run --release --example mesh_case -- FILE`.
 use squarepack_core::{generate_unchecked, Case, Params, Silent};
 
 fn main() {
     let path = std::env::args().nth(1).expect("a case file");
     let case = Case::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
     let t = std::time::Instant::now();
-    let mut params = Params::default();
-    if std::env::args().any(|a| a == "--no-smoothing") {
-        params.smoothing_iterations = 0;
-    }
-    if std::env::args().any(|a| a == "--no-shape") {
-        params.shape_sweeps = 0;
-    }
-    if std::env::args().any(|a| a == "--no-cross") {
-        params.cross_sweeps = 0;
-    }
-    match generate_unchecked(&case, &params, None, &Silent) {
+    match generate_unchecked(&case, &Params::default(), None, &Silent) {
         Ok(r) => {
             println!(
-                "{}: {} quads {} triangles valid {} eps_t {:.3} eps_g {:.3} sj_min {:.3} metric_in_band {:?} sj<0.5 {:?} aspect {:?} size_ratio p5/med/p95 {:.2}/{:.2}/{:.2} problems {:?} ({:.2} s)",
+                "{}: {} quads {} triangles valid {} eps_t {:.3} eps_g {:.3} sj_min {:.3} metric_in_band {:?} aspect {:?} size_ratio p5/med/p95 {:.2}/{:.2}/{:.2} problems {:?} ({:.2} s)",
                 case.name,
                 r.mesh.quads.len(),
                 r.mesh.triangles.len(),
@@ -28,7 +17,6 @@ fn main() {
                 r.report.eps_g,
                 r.report.scaled_jacobian_min.unwrap_or(0.0),
                 r.report.metric_in_band,
-                r.report.scaled_jacobian_below_half,
                 r.report.aspect_ratio_mean,
                 r.report.size_ratio_p5,
                 r.report.size_ratio_median,

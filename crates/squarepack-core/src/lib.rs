@@ -119,10 +119,7 @@ pub use quality::{
     CHORD_ALLOWANCE_FACTOR, CURVED_SCORING, SIZE_RANGE,
 };
 pub use smooth::{
-    optimise_shape, optimise_shape_below, smooth_along_cross, smooth_interior, CROSS_SWEEPS,
-    CROSS_WEIGHT, RECTANGLE_SHAPE_FLOOR, SHAPE_FLOOR,
+    optimise_shape, smooth_along_cross, smooth_interior, CROSS_SWEEPS, CROSS_WEIGHT, SHAPE_FLOOR,
 };
 pub use split::{split_all_quad, split_all_quad_along};
-pub use triangulate::{
-    flip_to_metric, triangulate, triangulate_with_chains, Triangulation, NONE as NO_TWIN,
-};
+pub use triangulate::{triangulate, triangulate_with_chains, Triangulation, NONE as NO_TWIN};

@@ -193,15 +193,6 @@ fn relax(mesh: &mut Mesh, iterations: usize, target: &Target) {
 /// and the nodes of no such element, are left exactly where the smoothing put them.
 pub const SHAPE_FLOOR: f64 = 0.5;
 
-/// [`SHAPE_FLOOR`] for meshes of rectangles (a metric's): a rectangle of aspect 4 whose
-/// neighbour row sits a fifth of its length along is sheared below 0.5, so 12–15% of such a
-/// mesh's quads are under it, and moving their nodes for shape alone pushed their sides out of
-/// the metric's lengths. Measured on a unit square at 0.03 along a direction turning from 30°
-/// to 70° and 0.006–0.021 across (all-quad): with 0.5, 84% of the elements within [0.7, 1.4]
-/// of the metric and the worst scaled Jacobian 0.27; with 0.3, 92% and 0.26; with no shape
-/// optimisation, 93% and 0.19.
-pub const RECTANGLE_SHAPE_FLOOR: f64 = 0.3;
-
 /// Halvings of the pattern step before a node's search stops: the last step is 2⁻¹⁰ of the
 /// node's sides, well below any gain in a corner sine worth having.
 const PATTERN_HALVINGS: usize = 10;
@@ -243,12 +234,6 @@ fn side_ratio2(poly: &[Point]) -> f64 {
 /// colour's searches are independent and the result does not depend on the thread count.
 /// `sweeps` passes over the colours (0 = none).
 pub fn optimise_shape(mesh: &mut Mesh, sweeps: usize) {
-    optimise_shape_below(mesh, sweeps, SHAPE_FLOOR);
-}
-
-/// [`optimise_shape`] around the quads whose worst corner sine is below `floor` instead of
-/// [`SHAPE_FLOOR`] ([`RECTANGLE_SHAPE_FLOOR`] for a metric's rectangles).
-pub fn optimise_shape_below(mesh: &mut Mesh, sweeps: usize, floor: f64) {
     let n = mesh.points.len();
     let elems: Vec<&[u32]> = mesh
         .quads
@@ -275,7 +260,7 @@ pub fn optimise_shape_below(mesh: &mut Mesh, sweeps: usize, floor: f64) {
         .map(|e| element_shape(pts, e, usize::MAX, [0.0; 2]))
         .unzip();
     let quads = mesh.quads.len();
-    if !quality[..quads].iter().any(|&q| q < floor) {
+    if !quality[..quads].iter().any(|&q| q < SHAPE_FLOOR) {
         return;
     }
     let (el_start, el_of) = elements_of_nodes(n, &elems);
@@ -303,7 +288,7 @@ pub fn optimise_shape_below(mesh: &mut Mesh, sweeps: usize, floor: f64) {
                     // is its 30° corner), so triangles only bound the moves.
                     let near_bad_quad = around
                         .iter()
-                        .any(|&e| (e as usize) < quads && quality[e as usize] < floor);
+                        .any(|&e| (e as usize) < quads && quality[e as usize] < SHAPE_FLOOR);
                     if nbs.is_empty() || !near_bad_quad {
                         return None;
                     }

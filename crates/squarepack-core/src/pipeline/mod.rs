@@ -16,9 +16,7 @@ use crate::progress::Progress;
 use crate::quality::{
     layer_report, report, CurvedReport, QualityReport, Reference, CURVED_SCORING,
 };
-use crate::smooth::{
-    optimise_shape_below, smooth_along_cross, smooth_interior, RECTANGLE_SHAPE_FLOOR, SHAPE_FLOOR,
-};
+use crate::smooth::{optimise_shape, smooth_along_cross, smooth_interior};
 use crate::split::split_all_quad;
 use crate::triangulate::{flip_to_metric, triangulate, Triangulation};
 use std::time::Instant;
@@ -353,12 +351,7 @@ pub fn generate_unchecked(
         progress.stage("smooth");
         smooth_interior(&mut mesh, params.smoothing_iterations);
         smooth_along_cross(&mut mesh, params.cross_sweeps, &angle);
-        let floor = if fields.metric.is_some() {
-            RECTANGLE_SHAPE_FLOOR
-        } else {
-            SHAPE_FLOOR
-        };
-        optimise_shape_below(&mut mesh, params.shape_sweeps, floor);
+        optimise_shape(&mut mesh, params.shape_sweeps);
     }
     lap("smooth", &mut timings)?;
     let elements_outside = (mesh.quads.len(), mesh.triangles.len());
