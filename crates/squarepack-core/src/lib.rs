@@ -105,8 +105,8 @@ pub use geometry::{
     EmbeddedPoint, Face, Frame, Loop, NamedCurve, Regions, CORNER_ANGLE,
 };
 pub use merge::{
-    is_mergeable_quad, merge_triangles, QuadDominant, MAX_BOUNDARY_CORNER_ANGLE_DEG,
-    MAX_QUAD_CORNER_ANGLE_DEG,
+    is_mergeable_quad, merge_triangles, merge_triangles_in_metric, side_alignment_in_metric,
+    QuadDominant, MAX_BOUNDARY_CORNER_ANGLE_DEG, MAX_QUAD_CORNER_ANGLE_DEG,
 };
 pub use packing::{
     arm_deviation_deg, face_cells, lattice_stats, pack, LatticeStats, Packing, PackingStats,

@@ -107,6 +107,7 @@ fn pair_scores(
     points: &[Point],
     tri: &Triangulation,
     cross_angle: &(dyn Fn(Point) -> f64 + Sync),
+    metric: Option<&(dyn Fn(Point) -> [f64; 3] + Sync)>,
 ) -> Vec<f64> {
     let nh = tri.halfedges.len() as u32;
     let origin = |h: u32| points[tri.triangles[(h / 3) as usize][(h % 3) as usize] as usize];
@@ -120,7 +121,10 @@ fn pair_scores(
             let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
             let len = (dx * dx + dy * dy).sqrt();
             let mid = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
-            side_alignment([dx / len, dy / len], cross_angle(mid))
+            match metric {
+                None => side_alignment([dx / len, dy / len], cross_angle(mid)),
+                Some(m) => side_alignment_in_metric([dx, dy], cross_angle(mid), m(mid)),
+            }
         })
         .collect();
     (0..nh)
@@ -161,6 +165,21 @@ fn pair_scores(
         .collect()
 }
 
+/// [`side_alignment`] of the side `d` measured in the metric `m` (xx, yy, xy) whose eigenvectors
+/// are the cross's arms at `theta`: the side and the arms mapped by L (M = LᵀL), where the
+/// metric's rectangles are squares. A rectangle's diagonal is 14° off its long side at aspect
+/// 4 but 45° in the metric, so a pair merged across a side (a parallelogram with two diagonal
+/// sides) scores well below the rectangle across the diagonal, as it does for squares.
+pub fn side_alignment_in_metric(d: [f64; 2], theta: f64, m: [f64; 3]) -> f64 {
+    let l00 = m[0].sqrt();
+    let l01 = m[2] / l00;
+    let l11 = (m[1] - l01 * l01).max(0.0).sqrt();
+    let map = |v: [f64; 2]| [l00 * v[0] + l01 * v[1], l11 * v[1]];
+    let (u, arm) = (map(d), map([theta.cos(), theta.sin()]));
+    let len = u[0].hypot(u[1]);
+    side_alignment([u[0] / len, u[1] / len], arm[1].atan2(arm[0]))
+}
+
 /// The cosine of the corner a–b–c at b.
 fn corner_cosine(a: Point, b: Point, c: Point) -> f64 {
     let (u, w) = ([a[0] - b[0], a[1] - b[1]], [c[0] - b[0], c[1] - b[1]]);
@@ -183,7 +202,19 @@ pub fn merge_triangles(
     cross_angle: &(dyn Fn(Point) -> f64 + Sync),
     mode: MergeMode,
 ) -> QuadDominant {
-    let score = pair_scores(points, tri, cross_angle);
+    merge_triangles_in_metric(points, tri, cross_angle, None, mode)
+}
+
+/// [`merge_triangles`] with Λ's sides measured in `metric(p)` (xx, yy, xy) where it is given
+/// ([`side_alignment_in_metric`]): the merge of a metric's rectangles.
+pub fn merge_triangles_in_metric(
+    points: &[Point],
+    tri: &Triangulation,
+    cross_angle: &(dyn Fn(Point) -> f64 + Sync),
+    metric: Option<&(dyn Fn(Point) -> [f64; 3] + Sync)>,
+    mode: MergeMode,
+) -> QuadDominant {
+    let score = pair_scores(points, tri, cross_angle, metric);
     let mut via = greedy(tri, &score);
     if mode == MergeMode::Matching {
         augment::augment(tri, &score, &mut via);

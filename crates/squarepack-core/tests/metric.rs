@@ -79,7 +79,7 @@ fn varying_spacings_and_a_turning_direction_stay_in_band() {
         r#""size": {"along": 0.03, "across": {"expr": "0.006 + 0.015*y"}},
            "direction": {"vector_expr": ["cos(0.5236 + 0.698*x)", "sin(0.5236 + 0.698*x)"]}"#,
     );
-    for (kind, floor) in [(MeshKind::QuadDominant, 0.9), (MeshKind::AllQuad, 0.8)] {
+    for (kind, floor) in [(MeshKind::QuadDominant, 0.93), (MeshKind::AllQuad, 0.88)] {
         let r = mesh(&c, kind);
         let (band, aspect, n) = figures(&r);
         eprintln!("{kind:?}: {n} elements, {band:.3} in band, aspect {aspect:.2}");

@@ -8,7 +8,7 @@ use crate::fields::direction::fold_angle;
 use crate::fields::{CrossField, Fields, SizeField};
 use crate::geometry::{Domain, Frame};
 use crate::layers;
-use crate::merge::{merge_triangles, QuadDominant};
+use crate::merge::{merge_triangles_in_metric, QuadDominant};
 use crate::mesh::{BoundaryPos, Mesh, Point};
 use crate::packing::{pack, Packing, PackingStats, WarmStart};
 use crate::params::{MeshKind, Params};
@@ -317,10 +317,14 @@ pub fn generate_unchecked(
 
     progress.stage("merge");
     let angle = |p: Point| fields.angle_at(p);
-    let quad_dominant = merge_triangles(
+    let metric_at = fields.metric.as_ref().map(|m| move |p: Point| m.at(p));
+    let quad_dominant = merge_triangles_in_metric(
         &packing.points,
         &triangulation,
         &angle,
+        metric_at
+            .as_ref()
+            .map(|m| m as &(dyn Fn(Point) -> crate::fields::Tensor + Sync)),
         params.merge.resolve(kind),
     );
     lap("merge", &mut timings)?;
