@@ -23,15 +23,24 @@ fn square(fields: &str) -> Case {
     case(&SQUARE.replace("FIELDS", fields))
 }
 
-/// The share in band, the mean aspect ratio and the element count of a valid mesh.
+/// The share in band, the mean aspect ratio and the element count of a valid mesh of a unit
+/// square (every case here is one, turned or not).
 fn figures(r: &MeshResult) -> (f64, f64, usize) {
     let rep = &r.report;
     assert!(rep.valid, "{:?}", rep.problems);
+    assert!((rep.area - 1.0).abs() < 1e-9, "area {}", rep.area);
     (
         rep.metric_in_band.expect("a metric case reports its band"),
         rep.aspect_ratio_mean.unwrap(),
         rep.quads + rep.triangles,
     )
+}
+
+/// [`figures`] of two cases meshed as `kind`, and the ratio of their element counts.
+fn side_by_side(a: &Case, b: &Case, kind: MeshKind) -> ((f64, f64, usize), (f64, f64, usize), f64) {
+    let (fa, fb) = (figures(&mesh(a, kind)), figures(&mesh(b, kind)));
+    eprintln!("{fa:?} against {fb:?}");
+    (fa, fb, fa.2 as f64 / fb.2 as f64)
 }
 
 #[test]
@@ -61,15 +70,10 @@ fn a_metric_tensor_is_the_same_as_its_two_spacings() {
     ];
     let tensor = square(&format!(r#""metric": [{}, {}, {}]"#, m[0], m[1], m[2]));
     let spacings = square(r#""size": {"along": 0.04, "across": 0.01}, "direction": {"angle": 30}"#);
-    let (a, b) = (
-        mesh(&tensor, MeshKind::QuadDominant),
-        mesh(&spacings, MeshKind::QuadDominant),
-    );
-    let (band_a, aspect_a, n_a) = figures(&a);
-    let (band_b, aspect_b, n_b) = figures(&b);
-    eprintln!("tensor {n_a} {band_a:.3} {aspect_a:.2}; spacings {n_b} {band_b:.3} {aspect_b:.2}");
+    let ((band_a, _, _), (band_b, _, _), count_ratio) =
+        side_by_side(&tensor, &spacings, MeshKind::QuadDominant);
     assert!(band_a >= 0.9 && band_b >= 0.9, "{band_a} {band_b}");
-    assert!((n_a as f64 / n_b as f64 - 1.0).abs() < 0.03, "{n_a} {n_b}");
+    assert!((count_ratio - 1.0).abs() < 0.03, "{count_ratio}");
     assert!((band_a - band_b).abs() < 0.03);
 }
 
@@ -107,17 +111,10 @@ fn a_part_turned_and_far_from_the_origin_meshes_as_at_the_origin() {
         pts.join(", ")
     ));
     let at_origin = square(r#""size": {"along": 0.04, "across": 0.01}, "direction": {"angle": 0}"#);
-    let (a, b) = (
-        mesh(&turned, MeshKind::AllQuad),
-        mesh(&at_origin, MeshKind::AllQuad),
-    );
-    let (band_a, aspect_a, n_a) = figures(&a);
-    let (band_b, _, n_b) = figures(&b);
-    eprintln!("turned {n_a} {band_a:.3} {aspect_a:.2}; at the origin {n_b} {band_b:.3}");
-    assert!(band_a >= 0.95, "{band_a}");
-    assert!((3.5..=4.2).contains(&aspect_a), "{aspect_a}");
-    assert!((n_a as f64 / n_b as f64 - 1.0).abs() < 0.03, "{n_a} {n_b}");
-    assert!((a.report.area - 1.0).abs() < 1e-9);
+    let ((band, aspect, _), _, count_ratio) = side_by_side(&turned, &at_origin, MeshKind::AllQuad);
+    assert!(band >= 0.95, "{band}");
+    assert!((3.5..=4.2).contains(&aspect), "{aspect}");
+    assert!((count_ratio - 1.0).abs() < 0.03, "{count_ratio}");
 }
 
 fn refusal(text: &str) -> String {

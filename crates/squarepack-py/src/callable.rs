@@ -22,6 +22,51 @@ use std::sync::Mutex;
 
 /// The size grid of `case` with its values from `evaluate`.
 pub(crate) fn size_grid(py: Python<'_>, case: &Case, evaluate: &Py<PyAny>) -> PyResult<GridValues> {
+    // As `SizeField::build_in_frame` treats an expression's values: what is not a size is
+    // refused as it came, in the caller's numbers.
+    let local_size = |frame: &Frame, v: &[f64]| {
+        if v[0].is_finite() && v[0] > 0.0 {
+            frame.size_to_local(v[0])
+        } else {
+            v[0]
+        }
+    };
+    let (grid, values) = sampled_by_size(py, case, evaluate, 1, "size callable", &local_size)?;
+    Ok(GridValues { grid, values })
+}
+
+/// The metric components (xx, yy, xy) of `case` from `evaluate`, on the grid the core picks
+/// for the geometric mean of their two spacings (as `fields::metric` sizes its grid), as they
+/// came.
+pub(crate) fn metric_grid(
+    py: Python<'_>,
+    case: &Case,
+    evaluate: &Py<PyAny>,
+) -> PyResult<[GridValues; 3]> {
+    // NaN where the tensor is not positive definite, which the core refuses.
+    let local_size = |frame: &Frame, m: &[f64]| {
+        let (h1, h2, _) = principal([m[0], m[1], m[2]]);
+        frame.length_to_local((h1 * h2).sqrt())
+    };
+    let what = "metric callable (its mean spacing)";
+    let (grid, flat) = sampled_by_size(py, case, evaluate, 3, what, &local_size)?;
+    Ok([0, 1, 2].map(|c| GridValues {
+        grid,
+        values: flat.iter().skip(c).step_by(3).copied().collect(),
+    }))
+}
+
+/// `evaluate`'s `per_node` values a node on the grid the core picks for the size
+/// `local_size(frame, values of a node)` (in the local frame), as they came, with that grid in
+/// the caller's coordinates.
+fn sampled_by_size(
+    py: Python<'_>,
+    case: &Case,
+    evaluate: &Py<PyAny>,
+    per_node: usize,
+    what: &str,
+    local_size: &(dyn Fn(&Frame, &[f64]) -> f64 + Sync),
+) -> PyResult<(Grid, Vec<f64>)> {
     let failure = Mutex::new(None);
     // The caller's values on the last grid asked for (the one the field ends on), as they came.
     let last = Mutex::new(None);
@@ -30,82 +75,24 @@ pub(crate) fn size_grid(py: Python<'_>, case: &Case, evaluate: &Py<PyAny>) -> Py
             let domain = domain_on_caller_axes(case)?;
             let frame = domain.frame;
             let local_values = |grid: &Grid| {
-                let values = caller_values(evaluate, &caller_grid_of(&frame, grid), 1, &failure);
-                // As `SizeField::build_in_frame` treats an expression's values: what is not a
-                // size is refused as it came, in the caller's numbers.
+                let values =
+                    caller_values(evaluate, &caller_grid_of(&frame, grid), per_node, &failure);
                 let local = values
-                    .iter()
-                    .map(|&v| {
-                        if v.is_finite() && v > 0.0 {
-                            frame.size_to_local(v)
-                        } else {
-                            v
-                        }
-                    })
+                    .chunks_exact(per_node)
+                    .map(|v| local_size(&frame, v))
                     .collect();
                 *last.lock().expect("not poisoned") = Some((*grid, values));
                 local
             };
-            let sampled = sample_by_caller(&domain, &local_values, "size callable")
-                .map_err(|e| frame.user_error(e))?;
+            let sampled =
+                sample_by_caller(&domain, &local_values, what).map_err(|e| frame.user_error(e))?;
             let (grid, values) = last
                 .lock()
                 .expect("not poisoned")
                 .take()
                 .expect("a sampled size field asked for a grid");
             debug_assert_eq!(grid, sampled.grid);
-            Ok(GridValues {
-                grid: caller_grid_of(&frame, &grid),
-                values,
-            })
-        })
-    });
-    first_failure(failure, result)
-}
-
-/// The metric components (xx, yy, xy) of `case` from `evaluate`, on the grid the core picks
-/// for the geometric mean of their two spacings (as for a size callable), as they came.
-pub(crate) fn metric_grid(
-    py: Python<'_>,
-    case: &Case,
-    evaluate: &Py<PyAny>,
-) -> PyResult<[GridValues; 3]> {
-    let failure = Mutex::new(None);
-    let last = Mutex::new(None);
-    let result = py.detach(|| {
-        guarded(|| {
-            let domain = domain_on_caller_axes(case)?;
-            let frame = domain.frame;
-            let local_spacing = |grid: &Grid| {
-                let flat = caller_values(evaluate, &caller_grid_of(&frame, grid), 3, &failure);
-                // The mean spacing, as `fields::metric` sizes its grid; NaN where the tensor is
-                // not positive definite, which the core refuses.
-                let local = flat
-                    .chunks_exact(3)
-                    .map(|m| {
-                        let (h1, h2, _) = principal([m[0], m[1], m[2]]);
-                        frame.length_to_local((h1 * h2).sqrt())
-                    })
-                    .collect();
-                *last.lock().expect("not poisoned") = Some((*grid, flat));
-                local
-            };
-            sample_by_caller(
-                &domain,
-                &local_spacing,
-                "metric callable (its mean spacing)",
-            )
-            .map_err(|e| frame.user_error(e))?;
-            let (grid, flat) = last
-                .lock()
-                .expect("not poisoned")
-                .take()
-                .expect("a sampled metric asked for a grid");
-            let grid = caller_grid_of(&frame, &grid);
-            Ok([0, 1, 2].map(|c| GridValues {
-                grid,
-                values: flat.iter().skip(c).step_by(3).copied().collect(),
-            }))
+            Ok((caller_grid_of(&frame, &grid), values))
         })
     });
     first_failure(failure, result)
