@@ -228,3 +228,24 @@ impl Chain {
         u
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_rectangle_extent_is_the_side_along_an_arm_and_a_square_s_crossing_rule() {
+        let (s, c) = 0.4f64.sin_cos();
+        let along = rectangle_extent([c, s], 0.4, [0.3, 0.1]);
+        let across = rectangle_extent([-s, c], 0.4, [0.3, 0.1]);
+        assert!((along - 0.3).abs() < 1e-12 && (across - 0.1).abs() < 1e-12);
+        for t in [0.1f64, 0.7, 1.3, 2.9] {
+            let tangent = [t.cos(), t.sin()];
+            let square = rectangle_extent(tangent, 0.4, [0.2, 0.2]);
+            assert!(
+                (square - 0.2 / crossing_cosine(tangent, 0.4)).abs() < 1e-9,
+                "{t}"
+            );
+        }
+    }
+}

@@ -390,6 +390,28 @@ mod tests {
     }
 
     #[test]
+    fn rectangles_rest_one_side_apart_along_each_arm_and_push_back_alike() {
+        // 0.4 along the arm at 0.3 rad, 0.1 across it.
+        let m = crate::fields::metric::compose(0.4, 0.1, 0.3);
+        let rect = |x: f64, y: f64| CellState::rectangle([x, y], 0.3, m);
+        let (s, c) = 0.3f64.sin_cos();
+        let model = ForceModel::LpNorm { p: 8.0 };
+        let a = rect(0.0, 0.0);
+        for b in [rect(0.4 * c, 0.4 * s), rect(-0.1 * s, 0.1 * c)] {
+            let f = model.on(&a, &b);
+            assert!(f[0].hypot(f[1]) < 1e-6, "{f:?}");
+            assert!((model.ratio(&a, &b) - 1.0).abs() < 1e-6);
+        }
+        // Half a side apart along the long arm: repelled along it, as hard as its partner.
+        let b = rect(0.2 * c, 0.2 * s);
+        let (fa, fb) = (model.on(&a, &b), model.on(&b, &a));
+        assert!(fa[0] * c + fa[1] * s < 0.0, "{fa:?}");
+        assert!((fa[0] + fb[0]).abs() < 1e-12 && (fa[1] + fb[1]).abs() < 1e-12);
+        assert!((model.ratio(&a, &b) - 0.5).abs() < 1e-6);
+        assert!((a.side - 0.4).abs() < 1e-6 && (a.short_side() - 0.1).abs() < 1e-6);
+    }
+
+    #[test]
     fn lp_norm_gradient_matches_finite_differences() {
         let (r, phi, h) = ([0.7, -0.4], 0.35f64.sin_cos(), 1e-7);
         let (_, g) = lp_norm_grad(r, phi, 8.0);
