@@ -2,7 +2,7 @@
 //! "across": B}` beside a direction, or as a metric tensor `"metric": [mxx, myy, mxy]` (numbers
 //! or expressions, or `{"file": ..., "array": ...}`) that gives the direction too.
 
-use super::parse::{array, at, check_keys, describe, expr_at, file_ref, size};
+use super::parse::{array, at, check_keys, describe, expr, file_ref, size};
 use super::{DirectionSpec, SizeSpec};
 use crate::error::Result;
 use crate::expr::Expr;
@@ -131,7 +131,7 @@ fn metric(v: &Value) -> Result<MetricSpec> {
                 let x = n.as_f64().unwrap_or(f64::NAN);
                 Expr::parse(&format!("{x:?}")).map_err(|e| e.context(&path))
             }
-            _ => expr_at(v, &path),
+            _ => expr(v, &path),
         }
     };
     let tensor = [component(xx, 0)?, component(yy, 1)?, component(xy, 2)?];

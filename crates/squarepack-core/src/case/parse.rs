@@ -354,14 +354,9 @@ pub(super) fn file_ref(m: &Map<String, Value>, path: &str) -> Result<(String, St
 
 /// Parse an expression field now, so a syntax error is reported when the case is read (with
 /// the field's path), not halfway through meshing.
-fn expr(v: &Value, path: &str) -> Result<Expr> {
+pub(super) fn expr(v: &Value, path: &str) -> Result<Expr> {
     let s = string(v, path)?;
     Expr::parse(s).map_err(|e| e.context(path))
-}
-
-/// [`expr`] for the other field modules of the case.
-pub(super) fn expr_at(v: &Value, path: &str) -> Result<Expr> {
-    expr(v, path)
 }
 
 /// Which alternative of `variants` the object `m` is; unknown keys, mixed alternatives and

@@ -123,7 +123,7 @@ pub fn build_in_frame(
     };
     let grid = size.grid().expect("a sampled size field has a grid").grid;
     let mut values: Vec<Tensor> = nodes(&grid).map(local).collect();
-    let mut known: Vec<bool> = values.iter().map(|&m| positive_definite(m)).collect();
+    let known: Vec<bool> = values.iter().map(|&m| positive_definite(m)).collect();
     let inside = inside_mask(domain, &grid);
     if let Some(k) = (0..grid.len()).find(|&k| inside[k] && !known[k]) {
         // The size grid found every inside node good; a node it did not reach is named here.
@@ -137,7 +137,6 @@ pub fn build_in_frame(
         let mut k = known.clone();
         extend_from_known(&grid, comp, &mut k);
     }
-    known.iter_mut().for_each(|k| *k = true);
     for (n, m) in values.iter_mut().enumerate() {
         *m = [components[0][n], components[1][n], components[2][n]];
     }
