@@ -1,4 +1,5 @@
-"""Size and direction fields from a previous analysis: a mesh file, a meshio mesh, or a grid.
+"""Size, direction and metric fields from a previous analysis: a mesh file, a meshio mesh, or a
+grid.
 
 A field is read from a point or cell array of any mesh meshio reads, interpolated linearly on
 the source mesh's triangles (quads and polygons are split), and taken from the nearest node of
@@ -21,6 +22,13 @@ What an array may hold:
     one give the same mesh direction.
 
   ``components="vector"`` or ``"tensor"`` (Python only) settles the 3-component case by hand.
+
+- metric (an anisotropic size: a symmetric positive definite 2×2 tensor M whose eigenvalues are
+  1/h², h the edge length wanted along the eigenvector): 3 components (xx, yy, xy), 4, 6 or 9,
+  read as the direction's tensors are. Every node's (or cell's) tensor must be finite and
+  positive definite (xx > 0 and xx·yy − xy² > 0); the first that is not is named with its index
+  and coordinates. Each component is interpolated linearly: a convex combination of positive
+  definite tensors is positive definite, so the interpolated metric is too.
 
 Directions are interpolated as the cross's complex number (cos 4θ, sin 4θ), never as θ or as
 the raw vector (v and −v, or v and its 90° rotation, would cancel). Points where the direction
@@ -49,12 +57,17 @@ _CORNERS = {
 _NEAREST_BLOCK = 4_000_000
 
 
-class MeshField:
-    """A size or direction field known at the nodes of a 2D triangulation.
+#: The kinds of field a file can hold.
+KINDS = ("size", "direction", "metric")
 
-    Calling it, ``f(x, y)`` on numpy arrays, gives the size (for ``kind="size"``) or the cross
-    angle in degrees (``kind="direction"``) at those points: linear on the triangles, the
-    nearest boundary node's value outside them.
+
+class MeshField:
+    """A size, direction or metric field known at the nodes of a 2D triangulation.
+
+    Calling it, ``f(x, y)`` on numpy arrays, gives the size (for ``kind="size"``), the cross
+    angle in degrees (``kind="direction"``) or the tuple of arrays ``(mxx, myy, mxy)``
+    (``kind="metric"``) at those points: linear on the triangles, the nearest boundary node's
+    value outside them.
     """
 
     def __init__(
@@ -66,11 +79,11 @@ class MeshField:
         values: np.ndarray,
         source: str = "field",
     ) -> None:
-        if kind not in ("size", "direction"):
-            raise ValueError(f"kind must be 'size' or 'direction', got {kind!r}")
+        _check_kind(kind)
         self.kind = kind
         self.source = source
-        #: Node coordinates and the node values: (n,) sizes or (n, 2) (cos 4θ, sin 4θ).
+        #: Node coordinates and the node values: (n,) sizes, (n, 2) (cos 4θ, sin 4θ) or
+        #: (n, 3) metrics (xx, yy, xy).
         self.x = np.asarray(x, float)
         self.y = np.asarray(y, float)
         self.values = np.asarray(values, float)
@@ -128,10 +141,12 @@ class MeshField:
             out[outside] = cols[_nearest(self.x, self.y, self._nearest, px[outside], py[outside])]
         return out.reshape(shape + ((cols.shape[1],) if self.values.ndim > 1 else ()))
 
-    def __call__(self, x: Any, y: Any) -> np.ndarray:
+    def __call__(self, x: Any, y: Any) -> Any:
         v = self._representation(x, y)
         if self.kind == "size":
             return v
+        if self.kind == "metric":
+            return v[..., 0], v[..., 1], v[..., 2]
         return np.degrees(np.arctan2(v[..., 1], v[..., 0]) / 4.0)
 
     def __repr__(self) -> str:
@@ -164,12 +179,12 @@ def read_field(
     relative_to: Optional[Union[str, os.PathLike]] = None,
     components: Optional[str] = None,
 ) -> MeshField:
-    """Read a size or direction field from a mesh file (any format meshio reads).
+    """Read a size, direction or metric field from a mesh file (any format meshio reads).
 
     path: the file; relative paths are taken from the directory ``relative_to`` (the case
         file's directory), else the current one.
     array: the name of a point or cell array in it.
-    kind: ``"size"`` or ``"direction"``.
+    kind: ``"size"``, ``"direction"`` or ``"metric"``.
     components: for 3-component direction arrays, ``"vector"`` or ``"tensor"`` (default:
         a vector when the third component is zero everywhere, else the tensor xx, yy, xy).
     """
@@ -211,7 +226,10 @@ def field_from_mesh(
     components: Optional[str] = None,
     source: str = "mesh",
 ) -> MeshField:
-    """A :class:`MeshField` from a ``meshio.Mesh`` and the name of a point or cell array."""
+    """A :class:`MeshField` from a ``meshio.Mesh`` and the name of a point or cell array.
+
+    A cell array's values are carried to the nodes as the area-weighted mean of the cells
+    around each (of the interpolated representation: crosses, or a metric's components)."""
     _check_kind(kind)
     what = f"{kind}: {source}"
     points = np.asarray(mesh.points, float)
@@ -227,7 +245,7 @@ def field_from_mesh(
         x, y, tris, rep = _dedupe(points[:, 0], points[:, 1], tris, rep)
         return MeshField(kind, x, y, tris, rep, source)
     if array in mesh.cell_data:
-        rows, tris, owner, offset = [], [], [], 0
+        rows, tris, owner, centres, offset = [], [], [], [], 0
         for block, data in zip(mesh.cells, mesh.cell_data[array]):
             if block.type not in _CORNERS and block.type != "polygon":
                 continue
@@ -236,12 +254,16 @@ def field_from_mesh(
             t, c = _split_cells(cells, _CORNERS.get(block.type))
             tris.append(t)
             owner.append(c + offset)
+            corners = cells[:, : _CORNERS.get(block.type, cells.shape[1])]
+            centres.append(points[corners, :2].mean(axis=1))
             offset += len(cells)
         if not rows:
             raise InputError(
                 f"{what}: cell array '{array}' is on no 2D cells (triangles, quads, polygons)"
             )
-        rep, weight = _representation(np.concatenate(rows), kind, what, array, components, None)
+        rep, weight = _representation(
+            np.concatenate(rows), kind, what, array, components, np.concatenate(centres), "cell"
+        )
         cell_tris, owner = np.concatenate(tris), np.concatenate(owner)
         # Each split triangle carries its cell's value; a node gets the area-weighted mean of the
         # triangles around it (of the representation, so that crosses average correctly).
@@ -265,7 +287,8 @@ def field_from_grid(
     """A field given on a rectilinear grid: values (ny, nx) or (ny, nx, k) at ``xs`` × ``ys``.
 
     For a direction, (ny, nx) values are angles in degrees; (ny, nx, k) are read as a file
-    array of k components is (a vector or a symmetric tensor).
+    array of k components is (a vector or a symmetric tensor); for a metric, (ny, nx, k) a
+    symmetric tensor of k = 3 (xx, yy, xy), 4, 6 or 9 components.
     """
     _check_kind(kind)
     xs = np.asarray(xs, float).ravel()
@@ -299,8 +322,8 @@ def field_from_grid(
 
 
 def _check_kind(kind: str) -> None:
-    if kind not in ("size", "direction"):
-        raise ValueError(f"kind must be 'size' or 'direction', got {kind!r}")
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {', '.join(map(repr, KINDS))}, got {kind!r}")
 
 
 def _corner_blocks(mesh: Any) -> list:
@@ -343,8 +366,11 @@ def _representation(
     array: str,
     components: Optional[str],
     points: Optional[np.ndarray],
+    entity: str = "node",
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Values to interpolate and a weight (0 where undefined): sizes (n,), crosses (n, 2)."""
+    """Values to interpolate and a weight (0 where undefined): sizes (n,), crosses (n, 2),
+    metrics (n, 3). ``points``: where each row is (a node, or a cell's centroid), named in
+    errors as ``entity``."""
     k = raw.shape[1]
     if kind == "size":
         if k != 1:
@@ -353,16 +379,14 @@ def _representation(
         bad = ~(np.isfinite(v) & (v > 0))
         if bad.any():
             i = int(np.argmax(bad))
-            at = (
-                f" (first at ({points[i, 0]:.6g}, {points[i, 1]:.6g}))"
-                if points is not None
-                else ""
-            )
+            at = f" (first at {_point(points, i)})" if points is not None else ""
             raise InputError(
                 f"{what}: size array '{array}' must be finite and > 0; {int(bad.sum())} of {len(v)} "
                 f"values are not, e.g. {float(v[i]):.6g}{at}"
             )
         return v, np.ones(len(v))
+    if kind == "metric":
+        return _metric_rows(raw, what, array, points, entity)
     if not np.all(np.isfinite(raw)):
         n = int((~np.isfinite(raw)).any(axis=1).sum())
         raise InputError(f"{what}: direction array '{array}' has {n} rows with non-finite values")
@@ -379,15 +403,8 @@ def _representation(
         theta4 = 4.0 * np.arctan2(raw[:, 1], raw[:, 0])
         mag = np.hypot(raw[:, 0], raw[:, 1])
         defined = mag > 1e-12 * max(scale, 1e-300)
-    elif k in (3, 4, 6, 9):
-        if k == 3:
-            xx, yy, xy = raw[:, 0], raw[:, 1], raw[:, 2]
-        elif k == 4:
-            xx, yy, xy = raw[:, 0], raw[:, 3], 0.5 * (raw[:, 1] + raw[:, 2])
-        elif k == 6:
-            xx, yy, xy = raw[:, 0], raw[:, 1], raw[:, 3]
-        else:
-            xx, yy, xy = raw[:, 0], raw[:, 4], 0.5 * (raw[:, 1] + raw[:, 3])
+    elif k in _TENSOR_LAYOUTS:
+        xx, yy, xy = _tensor_parts(raw)
         theta4 = _principal_theta4(xx, yy, xy)
         aniso = np.hypot(0.5 * (xx - yy), xy)
         defined = aniso > 1e-12 * max(scale, 1e-300)
@@ -400,6 +417,59 @@ def _representation(
         raise InputError(f"{what}: direction array '{array}' is zero (or isotropic) everywhere")
     rep = np.stack([np.cos(theta4), np.sin(theta4)], axis=1) * defined[:, None]
     return rep, defined.astype(float)
+
+
+#: Component counts read as a symmetric 2×2 tensor (see `_tensor_parts`).
+_TENSOR_LAYOUTS = (3, 4, 6, 9)
+
+
+def _tensor_parts(raw: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(xx, yy, xy) of rows holding a symmetric tensor: 3 components (xx, yy, xy), 4 (a
+    flattened 2×2), 6 (VTK's xx, yy, zz, xy, yz, xz) or 9 (a flattened 3×3, its in-plane part);
+    the off-diagonal of a flattened matrix is the mean of its two entries."""
+    k = raw.shape[1]
+    if k == 3:
+        return raw[:, 0], raw[:, 1], raw[:, 2]
+    if k == 4:
+        return raw[:, 0], raw[:, 3], 0.5 * (raw[:, 1] + raw[:, 2])
+    if k == 6:
+        return raw[:, 0], raw[:, 1], raw[:, 3]
+    if k == 9:
+        return raw[:, 0], raw[:, 4], 0.5 * (raw[:, 1] + raw[:, 3])
+    raise ValueError(f"a symmetric tensor has 3, 4, 6 or 9 components, not {k}")
+
+
+def _metric_rows(
+    raw: np.ndarray, what: str, array: str, points: Optional[np.ndarray], entity: str
+) -> tuple[np.ndarray, np.ndarray]:
+    """(n, 3) metrics (xx, yy, xy), each finite and positive definite, or an InputError naming
+    the first row that is not (its index and where it is)."""
+    k = raw.shape[1]
+    if k not in _TENSOR_LAYOUTS:
+        raise InputError(
+            f"{what}: a metric needs a symmetric tensor (3 components xx, yy, xy, or 4, 6 or 9); "
+            f"'{array}' has {k}"
+        )
+    xx, yy, xy = _tensor_parts(raw)
+    m = np.stack([xx, yy, xy], axis=1)
+    with np.errstate(invalid="ignore", over="ignore"):
+        bad = ~(np.isfinite(m).all(axis=1) & (xx > 0) & (xx * yy - xy * xy > 0))
+    if bad.any():
+        i = int(np.argmax(bad))
+        at = f" {_point(points, i)}" if points is not None else ""
+        with np.errstate(invalid="ignore", over="ignore"):
+            det = float(xx[i] * yy[i] - xy[i] * xy[i])
+        raise InputError(
+            f"{what}: array '{array}' is not positive definite at {entity} {i}{at}: "
+            f"xx {float(xx[i]):.6g}, yy {float(yy[i]):.6g}, xy {float(xy[i]):.6g}, determinant "
+            f"{det:.6g} ({int(bad.sum())} of {len(m)} {entity}s are not; a metric needs xx > 0 "
+            f"and xx·yy − xy² > 0, finite)"
+        )
+    return m, np.ones(len(m))
+
+
+def _point(points: np.ndarray, i: int) -> str:
+    return f"({points[i, 0]:.6g}, {points[i, 1]:.6g})"
 
 
 def _principal_theta4(xx: np.ndarray, yy: np.ndarray, xy: np.ndarray) -> np.ndarray:
