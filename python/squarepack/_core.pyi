@@ -48,6 +48,8 @@ class CoreCase:
         """``(path, array)`` when the size comes from a mesh file, else None."""
     def direction_file(self) -> Optional[tuple[str, str]]:
         """``(path, array)`` when the direction comes from a mesh file, else None."""
+    def metric_file(self) -> Optional[tuple[str, str]]:
+        """``(path, array)`` when the metric comes from a mesh file, else None."""
     def with_size_callable(self, evaluate: GridEvaluator) -> CoreCase:
         """This case with d from `evaluate`, which gives an (ny, nx) float64 array of sizes at the
         nodes of each grid the core asks for (chosen and checked as for a size expression).
@@ -57,6 +59,12 @@ class CoreCase:
         """This case with the direction from `evaluate`, which gives an (ny, nx, 2) float64 array
         of vectors at the nodes of the grid the core asks for (checked as for a vector
         expression: non-finite values inside the domain and vanishing regions are refused).
+
+        Raises InputError (or what `evaluate` raised)."""
+    def with_metric_callable(self, evaluate: GridEvaluator) -> CoreCase:
+        """This case with the metric from `evaluate`, which gives an (ny, nx, 3) float64 array
+        of (mxx, myy, mxy) at the nodes of the grid the core asks for, in the caller's
+        coordinates (checked as for a metric expression: finite and positive definite).
 
         Raises InputError (or what `evaluate` raised)."""
 

@@ -17,6 +17,21 @@ from ._core import InputError
 LoopLike = Union[np.ndarray, Sequence[Sequence[float]], dict, str, Any]
 SizeLike = Union[float, int, str, dict, Callable[..., Any]]
 DirectionLike = Union[str, float, int, dict, Sequence[Any], Callable[..., Any]]
+MetricLike = Union[Sequence[Union[float, str]], dict, tuple, Callable[..., Any]]
+
+#: The size and direction a case has when it gives neither (nor a metric).
+DEFAULT_SIZE = 0.05
+DEFAULT_DIRECTION = "boundary"
+
+
+class _Unset:
+    """The default of ``Case``'s size and direction: not given (None is a value, refused)."""
+
+    def __repr__(self) -> str:
+        return "unset"
+
+
+_UNSET: Any = _Unset()
 
 class Case:
     """A 2D domain, a node-spacing field d(x) and a direction field v(x).
@@ -30,12 +45,23 @@ class Case:
     size: the target edge length of the output mesh: a number, an expression string in x and y
         (``"0.01 + 0.05*x"``), a callable ``f(x, y) -> array`` evaluated on numpy arrays,
         ``(meshio_mesh, "array")`` (a point or cell array of a previous analysis), or a grid
-        ``(xs, ys, values[ny, nx])``.
-    direction: ``"boundary"``, an angle in degrees, a pair of expression strings (a vector
+        ``(xs, ys, values[ny, nx])``; default 0.05. Or two lengths, ``{"along": A, "across":
+        B}`` (each a number > 0 or an expression string): rectangles A long in the direction
+        and B across it; the direction must then be an angle or a pair of expressions (a
+        vector, taken as given, not folded into a cross).
+    direction: ``"boundary"`` (default), an angle in degrees, a pair of expression strings (a vector
         field), a list of ``(x, y, degrees)`` samples, a callable ``f(x, y)`` returning
         angles in degrees or a pair ``(vx, vy)`` of arrays, ``(meshio_mesh, "array")`` (a
         vector or symmetric-tensor array; see :mod:`squarepack.fields_io`), or a grid
         ``(xs, ys, values)`` of angles in degrees (ny, nx) or vectors/tensors (ny, nx, k).
+    metric: an anisotropic size instead of ``size`` and ``direction`` (leave both out): the
+        symmetric positive definite tensor M = [[mxx, mxy], [mxy, myy]] whose eigenvalues are
+        1/h², h the edge length wanted along each eigenvector (an edge e is on target when
+        √(eᵀ M e) = 1; Gmsh's and MMG's convention), in the case's coordinates and units. A
+        callable ``f(x, y) -> (mxx, myy, mxy)`` on numpy arrays, ``(meshio_mesh, "array")``
+        (a 3, 4, 6 or 9-component tensor array, see :mod:`squarepack.fields_io`), a grid
+        ``(xs, ys, values[ny, nx, k])``, or a list of three numbers or expression strings.
+        Not with ``boundary_layers`` or several regions (the core refuses them).
     mesh: ``"all-quad"`` (default) or ``"quad-dominant"``.
     corners: which polygon vertices (and joins of SVG path segments) are corners, each with
         a node of its own: a feature angle in degrees, in (0, 180) — a corner where the
@@ -54,27 +80,36 @@ class Case:
         self,
         outer: LoopLike,
         holes: Sequence[LoopLike] = (),
-        size: SizeLike = 0.05,
-        direction: DirectionLike = "boundary",
+        size: SizeLike = _UNSET,
+        direction: DirectionLike = _UNSET,
         mesh: str = "all-quad",
         name: str = "case",
         description: str = "",
         corners: Union[float, str, None] = None,
         boundary_layers: Optional[Sequence[dict]] = None,
+        metric: Optional[MetricLike] = None,
     ) -> None:
         rule = None if corners is None else corners_override(corners)
         layers = None if boundary_layers is None else _boundary_layers_spec(boundary_layers)
-        size = _field_object(size, "size")
-        direction = _field_object(direction, "direction")
-        self._size_fn = size if callable(size) else None
-        self._direction_fn = direction if callable(direction) else None
-        doc = {
-            "name": name,
-            "description": description,
-            "size": 1.0 if self._size_fn else _size_spec(size),
-            "direction": {"angle": 0} if self._direction_fn else _direction_spec(direction),
-            "mesh": mesh,
-        }
+        doc: dict = {"name": name, "description": description, "mesh": mesh}
+        self._size_fn = self._direction_fn = self._metric_fn = None
+        if metric is not None:
+            for key, given in (("size", size), ("direction", direction)):
+                if given is not _UNSET:
+                    raise InputError(
+                        f"metric: a metric gives both the size and the direction; leave {key} out "
+                        f"(got {key}={given!r})"
+                    )
+            metric = _field_object(metric, "metric")
+            self._metric_fn = metric if callable(metric) else None
+            doc["metric"] = [1.0, 1.0, 0.0] if self._metric_fn else _metric_spec(metric)
+        else:
+            size = _field_object(DEFAULT_SIZE if size is _UNSET else size, "size")
+            direction = _field_object(DEFAULT_DIRECTION if direction is _UNSET else direction, "direction")
+            self._size_fn = size if callable(size) else None
+            self._direction_fn = direction if callable(direction) else None
+            doc["size"] = 1.0 if self._size_fn else _size_spec(size)
+            doc["direction"] = {"angle": 0} if self._direction_fn else _direction_spec(direction)
         if _geom_type(outer) == "MultiPolygon" and len(outer.geoms) > 1:
             # Several parts are several regions, sharing the curves where they touch.
             if len(list(holes)):
@@ -96,6 +131,8 @@ class Case:
             self._core = _sample_size(self._core, self._size_fn)
         if self._direction_fn is not None:
             self._core = _sample_direction(self._core, self._direction_fn)
+        if self._metric_fn is not None:
+            self._core = _sample_metric(self._core, self._metric_fn)
 
     @classmethod
     def _from_core(cls, core: "_core.CoreCase") -> "Case":
@@ -103,6 +140,7 @@ class Case:
         case._core = core
         case._size_fn = None
         case._direction_fn = None
+        case._metric_fn = None
         return case
 
     @property
@@ -438,12 +476,14 @@ def _split_top_level(text: str) -> list[str]:
 def _compile_on_unit_square(field: str, spec: Any) -> None:
     """Build a case of a unit square with this size or direction, so that an expression that
     does not parse is named by ``field`` before any file is read."""
+    two_lengths = field == "size" and isinstance(spec, dict) and _is_along_across(spec)
     doc = {
         "format": "squarepack-case/1",
         "name": "probe",
         "domain": {"outer": {"polygon": [[0, 0], [1, 0], [1, 1], [0, 1]]}, "holes": []},
         "size": spec if field == "size" else 1.0,
-        "direction": spec if field == "direction" else "boundary",
+        # Two lengths need a direction that is given, not the boundary's.
+        "direction": spec if field == "direction" else ({"angle": 0} if two_lengths else "boundary"),
     }
     try:
         _core.CoreCase.from_json(json.dumps(doc), "probe")
@@ -453,14 +493,15 @@ def _compile_on_unit_square(field: str, spec: Any) -> None:
 
 
 def _resolve_file_fields(core: "_core.CoreCase", case_path: str) -> "_core.CoreCase":
-    """Read `{"file": ..., "array": ...}` size and direction fields (paths relative to the case
-    file) and put them on the core's background grid; errors name the case file."""
+    """Read `{"file": ..., "array": ...}` size, direction and metric fields (paths relative to
+    the case file) and put them on the core's background grid; errors name the case file."""
     from .fields_io import read_field
 
     base = os.path.dirname(os.path.abspath(case_path))
     for kind, spec, sample in (
         ("size", core.size_file(), _sample_size),
         ("direction", core.direction_file(), _sample_direction),
+        ("metric", core.metric_file(), _sample_metric),
     ):
         if spec is None:
             continue
@@ -474,7 +515,8 @@ def _resolve_file_fields(core: "_core.CoreCase", case_path: str) -> "_core.CoreC
 
 
 def _field_object(spec: Any, kind: str) -> Any:
-    """``(meshio.Mesh, "array")`` and ``(xs, ys, values)`` grids become callables (MeshField)."""
+    """``(meshio.Mesh, "array")`` and ``(xs, ys, values)`` grids become callables (MeshField);
+    ``kind``: "size", "direction" or "metric"."""
     if not isinstance(spec, tuple):
         return spec
     from . import fields_io
@@ -620,8 +662,58 @@ def _size_spec(size: SizeLike) -> Any:
     if isinstance(size, str):
         return {"expr": size}
     if isinstance(size, dict):
-        return size
+        return _anisotropic_size(size) if _is_along_across(size) else size
     raise InputError(f"size: must be a number, an expression string or a callable, got {type(size).__name__}")
+
+
+#: The keys of a size of two lengths, along and across the direction.
+_ALONG_ACROSS = ("along", "across")
+
+
+def _is_along_across(spec: dict) -> bool:
+    return any(k in spec for k in _ALONG_ACROSS)
+
+
+def _anisotropic_size(spec: dict) -> dict:
+    """``{"along": A, "across": B}`` as the case file holds it: each length a number or an
+    expression string (numpy numbers made plain); what they hold, and which keys, is the core's
+    to check, naming ``size.along`` or ``size.across``."""
+    for key in _ALONG_ACROSS:
+        if callable(spec.get(key)):
+            raise InputError(
+                f"size.{key}: a callable is not a length here (give a number or an expression "
+                f"string, or metric=f(x, y) -> (mxx, myy, mxy) for lengths from code)"
+            )
+    return _json_value(spec, "size")
+
+
+_METRIC_FORMS = (
+    "must be a callable f(x, y) -> (mxx, myy, mxy), a (meshio.Mesh, 'array') pair, a grid "
+    "(xs, ys, values[ny, nx, 3]) or a list of three numbers or expression strings [mxx, myy, mxy]"
+)
+
+
+def _metric_spec(metric: Any) -> Any:
+    """The case file's "metric" for ``Case(metric=...)`` given as data: three numbers or
+    expression strings (xx, yy, xy), or a dict as the case file holds it."""
+    if isinstance(metric, dict):
+        return _json_value(metric, "metric")
+    if isinstance(metric, (str, bytes)) or not isinstance(metric, (list, tuple, np.ndarray)):
+        raise InputError(f"metric: {_METRIC_FORMS}, got {type(metric).__name__}")
+    parts = list(metric)
+    if len(parts) != 3:
+        raise InputError(f"metric: {_METRIC_FORMS}, got {len(parts)} items")
+    out = []
+    for name, part in zip(("mxx", "myy", "mxy"), parts):
+        if isinstance(part, np.generic):
+            part = part.item()
+        if isinstance(part, str):
+            out.append(part)
+        elif isinstance(part, numbers.Real) and not isinstance(part, bool):
+            out.append(_num(float(part)))  # non-finite as a string, for the core to name
+        else:
+            raise InputError(f"metric: {name} must be a number or an expression string, got {part!r}")
+    return out
 
 
 def _direction_spec(direction: DirectionLike) -> Any:
@@ -696,6 +788,29 @@ def _sample_size(core: "_core.CoreCase", fn: Callable[..., Any]) -> "_core.CoreC
         return _as_grid_values(_call(fn, X, Y, "size"), X.shape, "size")
 
     return core.with_size_callable(evaluate)
+
+
+def _sample_metric(core: "_core.CoreCase", fn: Callable[..., Any]) -> "_core.CoreCase":
+    """(mxx, myy, mxy) at the nodes of the grid the core picks, as an (ny, nx, 3) array; the
+    core checks that each is finite and positive definite inside the domain."""
+
+    def evaluate(x0: float, y0: float, h: float, nx: int, ny: int) -> np.ndarray:
+        X, Y = _grid_points(x0, y0, h, nx, ny)
+        out = _call(fn, X, Y, "metric")
+        if isinstance(out, np.ndarray) and out.shape == X.shape + (3,):
+            parts = [out[..., k] for k in range(3)]
+        elif isinstance(out, (tuple, list, np.ndarray)) and len(out) == 3:
+            parts = list(out)
+        else:
+            got = f"an array of shape {out.shape}" if isinstance(out, np.ndarray) else type(out).__name__
+            raise InputError(
+                f"metric: the callable must return (mxx, myy, mxy), three arrays like its x and y, "
+                f"got {got}"
+            )
+        comps = [_as_grid_values(v, X.shape, f"metric ({n})") for v, n in zip(parts, ("mxx", "myy", "mxy"))]
+        return np.ascontiguousarray(np.stack(comps, axis=-1))
+
+    return core.with_metric_callable(evaluate)
 
 
 def _sample_direction(core: "_core.CoreCase", fn: Callable[..., Any]) -> "_core.CoreCase":

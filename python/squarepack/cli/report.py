@@ -147,6 +147,20 @@ def aspect_rows(r: dict) -> list[tuple[str, str]]:
                                         f"{_value(r, 'aspect_ratio_max', '{:.2f}')}")]
 
 
+def size_label(r: dict) -> str:
+    """What the report's ``size_ratio_*`` measure: an edge's length over the size d, or, for a
+    case with a metric, its length in the metric (1 on target either way)."""
+    return "size ratio" if r.get("metric_in_band") is None else "edge metric length"
+
+
+def metric_rows(r: dict) -> list[tuple[str, str]]:
+    """The share of elements whose two edge lengths are both within [0.7, 1.4] of the metric's:
+    a row when the report has it (a case with a metric or two lengths along and across)."""
+    if r.get("metric_in_band") is None:
+        return []
+    return [("elements within [0.7, 1.4] of the metric", _value(r, "metric_in_band", "{:.1%}"))]
+
+
 def layer_rows(r: dict) -> list[tuple[str, str]]:
     """Two rows per layered loop of the report's ``boundary_layers``: its rows, thickness,
     elements, growth, wall alignment and aspect ratio (means, and the aspect ratio's max); then
@@ -192,8 +206,9 @@ def format_report(name: str, kind: str, r: dict, timings: list, packing: Optiona
         *aspect_rows(r),
         ("alignment mean / p95", f"{g('alignment_mean_deg', '{:.2f}')} / {g('alignment_p95_deg', '{:.2f}')} deg"),
         *band_rows(r),
-        ("size ratio median [p5, p95]", f"{g('size_ratio_median', '{:.3f}')} [{g('size_ratio_p5', '{:.3f}')}, {g('size_ratio_p95', '{:.3f}')}]"),
+        (f"{size_label(r)} median [p5, p95]", f"{g('size_ratio_median', '{:.3f}')} [{g('size_ratio_p5', '{:.3f}')}, {g('size_ratio_p95', '{:.3f}')}]"),
         ("  share in [0.7, 1.4]", g("size_ratio_in_range", "{:.1%}")),
+        *metric_rows(r),
         *layer_rows(r),
     ]
     if packing:
