@@ -249,7 +249,8 @@ def test_a_metric_expression_not_positive_definite_is_refused():
 def test_a_metric_callable_not_positive_definite_is_refused():
     with pytest.raises(InputError) as info:
         squarepack.mesh(squarepack.Case(SQUARE, metric=lambda x, y: (1 + 0 * x, 1 + 0 * x, 2 + 0 * x)))
-    assert "metric" in str(info.value) and "positive definite" in str(info.value)
+    # The core names the callable and the first grid point inside the domain where it fails.
+    assert "metric callable" in str(info.value) and " at (" in str(info.value)
 
 
 @pytest.mark.parametrize(
@@ -279,7 +280,7 @@ def test_bad_metric_input_is_refused_by_name(kwargs, words):
         (dict(metric=[1e4, 1e4, 0], direction={"angle": 0}), ["bad.json", "metric", "direction"]),
         (dict(metric=[1e4, 1e4, 0], boundary_layers=[{"loop": "outer", "first": 0.001, "growth": 1.2, "layers": 3}]),
          ["bad.json", "metric", "boundary_layers"]),
-        (dict(size={"along": 0.05, "across": 0.02}, direction="boundary"), ["bad.json", "size", "direction"]),
+        (dict(size={"along": 0.05, "across": 0.02}, direction="boundary"), ["bad.json", "direction", "along and across"]),
     ],
 )
 def test_a_case_file_mixing_a_metric_with_what_it_excludes_is_refused(tmp_path, keys, words):

@@ -676,15 +676,18 @@ def _is_along_across(spec: dict) -> bool:
 
 def _anisotropic_size(spec: dict) -> dict:
     """``{"along": A, "across": B}`` as the case file holds it: each length a number or an
-    expression string (numpy numbers made plain); what they hold, and which keys, is the core's
-    to check, naming ``size.along`` or ``size.across``."""
+    expression (a string, or ``{"expr": ...}`` as in the file), numpy numbers made plain; what
+    they hold, and which keys, is the core's to check, naming ``size.along`` or ``size.across``."""
+    out = dict(spec)
     for key in _ALONG_ACROSS:
-        if callable(spec.get(key)):
+        if callable(out.get(key)):
             raise InputError(
                 f"size.{key}: a callable is not a length here (give a number or an expression "
                 f"string, or metric=f(x, y) -> (mxx, myy, mxy) for lengths from code)"
             )
-    return _json_value(spec, "size")
+        if isinstance(out.get(key), str):
+            out[key] = {"expr": out[key]}
+    return _json_value(out, "size")
 
 
 _METRIC_FORMS = (
