@@ -273,6 +273,15 @@ def test_bad_metric_input_is_refused_by_name(kwargs, words):
         assert w in str(info.value), (w, str(info.value))
 
 
+def test_a_metric_with_regions_or_warm_remeshing_is_refused(file_result):
+    from shapely.geometry import MultiPolygon, box
+
+    with pytest.raises(InputError, match="metric"):
+        squarepack.mesh(squarepack.Case(MultiPolygon([box(0, 0, 1, 1), box(1, 0, 2, 1)]), metric=[1e3, 1e3, 0]))
+    with pytest.raises(InputError, match="warm remeshing"):
+        squarepack.remesh(file_result, squarepack.load_case(METRIC_CASE))
+
+
 @pytest.mark.parametrize(
     "keys, words",
     [

@@ -408,7 +408,7 @@ def size_override(value: Union[float, str, dict]) -> Any:
     elif isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)):
         spec = _positive_size(float(value), value)
     elif isinstance(value, dict):
-        spec = value
+        spec = _anisotropic_size(value) if _is_along_across(value) else value
     else:
         raise InputError(f"size: must be a number > 0 or an expression string, got {value!r}")
     _compile_on_unit_square("size", spec)
