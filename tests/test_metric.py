@@ -196,9 +196,10 @@ def test_two_lengths_along_and_across_mesh_in_band():
     assert len(result.triangles) == 0
 
     def metric(x, y):
-        # 0.06 along 30°, 0.012 + 0.03·y across: make_metric's lengths at a fixed angle.
-        t = np.radians(30.0) + 0 * x
-        a, b = 1 / 0.06**2, 1 / (0.012 + 0.03 * y) ** 2
+        # make_metric's lengths, at the case's fixed 30°.
+        along, across, _ = make_metric.lengths(x, y)
+        t = np.radians(30.0)
+        a, b = 1 / along**2, 1 / across**2
         c, s = np.cos(t), np.sin(t)
         return a * c * c + b * s * s, a * s * s + b * c * c, (a - b) * c * s
 
@@ -207,7 +208,7 @@ def test_two_lengths_along_and_across_mesh_in_band():
     assert abs(result.report["metric_in_band"] - share) <= AGREEMENT
     # The same lengths given in code make the same mesh as the file.
     again = squarepack.mesh(squarepack.Case(
-        SQUARE, size={"along": np.float64(0.06), "across": "0.012 + 0.03*y"}, direction=30,
+        SQUARE, size={"along": np.float64(0.03), "across": "0.006 + 0.015*y"}, direction=30,
         name="along_across",
     ))
     assert np.array_equal(again.points, result.points) and np.array_equal(again.quads, result.quads)

@@ -1,8 +1,8 @@
 """Write metric.vtu: an analytic anisotropic metric sampled on a triangle mesh of the unit square.
 
-The metric asks for rectangles H_ALONG long in the direction at θ(x) = 30° + 40°·x and
-h_across(y) = 0.012 + 0.03·y across it (aspect ratio 5 at y = 0 down to 1.4 at y = 1), so it
-turns along x and grades along y. M = R diag(1/h_along², 1/h_across²) Rᵀ with R the rotation by
+The metric asks for rectangles H_ALONG = 0.03 long in the direction at θ(x) = 30° + 40°·x and
+h_across(y) = 0.006 + 0.015·y across it (aspect ratio 5 at y = 0 down to 1.4 at y = 1), so it
+turns along x and grades along y: about 2.8·10³ quads. M = R diag(1/h_along², 1/h_across²) Rᵀ with R the rotation by
 θ: its eigenvalues are 1/h², an edge e is on target when √(eᵀ M e) = 1 (Gmsh's and MMG's
 convention). The point array ``M`` holds (xx, yy, xy) per node.
 
@@ -17,15 +17,17 @@ import os
 
 import numpy as np
 
-#: The length wanted along the direction.
-H_ALONG = 0.06
-#: h_across = ACROSS_0 + ACROSS_SLOPE · y: 0.012 at the bottom, 0.042 at the top.
-ACROSS_0, ACROSS_SLOPE = 0.012, 0.03
+#: The length wanted along the direction: 33 lengths across the square, so that most elements
+#: lie more than two of them from the boundary, whose nodes constrain the rectangles near it
+#: (at 0.06, 46% of the quads were within two lengths of it, 65% of those in band).
+H_ALONG = 0.03
+#: h_across = ACROSS_0 + ACROSS_SLOPE · y: 0.006 at the bottom, 0.021 at the top.
+ACROSS_0, ACROSS_SLOPE = 0.006, 0.015
 #: θ = ANGLE_0 + ANGLE_SLOPE · x, degrees: the direction turns by 40° across the square.
 ANGLE_0, ANGLE_SLOPE = 30.0, 40.0
 #: Nodes per side of the sampling grid: spacing 1/40 = 0.025, where θ moves 1° and h_across
-#: 0.00075; the components interpolated linearly give metric lengths within 0.3% of the
-#: analytic metric's (0.23% the largest error over 20 000 random points and directions).
+#: 0.000375; the components interpolated linearly give metric lengths within 0.3% of the
+#: analytic metric's (measured over 20 000 random points and directions).
 NODES = 41
 
 
