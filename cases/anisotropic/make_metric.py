@@ -18,8 +18,8 @@ import os
 import numpy as np
 
 #: The length wanted along the direction: 33 lengths across the square, so that most elements
-#: lie more than two of them from the boundary, whose nodes constrain the rectangles near it
-#: (at 0.06, 46% of the quads were within two lengths of it, 65% of those in band).
+#: lie more than two of them from the boundary, whose nodes hold the rectangles near it (the
+#: share in band measures the metric's rectangles, not the boundary's rows).
 H_ALONG = 0.03
 #: h_across = ACROSS_0 + ACROSS_SLOPE · y: 0.006 at the bottom, 0.021 at the top.
 ACROSS_0, ACROSS_SLOPE = 0.006, 0.015
