@@ -59,10 +59,25 @@ def metric_lengths(points: np.ndarray, quads: np.ndarray, metric) -> tuple[np.nd
     return length(m1), length(m2)
 
 
+def _in_band(lengths: np.ndarray) -> np.ndarray:
+    return (lengths >= BAND[0]) & (lengths <= BAND[1])
+
+
 def in_band_share(result, metric=make_metric.metric) -> float:
+    """The share of elements whose lengths in the metric are all in the band: a quad's two
+    (`metric_lengths`), a triangle's three edges with M at its centroid."""
     a, b = metric_lengths(result.points, result.quads, metric)
-    ok = (a >= BAND[0]) & (a <= BAND[1]) & (b >= BAND[0]) & (b <= BAND[1])
-    return float(ok.mean())
+    ok = list(_in_band(a) & _in_band(b))
+    if len(result.triangles):
+        p = np.asarray(result.points)[:, :2][np.asarray(result.triangles)]
+        c = p.mean(axis=1)
+        xx, yy, xy = metric(c[:, 0], c[:, 1])
+        inside = np.ones(len(p), bool)
+        for k in range(3):
+            e = p[:, (k + 1) % 3] - p[:, k]
+            inside &= _in_band(np.sqrt(xx * e[:, 0] ** 2 + yy * e[:, 1] ** 2 + 2 * xy * e[:, 0] * e[:, 1]))
+        ok += list(inside)
+    return float(np.mean(ok))
 
 
 def _metric_expressions() -> list[str]:
@@ -170,6 +185,15 @@ def test_the_metric_file_case_meshes_all_quad_and_in_band(file_result):
     aspect = np.maximum(a, b) / np.minimum(a, b)
     low = np.asarray(file_result.points)[np.asarray(file_result.quads)].mean(axis=1)[:, 1] < 0.2
     assert np.median(aspect[low]) > 2.5
+
+
+def test_the_metric_file_case_meshes_quad_dominant_in_band():
+    result = squarepack.mesh(squarepack.load_case(METRIC_CASE), mesh="quad-dominant")
+    check_result(result, reference_for(METRIC_CASE))
+    assert len(result.triangles) > 0
+    share = in_band_share(result)
+    assert share >= IN_BAND_TARGET
+    assert abs(result.report["metric_in_band"] - share) <= AGREEMENT
 
 
 def test_a_metric_from_a_meshio_mesh_gives_the_file_case_mesh(file_result):
