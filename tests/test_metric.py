@@ -274,8 +274,9 @@ def test_a_metric_expression_not_positive_definite_is_refused():
 def test_a_metric_callable_not_positive_definite_is_refused():
     with pytest.raises(InputError) as info:
         squarepack.mesh(squarepack.Case(SQUARE, metric=lambda x, y: (1 + 0 * x, 1 + 0 * x, 2 + 0 * x)))
-    # The core names the callable and the first grid point inside the domain where it fails.
-    assert "metric callable" in str(info.value) and " at (" in str(info.value)
+    # The core names the first grid point inside the domain where it fails, and the tensor there.
+    msg = str(info.value)
+    assert "metric: not a positive definite tensor at (" in msg and "[mxx, myy, mxy] = [1, 1, 2]" in msg
 
 
 @pytest.mark.parametrize(

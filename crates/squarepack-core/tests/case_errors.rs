@@ -145,7 +145,7 @@ fn unknown_keys_anywhere() {
     assert_eq!(
         msg,
         "cases/x.json: unknown key 'sise' in case (did you mean 'size'?); expected one of: \
-         format, name, description, domain, size, direction, mesh, boundary_layers"
+         format, name, description, domain, size, direction, mesh, boundary_layers, metric"
     );
     refused(
         &with("/domain/hole", Some(json!([]))),

@@ -43,10 +43,17 @@ pub(crate) fn metric_grid(
     case: &Case,
     evaluate: &Py<PyAny>,
 ) -> PyResult<[GridValues; 3]> {
-    // NaN where the tensor is not positive definite, which the core refuses.
+    // Where the tensor is not positive definite, a spacing that cannot pick the grid: the
+    // tensors go to the core as they came, and `fields::metric` refuses the first one inside
+    // the domain that fails, naming the point and the tensor, as for an expression.
     let local_size = |frame: &Frame, m: &[f64]| {
         let (h1, h2, _) = principal([m[0], m[1], m[2]]);
-        frame.length_to_local((h1 * h2).sqrt())
+        let mean = (h1 * h2).sqrt();
+        if mean.is_finite() {
+            frame.length_to_local(mean)
+        } else {
+            f64::MAX
+        }
     };
     let what = "metric callable (its mean spacing)";
     let (grid, flat) = sampled_by_size(py, case, evaluate, 3, what, &local_size)?;
