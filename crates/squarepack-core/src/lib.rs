@@ -119,7 +119,8 @@ pub use quality::{
     CHORD_ALLOWANCE_FACTOR, CURVED_SCORING, SIZE_RANGE,
 };
 pub use smooth::{
-    optimise_shape, smooth_along_cross, smooth_interior, CROSS_SWEEPS, CROSS_WEIGHT, SHAPE_FLOOR,
+    optimise_shape, smooth_along_cross, smooth_interior, smooth_mesh, CROSS_SWEEPS, CROSS_WEIGHT,
+    SHAPE_FLOOR,
 };
 pub use split::{split_all_quad, split_all_quad_along};
 pub use triangulate::{triangulate, triangulate_with_chains, Triangulation, NONE as NO_TWIN};

@@ -36,9 +36,32 @@ struct Move {
 /// elements around the node does not drop and stays positive: smoothing may never invert or
 /// worsen the worst element it touches.
 pub fn smooth_interior(mesh: &mut Mesh, iterations: usize) {
-    relax(mesh, iterations, &|pts, _, nbs| {
-        mean(nbs.iter().map(|&j| pts[j as usize]))
-    });
+    if let Some((pts, topology)) = Incidence::of(mesh) {
+        relax(pts, &topology, iterations, &laplacian);
+    }
+}
+
+/// The Laplacian target: the centroid of the node's neighbours.
+fn laplacian(pts: &[Point], _: usize, nbs: &[u32]) -> Point {
+    mean(nbs.iter().map(|&j| pts[j as usize]))
+}
+
+/// The whole step 8 on one mesh: `laplacian` sweeps of [`smooth_interior`], `cross_sweeps`
+/// of [`smooth_along_cross`], then `shape_sweeps` of [`optimise_shape`], each as alone, with the
+/// node–element incidence built once for the three (at 10⁶ elements building it costs as much
+/// as several sweeps).
+pub fn smooth_mesh(
+    mesh: &mut Mesh,
+    laplacian_sweeps: usize,
+    cross_sweeps: usize,
+    cross: &(dyn Fn(Point) -> f64 + Sync),
+    shape_sweeps: usize,
+) {
+    if let Some((pts, topology)) = Incidence::of(mesh) {
+        relax(pts, &topology, laplacian_sweeps, &laplacian);
+        relax(pts, &topology, cross_sweeps, &along_cross(cross));
+        optimise(pts, &topology, shape_sweeps);
+    }
 }
 
 /// Sweeps of [`smooth_along_cross`] after the Laplacian smoothing, by default. Measured on the
@@ -61,7 +84,16 @@ pub const CROSS_WEIGHT: f64 = 0.5;
 /// predicts the node where it is; an edge off the arms predicts it turned onto them. Moves
 /// are guarded as in [`smooth_interior`], so the worst corner sine around a node never drops.
 pub fn smooth_along_cross(mesh: &mut Mesh, sweeps: usize, cross: &(dyn Fn(Point) -> f64 + Sync)) {
-    relax(mesh, sweeps, &|pts, i, nbs| {
+    if let Some((pts, topology)) = Incidence::of(mesh) {
+        relax(pts, &topology, sweeps, &along_cross(cross));
+    }
+}
+
+/// The target of [`smooth_along_cross`].
+fn along_cross<'a>(
+    cross: &'a (dyn Fn(Point) -> f64 + Sync),
+) -> impl Fn(&[Point], usize, &[u32]) -> Point + Sync + 'a {
+    move |pts, i, nbs| {
         let x = pts[i];
         let (s, c) = cross(x).sin_cos();
         let centroid = mean(nbs.iter().map(|&j| pts[j as usize]));
@@ -80,29 +112,92 @@ pub fn smooth_along_cross(mesh: &mut Mesh, sweeps: usize, cross: &(dyn Fn(Point)
             centroid[0] + CROSS_WEIGHT * (predicted[0] - centroid[0]),
             centroid[1] + CROSS_WEIGHT * (predicted[1] - centroid[1]),
         ]
-    });
+    }
 }
+
+/// Which elements and neighbours each node has, which nodes may move, and the colour classes:
+/// what every smoothing pass reads and none changes (they move nodes, not the topology).
+struct Incidence<'m> {
+    /// Quads, then triangles.
+    elems: Vec<&'m [u32]>,
+    /// How many of `elems` are quads.
+    quads: usize,
+    el_start: Vec<usize>,
+    el_of: Vec<u32>,
+    nb_start: Vec<usize>,
+    nb: Vec<u32>,
+    movable: Vec<bool>,
+    /// Nodes of one colour share no element, so a colour's moves are independent: each
+    /// colour is a parallel step, and the colours in order make one Gauss–Seidel sweep whose
+    /// result does not depend on the number of threads.
+    colours: Vec<Vec<u32>>,
+}
+
+impl<'m> Incidence<'m> {
+    /// The mesh's positions, to move, and its incidence; `None` when an element names a node
+    /// the mesh does not have (nothing is moved then).
+    fn of(mesh: &'m mut Mesh) -> Option<(&'m mut Vec<Point>, Incidence<'m>)> {
+        let Mesh {
+            points,
+            quads,
+            triangles,
+            boundary,
+        } = mesh;
+        let n = points.len();
+        let elems: Vec<&[u32]> = quads
+            .iter()
+            .map(|q| &q[..])
+            .chain(triangles.iter().map(|t| &t[..]))
+            .collect();
+        if elems.iter().any(|el| el.iter().any(|&v| v as usize >= n)) {
+            return None;
+        }
+        let (el_start, el_of) = elements_of_nodes(n, &elems);
+        let (nb_start, nb) = neighbours_of_nodes(&elems, &el_start, &el_of);
+        let movable: Vec<bool> = (0..n)
+            .map(|i| boundary.get(i).is_some_and(Option::is_none))
+            .collect();
+        let colours = colour_nodes(n, &movable, &el_start, &el_of, &elems);
+        let incidence = Incidence {
+            elems,
+            quads: quads.len(),
+            el_start,
+            el_of,
+            nb_start,
+            nb,
+            movable,
+            colours,
+        };
+        Some((points, incidence))
+    }
+    fn elements_of(&self, i: usize) -> &[u32] {
+        &self.el_of[self.el_start[i]..self.el_start[i + 1]]
+    }
+    fn neighbours_of(&self, i: usize) -> &[u32] {
+        &self.nb[self.nb_start[i]..self.nb_start[i + 1]]
+    }
+}
+
+/// A smoothing move shorter than this fraction of the node's shortest side is not taken. It
+/// would change no quality figure, and every move makes the nodes around it be tried again:
+/// the centroid of a node already at its neighbours' centroid differs from it in the last bits,
+/// and taking such moves kept half the nodes of a 10⁶-element mesh moving in every sweep.
+const SETTLED_MOVE: f64 = 1e-6;
 
 /// Where a free node should go: from the positions, the node and its neighbours.
 type Target<'a> = dyn Fn(&[Point], usize, &[u32]) -> Point + Sync + 'a;
 
 /// Guarded Gauss–Seidel sweeps of the interior nodes toward `target`, in colour classes.
-fn relax(mesh: &mut Mesh, iterations: usize, target: &Target) {
-    let n = mesh.points.len();
-    let elems: Vec<&[u32]> = mesh
-        .quads
-        .iter()
-        .map(|q| &q[..])
-        .chain(mesh.triangles.iter().map(|t| &t[..]))
-        .collect();
-    if elems.iter().any(|el| el.iter().any(|&v| v as usize >= n)) {
+fn relax(pts: &mut [Point], topology: &Incidence, iterations: usize, target: &Target) {
+    if iterations == 0 {
         return;
     }
-    let (el_start, el_of) = elements_of_nodes(n, &elems);
-    let (nb_start, nb) = neighbours_of_nodes(&elems, &el_start, &el_of);
-    let movable: Vec<bool> = (0..n)
-        .map(|i| mesh.boundary.get(i).is_some_and(Option::is_none))
-        .collect();
+    let Incidence {
+        elems,
+        movable,
+        colours,
+        ..
+    } = topology;
     // The worst corner sine of element e, with node i at `p` (on the stack: this runs for every
     // element of every node of every sweep).
     let moved_quality = |pts: &[Point], e: u32, i: usize, p: Point| {
@@ -121,31 +216,39 @@ fn relax(mesh: &mut Mesh, iterations: usize, target: &Target) {
         }
         min_corner_sine(&poly[..el.len()])
     };
-    // Nodes of one colour share no element, so a colour's moves are independent: each colour
-    // is a parallel step, and the colours in order make one Gauss–Seidel sweep whose result does
-    // not depend on the number of threads.
-    let colours = colour_nodes(n, &movable, &el_start, &el_of, &elems);
-    let pts = &mut mesh.points;
     // The worst corner sine of every element at the current positions. A node's "before" is
     // the minimum over its elements, so it needs no new evaluation: this halves the work of a
     // sweep. The values are those a fresh evaluation would give, bit for bit: an element
     // changes only when one of its nodes moves, at most one per colour, and that move brings
     // the element's new value, measured with the same positions.
     let mut quality: Vec<f64> = (0..elems.len()).map(|e| element_quality(pts, e)).collect();
+    // A node is tried again only once a node of one of its elements (or the node itself) has
+    // moved since its last try: otherwise the try would read the same positions and qualities
+    // and end where the last one did, so skipping it changes no bit. In a split mesh most
+    // interior nodes already sit where their neighbours put them (at 10⁶ elements of a uniform
+    // field a sweep moves under a tenth of the nodes by more than `SETTLED_MOVE`), so after
+    // the first sweep most of the work is skipped.
+    let mut to_try = movable.clone();
     for _ in 0..iterations {
-        for colour in &colours {
+        for colour in colours {
             let step = |&i: &u32| {
                 let i = i as usize;
-                let nbs = &nb[nb_start[i]..nb_start[i + 1]];
+                if !to_try[i] {
+                    return None;
+                }
+                let nbs = topology.neighbours_of(i);
                 if nbs.is_empty() {
                     return None;
                 }
-                let around = &el_of[el_start[i]..el_start[i + 1]];
+                let around = topology.elements_of(i);
                 let before = around
                     .iter()
                     .map(|&e| quality[e as usize])
                     .fold(f64::INFINITY, f64::min);
                 let to = target(pts, i, nbs);
+                if is_settled(pts, i, nbs, to) {
+                    return None;
+                }
                 let mut carried = [0.0; CARRIED_ELEMENTS];
                 let mut after = f64::INFINITY;
                 for (k, &e) in around.iter().enumerate() {
@@ -173,9 +276,18 @@ fn relax(mesh: &mut Mesh, iterations: usize, target: &Target) {
             } else {
                 colour.par_iter().filter_map(step).collect()
             };
+            for &i in colour {
+                to_try[i as usize] = false;
+            }
             for m in moves {
+                let around = topology.elements_of(m.node);
+                for &e in around {
+                    for &v in elems[e as usize] {
+                        let v = v as usize;
+                        to_try[v] = to_try[v] || movable[v];
+                    }
+                }
                 pts[m.node] = m.to;
-                let around = &el_of[el_start[m.node]..el_start[m.node + 1]];
                 for (k, &e) in around.iter().enumerate() {
                     quality[e as usize] = if k < CARRIED_ELEMENTS {
                         m.quality[k]
@@ -186,6 +298,15 @@ fn relax(mesh: &mut Mesh, iterations: usize, target: &Target) {
             }
         }
     }
+}
+
+/// Whether moving node `i` to `to` is shorter than [`SETTLED_MOVE`] of its shortest side.
+fn is_settled(pts: &[Point], i: usize, nbs: &[u32], to: Point) -> bool {
+    let shortest = nbs
+        .iter()
+        .map(|&j| norm2(sub(pts[j as usize], pts[i])))
+        .fold(f64::INFINITY, f64::min);
+    norm2(sub(to, pts[i])) < SETTLED_MOVE * SETTLED_MOVE * shortest
 }
 
 /// Elements whose worst corner sine (scaled Jacobian) is below this have their free nodes
@@ -234,14 +355,15 @@ fn side_ratio2(poly: &[Point]) -> f64 {
 /// colour's searches are independent and the result does not depend on the thread count.
 /// `sweeps` passes over the colours (0 = none).
 pub fn optimise_shape(mesh: &mut Mesh, sweeps: usize) {
-    let n = mesh.points.len();
-    let elems: Vec<&[u32]> = mesh
-        .quads
-        .iter()
-        .map(|q| &q[..])
-        .chain(mesh.triangles.iter().map(|t| &t[..]))
-        .collect();
-    if sweeps == 0 || elems.iter().any(|el| el.iter().any(|&v| v as usize >= n)) {
+    if let Some((pts, topology)) = Incidence::of(mesh) {
+        optimise(pts, &topology, sweeps);
+    }
+}
+
+/// [`optimise_shape`] over a built incidence.
+fn optimise(pts: &mut [Point], topology: &Incidence, sweeps: usize) {
+    let elems = &topology.elems;
+    if sweeps == 0 {
         return;
     }
     // (worst corner sine, squared ratio of shortest to longest side) of element e with node
@@ -255,31 +377,24 @@ pub fn optimise_shape(mesh: &mut Mesh, sweeps: usize) {
         let poly = &poly[..el.len()];
         (min_corner_sine(poly), side_ratio2(poly))
     };
-    let pts = &mut mesh.points;
     let (mut quality, mut ratio2): (Vec<f64>, Vec<f64>) = (0..elems.len())
         .map(|e| element_shape(pts, e, usize::MAX, [0.0; 2]))
         .unzip();
-    let quads = mesh.quads.len();
+    let quads = topology.quads;
     if !quality[..quads].iter().any(|&q| q < SHAPE_FLOOR) {
         return;
     }
-    let (el_start, el_of) = elements_of_nodes(n, &elems);
-    let (nb_start, nb) = neighbours_of_nodes(&elems, &el_start, &el_of);
-    let movable: Vec<bool> = (0..n)
-        .map(|i| mesh.boundary.get(i).is_some_and(Option::is_none))
-        .collect();
-    let colours = colour_nodes(n, &movable, &el_start, &el_of, &elems);
     for _ in 0..sweeps {
         let mut moved = false;
-        for colour in &colours {
+        for colour in &topology.colours {
             // Few nodes are near a bad element, so one thread does them (the same moves in
             // the same order whatever the thread count).
             let moves: Vec<(usize, Point)> = colour
                 .iter()
                 .filter_map(|&i| {
                     let i = i as usize;
-                    let around = &el_of[el_start[i]..el_start[i + 1]];
-                    let nbs = &nb[nb_start[i]..nb_start[i + 1]];
+                    let around = topology.elements_of(i);
+                    let nbs = topology.neighbours_of(i);
                     let before = around
                         .iter()
                         .map(|&e| quality[e as usize])
@@ -343,7 +458,7 @@ pub fn optimise_shape(mesh: &mut Mesh, sweeps: usize) {
             for (i, p) in moves {
                 moved = true;
                 pts[i] = p;
-                for &e in &el_of[el_start[i]..el_start[i + 1]] {
+                for &e in topology.elements_of(i) {
                     let e = e as usize;
                     (quality[e], ratio2[e]) = element_shape(pts, e, usize::MAX, [0.0; 2]);
                 }
@@ -581,6 +696,9 @@ mod tests {
                         let i = i as usize;
                         let before = local(pts, i, None);
                         let to = mean(nb[i].iter().map(|&j| pts[j as usize]));
+                        if is_settled(pts, i, &nb[i], to) {
+                            return None;
+                        }
                         let after = local(pts, i, Some(to));
                         (after >= before && after > 0.0).then_some((i, to))
                     })

@@ -16,7 +16,7 @@ use crate::progress::Progress;
 use crate::quality::{
     layer_report, report, CurvedReport, QualityReport, Reference, CURVED_SCORING,
 };
-use crate::smooth::{optimise_shape, smooth_along_cross, smooth_interior};
+use crate::smooth::smooth_mesh;
 use crate::split::split_all_quad;
 use crate::triangulate::{flip_to_metric, triangulate, Triangulation};
 use std::time::Instant;
@@ -353,9 +353,13 @@ pub fn generate_unchecked(
     lap("split", &mut timings)?;
     if params.smoothing_iterations > 0 {
         progress.stage("smooth");
-        smooth_interior(&mut mesh, params.smoothing_iterations);
-        smooth_along_cross(&mut mesh, params.cross_sweeps, &angle);
-        optimise_shape(&mut mesh, params.shape_sweeps);
+        smooth_mesh(
+            &mut mesh,
+            params.smoothing_iterations,
+            params.cross_sweeps,
+            &angle,
+            params.shape_sweeps,
+        );
     }
     lap("smooth", &mut timings)?;
     let elements_outside = (mesh.quads.len(), mesh.triangles.len());

@@ -20,7 +20,7 @@ use crate::packing::{
 use crate::params::{MeshKind, Params};
 use crate::progress::Progress;
 use crate::quality::{report, QualityReport, Reference};
-use crate::smooth::{optimise_shape, smooth_along_cross, smooth_interior};
+use crate::smooth::smooth_mesh;
 use crate::split::split_all_quad_along;
 use crate::triangulate::{triangulate_with_chains, Triangulation, NONE};
 use crate::vec2::dist;
@@ -210,11 +210,15 @@ pub(super) fn generate_regions(
     lap("split", &mut timings)?;
     if params.smoothing_iterations > 0 {
         progress.stage("smooth");
-        smooth_interior(&mut mesh, params.smoothing_iterations);
         // A free node lies inside one region (the curves' nodes are fixed): its cross.
         let angle = |p: Point| fields[face_at(&regions, p)].angle_at(p);
-        smooth_along_cross(&mut mesh, params.cross_sweeps, &angle);
-        optimise_shape(&mut mesh, params.shape_sweeps);
+        smooth_mesh(
+            &mut mesh,
+            params.smoothing_iterations,
+            params.cross_sweeps,
+            &angle,
+            params.shape_sweeps,
+        );
     }
     lap("smooth", &mut timings)?;
 
