@@ -64,6 +64,18 @@ const STAGNATION_GAIN: f64 = 0.9;
 /// stops at this multiple of the tolerance (see `WARM_POPULATION_INTERVAL`); much looser, ε_g
 /// falls behind a packing from scratch.
 const WARM_TOLERANCE_FACTOR: f64 = 15.0;
+/// A cell whose last move was shorter than this many tolerances (in spacings), and near which
+/// no cell moved farther, sleeps: the next iteration keeps it where it is without computing
+/// its force, which changes only when a cell within its reach moves. The stopping rule calls a
+/// packing done when its cells move less than the tolerance on average; a sleeping cell and
+/// its neighbours are done locally. Measured on the benchmark cases: ε_t, ε_g and alignment
+/// as without sleeping (within 0.0003 and 0.03°), while at 10⁶ elements of a uniform field
+/// (rows settling along the boundary, the lattice inside at rest) the dynamics compute an
+/// eighth of the cell steps; at 3 tolerances the first differences in ε_g appear (0.001).
+const SLEEP_TOLERANCES: f64 = 1.0;
+/// A cell that moves wakes the cells within this many of its spacings: the neighbour search
+/// radius, plus a step, with room for neighbours 15% larger (see `SEARCH_RADIUS`).
+const WAKE_RADIUS: f64 = 1.15 * (SEARCH_RADIUS + MAX_STEP);
 /// Progress is reported every this many iterations.
 const REPORT_EVERY: usize = 5;
 
@@ -90,6 +102,8 @@ pub struct PackingStats {
     pub deleted: usize,
     /// Rounds of population control.
     pub population_rounds: usize,
+    /// Cell steps computed (a sleeping cell's iterations are not counted).
+    pub cell_steps: usize,
     /// Mean movement / spacing after each iteration (the convergence history).
     pub history: Vec<f64>,
     /// Wall-clock seconds of the seeding and of the dynamics.
@@ -179,6 +193,8 @@ pub fn relax_face_cells(
     let mut positions: Vec<Point> = Vec::with_capacity(nfixed + free.len());
     let mut states_known = false;
     let mut velocity = vec![[0.0; 2]; free.len()];
+    // Which free cells this iteration steps (see `SLEEP_TOLERANCES`).
+    let mut awake = vec![true; free.len()];
     // Per cell, a lower bound on its distance to the boundary: the computed distance at its
     // last boundary query less the path it has moved since (the distance is 1-Lipschitz).
     // A step asks the domain only when this bound could fall below the put-back threshold: on
@@ -228,6 +244,7 @@ pub fn relax_face_cells(
                 }
                 if changed > 0 {
                     velocity = vec![[0.0; 2]; free.len()];
+                    awake = vec![true; free.len()];
                     states_known = false;
                     continue; // states and grid are stale
                 }
@@ -239,6 +256,9 @@ pub fn relax_face_cells(
         // the same numbers.
         let step = |i: usize| -> (Point, Point, f64, f64, CellState) {
             let a = &states[i];
+            if !awake[i] {
+                return (free[i], [0.0, 0.0], clearance[i], 0.0, *a);
+            }
             let me = (nfixed + i) as u32;
             let mut force = [0.0, 0.0];
             grid.for_each_near(a.x, SEARCH_RADIUS * a.side, |j| {
@@ -294,6 +314,21 @@ pub fn relax_face_cells(
         // that a second core pays for the fan-out whenever it is free.
         let moves: Vec<(Point, Point, f64, f64, CellState)> =
             (0..free.len()).into_par_iter().map(step).collect();
+        stats.cell_steps += awake.iter().filter(|&&a| a).count();
+        // Wake the cells near every cell that moved more than a sleeper may (the grid holds
+        // this iteration's positions, where the neighbours felt it).
+        let sleep_move = SLEEP_TOLERANCES * tolerance;
+        awake.iter_mut().for_each(|a| *a = false);
+        for (i, m) in moves.iter().enumerate() {
+            if m.3 >= sleep_move || m.3.is_nan() {
+                let a = &states[i];
+                grid.for_each_near(a.x, WAKE_RADIUS * a.side, |j| {
+                    if let Some(k) = (j as usize).checked_sub(nfixed) {
+                        awake[k] = true;
+                    }
+                });
+            }
+        }
         let mut total = 0.0;
         all.truncate(nfixed);
         for (i, (q, v, left, moved, state)) in moves.into_iter().enumerate() {
