@@ -1,4 +1,6 @@
-//! Mesh one case file and print its report: `cargo run --release --example mesh_case -- FILE`.
+//! Mesh one case file and print its report, the packing's statistics and the seconds per stage:
+//! `cargo run --release --example mesh_case -- FILE [--history]` (`--history`: the mean movement
+//! of every packing iteration).
 use squarepack_core::{generate_unchecked, Case, Params, Silent};
 
 fn main() {
@@ -26,10 +28,20 @@ fn main() {
             );
             let st = &r.packing_stats;
             println!(
-                "  packing: {} -> {} cells, {} iterations, converged {} stagnated {}, +{} -{} in {} rounds, residual {:.2e}",
+                "  packing: {} -> {} cells, {} iterations, converged {} stagnated {}, +{} -{} in {} rounds, residual {:.2e}, {} cell steps; seeding {:.2} s, dynamics {:.2} s",
                 st.initial_cells, st.final_cells, st.iterations, st.converged, st.stagnated,
-                st.inserted, st.deleted, st.population_rounds, st.residual
+                st.inserted, st.deleted, st.population_rounds, st.residual, st.cell_steps, st.seconds_seeding, st.seconds_dynamics
             );
+            if std::env::args().any(|a| a == "--history") {
+                let h: Vec<String> = st.history.iter().map(|v| format!("{v:.1e}")).collect();
+                println!("  history: {}", h.join(" "));
+            }
+            let stages: Vec<String> = r
+                .timings
+                .iter()
+                .map(|(k, t)| format!("{k} {t:.2}"))
+                .collect();
+            println!("  seconds: {}", stages.join(", "));
             if let Some(reg) = &r.regions {
                 for (n, rep) in reg.names.iter().zip(&reg.reports) {
                     println!(

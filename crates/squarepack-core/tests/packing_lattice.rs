@@ -117,3 +117,46 @@ fn the_packing_does_not_depend_on_the_number_of_threads() {
         .zip(&b.points)
         .all(|(p, q)| p[0].to_bits() == q[0].to_bits() && p[1].to_bits() == q[1].to_bits()));
 }
+
+/// Cells at rest sleep (their force is not computed while nothing near them moves), and the
+/// packing is as square as ever: on a turned square of 10⁴ cells, where the lattice inside is
+/// at rest from the start and only the rows along the boundary settle, the dynamics compute
+/// under half of iterations × cells.
+#[test]
+fn cells_at_rest_sleep_and_the_lattice_stays_square() {
+    let case = Case::from_json(
+        r#"{"format": "squarepack-case/1",
+            "domain": {"outer": {"polygon": [[0, 0], [1, 0], [1, 1], [0, 1]]}},
+            "size": 0.005, "direction": {"angle": 15}}"#,
+        "turned square",
+    )
+    .unwrap();
+    let params = Params::default();
+    let Prepared {
+        domain,
+        fields,
+        kind,
+    } = prepare(&case, &params).unwrap();
+    let (packing, stats) = pack(
+        &domain,
+        &fields,
+        kind.spacing_factor(),
+        &params.packing,
+        params.seed,
+        None,
+        &Silent,
+    )
+    .unwrap();
+    assert!(stats.final_cells > 9000, "{stats:?}");
+    let every = stats.iterations * stats.final_cells;
+    assert!(
+        stats.cell_steps > 0 && 2 * stats.cell_steps < every,
+        "{} cell steps of {every}",
+        stats.cell_steps
+    );
+    let dist = |p| domain.distance_to_boundary(p);
+    let angle = |p| fields.angle_at(p);
+    let s = lattice_stats(&packing, &dist, &angle, INTERIOR_MARGIN);
+    assert!(s.regular_share >= 0.98, "regular share {:.3}", s.regular_share);
+    assert!(s.mean_deviation_deg < 1.0, "deviation {:.2}°", s.mean_deviation_deg);
+}
