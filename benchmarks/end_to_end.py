@@ -28,6 +28,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -60,15 +61,13 @@ def wait_child(cmd: list[str], timeout: float, env=None) -> tuple[str, float, in
     """Run cmd; returns (stdout, wall seconds, peak RSS in KiB of that process alone)."""
     t = time.perf_counter()
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
-    deadline = t + timeout
-    out_chunks = []
+    killer = threading.Timer(timeout, p.kill)
+    killer.start()
     # communicate() reaps the child, which would lose its rusage: read, then wait4 ourselves.
     assert p.stdout is not None
-    for line in p.stdout:
-        out_chunks.append(line)
-        if time.perf_counter() > deadline:
-            p.kill()
+    out_chunks = list(p.stdout)
     _, status, usage = os.wait4(p.pid, 0)
+    killer.cancel()
     p.returncode = os.waitstatus_to_exitcode(status)
     wall = time.perf_counter() - t
     out = "".join(out_chunks)
@@ -97,19 +96,8 @@ def gmsh_worker(case: str, out: str) -> None:
     gmsh = G.gmsh_session(threads=1)
     G.gmsh_mesh(gmsh, G.WARM_UP, "gmsh8", threads=1)  # first-use costs outside the timing
     doc = G.load_doc(case)
-    _, alg, extra, factor = G.GMSH_ALGORITHMS["gmsh8"]
     t0 = time.perf_counter()
-    gmsh.clear()
-    gmsh.model.add(doc.get("name", "case"))
-    model = G.build_model(gmsh, doc)
-    gmsh.model.mesh.field.setAsBackgroundMesh(G._size_field(gmsh, doc, model, factor))
-    for o in ("Mesh.MeshSizeFromPoints", "Mesh.MeshSizeFromCurvature", "Mesh.MeshSizeExtendFromBoundary"):
-        gmsh.option.setNumber(o, 0)
-    gmsh.option.setNumber("Mesh.Algorithm", alg)
-    gmsh.option.setNumber("Mesh.RecombineAll", 0)
-    for k, v in extra.items():
-        gmsh.option.setNumber(k, v)
-    gmsh.model.mesh.generate(2)
+    G.gmsh_generate(gmsh, doc, "gmsh8", threads=1)
     t1 = time.perf_counter()
     gmsh.write(out)
     t2 = time.perf_counter()

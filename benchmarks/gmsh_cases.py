@@ -710,8 +710,17 @@ def gmsh_mesh(gmsh, doc: dict, algo: str, threads: int = 1, scale: float = 1.0) 
     element_region (the region index of each element, quads first, in the case's region order),
     region_names, and seconds (geometry + mesh generation + reading the mesh back). `scale`
     multiplies the size."""
-    _, alg, extra, factor = GMSH_ALGORITHMS[algo]
     t0 = time.perf_counter()
+    model = gmsh_generate(gmsh, doc, algo, threads, scale)
+    out = read_mesh(gmsh, model)
+    out["seconds"] = time.perf_counter() - t0
+    return out
+
+
+def gmsh_generate(gmsh, doc: dict, algo: str, threads: int = 1, scale: float = 1.0) -> "GmshModel":
+    """The case's geometry and size field in a fresh Gmsh model, meshed with `algo`
+    (`generate(2)`); the mesh stays in Gmsh, to read back or write."""
+    _, alg, extra, factor = GMSH_ALGORITHMS[algo]
     gmsh.clear()
     gmsh.model.add(doc.get("name", "case"))
     gmsh.option.setNumber("General.NumThreads", threads)
@@ -725,9 +734,7 @@ def gmsh_mesh(gmsh, doc: dict, algo: str, threads: int = 1, scale: float = 1.0) 
     for k, v in extra.items():
         gmsh.option.setNumber(k, v)
     gmsh.model.mesh.generate(2)
-    out = read_mesh(gmsh, model)
-    out["seconds"] = time.perf_counter() - t0
-    return out
+    return model
 
 
 def gmsh_mesh_isolated(doc: dict, algo: str, threads: int = 1, scale: float = 1.0) -> dict:
