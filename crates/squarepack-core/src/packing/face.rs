@@ -69,9 +69,10 @@ const WARM_TOLERANCE_FACTOR: f64 = 15.0;
 /// its force, which changes only when a cell within its reach moves. The stopping rule calls a
 /// packing done when its cells move less than the tolerance on average; a sleeping cell and
 /// its neighbours are done locally. Measured on the benchmark cases: ε_t, ε_g and alignment
-/// as without sleeping (within 0.0003 and 0.03°), while at 10⁶ elements of a uniform field
-/// (rows settling along the boundary, the lattice inside at rest) the dynamics compute an
-/// eighth of the cell steps; at 3 tolerances the first differences in ε_g appear (0.001).
+/// as without sleeping within 0.0003 and 0.03° but on lbracket, whose mesh gains two quads
+/// (ε_t 0.0188 → 0.0205, ε_g 0.0398 → 0.0395), while at 10⁶ elements of a uniform field (rows
+/// settling along the boundary, the lattice inside at rest) the dynamics compute an eighth of
+/// the cell steps; at 3 tolerances more cases move, and by more.
 const SLEEP_TOLERANCES: f64 = 1.0;
 /// A cell that moves wakes the cells within this many of its spacings: the neighbour search
 /// radius, plus a step, with room for neighbours 15% larger (see `SEARCH_RADIUS`).
