@@ -9,6 +9,7 @@ use rayon::prelude::*;
 use crate::mesh::Point;
 use crate::params::MergeMode;
 use crate::triangulate::{Triangulation, NONE};
+use crate::vec2::{factor_times, metric_factor};
 
 /// Quads (counter-clockwise) made of merged triangle pairs, and the triangles left over.
 #[derive(Clone, Debug, Default)]
@@ -171,10 +172,8 @@ fn pair_scores(
 /// 4 but 45° in the metric, so a pair merged across a side (a parallelogram with two diagonal
 /// sides) scores well below the rectangle across the diagonal, as it does for squares.
 pub fn side_alignment_in_metric(d: [f64; 2], theta: f64, m: [f64; 3]) -> f64 {
-    let l00 = m[0].sqrt();
-    let l01 = m[2] / l00;
-    let l11 = (m[1] - l01 * l01).max(0.0).sqrt();
-    let map = |v: [f64; 2]| [l00 * v[0] + l01 * v[1], l11 * v[1]];
+    let l = metric_factor(m);
+    let map = |v: [f64; 2]| factor_times(l, v);
     let (u, arm) = (map(d), map([theta.cos(), theta.sin()]));
     let len = u[0].hypot(u[1]);
     side_alignment([u[0] / len, u[1] / len], arm[1].atan2(arm[0]))

@@ -55,6 +55,21 @@ pub fn mean(ps: impl Iterator<Item = Point>) -> Point {
     }
     [s[0] / n, s[1] / n]
 }
+/// The upper Cholesky factor (l00, l01, l11) of the symmetric tensor m = (xx, yy, xy),
+/// M = LᵀL: lengths measured in M are the Euclidean lengths of [`factor_times`]`(L, v)`. l11 is
+/// 0 where rounding makes m not positive definite, and l00 is 0 or NaN where m[0] ≤ 0.
+#[inline]
+pub fn metric_factor(m: [f64; 3]) -> [f64; 3] {
+    let l00 = m[0].sqrt();
+    let l01 = m[2] / l00;
+    let l11 = (m[1] - l01 * l01).max(0.0).sqrt();
+    [l00, l01, l11]
+}
+/// L·v for the upper triangular L = (l00, l01, l11) of [`metric_factor`].
+#[inline]
+pub fn factor_times(l: [f64; 3], v: Point) -> Point {
+    [l[0] * v[0] + l[1] * v[1], l[2] * v[1]]
+}
 /// `a` rotated by `angle` radians counter-clockwise.
 #[inline]
 pub fn rotate(a: Point, angle: f64) -> Point {

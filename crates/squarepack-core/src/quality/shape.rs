@@ -2,7 +2,7 @@
 
 use crate::mesh::Point;
 use crate::polygon::corner_sine;
-use crate::vec2::{cross, dot, norm, sub};
+use crate::vec2::{cross, dot, mean, norm, sub};
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, PI};
 
 /// |area| below this times the longest side squared is no element at all.
@@ -73,11 +73,7 @@ pub(super) fn metric_in_band(
     use rayon::prelude::*;
     let (lo, hi) = super::SIZE_RANGE;
     let inside = |l: f64| (lo..=hi).contains(&l);
-    let centroid = |p: &[Point]| {
-        let n = p.len() as f64;
-        let (x, y) = p.iter().fold((0.0, 0.0), |(x, y), q| (x + q[0], y + q[1]));
-        [x / n, y / n]
-    };
+    let centroid = |p: &[Point]| mean(p.iter().copied());
     let length = |m, a: Point, b: Point| crate::fields::metric_length(m, sub(b, a));
     let quads_in = quads
         .par_iter()

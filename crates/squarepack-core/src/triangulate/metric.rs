@@ -7,6 +7,7 @@
 
 use super::{Triangulation, NONE};
 use crate::mesh::Point;
+use crate::vec2::{cross, factor_times, metric_factor, sub};
 
 /// A metric tensor (xx, yy, xy), as the caller's closure gives it.
 type Tensor = [f64; 3];
@@ -73,17 +74,12 @@ fn should_flip(
         return false;
     }
     let m = metric([0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])]);
-    // M = LᵀL (Cholesky): lengths measured in M are Euclidean lengths of L·v.
-    let l00 = m[0].sqrt();
-    let l01 = m[2] / l00;
-    let l11 = (m[1] - l01 * l01).max(0.0).sqrt();
-    if !(l00 > 0.0 && l11 > 0.0) {
+    // Lengths measured in M are Euclidean lengths of L·v.
+    let l = metric_factor(m);
+    if !(l[0] > 0.0 && l[2] > 0.0) {
         return false;
     }
-    let map = |p: Point| {
-        let v = [p[0] - c[0], p[1] - c[1]];
-        [l00 * v[0] + l01 * v[1], l11 * v[1]]
-    };
+    let map = |p: Point| factor_times(l, sub(p, c));
     let (a, b, c, d) = (map(a), map(b), map(c), map(d));
     let scale = [a, b, d]
         .iter()
@@ -94,7 +90,7 @@ fn should_flip(
 
 /// Twice the signed area of (a, b, c): > 0 counter-clockwise.
 fn orient(a: Point, b: Point, c: Point) -> f64 {
-    (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    cross(sub(b, a), sub(c, a))
 }
 
 /// > 0 when d lies inside the circle through the counter-clockwise a, b, c.
