@@ -28,9 +28,9 @@ fn main() {
             );
             let st = &r.packing_stats;
             println!(
-                "  packing: {} -> {} cells, {} iterations, converged {} stagnated {}, +{} -{} in {} rounds, residual {:.2e}, {} cell steps; seeding {:.2} s, dynamics {:.2} s",
+                "  packing: {} -> {} cells, {} iterations, converged {} stagnated {}, +{} -{} in {} rounds, residual {:.2e}, {} cell steps, {} coarse levels; seeding {:.2} s, dynamics {:.2} s",
                 st.initial_cells, st.final_cells, st.iterations, st.converged, st.stagnated,
-                st.inserted, st.deleted, st.population_rounds, st.residual, st.cell_steps, st.seconds_seeding, st.seconds_dynamics
+                st.inserted, st.deleted, st.population_rounds, st.residual, st.cell_steps, st.coarse_levels, st.seconds_seeding, st.seconds_dynamics
             );
             if std::env::args().any(|a| a == "--history") {
                 let h: Vec<String> = st.history.iter().map(|v| format!("{v:.1e}")).collect();

@@ -158,3 +158,68 @@ fn cells_at_rest_sleep_and_the_lattice_stays_square() {
         s.mean_deviation_deg
     );
 }
+
+/// A large face in a turning field is packed from coarser packings (`packing/levels.rs`): the
+/// plate with a hole, its cross from the boundary, at 2.2·10⁴ cells (9·10⁴ all-quad
+/// elements). From scratch its dynamics stagnate after 267 iterations, population control
+/// adding 632 cells; refined from two coarser levels they converge in 56, and the lattice is
+/// as square (regular share 0.942 and deviation 0.81° beyond two spacings; from scratch 0.932
+/// and 0.76°) with as many cells (21 967; from scratch 21 614).
+#[test]
+fn a_large_face_in_a_turning_field_is_packed_from_coarser_levels() {
+    let mut case = benchmark_case("plate_hole");
+    case.size = squarepack_core::SizeSpec::Constant(0.0045);
+    let (_, s, stats) = packed_with_stats(&case, INTERIOR_MARGIN);
+    assert!(
+        stats.coarse_levels >= 1,
+        "{} coarse levels",
+        stats.coarse_levels
+    );
+    assert!(
+        stats.converged && stats.iterations < 100,
+        "{} iterations",
+        stats.iterations
+    );
+    assert!(
+        (21_300..=22_300).contains(&stats.final_cells),
+        "{} cells",
+        stats.final_cells
+    );
+    assert!(
+        s.regular_share >= 0.92,
+        "regular share {:.3}",
+        s.regular_share
+    );
+    assert!(
+        s.mean_deviation_deg < 1.0,
+        "deviation {:.2}°",
+        s.mean_deviation_deg
+    );
+}
+
+/// The mesh made from a packing refined from coarser levels is as good as from scratch: the
+/// plate of the test above, all-quad, valid (conforming, no inverted or degenerate element,
+/// the domain's area), with ε_g 0.014 and the smallest scaled Jacobian 0.70 (from scratch
+/// 0.015 and 0.71).
+#[test]
+fn a_mesh_from_coarser_levels_is_valid_and_as_good() {
+    let mut case = benchmark_case("plate_hole");
+    case.size = squarepack_core::SizeSpec::Constant(0.0045);
+    let r = squarepack_core::generate(&case, &Params::default(), &Silent).unwrap();
+    assert!(r.packing_stats.coarse_levels >= 1);
+    assert!(r.report.valid, "{:?}", r.report.problems);
+    assert!(
+        r.report.area_error.abs() < 1e-3,
+        "area error {}",
+        r.report.area_error
+    );
+    assert!(r.mesh.triangles.is_empty());
+    assert!(
+        (88_000..=91_000).contains(&r.mesh.quads.len()),
+        "{} quads",
+        r.mesh.quads.len()
+    );
+    assert!(r.report.eps_g < 0.017, "ε_g {}", r.report.eps_g);
+    let sj = r.report.scaled_jacobian_min.unwrap();
+    assert!(sj > 0.6, "scaled Jacobian {sj}");
+}

@@ -39,6 +39,8 @@ const MIN_BOUNDARY_GAP: f64 = 0.4;
 const WARMUP_ITERATIONS: usize = 20;
 /// ... or this many when they start from a previous packing, already near equilibrium.
 const WARM_WARMUP_ITERATIONS: usize = 5;
+/// ... or this many when they start from a coarser packing refined (`packing/levels.rs`).
+const REFINED_WARMUP_ITERATIONS: usize = 5;
 /// Iterations between two population-control rounds ...
 const POPULATION_INTERVAL: usize = 15;
 /// ... or this many from a previous packing, whose few new cells settle within a few steps.
@@ -47,6 +49,10 @@ const POPULATION_INTERVAL: usize = 15;
 /// fewest warm iterations that keep ε_t and ε_g of a packing from scratch; a shorter interval
 /// lets ε_t rise.
 const WARM_POPULATION_INTERVAL: usize = 4;
+/// ... or this many from a refined coarser packing, whose gaps are few and local (measured on
+/// plate_hole at 2·10⁵ elements: 4 as a warm start's; every round inserts some 25 cells of
+/// 49 000, the last ones fewer).
+const REFINED_POPULATION_INTERVAL: usize = 4;
 /// Population control acts only near equilibrium: mean movement below this fraction of s ...
 const POPULATION_RESIDUAL: f64 = 0.01;
 /// ... or after this many intervals without reaching it.
@@ -64,6 +70,13 @@ const STAGNATION_GAIN: f64 = 0.9;
 /// stops at this multiple of the tolerance (see `WARM_POPULATION_INTERVAL`); much looser, ε_g
 /// falls behind a packing from scratch.
 const WARM_TOLERANCE_FACTOR: f64 = 15.0;
+/// A refined coarser packing has its rows and defects in place, but its cells are a quarter
+/// of a cell off where the coarse cells were split: it stops at this multiple of the
+/// tolerance. Measured on plate_hole at 9·10⁴ elements: ε_g 0.014 and the smallest scaled
+/// Jacobian 0.70 (from scratch 0.015 and 0.71) for 16% more cell steps than at 5 (0.015,
+/// 0.60), whose looser packing the smoothing then took longer over; 15 left plate_hole's ε_g
+/// at 0.016 at 2·10⁵ elements.
+const REFINED_TOLERANCE_FACTOR: f64 = 2.0;
 /// A cell whose last move was shorter than this many tolerances (in spacings), and near which
 /// no cell moved farther, sleeps: the next iteration keeps it where it is without computing
 /// its force, which changes only when a cell within its reach moves. The stopping rule calls a
@@ -103,12 +116,13 @@ pub struct PackingStats {
     pub deleted: usize,
     /// Rounds of population control.
     pub population_rounds: usize,
-    /// Cell steps computed (a sleeping cell's iterations are not counted).
+    /// Cell steps computed (a sleeping cell's iterations are not counted), on this level.
     pub cell_steps: usize,
+    /// Coarser packings this one was refined from (0: seeded directly; `packing/levels.rs`).
+    pub coarse_levels: usize,
     /// Mean movement / spacing after each iteration (the convergence history).
     pub history: Vec<f64>,
-    /// Wall-clock seconds of the seeding and of the dynamics.
-    /// Seconds spent seeding the face cells.
+    /// Seconds spent seeding the face cells (with the coarser packings, if any).
     pub seconds_seeding: f64,
     /// Seconds spent in the dynamics.
     pub seconds_dynamics: f64,
@@ -122,6 +136,9 @@ pub enum Start {
     Fresh,
     /// A previous packing carried to the new case: near equilibrium from the first step.
     Warm,
+    /// A coarser packing of the same face, refined (`packing/levels.rs`): its long-range
+    /// order is settled, its cells not yet.
+    Refined,
 }
 
 impl Start {
@@ -133,6 +150,11 @@ impl Start {
                 WARM_WARMUP_ITERATIONS,
                 WARM_POPULATION_INTERVAL,
                 WARM_TOLERANCE_FACTOR,
+            ),
+            Start::Refined => (
+                REFINED_WARMUP_ITERATIONS,
+                REFINED_POPULATION_INTERVAL,
+                REFINED_TOLERANCE_FACTOR,
             ),
         }
     }

@@ -22,6 +22,7 @@ pub mod boundary;
 mod chords;
 pub mod face;
 pub mod force;
+mod levels;
 pub mod metrics;
 pub mod neighbours;
 pub mod seed;
@@ -58,6 +59,21 @@ pub fn pack(
     warm_start: Option<WarmStart>,
     progress: &dyn Progress,
 ) -> Result<(Packing, PackingStats)> {
+    let boundary = pack_boundary(domain, fields, spacing_factor)?;
+    pack_face(
+        domain,
+        fields,
+        spacing_factor,
+        params,
+        seed,
+        warm_start,
+        progress,
+        boundary,
+    )
+}
+
+/// Step 2 of [`pack`]: the boundary cells at `spacing_factor`·d.
+fn pack_boundary(domain: &Domain, fields: &Fields, spacing_factor: f64) -> Result<BoundaryCells> {
     let spacing = |p: Point| spacing_factor * fields.size_at(p);
     let angle = |p: Point| fields.angle_at(p);
     let boundary = match packing_metric(fields, spacing_factor) {
@@ -72,16 +88,7 @@ pub fn pack(
             rectangle_extent(t, a, sides)
         })?,
     };
-    pack_face(
-        domain,
-        fields,
-        spacing_factor,
-        params,
-        seed,
-        warm_start,
-        progress,
-        boundary,
-    )
+    Ok(boundary)
 }
 
 /// Steps 3–4 of [`pack`] against boundary cells given by the caller (the cells a region shares
@@ -97,6 +104,33 @@ pub fn pack_face(
     progress: &dyn Progress,
     boundary: BoundaryCells,
 ) -> Result<(Packing, PackingStats)> {
+    pack_face_above(
+        domain,
+        fields,
+        spacing_factor,
+        params,
+        seed,
+        warm_start,
+        progress,
+        boundary,
+        levels::MULTILEVEL_MIN_CELLS,
+    )
+}
+
+/// [`pack_face`], from a coarser packing when the face holds more than `refine_above` cells
+/// in a turning cross (`packing/levels.rs`).
+#[allow(clippy::too_many_arguments)]
+fn pack_face_above(
+    domain: &Domain,
+    fields: &Fields,
+    spacing_factor: f64,
+    params: &PackingParams,
+    seed: u64,
+    warm_start: Option<WarmStart>,
+    progress: &dyn Progress,
+    boundary: BoundaryCells,
+    refine_above: f64,
+) -> Result<(Packing, PackingStats)> {
     let spacing = |p: Point| spacing_factor * fields.size_at(p);
     let angle = |p: Point| fields.angle_at(p);
     let metric = packing_metric(fields, spacing_factor);
@@ -108,6 +142,7 @@ pub fn pack_face(
             .map(|m| m as &(dyn Fn(Point) -> crate::fields::Tensor + Sync)),
     };
     let seeding_started = std::time::Instant::now();
+    let mut coarse_levels = 0;
     let (initial, start) = match (warm_start, params.seeding) {
         (Some(previous), _) => (
             warm::warm_population(
@@ -120,6 +155,28 @@ pub fn pack_face(
             ),
             face::Start::Warm,
         ),
+        (None, Seeding::Lattice) if levels::refine_from_coarse(domain, &view, refine_above) => {
+            let factor = levels::COARSENING * spacing_factor;
+            let (coarse, coarse_stats) = pack_face_above(
+                domain,
+                fields,
+                factor,
+                params,
+                seed,
+                None,
+                &levels::Quiet(progress),
+                pack_boundary(domain, fields, factor)?,
+                levels::COARSEST_CELLS,
+            )?;
+            coarse_levels = coarse_stats.coarse_levels + 1;
+            let cells: Vec<Point> = (0..coarse.points.len())
+                .filter(|&i| coarse.boundary[i].is_none())
+                .map(|i| coarse.points[i])
+                .collect();
+            let model = face::force_model(params);
+            let seeded = seed::seed_refined(domain, &view, &boundary.points, &cells, &model, seed);
+            (seeded, face::Start::Refined)
+        }
         (None, Seeding::Lattice) => (
             seed_lattice(
                 domain,
@@ -143,6 +200,7 @@ pub fn pack_face(
         progress,
     )?;
     stats.seconds_seeding = seconds_seeding;
+    stats.coarse_levels = coarse_levels;
     let mut packing = Packing {
         loops: boundary.loops,
         ..Default::default()

@@ -90,6 +90,33 @@ pub fn seed_lattice(
     grow_lattice(domain, fields, fixed, &[], model, SEED_RATIO, seed)
 }
 
+/// The face cells of a coarser packing (sides twice these, `packing/levels.rs`), refined: each
+/// coarse cell stays and the lattice grows from them, so every coarse cell's side-by-side
+/// positions at this spacing, and the centres between four of them, get a cell. The coarse
+/// packing has settled the rows and defects over the whole face; its cells too near this
+/// level's boundary row are dropped, and the band they leave is grown over with the rest.
+/// A position is taken at the seeding's ratio: at population control's stricter one, a
+/// refinement whose rows meet the boundary a little short of whole cells left 3–4% of the face
+/// empty (annulus and lbracket at 1.6–3.5·10⁴ elements).
+pub fn seed_refined(
+    domain: &Domain,
+    fields: &Fieldview,
+    fixed: &[Point],
+    coarse: &[Point],
+    model: &ForceModel,
+    seed: u64,
+) -> Vec<Point> {
+    let kept: Vec<Point> = coarse
+        .iter()
+        .copied()
+        .filter(|&p| {
+            let gap = SEED_BOUNDARY_GAP * fields.state(p).short_side();
+            domain.contains(p) && domain.distance_to_boundary_near(p, gap) >= gap
+        })
+        .collect();
+    grow_lattice(domain, fields, fixed, &kept, model, SEED_RATIO, seed)
+}
+
 /// [`seed_lattice`] grown from `kept` cells (a warm start's survivors) instead of one point, so
 /// only the gaps a changed domain or field opened get new cells; without the quadtree fill.
 /// A position is taken when no cell is closer than `ratio` of the stable distance.

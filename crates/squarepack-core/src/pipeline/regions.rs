@@ -380,7 +380,8 @@ fn joined_packing(packed: &[PackedFace], boundary: &[Option<BoundaryPos>]) -> Pa
     out
 }
 
-/// The regions' packing statistics as one: counts and seconds added up, the story (iterations,
+/// The regions' packing statistics as one: counts and seconds added up (coarse levels: the
+/// most any region had), the story (iterations,
 /// converged or stagnated, the residual and its history) the longest packing's.
 fn combined_stats<'a>(stats: impl Iterator<Item = &'a PackingStats>) -> PackingStats {
     let mut acc: Option<PackingStats> = None;
@@ -395,6 +396,8 @@ fn combined_stats<'a>(stats: impl Iterator<Item = &'a PackingStats>) -> PackingS
         a.inserted += s.inserted;
         a.deleted += s.deleted;
         a.population_rounds += s.population_rounds;
+        a.cell_steps += s.cell_steps;
+        a.coarse_levels = a.coarse_levels.max(s.coarse_levels);
         a.seconds_seeding += s.seconds_seeding;
         a.seconds_dynamics += s.seconds_dynamics;
         if s.iterations > a.iterations {
