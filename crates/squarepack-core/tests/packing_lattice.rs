@@ -162,9 +162,9 @@ fn cells_at_rest_sleep_and_the_lattice_stays_square() {
 /// A large face in a turning field is packed from coarser packings (`packing/levels.rs`): the
 /// plate with a hole, its cross from the boundary, at 2.2·10⁴ cells (9·10⁴ all-quad
 /// elements). From scratch its dynamics stagnate after 267 iterations, population control
-/// adding 632 cells; refined from two coarser levels they converge in 56, and the lattice is
-/// as square (regular share 0.942 and deviation 0.81° beyond two spacings; from scratch 0.932
-/// and 0.76°) with as many cells (21 967; from scratch 21 614).
+/// adding 632 cells; refined from two coarser levels they converge in 27, and the lattice is
+/// as square (regular share 0.939 and deviation 0.80° beyond two spacings; from scratch 0.932
+/// and 0.76°) with as many cells (21 961; from scratch 21 614).
 #[test]
 fn a_large_face_in_a_turning_field_is_packed_from_coarser_levels() {
     let mut case = benchmark_case("plate_hole");

@@ -49,9 +49,8 @@ const POPULATION_INTERVAL: usize = 15;
 /// fewest warm iterations that keep ε_t and ε_g of a packing from scratch; a shorter interval
 /// lets ε_t rise.
 const WARM_POPULATION_INTERVAL: usize = 4;
-/// ... or this many from a refined coarser packing, whose gaps are few and local (measured on
-/// plate_hole at 2·10⁵ elements: 4 as a warm start's; every round inserts some 25 cells of
-/// 49 000, the last ones fewer).
+/// ... or this many from a refined coarser packing, whose gaps are few and local (4 as a warm
+/// start's; plate_hole at 2·10⁵ elements: 57 cells inserted into 49 000 in its rounds).
 const REFINED_POPULATION_INTERVAL: usize = 4;
 /// Population control acts only near equilibrium: mean movement below this fraction of s ...
 const POPULATION_RESIDUAL: f64 = 0.01;
@@ -60,6 +59,12 @@ const POPULATION_PATIENCE: usize = 3;
 /// Hard stop of population control (method README: without one, insert/delete cycled
 /// hundreds of times where the lattice cannot fit).
 const MAX_POPULATION_ROUNDS: usize = 12;
+/// ... or this many from a refined coarser packing, whose rounds insert ever fewer cells
+/// (plate_hole at 2·10⁵ elements, the 12 rounds: 81 cells of 49 000). Measured at 0.9–2·10⁵
+/// elements (plate_hole, lbracket): 6 rounds, 27 iterations against 51, ε_g and the smallest
+/// scaled Jacobian within 0.001 and 0.007 of 12's; at 3 the dynamics ran on to the tolerance
+/// as long as with 12, and the smallest scaled Jacobian fell by 0.04–0.08.
+const REFINED_POPULATION_ROUNDS: usize = 6;
 /// After the dynamics, a cell this close to another (fraction of l0) is a duplicate.
 const DUPLICATE_RATIO: f64 = 0.5;
 /// After population control has settled, the run stops when the mean movement has not fallen
@@ -141,21 +146,39 @@ pub enum Start {
     Refined,
 }
 
+/// When population control acts and when the dynamics stop.
+struct Schedule {
+    /// Iterations before population control first acts.
+    warmup: usize,
+    /// Iterations between two population-control rounds.
+    interval: usize,
+    /// The tolerance, as a multiple of `PackingParams::tolerance`.
+    tolerance_factor: f64,
+    /// Population-control rounds at most.
+    max_rounds: usize,
+}
+
 impl Start {
-    /// (warm-up iterations, iterations between population rounds, tolerance factor).
-    fn schedule(self) -> (usize, usize, f64) {
+    fn schedule(self) -> Schedule {
         match self {
-            Start::Fresh => (WARMUP_ITERATIONS, POPULATION_INTERVAL, 1.0),
-            Start::Warm => (
-                WARM_WARMUP_ITERATIONS,
-                WARM_POPULATION_INTERVAL,
-                WARM_TOLERANCE_FACTOR,
-            ),
-            Start::Refined => (
-                REFINED_WARMUP_ITERATIONS,
-                REFINED_POPULATION_INTERVAL,
-                REFINED_TOLERANCE_FACTOR,
-            ),
+            Start::Fresh => Schedule {
+                warmup: WARMUP_ITERATIONS,
+                interval: POPULATION_INTERVAL,
+                tolerance_factor: 1.0,
+                max_rounds: MAX_POPULATION_ROUNDS,
+            },
+            Start::Warm => Schedule {
+                warmup: WARM_WARMUP_ITERATIONS,
+                interval: WARM_POPULATION_INTERVAL,
+                tolerance_factor: WARM_TOLERANCE_FACTOR,
+                max_rounds: MAX_POPULATION_ROUNDS,
+            },
+            Start::Refined => Schedule {
+                warmup: REFINED_WARMUP_ITERATIONS,
+                interval: REFINED_POPULATION_INTERVAL,
+                tolerance_factor: REFINED_TOLERANCE_FACTOR,
+                max_rounds: REFINED_POPULATION_ROUNDS,
+            },
         }
     }
 }
@@ -229,7 +252,12 @@ pub fn relax_face_cells(
     let mut settled = free.is_empty();
     let mut residual = f64::INFINITY;
     let (mut best_residual, mut best_at) = (f64::INFINITY, 0);
-    let (warmup, interval, tolerance_factor) = start.schedule();
+    let Schedule {
+        warmup,
+        interval,
+        tolerance_factor,
+        max_rounds,
+    } = start.schedule();
     let tolerance = tolerance_factor * params.tolerance;
     for it in 0..params.max_iterations {
         if progress.cancelled() {
@@ -262,7 +290,7 @@ pub fn relax_face_cells(
                 );
                 last_round = it;
                 stats.population_rounds += 1;
-                if changed == 0 || stats.population_rounds >= MAX_POPULATION_ROUNDS {
+                if changed == 0 || stats.population_rounds >= max_rounds {
                     settled = true;
                 }
                 if changed > 0 {

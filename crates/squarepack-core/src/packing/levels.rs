@@ -7,8 +7,8 @@
 //! dynamics move the resulting defects into place by slow creep across the whole face, with
 //! population control adding cells round after round: plate_hole at 2·10⁵ elements took 267
 //! iterations over 4.9·10⁴ cells, at 10⁶ the same. A coarse packing settles that long-range
-//! order at a sixteenth of the cost per iteration, and the refined cells then only settle
-//! locally (51 iterations, a sixteenth of the cell steps, ε_g 0.016 against 0.015).
+//! order at a quarter of the cost per iteration, and the refined cells then only settle
+//! locally (27 iterations, a tenth of the cell steps, ε_g 0.015 as from scratch).
 
 use super::face::Fieldview;
 use crate::fields::direction::fold_angle;
