@@ -375,6 +375,14 @@ def test_the_table_tells_how_the_packing_stopped(packing: dict, story: str) -> N
     assert not any(o in row for o in others), row
 
 
+def test_the_table_says_when_the_packing_was_refined_from_coarser_ones() -> None:
+    refined = {"iterations": 27, "converged": True, "stagnated": False, "final_cells": 10}
+    table = cli.format_report("c", "all-quad", {}, [], {**refined, "coarse_levels": 3})
+    assert "27 iterations (converged), 10 face cells, refined from 3 coarser packings" in table
+    table = cli.format_report("c", "all-quad", {}, [], {**refined, "coarse_levels": 0})
+    assert "coarser" not in table
+
+
 #: A report of a mesh without layers, as the core writes one (the keys the table shows).
 PLAIN_REPORT = {
     "quads": 1200, "triangles": 0, "nodes": 1281, "valid": True, "eps_t": 0.0123, "eps_g": 0.0456,

@@ -212,8 +212,10 @@ def format_report(name: str, kind: str, r: dict, timings: list, packing: Optiona
         *layer_rows(r),
     ]
     if packing:
+        levels = packing.get("coarse_levels") or 0
         rows.append(("packing", f"{packing.get('iterations')} iterations ({packing_story(packing)}), "
-                                f"{packing.get('final_cells')} face cells"))
+                                f"{packing.get('final_cells')} face cells"
+                                + (f", refined from {levels} coarser packings" if levels else "")))
     if timings:
         rows.append(("seconds", format_seconds(timings)))
     if r.get("problems"):
