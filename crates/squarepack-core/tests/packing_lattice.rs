@@ -147,16 +147,15 @@ fn cells_at_rest_sleep_and_the_lattice_stays_square() {
         "{} cell steps of {every}",
         stats.cell_steps
     );
-    assert!(
-        s.regular_share >= 0.98,
-        "regular share {:.3}",
-        s.regular_share
-    );
-    assert!(
-        s.mean_deviation_deg < 1.0,
-        "deviation {:.2}°",
-        s.mean_deviation_deg
-    );
+    assert_lattice_at_least(&s, 0.98, 1.0);
+}
+
+/// The plate with a hole at 2.2·10⁴ cells (9·10⁴ all-quad elements): large enough to be packed
+/// from coarser packings.
+fn large_plate() -> Case {
+    let mut case = benchmark_case("plate_hole");
+    case.size = squarepack_core::SizeSpec::Constant(0.0045);
+    case
 }
 
 /// A large face in a turning field is packed from coarser packings (`packing/levels.rs`): the
@@ -167,9 +166,7 @@ fn cells_at_rest_sleep_and_the_lattice_stays_square() {
 /// and 0.76°) with as many cells (21 961; from scratch 21 614).
 #[test]
 fn a_large_face_in_a_turning_field_is_packed_from_coarser_levels() {
-    let mut case = benchmark_case("plate_hole");
-    case.size = squarepack_core::SizeSpec::Constant(0.0045);
-    let (_, s, stats) = packed_with_stats(&case, INTERIOR_MARGIN);
+    let (_, s, stats) = packed_with_stats(&large_plate(), INTERIOR_MARGIN);
     assert!(
         stats.coarse_levels >= 1,
         "{} coarse levels",
@@ -185,13 +182,19 @@ fn a_large_face_in_a_turning_field_is_packed_from_coarser_levels() {
         "{} cells",
         stats.final_cells
     );
+    assert_lattice_at_least(&s, 0.92, 1.0);
+}
+
+/// At least `share` of the judged nodes regular, and their mean deviation from the cross
+/// under `deviation_deg`.
+fn assert_lattice_at_least(s: &LatticeStats, share: f64, deviation_deg: f64) {
     assert!(
-        s.regular_share >= 0.92,
+        s.regular_share >= share,
         "regular share {:.3}",
         s.regular_share
     );
     assert!(
-        s.mean_deviation_deg < 1.0,
+        s.mean_deviation_deg < deviation_deg,
         "deviation {:.2}°",
         s.mean_deviation_deg
     );
@@ -203,9 +206,7 @@ fn a_large_face_in_a_turning_field_is_packed_from_coarser_levels() {
 /// 0.015 and 0.71).
 #[test]
 fn a_mesh_from_coarser_levels_is_valid_and_as_good() {
-    let mut case = benchmark_case("plate_hole");
-    case.size = squarepack_core::SizeSpec::Constant(0.0045);
-    let r = squarepack_core::generate(&case, &Params::default(), &Silent).unwrap();
+    let r = squarepack_core::generate(&large_plate(), &Params::default(), &Silent).unwrap();
     assert!(r.packing_stats.coarse_levels >= 1);
     assert!(r.report.valid, "{:?}", r.report.problems);
     assert!(
