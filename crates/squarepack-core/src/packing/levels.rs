@@ -34,9 +34,15 @@ const LATTICE_TURN: f64 = 5.0 * std::f64::consts::PI / 180.0;
 /// Samples across each side of the bounding box for the cell count and the cross's turn.
 const SAMPLES: usize = 64;
 
-/// Should the face be packed from a coarser packing? Yes when it holds more than `above`
-/// cells and its cross turns by more than [`LATTICE_TURN`].
+/// Should the face be packed from a coarser packing? Yes when its cells are squares, it holds
+/// more than `above` of them and its cross turns by more than [`LATTICE_TURN`]. Rectangles
+/// (a metric) are packed from scratch: sine_shock at 1.1·10⁵ elements (aspect up to 10 to 1)
+/// took 61 s to pack from two coarser levels, 429 iterations at the finest, against 34 s from
+/// scratch, with the same quality (96.8% against 97.1% of elements in the metric's band).
 pub(super) fn refine_from_coarse(domain: &Domain, view: &Fieldview, above: f64) -> bool {
+    if view.metric.is_some() {
+        return false;
+    }
     let (lo, hi) = domain.bbox();
     let w = (hi[0] - lo[0]) / SAMPLES as f64;
     let h = (hi[1] - lo[1]) / SAMPLES as f64;
