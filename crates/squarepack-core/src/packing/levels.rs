@@ -20,7 +20,7 @@ use crate::progress::Progress;
 pub(super) const COARSENING: f64 = 2.0;
 /// A face is packed from a coarser packing when it holds more than this many cells (about
 /// 8·10⁴ all-quad elements): below it the coarse level costs more than it saves, and the
-/// refined packing's rows along curved boundaries (annulus at 1.6·10⁴ elements: ε_g 0.037
+/// refined packing's rows along curved boundaries (annulus at 1.7·10⁴ elements: ε_g 0.037
 /// against 0.034 from scratch) weigh more ...
 pub(super) const MULTILEVEL_MIN_CELLS: f64 = 20_000.0;
 /// ... and each coarser level is itself packed from a coarser one while it holds more than

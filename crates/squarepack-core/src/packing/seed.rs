@@ -96,8 +96,8 @@ pub fn seed_lattice(
 /// packing has settled the rows and defects over the whole face; its cells too near this
 /// level's boundary row are dropped, and the band they leave is grown over with the rest.
 /// A position is taken at the seeding's ratio: at population control's stricter one, a
-/// refinement whose rows meet the boundary a little short of whole cells left 3–4% of the face
-/// empty (annulus and lbracket at 1.6–3.5·10⁴ elements).
+/// refinement whose rows meet the boundary a little short of whole cells packed 2–5% fewer
+/// cells than from scratch (lbracket and annulus at 1.7–3.5·10⁴ elements).
 pub fn seed_refined(
     domain: &Domain,
     fields: &Fieldview,
