@@ -39,8 +39,6 @@ const MIN_BOUNDARY_GAP: f64 = 0.4;
 const WARMUP_ITERATIONS: usize = 20;
 /// ... or this many when they start from a previous packing, already near equilibrium.
 const WARM_WARMUP_ITERATIONS: usize = 5;
-/// ... or this many when they start from a coarser packing refined (`packing/levels.rs`).
-const REFINED_WARMUP_ITERATIONS: usize = 5;
 /// Iterations between two population-control rounds ...
 const POPULATION_INTERVAL: usize = 15;
 /// ... or this many from a previous packing, whose few new cells settle within a few steps.
@@ -49,9 +47,6 @@ const POPULATION_INTERVAL: usize = 15;
 /// fewest warm iterations that keep ε_t and ε_g of a packing from scratch; a shorter interval
 /// lets ε_t rise.
 const WARM_POPULATION_INTERVAL: usize = 4;
-/// ... or this many from a refined coarser packing, whose gaps are few and local (4 as a warm
-/// start's; plate_hole at 2·10⁵ elements: 57 cells inserted into 49 000 in its rounds).
-const REFINED_POPULATION_INTERVAL: usize = 4;
 /// Population control acts only near equilibrium: mean movement below this fraction of s ...
 const POPULATION_RESIDUAL: f64 = 0.01;
 /// ... or after this many intervals without reaching it.
@@ -173,9 +168,11 @@ impl Start {
                 tolerance_factor: WARM_TOLERANCE_FACTOR,
                 max_rounds: MAX_POPULATION_ROUNDS,
             },
+            // A refined packing's gaps are few and local, as a warm start's (plate_hole at
+            // 2·10⁵ elements: 57 cells inserted into 49 000 in its rounds).
             Start::Refined => Schedule {
-                warmup: REFINED_WARMUP_ITERATIONS,
-                interval: REFINED_POPULATION_INTERVAL,
+                warmup: WARM_WARMUP_ITERATIONS,
+                interval: WARM_POPULATION_INTERVAL,
                 tolerance_factor: REFINED_TOLERANCE_FACTOR,
                 max_rounds: REFINED_POPULATION_ROUNDS,
             },

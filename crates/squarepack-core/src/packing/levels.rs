@@ -31,37 +31,35 @@ pub(super) const COARSEST_CELLS: f64 = 3_000.0;
 /// packing, whose boundary rows are rounded to whole coarse cells on every curve, would not
 /// (the unit square at 10⁶ elements and 15°: 2% fewer cells, ε_g 0.007 against 0.002).
 const LATTICE_TURN: f64 = 5.0 * std::f64::consts::PI / 180.0;
-/// Samples across each side of the bounding box for the cell count and the cross's turn.
+/// Samples across each side of the bounding box for the cross's turn.
 const SAMPLES: usize = 64;
 
 /// Should the face be packed from a coarser packing? Yes when its cells are squares, it holds
-/// more than `above` of them and its cross turns by more than [`LATTICE_TURN`]. Rectangles
-/// (a metric) are packed from scratch: sine_shock at 1.1·10⁵ elements (aspect up to 10 to 1)
-/// took 61 s to pack from two coarser levels, 429 iterations at the finest, against 34 s from
-/// scratch, with the same quality (96.8% against 97.1% of elements in the metric's band).
-pub(super) fn refine_from_coarse(domain: &Domain, view: &Fieldview, above: f64) -> bool {
-    if view.metric.is_some() {
+/// more than `above` of them (`cells`: about how many it holds) and its cross turns by more
+/// than [`LATTICE_TURN`]. Rectangles (a metric) are packed from scratch: sine_shock at
+/// 1.1·10⁵ elements (aspect up to 10 to 1) took 61 s to pack from two coarser levels, 429
+/// iterations at the finest, against 34 s from scratch, with the same quality (96.8% against
+/// 97.1% of elements in the metric's band).
+pub(super) fn refine_from_coarse(
+    domain: &Domain,
+    view: &Fieldview,
+    cells: f64,
+    above: f64,
+) -> bool {
+    if view.metric.is_some() || cells.is_nan() || cells <= above {
         return false;
     }
     let (lo, hi) = domain.bbox();
     let w = (hi[0] - lo[0]) / SAMPLES as f64;
     let h = (hi[1] - lo[1]) / SAMPLES as f64;
-    let mut cells = 0.0;
-    let mut angles = Vec::new();
-    for j in 0..SAMPLES {
-        for i in 0..SAMPLES {
-            let p = [lo[0] + w * (i as f64 + 0.5), lo[1] + h * (j as f64 + 0.5)];
-            if domain.contains(p) {
-                let c = view.state(p);
-                let (sn, cs) = c.angle.sin_cos();
-                cells += w * h / (c.side_along([cs, sn]) * c.side_along([-sn, cs]));
-                angles.push(c.angle);
-            }
-        }
-    }
-    if cells.is_nan() || cells <= above {
-        return false;
-    }
+    let angles: Vec<f64> = (0..SAMPLES * SAMPLES)
+        .map(|k| {
+            let (i, j) = (k % SAMPLES, k / SAMPLES);
+            [lo[0] + w * (i as f64 + 0.5), lo[1] + h * (j as f64 + 0.5)]
+        })
+        .filter(|&p| domain.contains(p))
+        .map(|p| (view.angle)(p))
+        .collect();
     // The mean cross (angles × 4 averaged on the circle), then the largest turn from it.
     let (s, c) = angles.iter().fold((0.0, 0.0), |(s, c), a| {
         let (sa, ca) = (4.0 * a).sin_cos();

@@ -155,7 +155,14 @@ fn pack_face_above(
             ),
             face::Start::Warm,
         ),
-        (None, Seeding::Lattice) if levels::refine_from_coarse(domain, &view, refine_above) => {
+        (None, Seeding::Lattice)
+            if levels::refine_from_coarse(
+                domain,
+                &view,
+                fields.size.estimated_elements() / (spacing_factor * spacing_factor),
+                refine_above,
+            ) =>
+        {
             let factor = levels::COARSENING * spacing_factor;
             let (coarse, coarse_stats) = pack_face_above(
                 domain,
