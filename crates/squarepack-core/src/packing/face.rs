@@ -90,6 +90,9 @@ const SLEEP_TOLERANCES: f64 = 1.0;
 /// A cell that moves wakes the cells within this many of its spacings: the neighbour search
 /// radius, plus a step, with room for neighbours 15% larger (see `SEARCH_RADIUS`).
 const WAKE_RADIUS: f64 = 1.15 * (SEARCH_RADIUS + MAX_STEP);
+/// A plain distance this far inside a ratio's bound is inside it whatever the rounding of the
+/// pair frame's norm (which is at most the plain distance; see `control_population`).
+const QUICK_MARGIN: f64 = 1.0 - 1e-9;
 /// Progress is reported every this many iterations.
 const REPORT_EVERY: usize = 5;
 
@@ -263,10 +266,10 @@ pub fn relax_face_cells(
         if !states_known {
             all.truncate(nfixed);
             all.par_extend(free.par_iter().map(|&x| fields.state(x)));
+            positions.clear();
+            positions.extend(all.iter().map(|c| c.x));
         }
         let states = &all[nfixed..];
-        positions.clear();
-        positions.extend(all.iter().map(|c| c.x));
         let bucket = mean_side(&all);
         let grid = CellGrid::build(&positions, bucket);
 
@@ -304,9 +307,6 @@ pub fn relax_face_cells(
         // the same numbers.
         let step = |i: usize| -> (Point, Point, f64, f64, CellState) {
             let a = &states[i];
-            if !awake[i] {
-                return (free[i], [0.0, 0.0], clearance[i], 0.0, *a);
-            }
             let me = (nfixed + i) as u32;
             let mut force = [0.0, 0.0];
             grid.for_each_near(a.x, SEARCH_RADIUS * a.side, |j| {
@@ -359,17 +359,21 @@ pub fn relax_face_cells(
             (q, v, left, moved, fields.state(q))
         };
         // One fan-out per iteration, even for a few dozen cells: a cell's step costs enough
-        // that a second core pays for the fan-out whenever it is free.
+        // that a second core pays for the fan-out whenever it is free. Only the awake cells
+        // step; the others keep their place, state and clearance, and lose their velocity.
+        let active: Vec<u32> = (0..free.len() as u32)
+            .filter(|&i| awake[i as usize])
+            .collect();
         let moves: Vec<(Point, Point, f64, f64, CellState)> =
-            (0..free.len()).into_par_iter().map(step).collect();
-        stats.cell_steps += awake.iter().filter(|&&a| a).count();
+            active.par_iter().map(|&i| step(i as usize)).collect();
+        stats.cell_steps += active.len();
         // Wake the cells near every cell that moved more than a sleeper may (the grid holds
         // this iteration's positions, where the neighbours felt it).
         let sleep_move = SLEEP_TOLERANCES * tolerance;
         awake.iter_mut().for_each(|a| *a = false);
-        for (i, m) in moves.iter().enumerate() {
+        for (&i, m) in active.iter().zip(&moves) {
             if m.3 >= sleep_move || m.3.is_nan() {
-                let a = &states[i];
+                let a = &states[i as usize];
                 grid.for_each_near(a.x, WAKE_RADIUS * a.side, |j| {
                     if let Some(k) = (j as usize).checked_sub(nfixed) {
                         awake[k] = true;
@@ -377,13 +381,16 @@ pub fn relax_face_cells(
                 });
             }
         }
+        velocity.iter_mut().for_each(|v| *v = [0.0, 0.0]);
+        // The sleepers moved 0: summed in index order, the total is the same as over all cells.
         let mut total = 0.0;
-        all.truncate(nfixed);
-        for (i, (q, v, left, moved, state)) in moves.into_iter().enumerate() {
+        for (&i, (q, v, left, moved, state)) in active.iter().zip(moves) {
+            let i = i as usize;
             free[i] = q;
             velocity[i] = v;
             clearance[i] = left;
-            all.push(state);
+            all[nfixed + i] = state;
+            positions[nfixed + i] = q;
             total += moved;
         }
         states_known = true;
@@ -477,6 +484,23 @@ fn control_population(
         }
     }
     // Gaps: a side-by-side position of a cell (x ± s·arm) with no cell near it.
+    // `held(q)`: a live cell is closer to q than INSERT_RATIO of the stable distance in plain
+    // distance, a hair inside (`ForceModel::euclidean_bounds_ratio`), so the pair's own
+    // ratio is too.
+    let quick_bound = fields.metric.is_none() && model.euclidean_bounds_ratio();
+    let held = |q: Point| {
+        let side = (fields.spacing)(q);
+        let mut held = false;
+        grid.for_each_near(q, radius(side, INSERT_RATIO), |j| {
+            let b = &all[j as usize];
+            if !held && alive[j as usize] {
+                let r = [b.x[0] - q[0], b.x[1] - q[1]];
+                let l = QUICK_MARGIN * INSERT_RATIO * 0.5 * (side + b.side);
+                held = r[0] * r[0] + r[1] * r[1] < l * l;
+            }
+        });
+        held
+    };
     let candidates: Vec<CellState> = (0..all.len())
         .into_par_iter()
         .flat_map_iter(|i| {
@@ -490,10 +514,15 @@ fn control_population(
                 })
         })
         .filter_map(|q| {
+            // In a packed lattice most side-by-side positions hold a cell: one near enough in
+            // plain distance is too near in any pair frame, found before the cross there is
+            // computed (the cost of most candidates).
+            if quick_bound && held(q) {
+                return None;
+            }
             let c = fields.state(q);
-            // The neighbour test first: in a packed lattice most side-by-side positions hold a
-            // cell, and it is far cheaper than the two boundary queries (the same conditions,
-            // so the same candidates).
+            // The neighbour test first: it is far cheaper than the two boundary queries (the
+            // same conditions, so the same candidates).
             let mut free_here = true;
             grid.for_each_near(q, radius(c.side, INSERT_RATIO), |j| {
                 if free_here

@@ -193,6 +193,16 @@ impl ForceModel {
         // A hair wider than the bound, so rounding can never reject a pair `ratio` accepts.
         (1.0 + 1e-9) * w * stretch * 0.5 * (sa + sb)
     }
+    /// Whether a pair's [`ratio`](Self::ratio) is never more than their plain distance over
+    /// l0 (for square cells): an L^p norm with p ≥ 2 is at most the Euclidean one, and the
+    /// corner model's ratio is the Euclidean one.
+    #[inline]
+    pub fn euclidean_bounds_ratio(&self) -> bool {
+        match *self {
+            ForceModel::LpNorm { p } => p >= 2.0,
+            ForceModel::Corners { .. } => true,
+        }
+    }
     /// The pair distance in units of the stable distance (w of eq. 1) under this model.
     #[inline]
     pub fn ratio(&self, a: &CellState, b: &CellState) -> f64 {
@@ -296,11 +306,17 @@ fn lp_norm_grad(r: Point, frame: (f64, f64), p: f64) -> (f64, Point) {
     (n, [c * da - s * db, s * da + c * db])
 }
 
+/// [`LP_REACH`] at the default exponent: the L^8 ball of radius 1.5 reaches 1.5·2^{3/8} along
+/// its diagonal, a hair more here so rounding never drops a pair inside it. A lattice's cells
+/// two sides apart lie between this and `LP_REACH`: their force is zero, and is not computed.
+const L8_REACH: f64 = (1.0 + 1e-9) * BUBBLE_RANGE * 1.296_839_554_651_009_6;
+
 #[inline]
 fn lp_force(a: &CellState, b: &CellState, p: f64) -> Point {
     let r = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
     let l0 = 0.5 * (a.side + b.side);
-    if r[0] * r[0] + r[1] * r[1] > (LP_REACH * l0) * (LP_REACH * l0) {
+    let reach = if p == 8.0 { L8_REACH } else { LP_REACH } * l0;
+    if r[0] * r[0] + r[1] * r[1] > reach * reach {
         return [0.0, 0.0];
     }
     let (n, g) = lp_norm_grad(r, pair_frame(a, b), p);

@@ -4,10 +4,10 @@
 
 use super::face::Fieldview;
 use super::force::{mean_cross, CellState, ForceModel};
-use super::neighbours::BucketMap;
+use super::neighbours::{BucketMap, CellGrid};
 use crate::geometry::Domain;
 use crate::mesh::Point;
-use std::collections::VecDeque;
+use rayon::prelude::*;
 
 /// A seed is refused when an existing cell is closer than this fraction of the stable distance
 /// (the deletion threshold of population control, so no seed is born to be deleted).
@@ -163,36 +163,34 @@ pub fn grow_lattice(
             && domain.contains(c.x)
             && domain.distance_to_boundary_near(c.x, gap) >= gap
     };
-    let mut queue = VecDeque::new();
+    let mut wave = Vec::new();
     for &p in kept {
-        queue.push_back(occ.insert(fields.state(p)));
+        wave.push(occ.insert(fields.state(p)));
     }
     if let Some(start) = start {
         let c0 = fields.state(start);
         if admissible(&c0, &occ) {
-            queue.push_back(occ.insert(c0));
+            wave.push(occ.insert(c0));
         }
     }
-    while let Some(i) = queue.pop_front() {
-        let a = occ.cells[i];
-        for k in 0..4 {
-            let arm = a.angle + k as f64 * std::f64::consts::FRAC_PI_2;
-            // Step along the arm, then correct the step to the pair's mean cross and size, so a
-            // turning or graded field bends and stretches the lattice as it grows.
-            let e = [arm.cos(), arm.sin()];
-            let step = a.side_along(e);
-            let guess = [a.x[0] + step * e[0], a.x[1] + step * e[1]];
-            let g = fields.state(guess);
-            let phi = mean_cross(a.angle, g.angle);
-            let turn = phi - a.angle;
-            let l = 0.5 * (step + g.side_along([(arm + turn).cos(), (arm + turn).sin()]));
-            let q = [
-                a.x[0] + l * (arm + turn).cos(),
-                a.x[1] + l * (arm + turn).sin(),
-            ];
-            let c = fields.state(q);
-            if admissible(&c, &occ) {
-                queue.push_back(occ.insert(c));
+    // Breadth first, a wave at a time: the offers of one wave are tested against the cells
+    // before it in parallel (the cross and size at each, the boundary queries, the neighbours),
+    // and those left against the wave's own new cells one by one, in the order a queue would
+    // take them, so the lattice is the one a queue grows, on any number of threads.
+    while !wave.is_empty() {
+        let offers: Vec<CellState> = wave
+            .par_iter()
+            .flat_map_iter(|&i| {
+                let a = occ.cells[i];
+                (0..4).map(move |k| lattice_step(fields, &a, k))
+            })
+            .filter(|c| admissible(c, &occ))
+            .collect();
+        let taken = first_come(&offers, model, ratio);
+        wave.clear();
+        for (c, taken) in offers.into_iter().zip(taken) {
+            if taken {
+                wave.push(occ.insert(c));
             }
         }
     }
@@ -203,14 +201,68 @@ pub fn grow_lattice(
         // a quadtree over the whole face.
         return out;
     }
-    for p in seed_quadtree(domain, fields, seed) {
-        let c = fields.state(p);
-        if !occ.crowded(&c, model, SEED_RATIO) {
+    // As a wave: against the lattice in parallel, then against each other in order.
+    let fill: Vec<CellState> = seed_quadtree(domain, fields, seed)
+        .par_iter()
+        .map(|&p| fields.state(p))
+        .filter(|c| !occ.crowded(c, model, SEED_RATIO))
+        .collect();
+    let taken = first_come(&fill, model, SEED_RATIO);
+    for (c, taken) in fill.into_iter().zip(taken) {
+        if taken {
             occ.insert(c);
-            out.push(p);
+            out.push(c.x);
         }
     }
     out
+}
+
+/// Which of `cells`, taken one by one in order, are not within `ratio` of one taken before
+/// (as [`Occupancy::crowded`] would find them, up to 2 sides away): each cell's earlier rivals
+/// are found in parallel, and only the pass that takes them runs in order.
+fn first_come(cells: &[CellState], model: &ForceModel, ratio: f64) -> Vec<bool> {
+    let positions: Vec<Point> = cells.iter().map(|c| c.x).collect();
+    let max_side = cells.iter().map(|c| c.side).fold(0.0, f64::max);
+    let mean_side = cells.iter().map(|c| c.side).sum::<f64>() / cells.len().max(1) as f64;
+    let grid = CellGrid::build(&positions, mean_side);
+    let rivals: Vec<Vec<u32>> = (0..cells.len())
+        .into_par_iter()
+        .map(|k| {
+            let c = &cells[k];
+            let radius = model.reach(c.side, max_side, ratio).min(2.0 * c.side);
+            let mut rivals = Vec::new();
+            grid.for_each_near(c.x, radius, |j| {
+                if (j as usize) < k && model.closer_than(c, &cells[j as usize], ratio) {
+                    rivals.push(j);
+                }
+            });
+            rivals
+        })
+        .collect();
+    let mut taken = vec![false; cells.len()];
+    for (k, rivals) in rivals.iter().enumerate() {
+        taken[k] = rivals.iter().all(|&j| !taken[j as usize]);
+    }
+    taken
+}
+
+/// The `k`-th side-by-side position of cell `a` (arm k of its cross): a step along the arm,
+/// corrected to the pair's mean cross and size, so a turning or graded field bends and
+/// stretches the lattice as it grows.
+fn lattice_step(fields: &Fieldview, a: &CellState, k: usize) -> CellState {
+    let arm = a.angle + k as f64 * std::f64::consts::FRAC_PI_2;
+    let e = [arm.cos(), arm.sin()];
+    let step = a.side_along(e);
+    let guess = [a.x[0] + step * e[0], a.x[1] + step * e[1]];
+    let g = fields.state(guess);
+    let phi = mean_cross(a.angle, g.angle);
+    let turn = phi - a.angle;
+    let l = 0.5 * (step + g.side_along([(arm + turn).cos(), (arm + turn).sin()]));
+    let q = [
+        a.x[0] + l * (arm + turn).cos(),
+        a.x[1] + l * (arm + turn).sin(),
+    ];
+    fields.state(q)
 }
 
 /// `p` moved (by less than a cell) onto the lattice through the nearest boundary cell, turned by
