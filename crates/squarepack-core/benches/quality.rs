@@ -51,6 +51,7 @@ fn million_quads(c: &mut Criterion) {
         size: &size,
         metric: None,
         boundary_distance: &square_distance,
+        boundary_distance_near: None,
         area: 1.0,
         holes: 0,
         scale: 2f64.sqrt(),

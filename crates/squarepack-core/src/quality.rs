@@ -32,6 +32,11 @@ pub struct Reference<'a> {
     pub metric: Option<&'a (dyn Fn(Point) -> crate::fields::Tensor + Sync)>,
     /// Distance from p to the true boundary.
     pub boundary_distance: &'a (dyn Fn(Point) -> f64 + Sync),
+    /// `boundary_distance` for a caller that only compares it with r: the distance where the
+    /// boundary may be within r of p, anything at least r (+∞) where it is not. The distance
+    /// bands ask it of every edge, and away from the boundary it can answer without a
+    /// nearest-point query (`Domain::distance_to_boundary_near`). `None`: `boundary_distance`.
+    pub boundary_distance_near: Option<&'a (dyn Fn(Point, f64) -> f64 + Sync)>,
     /// Exact area of the domain.
     pub area: f64,
     /// Number of holes of the domain.

@@ -491,17 +491,27 @@ fn colour_nodes(
         if !movable[i] {
             continue;
         }
+        // The colours of the first 64 as bits (a mesh's nodes take a handful), any others
+        // listed.
+        let mut low = 0u64;
         used.clear();
         for &e in &el_of[el_start[i]..el_start[i + 1]] {
             for &v in elems[e as usize] {
-                if colour[v as usize] != u32::MAX {
-                    used.push(colour[v as usize]);
+                match colour[v as usize] {
+                    u32::MAX => {}
+                    c if c < 64 => low |= 1 << c,
+                    c => used.push(c),
                 }
             }
         }
-        let c = (0..)
-            .find(|c| !used.contains(c))
-            .expect("a free colour exists");
+        // The smallest colour not used.
+        let c = if low != u64::MAX {
+            low.trailing_ones()
+        } else {
+            (64..)
+                .find(|c| !used.contains(c))
+                .expect("a free colour exists")
+        };
         colour[i] = c;
         if classes.len() <= c as usize {
             classes.push(Vec::new());
@@ -536,40 +546,60 @@ fn elements_of_nodes(n: usize, elems: &[&[u32]]) -> (Vec<usize>, Vec<u32>) {
     (start, of)
 }
 
-/// The nodes joined to each node by an element side, ascending and without repeats.
+/// The nodes joined to each node by an element side, ascending and without repeats: rows of
+/// blocks of nodes built in parallel and joined in order.
 fn neighbours_of_nodes(
     elems: &[&[u32]],
     el_start: &[usize],
     el_of: &[u32],
 ) -> (Vec<usize>, Vec<u32>) {
     let n = el_start.len() - 1;
-    let mut start = vec![0usize; n + 1];
-    let mut nb: Vec<u32> = Vec::with_capacity(2 * el_of.len());
-    for i in 0..n {
-        let row = nb.len();
-        for &e in &el_of[el_start[i]..el_start[i + 1]] {
-            let el = elems[e as usize];
-            let m = el.len();
-            for j in 0..m {
-                if el[j] as usize == i {
-                    nb.push(el[if j == 0 { m - 1 } else { j - 1 }]);
-                    nb.push(el[if j + 1 == m { 0 } else { j + 1 }]);
+    let blocks: Vec<(Vec<usize>, Vec<u32>)> = (0..n.div_ceil(NEIGHBOUR_BLOCK))
+        .into_par_iter()
+        .map(|b| {
+            let nodes = b * NEIGHBOUR_BLOCK..((b + 1) * NEIGHBOUR_BLOCK).min(n);
+            let mut ends = Vec::with_capacity(nodes.len());
+            let rows = el_start[nodes.start]..el_start[nodes.end];
+            let mut nb: Vec<u32> = Vec::with_capacity(2 * rows.len());
+            for i in nodes {
+                let row = nb.len();
+                for &e in &el_of[el_start[i]..el_start[i + 1]] {
+                    let el = elems[e as usize];
+                    let m = el.len();
+                    for j in 0..m {
+                        if el[j] as usize == i {
+                            nb.push(el[if j == 0 { m - 1 } else { j - 1 }]);
+                            nb.push(el[if j + 1 == m { 0 } else { j + 1 }]);
+                        }
+                    }
                 }
+                nb[row..].sort_unstable();
+                let mut w = row;
+                for k in row..nb.len() {
+                    if w == row || nb[w - 1] != nb[k] {
+                        nb[w] = nb[k];
+                        w += 1;
+                    }
+                }
+                nb.truncate(w);
+                ends.push(w);
             }
-        }
-        nb[row..].sort_unstable();
-        let mut w = row;
-        for k in row..nb.len() {
-            if w == row || nb[w - 1] != nb[k] {
-                nb[w] = nb[k];
-                w += 1;
-            }
-        }
-        nb.truncate(w);
-        start[i + 1] = w;
+            (ends, nb)
+        })
+        .collect();
+    let mut start = Vec::with_capacity(n + 1);
+    start.push(0);
+    let mut nb = Vec::with_capacity(blocks.iter().map(|b| b.1.len()).sum());
+    for (ends, values) in blocks {
+        let offset = nb.len();
+        start.extend(ends.iter().map(|&e| offset + e));
+        nb.extend(values);
     }
     (start, nb)
 }
+
+/// Nodes per block of [`neighbours_of_nodes`].
+const NEIGHBOUR_BLOCK: usize = 1 << 14;
 
 /// Drops repeats within each (sorted) row of compressed rows, in place.
 fn compact_rows(start: &mut [usize], values: &mut Vec<u32>) {

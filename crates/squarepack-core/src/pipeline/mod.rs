@@ -517,6 +517,7 @@ fn local_quality(mesh: &Mesh, domain: &Domain, fields: &Fields) -> QualityReport
     let size = |p: Point| fields.size_at(p);
     let metric = fields.metric.as_ref().map(|m| move |p: Point| m.at(p));
     let distance = |p: Point| domain.distance_to_boundary(p);
+    let distance_near = |p: Point, r: f64| domain.distance_to_boundary_near(p, r);
     let (lo, hi) = domain.bbox();
     let reference = Reference {
         cross_angle: &angle,
@@ -525,6 +526,7 @@ fn local_quality(mesh: &Mesh, domain: &Domain, fields: &Fields) -> QualityReport
             .as_ref()
             .map(|m| m as &(dyn Fn(Point) -> crate::fields::Tensor + Sync)),
         boundary_distance: &distance,
+        boundary_distance_near: Some(&distance_near),
         area: domain.area(),
         holes: domain.loops.len() - 1,
         scale: (hi[0] - lo[0]).hypot(hi[1] - lo[1]),

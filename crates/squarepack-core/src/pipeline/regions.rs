@@ -854,12 +854,14 @@ fn measure(
     only: Option<(&[u32], u32)>,
 ) -> QualityReport {
     let distance = |p: Point| domain.distance_to_boundary(p);
+    let distance_near = |p: Point, r: f64| domain.distance_to_boundary_near(p, r);
     let (lo, hi) = domain.bbox();
     let reference = Reference {
         cross_angle: angle,
         size,
         metric: None,
         boundary_distance: &distance,
+        boundary_distance_near: Some(&distance_near),
         area: domain.area(),
         holes: domain.loops.len() - 1,
         scale: (hi[0] - lo[0]).hypot(hi[1] - lo[1]),

@@ -63,7 +63,14 @@ pub(super) fn measure(
                 deviation: cross_deviation(dy.atan2(dx), (reference.cross_angle)(mid)),
                 length,
                 size_ratio,
-                band: band((reference.boundary_distance)(mid), size),
+                band: band(
+                    match reference.boundary_distance_near {
+                        // Only whether it is below the outer band's edge matters.
+                        Some(near) => near(mid, ALIGNMENT_BANDS[1] * size),
+                        None => (reference.boundary_distance)(mid),
+                    },
+                    size,
+                ),
             }
         })
         .collect()
