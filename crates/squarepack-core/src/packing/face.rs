@@ -270,6 +270,13 @@ pub fn relax_face_cells(
             positions.extend(all.iter().map(|c| c.x));
         }
         let states = &all[nfixed..];
+        // No pair of square cells farther apart than the force's reach with the largest side
+        // around feels a force: the search needs no wider radius (on a uniform field it
+        // visits two thirds of the buckets SEARCH_RADIUS does).
+        let max_side = all.iter().map(|c| c.side).fold(0.0, f64::max);
+        let force_reach = model
+            .force_reach()
+            .map(|k| move |side: f64| k * 0.5 * (side + max_side));
         let bucket = mean_side(&all);
         let grid = CellGrid::build(&positions, bucket);
 
@@ -309,7 +316,11 @@ pub fn relax_face_cells(
             let a = &states[i];
             let me = (nfixed + i) as u32;
             let mut force = [0.0, 0.0];
-            grid.for_each_near(a.x, SEARCH_RADIUS * a.side, |j| {
+            let radius = match force_reach {
+                Some(reach) if !a.is_rectangle() => (SEARCH_RADIUS * a.side).min(reach(a.side)),
+                _ => SEARCH_RADIUS * a.side,
+            };
+            grid.for_each_near(a.x, radius, |j| {
                 if j != me {
                     let g = model.on(a, &all[j as usize]);
                     force[0] += g[0];

@@ -193,6 +193,15 @@ impl ForceModel {
         // A hair wider than the bound, so rounding can never reject a pair `ratio` accepts.
         (1.0 + 1e-9) * w * stretch * 0.5 * (sa + sb)
     }
+    /// The plain distance, in units of l0, beyond which two square cells feel no force, where
+    /// the model bounds it cheaply (the default L^8 norm); `None` otherwise.
+    #[inline]
+    pub fn force_reach(&self) -> Option<f64> {
+        match *self {
+            ForceModel::LpNorm { p: 8.0 } => Some(L8_REACH),
+            _ => None,
+        }
+    }
     /// Whether a pair's [`ratio`](Self::ratio) is never more than their plain distance over
     /// l0 (for square cells): an L^p norm with p ≥ 2 is at most the Euclidean one, and the
     /// corner model's ratio is the Euclidean one.
