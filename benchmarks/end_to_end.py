@@ -15,6 +15,8 @@ Peak memory is each process's own (wait4). Medians of --repeats.
     python benchmarks/end_to_end.py                                   # N = 1e3 ... 1e6, both shapes
     python benchmarks/end_to_end.py --elements 2e5 --shapes plate_hole
     python benchmarks/end_to_end.py --plot end_to_end.png             # the log-log plot
+    python benchmarks/end_to_end.py --elements 1e7 --no-gmsh --repeats 1 --json big.json
+    python benchmarks/end_to_end.py --from-json run.json big.json --plot end_to_end.png   # tables and plot of saved runs
 """
 
 from __future__ import annotations
@@ -122,6 +124,8 @@ def main() -> None:
     ap.add_argument("--timeout", type=float, default=3600)
     ap.add_argument("--json", metavar="FILE", help="write every run as JSON")
     ap.add_argument("--plot", metavar="PNG", help="draw seconds against elements, log-log")
+    ap.add_argument("--from-json", nargs="+", metavar="FILE",
+                    help="no runs: the table and plot of runs saved by --json (later files add rows)")
     ap.add_argument("--gmsh-worker", nargs=2, help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.gmsh_worker:
@@ -130,8 +134,17 @@ def main() -> None:
     counts = [float(x) for x in a.elements.split(",")]
     shapes = a.shapes.split(",")
     tools = ["squarepack"] + ([] if a.no_gmsh else ["gmsh"])
-    print(G.machine_description())
     runs: dict[tuple, list[dict]] = {}
+    if a.from_json:
+        for path in a.from_json:
+            with open(path) as f:
+                for entry in json.load(f):
+                    runs[(entry["shape"], entry["target"], entry["tool"])] = entry["runs"]
+        shapes = list(dict.fromkeys(s for s, _, _ in runs))
+        counts = sorted({n for _, n, _ in runs})
+        report(runs, shapes, counts, a.plot)
+        return
+    print(G.machine_description())
     with tempfile.TemporaryDirectory() as tmp:
         for shape in shapes:
             for n in counts:
@@ -151,12 +164,20 @@ def main() -> None:
     if a.json:
         with open(a.json, "w") as f:
             json.dump([{"shape": s, "target": n, "tool": t, "runs": v} for (s, n, t), v in runs.items()], f, indent=1)
+    report(runs, shapes, counts, a.plot)
+
+
+def report(runs: dict[tuple, list[dict]], shapes: list[str], counts: list[float], plot: str | None) -> None:
+    """The Markdown table of the runs (medians), and the log-log plot if `plot` names a file."""
     print("\n| shape | target | squarepack elements | squarepack s (min–max) | Gmsh elements | Gmsh s (min–max) "
-          "| squarepack / Gmsh | packing (iterations, stop) | smooth | quality | write | valid, SJ min | peak MB squarepack / Gmsh |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|")
+          "| squarepack / Gmsh | packing (iterations, stop) | smooth | quality | write | valid, SJ min | peak MB squarepack / Gmsh "
+          "| squarepack bytes per element |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|")
     rows = []
     for shape in shapes:
         for n in counts:
+            if (shape, n, "squarepack") not in runs:
+                continue
             sp = runs[(shape, n, "squarepack")]
             gm = runs.get((shape, n, "gmsh"))
             ss = sorted(r["seconds"] for r in sp)
@@ -175,9 +196,10 @@ def main() -> None:
                 peak += f" / {G.median([r['peak_kb'] for r in gm]) / 1024:.0f}"
             print(f"| {shape} | {n:.0e} | {last['elements']} | {G.median(ss):.2f} ({ss[0]:.2f}–{ss[-1]:.2f}) | {gcols} "
                   f"| {st['packing']:.2f} ({last['iterations']}, {last['stop']}) | {st['smooth']:.2f} | {st['quality']:.2f} "
-                  f"| {wr:.2f} | {'yes' if all(r['valid'] for r in sp) else 'NO'}, {last['sj_min']:.2f} | {peak} |")
+                  f"| {wr:.2f} | {'yes' if all(r['valid'] for r in sp) else 'NO'}, {last['sj_min']:.2f} | {peak} "
+                  f"| {G.median([r['peak_kb'] for r in sp]) * 1024 / last['elements']:.0f} |")
             rows.append(row)
-    if a.plot:
+    if plot:
         import matplotlib
 
         matplotlib.use("Agg")
@@ -188,16 +210,17 @@ def main() -> None:
             rs = [r for r in rows if r["shape"] == shape]
             ax.loglog([r["elements"] for r in rs], [r["squarepack"] for r in rs], "o" + style, color="C0",
                       label=f"squarepack, {shape}")
-            if all("gmsh" in r for r in rs):
-                ax.loglog([r["gmsh_elements"] for r in rs], [r["gmsh"] for r in rs], "s" + style, color="C1",
+            gs = [r for r in rs if "gmsh" in r]
+            if gs:
+                ax.loglog([r["gmsh_elements"] for r in gs], [r["gmsh"] for r in gs], "s" + style, color="C1",
                           label=f"Gmsh 8 + blossom, {shape}")
         ax.set_xlabel("elements")
         ax.set_ylabel("seconds, case → .msh on disk")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend()
         fig.tight_layout()
-        fig.savefig(a.plot, dpi=120)
-        print(f"\nwrote {a.plot}")
+        fig.savefig(plot, dpi=120)
+        print(f"\nwrote {plot}")
 
 
 if __name__ == "__main__":
