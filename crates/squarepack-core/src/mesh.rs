@@ -61,10 +61,10 @@ impl Mesh {
     pub fn boundary_edges(&self) -> Vec<([u32; 2], Option<u32>)> {
         let n_sides = 4 * self.quads.len() + 3 * self.triangles.len();
         let side_ends = |s: usize| element_side(&self.quads, &self.triangles, s);
-        let shared = shared_sides(n_sides, side_ends);
+        let edges = side_edges(n_sides, side_ends);
         let loop_of = |n: u32| self.boundary.get(n as usize).copied().flatten();
         (0..n_sides)
-            .filter(|&s| !shared[s])
+            .filter(|&s| edges.uses[edges.edge_of_side[s] as usize] == 1)
             .map(|s| {
                 let (a, b) = side_ends(s);
                 let l = match (loop_of(a), loop_of(b)) {
@@ -75,55 +75,6 @@ impl Mesh {
             })
             .collect()
     }
-}
-
-/// Whether each side runs along an edge another side runs too: the sides bucketed by their
-/// lower node (a counting sort, linear, where sorting every side's key took most of the
-/// conversion of a 10⁶-element mesh for its files), then compared within each bucket.
-fn shared_sides<F>(n_sides: usize, side_ends: F) -> Vec<bool>
-where
-    F: Fn(usize) -> (u32, u32) + Sync,
-{
-    use rayon::prelude::*;
-    let ends: Vec<(u32, u32)> = (0..n_sides)
-        .into_par_iter()
-        .map(|s| {
-            let (a, b) = side_ends(s);
-            (a.min(b), a.max(b))
-        })
-        .collect();
-    let nodes = ends
-        .iter()
-        .map(|&(_, hi)| hi as usize + 1)
-        .max()
-        .unwrap_or(0);
-    let mut start = vec![0u32; nodes + 1];
-    for &(lo, _) in &ends {
-        start[lo as usize + 1] += 1;
-    }
-    for k in 0..nodes {
-        start[k + 1] += start[k];
-    }
-    let mut fill = start.clone();
-    // (higher node, side) of the sides of each lower node.
-    let mut bucketed = vec![(0u32, 0u32); n_sides];
-    for (s, &(lo, hi)) in ends.iter().enumerate() {
-        bucketed[fill[lo as usize] as usize] = (hi, s as u32);
-        fill[lo as usize] += 1;
-    }
-    let mut shared = vec![false; n_sides];
-    for k in 0..nodes {
-        let bucket = &mut bucketed[start[k] as usize..start[k + 1] as usize];
-        // A node has a handful of sides: sorted by their other end, equal ends are neighbours.
-        bucket.sort_unstable();
-        for i in 1..bucket.len() {
-            if bucket[i].0 == bucket[i - 1].0 {
-                shared[bucket[i].1 as usize] = true;
-                shared[bucket[i - 1].1 as usize] = true;
-            }
-        }
-    }
-    shared
 }
 
 /// Side `s` of the elements, numbered quads' first (4 a quad, in element order), then
@@ -159,28 +110,52 @@ where
     F: Fn(usize) -> (u32, u32) + Sync,
 {
     use rayon::prelude::*;
-    let mut keys: Vec<(u64, u32)> = (0..n_sides)
+    let ends: Vec<(u32, u32)> = (0..n_sides)
         .into_par_iter()
         .map(|s| {
             let (a, b) = side_ends(s);
-            let (lo, hi) = (u64::from(a.min(b)), u64::from(a.max(b)));
-            ((lo << 32) | hi, s as u32)
+            (a.min(b), a.max(b))
         })
         .collect();
-    keys.par_sort_unstable();
+    // A counting sort by the lower node, then each node's few sides sorted by (higher node,
+    // side): the order of sorting every side's (key, side), in linear time (sorting the keys
+    // took most of the conversion of a 10⁶-element mesh for its files).
+    let nodes = ends
+        .iter()
+        .map(|&(_, hi)| hi as usize + 1)
+        .max()
+        .unwrap_or(0);
+    let mut start = vec![0u32; nodes + 1];
+    for &(lo, _) in &ends {
+        start[lo as usize + 1] += 1;
+    }
+    for k in 0..nodes {
+        start[k + 1] += start[k];
+    }
+    let mut fill = start.clone();
+    let mut sorted = vec![(0u32, 0u32); n_sides];
+    for (s, &(lo, hi)) in ends.iter().enumerate() {
+        sorted[fill[lo as usize] as usize] = (hi, s as u32);
+        fill[lo as usize] += 1;
+    }
     let mut edges = SideEdges {
         edge_of_side: vec![0u32; n_sides],
         first_side: Vec::new(),
         uses: Vec::new(),
     };
-    for (i, &(key, s)) in keys.iter().enumerate() {
-        if i == 0 || keys[i - 1].0 != key {
-            edges.first_side.push(s);
-            edges.uses.push(0);
+    for k in 0..nodes {
+        let bucket = &mut sorted[start[k] as usize..start[k + 1] as usize];
+        bucket.sort_unstable();
+        for i in 0..bucket.len() {
+            let (hi, s) = bucket[i];
+            if i == 0 || bucket[i - 1].0 != hi {
+                edges.first_side.push(s);
+                edges.uses.push(0);
+            }
+            let e = edges.first_side.len() - 1;
+            edges.uses[e] += 1;
+            edges.edge_of_side[s as usize] = e as u32;
         }
-        let e = edges.first_side.len() - 1;
-        edges.uses[e] += 1;
-        edges.edge_of_side[s as usize] = e as u32;
     }
     edges
 }
