@@ -51,6 +51,111 @@ impl Mesh {
     pub fn element_count(&self) -> usize {
         self.quads.len() + self.triangles.len()
     }
+
+    /// Renumbers the nodes: the boundary nodes first, loop by loop along each loop, then the
+    /// others in Z order (Morton order) of their positions; and puts the quads, then the
+    /// triangles, in the order of their lowest new node id. The same mesh, each element's
+    /// nodes in the same cyclic order; ties keep their old order, so the numbering is a
+    /// function of the mesh alone, on any number of threads.
+    ///
+    /// Why: every later pass (smoothing, the quality report, the files) visits the elements in
+    /// order and reads their nodes. Numbered as the packing grew its rows and the split
+    /// appended its nodes, one element's nodes lay megabytes apart once the mesh outgrew the
+    /// caches. The boundary nodes in loop order keep a file's node blocks one per curve.
+    pub fn renumber_spatially(&mut self) {
+        use rayon::prelude::*;
+        let n = self.points.len();
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in &self.points {
+            for k in 0..2 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let scale = |k: usize| {
+            let extent = hi[k] - lo[k];
+            if extent > 0.0 && extent.is_finite() {
+                f64::from(u32::MAX) / extent
+            } else {
+                0.0
+            }
+        };
+        let (sx, sy) = (scale(0), scale(1));
+        // `as` saturates: a NaN coordinate gets key 0, still a fixed order.
+        let quantised = |x: f64, o: f64, k: f64| ((x - o) * k) as u32;
+        let on_boundary = |i: usize| self.boundary.get(i).copied().flatten();
+        let mut along: Vec<(u32, f64, u32)> = (0..n)
+            .filter_map(|i| on_boundary(i).map(|b| (b.loop_id, b.s, i as u32)))
+            .collect();
+        along.par_sort_unstable_by(|a, b| {
+            a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2))
+        });
+        let mut inside: Vec<(u64, u32)> = self
+            .points
+            .par_iter()
+            .enumerate()
+            .filter(|&(i, _)| on_boundary(i).is_none())
+            .map(|(i, p)| {
+                let key = spread_bits(quantised(p[0], lo[0], sx))
+                    | (spread_bits(quantised(p[1], lo[1], sy)) << 1);
+                (key, i as u32)
+            })
+            .collect();
+        inside.par_sort_unstable();
+        let order: Vec<u32> = along
+            .iter()
+            .map(|a| a.2)
+            .chain(inside.iter().map(|a| a.1))
+            .collect();
+        let mut new_id = vec![0u32; n];
+        for (k, &old) in order.iter().enumerate() {
+            new_id[old as usize] = k as u32;
+        }
+        self.points = order
+            .par_iter()
+            .map(|&old| self.points[old as usize])
+            .collect();
+        if self.boundary.len() == n {
+            self.boundary = order
+                .par_iter()
+                .map(|&old| self.boundary[old as usize])
+                .collect();
+        }
+        // An id past the nodes (a broken mesh, which the quality report names) is kept as it is.
+        let renamed = |v: u32| new_id.get(v as usize).copied().unwrap_or(v);
+        self.quads = in_node_order(&self.quads, renamed);
+        self.triangles = in_node_order(&self.triangles, renamed);
+    }
+}
+
+/// The bits of `v` spread to the even bits of a u64 (Z-order interleaving).
+fn spread_bits(v: u32) -> u64 {
+    let mut v = u64::from(v);
+    v = (v | (v << 16)) & 0x0000_ffff_0000_ffff;
+    v = (v | (v << 8)) & 0x00ff_00ff_00ff_00ff;
+    v = (v | (v << 4)) & 0x0f0f_0f0f_0f0f_0f0f;
+    v = (v | (v << 2)) & 0x3333_3333_3333_3333;
+    (v | (v << 1)) & 0x5555_5555_5555_5555
+}
+
+/// `elements` with their nodes renamed, in the order of their lowest new id (ties in their
+/// old order).
+fn in_node_order<const N: usize>(
+    elements: &[[u32; N]],
+    renamed: impl Fn(u32) -> u32 + Sync,
+) -> Vec<[u32; N]> {
+    use rayon::prelude::*;
+    let renamed: Vec<[u32; N]> = elements.par_iter().map(|e| e.map(&renamed)).collect();
+    let mut order: Vec<(u32, u32)> = renamed
+        .par_iter()
+        .enumerate()
+        .map(|(k, e)| (e.iter().copied().min().unwrap_or(0), k as u32))
+        .collect();
+    order.par_sort_unstable();
+    order
+        .par_iter()
+        .map(|&(_, k)| renamed[k as usize])
+        .collect()
 }
 
 impl Mesh {
@@ -158,4 +263,117 @@ where
         }
     }
     edges
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A k × k grid of unit quads, its nodes numbered in a scrambled order, the boundary nodes
+    /// on loop 0 at their arc length from (0, 0) anticlockwise.
+    fn scrambled_grid(k: u32) -> Mesh {
+        let side = k + 1;
+        let n = side * side;
+        // A bijection of 0..n: multiplication by a number prime to n.
+        let stride = (1..).map(|m| 7 + m).find(|m| gcd(*m, n) == 1).unwrap();
+        let id = |i: u32, j: u32| ((j * side + i) * stride) % n;
+        let mut mesh = Mesh {
+            points: vec![[0.0; 2]; n as usize],
+            boundary: vec![None; n as usize],
+            ..Default::default()
+        };
+        let k = k as f64;
+        for j in 0..side {
+            for i in 0..side {
+                let (x, y) = (i as f64, j as f64);
+                mesh.points[id(i, j) as usize] = [x, y];
+                let s = if y == 0.0 {
+                    Some(x)
+                } else if x == k {
+                    Some(k + y)
+                } else if y == k {
+                    Some(3.0 * k - x)
+                } else if x == 0.0 {
+                    Some(4.0 * k - y)
+                } else {
+                    None
+                };
+                mesh.boundary[id(i, j) as usize] = s.map(|s| BoundaryPos { loop_id: 0, s });
+            }
+        }
+        for j in 0..side - 1 {
+            for i in 0..side - 1 {
+                mesh.quads
+                    .push([id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
+        }
+        mesh
+    }
+
+    fn gcd(a: u32, b: u32) -> u32 {
+        if b == 0 {
+            a
+        } else {
+            gcd(b, a % b)
+        }
+    }
+
+    /// Each quad as its corner positions, starting from its lowest corner (x, then y), sorted.
+    fn quads_by_position(m: &Mesh) -> Vec<[[u64; 2]; 4]> {
+        let mut out: Vec<[[u64; 2]; 4]> = m
+            .quads
+            .iter()
+            .map(|q| {
+                let c = q.map(|v| m.points[v as usize].map(f64::to_bits));
+                let first = (0..4).min_by_key(|&k| c[k]).unwrap();
+                [0, 1, 2, 3].map(|k| c[(first + k) % 4])
+            })
+            .collect();
+        out.sort();
+        out
+    }
+
+    #[test]
+    fn renumbering_keeps_the_mesh_and_puts_the_boundary_first_in_loop_order() {
+        let before = scrambled_grid(12);
+        let mut after = before.clone();
+        after.renumber_spatially();
+        assert_eq!(quads_by_position(&before), quads_by_position(&after));
+        let on_boundary = after.boundary.iter().filter(|b| b.is_some()).count();
+        assert_eq!(on_boundary, 48);
+        // The boundary nodes first, by arc length; every node keeps its boundary position.
+        let s: Vec<f64> = after.boundary[..on_boundary]
+            .iter()
+            .map(|b| b.unwrap().s)
+            .collect();
+        assert!(s.windows(2).all(|w| w[0] < w[1]), "{s:?}");
+        assert!(after.boundary[on_boundary..].iter().all(Option::is_none));
+        for (p, b) in after.points.iter().zip(&after.boundary) {
+            let i = before.points.iter().position(|q| q == p).unwrap();
+            assert_eq!(before.boundary[i], *b);
+        }
+        // The elements in the order of their lowest node, and the numbering a function of
+        // the mesh: renumbering again changes nothing.
+        let lowest: Vec<u32> = after
+            .quads
+            .iter()
+            .map(|q| *q.iter().min().unwrap())
+            .collect();
+        assert!(lowest.windows(2).all(|w| w[0] <= w[1]));
+        let mut again = after.clone();
+        again.renumber_spatially();
+        assert_eq!(again.points, after.points);
+        assert_eq!(again.quads, after.quads);
+    }
+
+    #[test]
+    fn interior_nodes_follow_the_z_order() {
+        let mut m = scrambled_grid(8);
+        m.renumber_spatially();
+        let first = m.boundary.iter().filter(|b| b.is_some()).count();
+        // The first four interior nodes of a Z order are a 2 × 2 block in the lowest corner.
+        let mut block: Vec<Point> = m.points[first..first + 4].to_vec();
+        block.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        assert_eq!(block, vec![[1.0, 1.0], [1.0, 2.0], [2.0, 1.0], [2.0, 2.0]]);
+    }
 }

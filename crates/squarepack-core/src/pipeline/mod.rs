@@ -351,6 +351,8 @@ pub fn generate_unchecked(
         }
     };
     lap("split", &mut timings)?;
+    mesh.renumber_spatially();
+    lap("renumber", &mut timings)?;
     if params.smoothing_iterations > 0 {
         progress.stage("smooth");
         smooth_mesh(
