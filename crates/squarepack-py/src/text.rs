@@ -6,8 +6,12 @@
 use numpy::{PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
+use rayon::prelude::*;
 
 use crate::errors::InputError;
+
+/// Rows one thread formats at a time: a few hundred kB of text.
+const ROWS_PER_BLOCK: usize = 8192;
 
 /// Each row as its integer columns, then its float columns, separated by `sep`, and a newline.
 ///
@@ -33,27 +37,45 @@ pub(crate) fn format_rows<'py>(
     let rows = if ni == 0 { floats.shape()[0] } else { rows };
     let ints = ints.as_array();
     let floats = floats.as_array();
-    // About 8 bytes an integer and 20 a float, plus separators.
-    let mut out: Vec<u8> = Vec::with_capacity(rows * (ni * 9 + nf * 21 + 1));
-    let mut int_text = itoa::Buffer::new();
-    let mut float_text = zmij::Buffer::new();
-    for r in 0..rows {
-        let mut first = true;
-        for c in 0..ni {
-            if !first {
-                out.extend_from_slice(sep.as_bytes());
+    // Blocks of rows formatted in parallel and joined in order: the same bytes as one pass.
+    let block = |rows: std::ops::Range<usize>| {
+        // About 8 bytes an integer and 20 a float, plus separators.
+        let mut out: Vec<u8> = Vec::with_capacity(rows.len() * (ni * 9 + nf * 21 + 1));
+        let mut int_text = itoa::Buffer::new();
+        let mut float_text = zmij::Buffer::new();
+        for r in rows {
+            let mut first = true;
+            for c in 0..ni {
+                if !first {
+                    out.extend_from_slice(sep.as_bytes());
+                }
+                first = false;
+                out.extend_from_slice(int_text.format(ints[[r, c]]).as_bytes());
             }
-            first = false;
-            out.extend_from_slice(int_text.format(ints[[r, c]]).as_bytes());
-        }
-        for c in 0..nf {
-            if !first {
-                out.extend_from_slice(sep.as_bytes());
+            for c in 0..nf {
+                if !first {
+                    out.extend_from_slice(sep.as_bytes());
+                }
+                first = false;
+                out.extend_from_slice(float_text.format(floats[[r, c]]).as_bytes());
             }
-            first = false;
-            out.extend_from_slice(float_text.format(floats[[r, c]]).as_bytes());
+            out.push(b'\n');
         }
-        out.push(b'\n');
-    }
-    Ok(PyBytes::new(py, &out))
+        out
+    };
+    let blocks: Vec<Vec<u8>> = (0..rows.div_ceil(ROWS_PER_BLOCK))
+        .into_par_iter()
+        .map(|b| block(b * ROWS_PER_BLOCK..((b + 1) * ROWS_PER_BLOCK).min(rows)))
+        .collect();
+    // Copied once, straight into the bytes object (a joined Vec first would be a second
+    // copy of tens of MB).
+    let len = blocks.iter().map(Vec::len).sum();
+    PyBytes::new_with(py, len, |buffer: &mut [u8]| {
+        let mut at = 0;
+        for b in &blocks {
+            buffer[at..at + b.len()].copy_from_slice(b);
+            at += b.len();
+        }
+        Ok(())
+    })
 }
