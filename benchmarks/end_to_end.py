@@ -78,9 +78,20 @@ def wait_child(cmd: list[str], timeout: float, env=None) -> tuple[str, float, in
     return out, wall, usage.ru_maxrss
 
 
+def squarepack_env() -> dict:
+    """The environment squarepack runs in: ours, but Python caching its bytecode, as an
+    installed package's (pip compiles it at install). With PYTHONDONTWRITEBYTECODE set (CI and
+    some sandboxes set it) an editable install compiles every module at every start, about
+    0.2 s of this machine's 0.35 s start-up."""
+    env = dict(os.environ)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    return env
+
+
 def run_squarepack(case: str, out: str, timeout: float) -> dict:
     exe = shutil.which("squarepack") or "squarepack"
-    text, wall, peak = wait_child([exe, "mesh", case, "-o", out, "--max-elements", "3e7"], timeout)
+    text, wall, peak = wait_child([exe, "mesh", case, "-o", out, "--max-elements", "3e7"], timeout,
+                                  env=squarepack_env())
     m = re.search(r"elements\s+(\d+) quads, (\d+) triangles", text)
     # "seconds  total T: startup 0.59, ..., write OUT.msh 0.41, quality report 0.00"
     listed = re.search(r"seconds\s+total [0-9.]+: (.*)", text).group(1).split(", ")
@@ -145,6 +156,9 @@ def main() -> None:
         report(runs, shapes, counts, a.plot)
         return
     print(G.machine_description())
+    # One start before the timed ones, so the bytecode is cached for all of them.
+    subprocess.run([shutil.which("squarepack") or "squarepack", "--version"], env=squarepack_env(),
+                   stdout=subprocess.DEVNULL, check=True)
     with tempfile.TemporaryDirectory() as tmp:
         for shape in shapes:
             for n in counts:
