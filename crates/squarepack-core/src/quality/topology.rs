@@ -1,7 +1,7 @@
 //! Edges, node degrees and the boundary, found from the element connectivity alone so that
 //! meshes from other meshers (which carry no boundary flags) are measured the same way.
 
-use rayon::prelude::*;
+use crate::mesh::{element_side, side_edges};
 
 /// An edge `a < b` and how the elements use it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -38,54 +38,6 @@ pub(super) struct Topology {
     pub components: usize,
 }
 
-fn key(a: u32, b: u32) -> u64 {
-    (u64::from(a) << 32) | u64::from(b)
-}
-
-fn unkey(k: u64) -> (u32, u32) {
-    ((k >> 32) as u32, k as u32)
-}
-
-/// Element sides split by direction, each list as sorted keys (min, max): two flat u64 sorts
-/// are much cheaper than a hash map at 10^6 elements, and merging them counts both directions.
-fn sorted_sides(quads: &[[u32; 4]], triangles: &[[u32; 3]], forward: bool) -> Vec<u64> {
-    fn push_sides(out: &mut Vec<u64>, v: &[u32], forward: bool) {
-        for k in 0..v.len() {
-            let (a, b) = (v[k], v[(k + 1) % v.len()]);
-            // A side from a repeated vertex has no direction; the element is reported degenerate.
-            if a != b && (a < b) == forward {
-                out.push(key(a.min(b), a.max(b)));
-            }
-        }
-    }
-    let mut sides: Vec<u64> = quads
-        .par_iter()
-        .fold(Vec::new, |mut acc, q| {
-            push_sides(&mut acc, q, forward);
-            acc
-        })
-        .chain(triangles.par_iter().fold(Vec::new, |mut acc, t| {
-            push_sides(&mut acc, t, forward);
-            acc
-        }))
-        .flatten()
-        .collect();
-    sides.par_sort_unstable();
-    sides
-}
-
-/// Run-length counts of sorted keys.
-fn runs(sorted: &[u64]) -> Vec<(u64, u32)> {
-    let mut out: Vec<(u64, u32)> = Vec::new();
-    for &k in sorted {
-        match out.last_mut() {
-            Some((last, n)) if *last == k => *n += 1,
-            _ => out.push((k, 1)),
-        }
-    }
-    out
-}
-
 fn find(parent: &mut [u32], mut x: u32) -> u32 {
     while parent[x as usize] != x {
         let up = parent[parent[x as usize] as usize];
@@ -117,33 +69,34 @@ fn count_components(n: usize, edges: impl Iterator<Item = (u32, u32)>, member: &
 
 /// Indices must be in range (the caller checks).
 pub(super) fn build(n_nodes: usize, quads: &[[u32; 4]], triangles: &[[u32; 3]]) -> Topology {
-    let (fwd, bwd) = rayon::join(
-        || runs(&sorted_sides(quads, triangles, true)),
-        || runs(&sorted_sides(quads, triangles, false)),
-    );
-    let mut edges = Vec::with_capacity(fwd.len().max(bwd.len()));
-    let (mut i, mut j) = (0, 0);
-    while i < fwd.len() || j < bwd.len() {
-        let kf = fwd.get(i).map_or(u64::MAX, |r| r.0);
-        let kb = bwd.get(j).map_or(u64::MAX, |r| r.0);
-        let k = kf.min(kb);
-        let (a, b) = unkey(k);
-        let mut e = EdgeUse {
-            a,
-            b,
-            forward: 0,
-            backward: 0,
-        };
-        if kf == k {
-            e.forward = fwd[i].1;
-            i += 1;
+    // The unique edges in (lower node, higher node) order, each with how many sides run it
+    // each way; a side from a repeated vertex has no direction (the element is reported
+    // degenerate) and makes no edge.
+    let n_sides = 4 * quads.len() + 3 * triangles.len();
+    let side_ends = |s: usize| element_side(quads, triangles, s);
+    let sides = side_edges(n_sides, side_ends);
+    let mut ways = vec![[0u32; 2]; sides.uses.len()];
+    for s in 0..n_sides {
+        let (a, b) = side_ends(s);
+        if a != b {
+            ways[sides.edge_of_side[s] as usize][usize::from(a > b)] += 1;
         }
-        if kb == k {
-            e.backward = bwd[j].1;
-            j += 1;
-        }
-        edges.push(e);
     }
+    let edges: Vec<EdgeUse> = sides
+        .first_side
+        .iter()
+        .zip(&ways)
+        .filter(|(_, w)| w[0] + w[1] > 0)
+        .map(|(&s, w)| {
+            let (a, b) = side_ends(s as usize);
+            EdgeUse {
+                a: a.min(b),
+                b: a.max(b),
+                forward: w[0],
+                backward: w[1],
+            }
+        })
+        .collect();
 
     let mut degree = vec![0u32; n_nodes];
     let mut on_boundary = vec![false; n_nodes];
