@@ -88,9 +88,13 @@ def squarepack_env() -> dict:
     return env
 
 
+def squarepack_exe() -> str:
+    """The installed command."""
+    return shutil.which("squarepack") or "squarepack"
+
+
 def run_squarepack(case: str, out: str, timeout: float) -> dict:
-    exe = shutil.which("squarepack") or "squarepack"
-    text, wall, peak = wait_child([exe, "mesh", case, "-o", out, "--max-elements", "3e7"], timeout,
+    text, wall, peak = wait_child([squarepack_exe(), "mesh", case, "-o", out, "--max-elements", "3e7"], timeout,
                                   env=squarepack_env())
     m = re.search(r"elements\s+(\d+) quads, (\d+) triangles", text)
     # "seconds  total T: startup 0.59, ..., write OUT.msh 0.41, quality report 0.00"
@@ -157,7 +161,7 @@ def main() -> None:
         return
     print(G.machine_description())
     # One start before the timed ones, so the bytecode is cached for all of them.
-    subprocess.run([shutil.which("squarepack") or "squarepack", "--version"], env=squarepack_env(),
+    subprocess.run([squarepack_exe(), "--version"], env=squarepack_env(),
                    stdout=subprocess.DEVNULL, check=True)
     with tempfile.TemporaryDirectory() as tmp:
         for shape in shapes:
