@@ -26,6 +26,22 @@ fn main() {
                 r.report.problems,
                 t.elapsed().as_secs_f64()
             );
+            let bands: Vec<String> = r
+                .report
+                .alignment_bands
+                .iter()
+                .map(|b| {
+                    format!(
+                        "{:.2}/{:.2}",
+                        b.mean_deg.unwrap_or(f64::NAN),
+                        b.p95_deg.unwrap_or(f64::NAN)
+                    )
+                })
+                .collect();
+            println!(
+                "  alignment mean/p95 deg by band [0,1)d [1,3)d >=3d: {}",
+                bands.join(" ")
+            );
             let st = &r.packing_stats;
             println!(
                 "  packing: {} -> {} cells, {} iterations, converged {} stagnated {}, +{} -{} in {} rounds, residual {:.2e}, {} cell steps, {} coarse levels; seeding {:.2} s, dynamics {:.2} s",

@@ -36,14 +36,14 @@ pub enum ForceModel {
 }
 
 /// One cell as the force sees it: centre, side s (the packing spacing there) and cross angle,
-/// with the cross as the unit complex number e^{4iθ} ready for the pair frame. A rectangle
-/// (anisotropic sizes) also has its metric, and `side` is then its longer side.
+/// with one arm of the cross as the unit vector (cos θ, sin θ) ready for the pair frame. A
+/// rectangle (anisotropic sizes) also has its metric, and `side` is then its longer side.
 #[derive(Clone, Copy, Debug)]
 pub struct CellState {
     pub x: Point,
     pub side: f64,
     pub angle: f64,
-    pub cross: Point,
+    pub arm: Point,
     /// The packing metric (xx, yy, xy) of a rectangle, zeros for a square cell: in single
     /// precision, so a cell fills one 64-byte cache line (the neighbour loops stream them, and
     /// square cells must not pay for rectangles). 7 digits of a metric are sides to 4 ppm.
@@ -53,12 +53,12 @@ pub struct CellState {
 impl CellState {
     /// A square cell of side `side`.
     pub fn new(x: Point, side: f64, angle: f64) -> CellState {
-        let (s, c) = (4.0 * angle).sin_cos();
+        let (s, c) = angle.sin_cos();
         CellState {
             x,
             side,
             angle,
-            cross: [c, s],
+            arm: [c, s],
             metric: [0.0f32; 3],
         }
     }
@@ -116,28 +116,29 @@ impl CellState {
 /// 1.5·√2: pairs farther apart than that (in units of l0) feel no force.
 const LP_REACH: f64 = BUBBLE_RANGE * std::f64::consts::SQRT_2;
 
-/// (cos φ, sin φ) of the pair frame φ = arg(e^{4iθa} + e^{4iθb}) / 4, without trigonometry:
-/// two half-angle steps from the unit complex number of 4φ. This is the innermost loop.
+/// (sin φ, cos φ) of the pair frame, the mean of the two crosses, φ = arg(e^{4iθa} + e^{4iθb}) / 4
+/// up to a quarter turn, which neither the L^p norm nor a rectangle's pair of sides tells apart:
+/// the bisector of a's arm and the arm of b nearest it (at most 45° off), without trigonometry.
+/// The two arms' sum is then at least 2·cos 22.5° long. This is the innermost loop.
 #[inline]
 fn pair_frame(a: &CellState, b: &CellState) -> (f64, f64) {
-    let (c4, s4) = (a.cross[0] + b.cross[0], a.cross[1] + b.cross[1]);
-    let m = (c4 * c4 + s4 * s4).sqrt();
-    if m < 1e-6 {
-        return a.angle.sin_cos();
-    }
-    let (c4, s4) = (c4 / m, s4 / m);
-    // cos(t/2) = √((1 + cos t)/2) ≥ 0 and sin(t/2) = sin t / (2 cos(t/2)) for t ∈ (−π, π].
-    let half = |c: f64, s: f64| {
-        let ch = (0.5 * (1.0 + c)).max(0.0).sqrt();
-        if ch < 1e-8 {
-            (0.0, 1.0)
+    let ([ca, sa], [cb, sb]) = (a.arm, b.arm);
+    // cos and sin of θb − θa pick the quarter turn of b's arm nearest a's.
+    let (cos_d, sin_d) = (ca * cb + sa * sb, ca * sb - sa * cb);
+    let nearest = if cos_d.abs() >= sin_d.abs() {
+        if cos_d >= 0.0 {
+            [cb, sb]
         } else {
-            (ch, 0.5 * s / ch)
+            [-cb, -sb]
         }
+    } else if sin_d > 0.0 {
+        [sb, -cb]
+    } else {
+        [-sb, cb]
     };
-    let (c2, s2) = half(c4, s4);
-    let (c1, s1) = half(c2, s2);
-    (s1, c1)
+    let v = [ca + nearest[0], sa + nearest[1]];
+    let inv = 1.0 / (v[0] * v[0] + v[1] * v[1]).sqrt();
+    (v[1] * inv, v[0] * inv)
 }
 
 /// The mean of two crosses: arg(e^{4iθa} + e^{4iθb}) / 4.
@@ -221,6 +222,10 @@ impl ForceModel {
         }
         let l0 = 0.5 * (a.side + b.side);
         match *self {
+            ForceModel::LpNorm { p: 8.0 } => match l8_scaled(r, pair_frame(a, b), l0) {
+                Some(l8) => l8.w,
+                None => lp_norm_grad(r, pair_frame(a, b), 8.0).0 / l0,
+            },
             ForceModel::LpNorm { p } => lp_norm_grad(r, pair_frame(a, b), p).0 / l0,
             ForceModel::Corners { .. } => r[0].hypot(r[1]) / l0,
         }
@@ -315,6 +320,54 @@ fn lp_norm_grad(r: Point, frame: (f64, f64), p: f64) -> (f64, Point) {
     (n, [c * da - s * db, s * da + c * db])
 }
 
+/// The pair distance at the default exponent, w = ‖R(−φ) r‖_8 / l0, from the components in
+/// units of l0 (a pair within the force's reach has them below 2): no normalising by the
+/// larger one, and one division for the gradient, as the general [`lp_norm_grad`] needs
+/// three. `None` where the eighth powers would underflow (cells on top of each other).
+#[inline]
+fn l8_scaled(r: Point, frame: (f64, f64), l0: f64) -> Option<L8> {
+    let (s, c) = frame;
+    let inv = 1.0 / l0;
+    let a = (c * r[0] + s * r[1]) * inv;
+    let b = (-s * r[0] + c * r[1]) * inv;
+    let (a2, b2) = (a * a, b * b);
+    let (a4, b4) = (a2 * a2, b2 * b2);
+    let sum = a4 * a4 + b4 * b4;
+    if sum.is_nan() || sum <= L8_SMALLEST_SUM {
+        return None;
+    }
+    let w = sum.sqrt().sqrt().sqrt();
+    Some(L8 {
+        w,
+        frame,
+        // a^7 and b^7, signed.
+        odd: [a4 * a2 * a, b4 * b2 * b],
+        sum,
+    })
+}
+
+/// Below this, a^8 + b^8 of [`l8_scaled`] may have lost digits to subnormals.
+const L8_SMALLEST_SUM: f64 = 1e-290;
+
+/// What [`l8_scaled`] computed, enough for the gradient.
+struct L8 {
+    w: f64,
+    frame: (f64, f64),
+    odd: Point,
+    sum: f64,
+}
+
+impl L8 {
+    /// ∂‖R(−φ) r‖_8 / ∂r = R(φ) (a^7, b^7) / w^7, with w^7 = sum / w.
+    #[inline]
+    fn gradient(&self) -> Point {
+        let (s, c) = self.frame;
+        let k = self.w / self.sum;
+        let (da, db) = (self.odd[0] * k, self.odd[1] * k);
+        [c * da - s * db, s * da + c * db]
+    }
+}
+
 /// [`LP_REACH`] at the default exponent: the L^8 ball of radius 1.5 reaches 1.5·2^{3/8} along
 /// its diagonal, a hair more here so rounding never drops a pair inside it. A lattice's cells
 /// two sides apart lie between this and `LP_REACH`: their force is zero, and is not computed.
@@ -328,8 +381,15 @@ fn lp_force(a: &CellState, b: &CellState, p: f64) -> Point {
     if r[0] * r[0] + r[1] * r[1] > reach * reach {
         return [0.0, 0.0];
     }
-    let (n, g) = lp_norm_grad(r, pair_frame(a, b), p);
-    let f = bubble_force(n / l0);
+    let frame = pair_frame(a, b);
+    let (w, g) = match (p == 8.0).then(|| l8_scaled(r, frame, l0)).flatten() {
+        Some(l8) => (l8.w, l8.gradient()),
+        None => {
+            let (n, g) = lp_norm_grad(r, frame, p);
+            (n / l0, g)
+        }
+    };
+    let f = bubble_force(w);
     // f > 0 repels: a moves against the gradient of the distance to b.
     [-f * g[0], -f * g[1]]
 }
@@ -453,6 +513,26 @@ mod tests {
         let (n8, _) = lp_norm_grad(r, phi, 8.0);
         let (n8b, _) = lp_norm_grad(r, phi, 8.000001);
         assert!((n8 - n8b).abs() < 1e-5);
+    }
+
+    #[test]
+    fn l8_fast_path_matches_the_general_norm() {
+        for (k, l0) in [(0, 1.0), (1, 0.01), (2, 3.7e-4), (3, 250.0)] {
+            let phi = (0.3 * k as f64 - 0.4).sin_cos();
+            for r in [[0.7, -0.4], [1.9, 0.1], [-0.3, -1.2], [1e-3, 2e-3]] {
+                let r = [r[0] * l0, r[1] * l0];
+                let l8 = l8_scaled(r, phi, l0).unwrap();
+                let (n, g) = lp_norm_grad(r, phi, 8.0);
+                let want = n / l0;
+                assert!((l8.w - want).abs() < 1e-12 * want.max(1.0), "{r:?}");
+                let h = l8.gradient();
+                assert!((h[0] - g[0]).abs() < 1e-12 && (h[1] - g[1]).abs() < 1e-12);
+            }
+        }
+        // Cells on top of each other: no fast path, and the general one gives no force.
+        assert!(l8_scaled([1e-40, 0.0], (0.0, 1.0), 1.0).is_none());
+        let a = cell(0.0, 0.0, 0.2);
+        assert_eq!(ForceModel::LpNorm { p: 8.0 }.on(&a, &a), [0.0, 0.0]);
     }
 
     #[test]
