@@ -501,22 +501,18 @@ fn control_population(
     let quick_bound = fields.metric.is_none() && model.euclidean_bounds_ratio();
     let held = |q: Point| {
         let side = (fields.spacing)(q);
-        let mut held = false;
-        grid.for_each_near(q, radius(side, INSERT_RATIO), |j| {
+        grid.any_near(q, radius(side, INSERT_RATIO), |j| {
             let b = &all[j as usize];
-            if !held && alive[j as usize] {
-                let r = [b.x[0] - q[0], b.x[1] - q[1]];
-                let l = QUICK_MARGIN * INSERT_RATIO * 0.5 * (side + b.side);
-                held = r[0] * r[0] + r[1] * r[1] < l * l;
-            }
-        });
-        held
+            let r = [b.x[0] - q[0], b.x[1] - q[1]];
+            let l = QUICK_MARGIN * INSERT_RATIO * 0.5 * (side + b.side);
+            alive[j as usize] && r[0] * r[0] + r[1] * r[1] < l * l
+        })
     };
     let candidates: Vec<CellState> = (0..all.len())
         .into_par_iter()
         .flat_map_iter(|i| {
             let a = all[i];
-            let (sn, cs) = a.angle.sin_cos();
+            let [cs, sn] = a.arm;
             [[cs, sn], [-sn, cs], [-cs, -sn], [sn, -cs]]
                 .into_iter()
                 .map(move |arm| {
@@ -534,14 +530,8 @@ fn control_population(
             let c = fields.state(q);
             // The neighbour test first: it is far cheaper than the two boundary queries (the
             // same conditions, so the same candidates).
-            let mut free_here = true;
-            grid.for_each_near(q, radius(c.side, INSERT_RATIO), |j| {
-                if free_here
-                    && alive[j as usize]
-                    && model.closer_than(&c, &all[j as usize], INSERT_RATIO)
-                {
-                    free_here = false;
-                }
+            let free_here = !grid.any_near(q, radius(c.side, INSERT_RATIO), |j| {
+                alive[j as usize] && model.closer_than(&c, &all[j as usize], INSERT_RATIO)
             });
             let gap = INSERT_BOUNDARY_GAP * c.short_side();
             if !free_here || !domain.contains(q) || domain.distance_to_boundary_near(q, gap) < gap {

@@ -100,6 +100,16 @@ impl CellGrid {
     /// superset of the points within `radius`, visited in a fixed order.
     #[inline]
     pub fn for_each_near(&self, p: Point, radius: f64, mut f: impl FnMut(u32)) {
+        self.any_near(p, radius, |q| {
+            f(q);
+            false
+        });
+    }
+
+    /// Whether `pred` holds for a point index in the buckets that touch the disc (p, radius),
+    /// visited as [`for_each_near`](Self::for_each_near) does, stopping at the first that does.
+    #[inline]
+    pub fn any_near(&self, p: Point, radius: f64, mut pred: impl FnMut(u32) -> bool) -> bool {
         // The bucket range [a, b] along one axis; empty (a > b) when the disc misses the grid.
         let span = |x: f64, o: f64, n: usize| {
             let a = ((x - radius - o) * self.inv_bucket).floor().max(0.0) as usize;
@@ -112,19 +122,17 @@ impl CellGrid {
         let (i0, i1) = span(p[0], self.origin[0], self.nx);
         let (j0, j1) = span(p[1], self.origin[1], self.ny);
         if i0 > i1 {
-            return;
+            return false;
         }
-        for j in j0..=j1 {
+        (j0..=j1).any(|j| {
             // Buckets i0..=i1 of one row are contiguous in `items`.
             let row = j * self.nx;
             let (a, b) = (
                 self.start[row + i0] as usize,
                 self.start[row + i1 + 1] as usize,
             );
-            for &q in &self.items[a..b] {
-                f(q);
-            }
-        }
+            self.items[a..b].iter().any(|&q| pred(q))
+        })
     }
 }
 

@@ -61,19 +61,24 @@ impl Occupancy {
         let wide = (2.0 * c.side / self.bucket).ceil();
         let near = (model.reach(c.side, self.max_side, ratio) / self.bucket).ceil();
         let reach = wide.min(near) as i64;
-        for a in ki - reach..=ki + reach {
-            for b in kj - reach..=kj + reach {
-                if let Some(ids) = self.index.get(&(a, b)) {
-                    if ids
-                        .iter()
-                        .any(|&i| model.closer_than(c, &self.cells[i as usize], ratio))
-                    {
-                        return true;
-                    }
-                }
+        let crowds = |a: i64, b: i64| {
+            self.index.get(&(a, b)).is_some_and(|ids| {
+                ids.iter()
+                    .any(|&i| model.closer_than(c, &self.cells[i as usize], ratio))
+            })
+        };
+        // Ring by ring from c's own bucket: most offers of a growing lattice are taken by a
+        // cell where they are, found at the first or second ring.
+        (0..=reach).any(|ring| {
+            if ring == 0 {
+                return crowds(ki, kj);
             }
-        }
-        false
+            (-ring..=ring).any(|t| {
+                crowds(ki + t, kj - ring)
+                    || crowds(ki + t, kj + ring)
+                    || (t.abs() < ring && (crowds(ki - ring, kj + t) || crowds(ki + ring, kj + t)))
+            })
+        })
     }
 }
 
@@ -282,7 +287,7 @@ fn snapped_to_boundary_lattice(p: Point, fixed: &[Point], fields: &Fieldview) ->
         return p;
     };
     let c = fields.state(p);
-    let (sn, cs) = c.angle.sin_cos();
+    let [cs, sn] = c.arm;
     let d = [p[0] - anchor[0], p[1] - anchor[1]];
     // Lattice coordinates of p relative to the anchor, rounded to whole cells.
     let (su, sv) = (c.side_along([cs, sn]), c.side_along([-sn, cs]));
