@@ -3,7 +3,7 @@
 //! population control: cells added where the lattice has a gap, removed where they overlap.
 //! The boundary cells are fixed and keep the face cells inside.
 
-use super::force::{CellState, ForceModel};
+use super::force::{CellState, ForceModel, ForceSum};
 use super::neighbours::{BucketMap, CellGrid};
 use crate::error::{Error, Result};
 use crate::fields::Tensor;
@@ -269,7 +269,6 @@ pub fn relax_face_cells(
             positions.clear();
             positions.extend(all.iter().map(|c| c.x));
         }
-        let states = &all[nfixed..];
         // No pair of square cells farther apart than the force's reach with the largest side
         // around feels a force: the search needs no wider radius (on a uniform field it
         // visits two thirds of the buckets SEARCH_RADIUS does).
@@ -288,7 +287,7 @@ pub fn relax_face_cells(
                     domain,
                     fields,
                     &model,
-                    &all,
+                    &mut all,
                     nfixed,
                     &grid,
                     &mut free,
@@ -303,11 +302,13 @@ pub fn relax_face_cells(
                 if changed > 0 {
                     velocity = vec![[0.0; 2]; free.len()];
                     awake = vec![true; free.len()];
-                    states_known = false;
-                    continue; // states and grid are stale
+                    positions.clear();
+                    positions.extend(all.iter().map(|c| c.x));
+                    continue; // the grid is stale
                 }
             }
         }
+        let states = &all[nfixed..];
 
         // One cell's step: the force on it, then its move. Each reads only the states of
         // this iteration, so the cells are independent and any order or thread count gives
@@ -315,18 +316,17 @@ pub fn relax_face_cells(
         let step = |i: usize| -> (Point, Point, f64, f64, CellState) {
             let a = &states[i];
             let me = (nfixed + i) as u32;
-            let mut force = [0.0, 0.0];
             let radius = match force_reach {
                 Some(reach) if !a.is_rectangle() => (SEARCH_RADIUS * a.side).min(reach(a.side)),
                 _ => SEARCH_RADIUS * a.side,
             };
+            let mut sum = ForceSum::new(&model, a);
             grid.for_each_near(a.x, radius, |j| {
                 if j != me {
-                    let g = model.on(a, &all[j as usize]);
-                    force[0] += g[0];
-                    force[1] += g[1];
+                    sum.offer(&all[j as usize]);
                 }
             });
+            let force = sum.total();
             let s = a.short_side();
             let k = STEP * a.step_scale();
             let mut v = [k * force[0], k * force[1]];
@@ -451,13 +451,15 @@ fn mean_side(all: &[CellState]) -> f64 {
     all.iter().map(|c| c.side).sum::<f64>() / all.len() as f64
 }
 
-/// One round of population control; returns how many cells were added or removed.
+/// One round of population control; returns how many cells were added or removed. `all`
+/// holds the fixed cells' states, then the face cells': the survivors' and the new cells'
+/// after the round, in the order of `free`.
 #[allow(clippy::too_many_arguments)]
 fn control_population(
     domain: &Domain,
     fields: &Fieldview,
     model: &ForceModel,
-    all: &[CellState],
+    all: &mut Vec<CellState>,
     nfixed: usize,
     grid: &CellGrid,
     free: &mut Vec<Point>,
@@ -574,6 +576,13 @@ fn control_population(
     }
     let inserted = accepted.len();
     let survivors = || (0..free.len()).filter(|&k| alive[nfixed + k]);
+    if inserted + deleted > 0 {
+        // The survivors' states are where they are; the new cells' were computed at theirs.
+        let kept: Vec<CellState> = survivors().map(|k| all[nfixed + k]).collect();
+        all.truncate(nfixed);
+        all.extend(kept);
+        all.extend_from_slice(&accepted);
+    }
     let mut next: Vec<Point> = survivors().map(|k| free[k]).collect();
     next.extend(accepted.iter().map(|c| c.x));
     // The survivors have not moved: their clearance bounds still hold; new cells have none.

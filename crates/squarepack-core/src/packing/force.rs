@@ -232,7 +232,80 @@ impl ForceModel {
     }
 }
 
+/// Neighbours within reach whose forces [`ForceSum`] computes together.
+const FORCE_BATCH: usize = 8;
+
+/// The force on one cell summed over neighbours offered one by one, in the order offered (so
+/// the same sum, bit for bit, as adding [`ForceModel::on`] for each): the pairs beyond the
+/// force's reach are dropped without a branch, the others computed in batches. A neighbour
+/// search offers about twice as many cells as feel a force, and a mispredicted reach test
+/// between two forces kept the processor from overlapping their chains of roots and divisions.
+pub struct ForceSum<'a> {
+    model: &'a ForceModel,
+    a: &'a CellState,
+    batch: [&'a CellState; FORCE_BATCH],
+    len: usize,
+    total: Point,
+}
+
+impl<'a> ForceSum<'a> {
+    /// An empty sum of the forces on `a`.
+    #[inline]
+    pub fn new(model: &'a ForceModel, a: &'a CellState) -> Self {
+        ForceSum {
+            model,
+            a,
+            batch: [a; FORCE_BATCH],
+            len: 0,
+            total: [0.0, 0.0],
+        }
+    }
+    /// Add the force from `b`.
+    #[inline]
+    pub fn offer(&mut self, b: &'a CellState) {
+        self.batch[self.len] = b;
+        self.len += usize::from(self.model.may_act(self.a, b));
+        if self.len == FORCE_BATCH {
+            self.flush();
+        }
+    }
+    #[inline]
+    fn flush(&mut self) {
+        for b in &self.batch[..self.len] {
+            let g = self.model.on(self.a, b);
+            self.total[0] += g[0];
+            self.total[1] += g[1];
+        }
+        self.len = 0;
+    }
+    /// The sum.
+    #[inline]
+    pub fn total(mut self) -> Point {
+        self.flush();
+        self.total
+    }
+}
+
 impl ForceModel {
+    /// False only where [`on`](Self::on) is zero without computing anything: the plain
+    /// distance beyond its reach test (the same test, so dropping the pair changes no sum:
+    /// adding a zero to a sum that starts at +0 changes no bit).
+    #[inline]
+    fn may_act(&self, a: &CellState, b: &CellState) -> bool {
+        let r = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
+        // Each reach exactly as `metric_force` and `lp_force` compute it.
+        let reach = match *self {
+            _ if a.is_rectangle() => LP_REACH * 0.5 * (a.side + b.side),
+            ForceModel::LpNorm { p } => {
+                let l0 = 0.5 * (a.side + b.side);
+                (if p == 8.0 { L8_REACH } else { LP_REACH }) * l0
+            }
+            ForceModel::Corners { .. } => return true,
+        };
+        // Not beyond: a NaN distance is computed, as `on` would.
+        let beyond = (r[0] * r[0] + r[1] * r[1]).partial_cmp(&(reach * reach));
+        beyond != Some(std::cmp::Ordering::Greater)
+    }
     /// The L^p exponent rectangles are packed with: the model's, or the default 8 for the
     /// corner model, whose corners are a square's.
     fn exponent(&self) -> f64 {
@@ -513,6 +586,42 @@ mod tests {
         let (n8, _) = lp_norm_grad(r, phi, 8.0);
         let (n8b, _) = lp_norm_grad(r, phi, 8.000001);
         assert!((n8 - n8b).abs() < 1e-5);
+    }
+
+    #[test]
+    fn force_sum_is_the_sum_of_the_forces_bit_for_bit() {
+        let m = crate::fields::metric::compose(0.4, 0.1, 0.3);
+        let mut rng = crate::packing::seed::SplitMix64::new(7);
+        let mut r = || rng.next_f64();
+        for model in [
+            ForceModel::LpNorm { p: 8.0 },
+            ForceModel::LpNorm { p: 6.0 },
+            ForceModel::Corners { weight: 1.0 },
+        ] {
+            for rectangles in [false, true] {
+                let state = |x: f64, y: f64, t: f64| {
+                    if rectangles {
+                        CellState::rectangle([x, y], t, m)
+                    } else {
+                        CellState::new([x, y], 0.8 + 0.4 * t, t - 0.5)
+                    }
+                };
+                let a = state(0.1, -0.2, 0.4);
+                // Neighbours near, within reach and beyond it, more than a batch of them.
+                let others: Vec<CellState> = (0..30)
+                    .map(|_| state(4.0 * r() - 2.0, 4.0 * r() - 2.0, r()))
+                    .collect();
+                let mut sum = ForceSum::new(&model, &a);
+                let mut want = [0.0, 0.0];
+                for b in &others {
+                    sum.offer(b);
+                    let g = model.on(&a, b);
+                    want = [want[0] + g[0], want[1] + g[1]];
+                }
+                let got = sum.total();
+                assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "{model:?}");
+            }
+        }
     }
 
     #[test]
