@@ -178,12 +178,10 @@ impl<'m> Incidence<'m> {
     }
 }
 
-/// A smoothing move shorter than this fraction of the node's shortest side is not taken. It
-/// would change no quality figure, and every move makes the nodes around it be tried again:
-/// the centroid of a node already at its neighbours' centroid differs from it in the last bits,
-/// and taking such moves kept half the nodes of a 10⁶-element mesh moving in every sweep.
 /// A smoothing move shorter than this fraction of the node's shortest side is not taken: the
-/// node has settled. Measured on the 14 benchmark cases: at 10⁻³ ε_t, ε_g, the smallest scaled
+/// node has settled. Every move makes the nodes around it be tried again, and the centroid of
+/// a node already at its neighbours' centroid differs from it in the last bits: taking such
+/// moves kept half the nodes of a 10⁶-element mesh moving in every sweep. Measured on the 14 benchmark cases: at 10⁻³ ε_t, ε_g, the smallest scaled
 /// Jacobian and the alignment are those of 10⁻⁶ within 0.0003, 0.001 and 0.01°, while on
 /// plate_hole at 2·10⁵ elements, where the curved field keeps most nodes moving by a little,
 /// the smoothing takes a quarter of the time (the unit square at 10⁶: 0.7); at 10⁻² it takes
