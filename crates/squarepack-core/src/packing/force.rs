@@ -394,9 +394,10 @@ fn lp_norm_grad(r: Point, frame: (f64, f64), p: f64) -> (f64, Point) {
 }
 
 /// The pair distance at the default exponent, w = ‖R(−φ) r‖_8 / l0, from the components in
-/// units of l0 (a pair within the force's reach has them below 2): no normalising by the
-/// larger one, and one division for the gradient, as the general [`lp_norm_grad`] needs
-/// three. `None` where the eighth powers would underflow (cells on top of each other).
+/// units of l0 (a pair within the force's reach has them below 2): one division for the
+/// distance and one for the gradient, where the general [`lp_norm_grad`], which normalises by
+/// the larger component, needs five. `None` where the eighth powers would underflow (cells on
+/// top of each other) or overflow (a pair some 10³⁸ spacings apart).
 #[inline]
 fn l8_scaled(r: Point, frame: (f64, f64), l0: f64) -> Option<L8> {
     let (s, c) = frame;
@@ -406,7 +407,7 @@ fn l8_scaled(r: Point, frame: (f64, f64), l0: f64) -> Option<L8> {
     let (a2, b2) = (a * a, b * b);
     let (a4, b4) = (a2 * a2, b2 * b2);
     let sum = a4 * a4 + b4 * b4;
-    if sum.is_nan() || sum <= L8_SMALLEST_SUM {
+    if !sum.is_finite() || sum <= L8_SMALLEST_SUM {
         return None;
     }
     let w = sum.sqrt().sqrt().sqrt();
@@ -638,8 +639,9 @@ mod tests {
                 assert!((h[0] - g[0]).abs() < 1e-12 && (h[1] - g[1]).abs() < 1e-12);
             }
         }
-        // Cells on top of each other: no fast path, and the general one gives no force.
+        // Cells on top of each other, or absurdly far apart: no fast path.
         assert!(l8_scaled([1e-40, 0.0], (0.0, 1.0), 1.0).is_none());
+        assert!(l8_scaled([1e40, 0.0], (0.0, 1.0), 1.0).is_none());
         let a = cell(0.0, 0.0, 0.2);
         assert_eq!(ForceModel::LpNorm { p: 8.0 }.on(&a, &a), [0.0, 0.0]);
     }
