@@ -91,7 +91,7 @@ impl CellState {
             self.side
         }
     }
-    /// What [`ForceModel::on`] is multiplied by to be a move: a square's force is in units of
+    /// What a pair's force is multiplied by to be a move: a square's force is in units of
     /// its side, a rectangle's already a length.
     #[inline]
     pub fn step_scale(&self) -> f64 {
@@ -155,9 +155,19 @@ pub fn mean_cross(a: f64, b: f64) -> f64 {
 }
 
 impl ForceModel {
-    /// The force on cell `a` from cell `b` (the force on b is its negative).
-    #[inline]
+    /// The force on cell `a` from cell `b` (the force on b is its negative): what
+    /// [`ForceSum`] adds up pair by pair, and what the tests check it and the force against.
+    #[cfg(test)]
     pub fn on(&self, a: &CellState, b: &CellState) -> Point {
+        if self.within_reach(a, b) {
+            self.on_within_reach(a, b)
+        } else {
+            [0.0, 0.0]
+        }
+    }
+    /// The force on cell `a` from cell `b`, a pair [`within_reach`](Self::within_reach).
+    #[inline]
+    fn on_within_reach(&self, a: &CellState, b: &CellState) -> Point {
         if a.is_rectangle() {
             return metric_force(a, b, self.exponent());
         }
@@ -222,11 +232,7 @@ impl ForceModel {
         }
         let l0 = 0.5 * (a.side + b.side);
         match *self {
-            ForceModel::LpNorm { p: 8.0 } => match l8_scaled(r, pair_frame(a, b), l0) {
-                Some(l8) => l8.w,
-                None => lp_norm_grad(r, pair_frame(a, b), 8.0).0 / l0,
-            },
-            ForceModel::LpNorm { p } => lp_norm_grad(r, pair_frame(a, b), p).0 / l0,
+            ForceModel::LpNorm { p } => pair_distance(r, pair_frame(a, b), l0, p).w(),
             ForceModel::Corners { .. } => r[0].hypot(r[1]) / l0,
         }
     }
@@ -236,7 +242,7 @@ impl ForceModel {
 const FORCE_BATCH: usize = 8;
 
 /// The force on one cell summed over neighbours offered one by one, in the order offered (so
-/// the same sum, bit for bit, as adding [`ForceModel::on`] for each): the pairs beyond the
+/// the same sum, bit for bit, as adding each pair's force in turn): the pairs beyond the
 /// force's reach are dropped without a branch, the others computed in batches. A neighbour
 /// search offers about twice as many cells as feel a force, and a mispredicted reach test
 /// between two forces kept the processor from overlapping their chains of roots and divisions.
@@ -264,7 +270,7 @@ impl<'a> ForceSum<'a> {
     #[inline]
     pub fn offer(&mut self, b: &'a CellState) {
         self.batch[self.len] = b;
-        self.len += usize::from(self.model.may_act(self.a, b));
+        self.len += usize::from(self.model.within_reach(self.a, b));
         if self.len == FORCE_BATCH {
             self.flush();
         }
@@ -272,7 +278,7 @@ impl<'a> ForceSum<'a> {
     #[inline]
     fn flush(&mut self) {
         for b in &self.batch[..self.len] {
-            let g = self.model.on(self.a, b);
+            let g = self.model.on_within_reach(self.a, b);
             self.total[0] += g[0];
             self.total[1] += g[1];
         }
@@ -287,22 +293,20 @@ impl<'a> ForceSum<'a> {
 }
 
 impl ForceModel {
-    /// False only where [`on`](Self::on) is zero without computing anything: the plain
-    /// distance beyond its reach test (the same test, so dropping the pair changes no sum:
-    /// adding a zero to a sum that starts at +0 changes no bit).
+    /// False where the pair feels no force because their plain distance is beyond its reach
+    /// (an L^p ball's, or a rectangle pair's), so its force is zero without computing
+    /// anything; the corner model has no such cut-off. A NaN distance is within (its force is
+    /// computed, and NaN).
     #[inline]
-    fn may_act(&self, a: &CellState, b: &CellState) -> bool {
-        let r = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
-        // Each reach exactly as `metric_force` and `lp_force` compute it.
+    fn within_reach(&self, a: &CellState, b: &CellState) -> bool {
+        let l0 = 0.5 * (a.side + b.side);
         let reach = match *self {
-            _ if a.is_rectangle() => LP_REACH * 0.5 * (a.side + b.side),
-            ForceModel::LpNorm { p } => {
-                let l0 = 0.5 * (a.side + b.side);
-                (if p == 8.0 { L8_REACH } else { LP_REACH }) * l0
-            }
+            _ if a.is_rectangle() => LP_REACH * l0,
+            ForceModel::LpNorm { p: 8.0 } => L8_REACH * l0,
+            ForceModel::LpNorm { .. } => LP_REACH * l0,
             ForceModel::Corners { .. } => return true,
         };
-        // Not beyond: a NaN distance is computed, as `on` would.
+        let r = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
         let beyond = (r[0] * r[0] + r[1] * r[1]).partial_cmp(&(reach * reach));
         beyond != Some(std::cmp::Ordering::Greater)
     }
@@ -351,10 +355,6 @@ fn metric_norm_grad(
 #[inline]
 fn metric_force(a: &CellState, b: &CellState, p: f64) -> Point {
     let r = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
-    let reach = LP_REACH * 0.5 * (a.side + b.side);
-    if r[0] * r[0] + r[1] * r[1] > reach * reach {
-        return [0.0, 0.0];
-    }
     let (w, g, (s, c), sides) = metric_norm_grad(a, b, r, p);
     let f = bubble_force(w);
     let (ga, gb) = (g[0] * sides[0], g[1] * sides[1]);
@@ -423,6 +423,44 @@ fn l8_scaled(r: Point, frame: (f64, f64), l0: f64) -> Option<L8> {
 /// Below this, a^8 + b^8 of [`l8_scaled`] may have lost digits to subnormals.
 const L8_SMALLEST_SUM: f64 = 1e-290;
 
+/// A pair's distance w = ‖R(−φ) r‖_p / l0, by [`l8_scaled`] where it holds, with the
+/// gradient of ‖R(−φ) r‖_p with respect to r on demand.
+enum PairDistance {
+    L8(L8),
+    General { w: f64, gradient: Point },
+}
+
+#[inline]
+fn pair_distance(r: Point, frame: (f64, f64), l0: f64, p: f64) -> PairDistance {
+    match (p == 8.0).then(|| l8_scaled(r, frame, l0)).flatten() {
+        Some(l8) => PairDistance::L8(l8),
+        None => {
+            let (n, gradient) = lp_norm_grad(r, frame, p);
+            PairDistance::General {
+                w: n / l0,
+                gradient,
+            }
+        }
+    }
+}
+
+impl PairDistance {
+    #[inline]
+    fn w(&self) -> f64 {
+        match self {
+            PairDistance::L8(l8) => l8.w,
+            PairDistance::General { w, .. } => *w,
+        }
+    }
+    #[inline]
+    fn gradient(&self) -> Point {
+        match self {
+            PairDistance::L8(l8) => l8.gradient(),
+            PairDistance::General { gradient, .. } => *gradient,
+        }
+    }
+}
+
 /// What [`l8_scaled`] computed, enough for the gradient.
 struct L8 {
     w: f64,
@@ -450,20 +488,8 @@ const L8_REACH: f64 = (1.0 + 1e-9) * BUBBLE_RANGE * 1.296_839_554_651_009_6;
 #[inline]
 fn lp_force(a: &CellState, b: &CellState, p: f64) -> Point {
     let r = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
-    let l0 = 0.5 * (a.side + b.side);
-    let reach = if p == 8.0 { L8_REACH } else { LP_REACH } * l0;
-    if r[0] * r[0] + r[1] * r[1] > reach * reach {
-        return [0.0, 0.0];
-    }
-    let frame = pair_frame(a, b);
-    let (w, g) = match (p == 8.0).then(|| l8_scaled(r, frame, l0)).flatten() {
-        Some(l8) => (l8.w, l8.gradient()),
-        None => {
-            let (n, g) = lp_norm_grad(r, frame, p);
-            (n / l0, g)
-        }
-    };
-    let f = bubble_force(w);
+    let d = pair_distance(r, pair_frame(a, b), 0.5 * (a.side + b.side), p);
+    let (f, g) = (bubble_force(d.w()), d.gradient());
     // f > 0 repels: a moves against the gradient of the distance to b.
     [-f * g[0], -f * g[1]]
 }
