@@ -22,7 +22,6 @@ import argparse
 import json
 import os
 import sys
-import tempfile
 
 import squarepack as sp
 
@@ -39,17 +38,12 @@ def uniform_case(path: str) -> dict:
     return doc
 
 
-def rows(doc: dict, factors: list[float], workdir: str):
-    size = doc["size"]
+def rows(path: str, doc: dict, factors: list[float]):
     for f in factors:
-        scaled = dict(doc, size=size * f)
-        scaled_path = os.path.join(workdir, f"{doc['name']}_{f}.json")
-        with open(scaled_path, "w") as fh:
-            json.dump(scaled, fh)
-        case = sp.load_case(scaled_path)
+        case = sp.load_case(path, size=doc["size"] * f)
         for kind in KINDS:
             q = sp.mesh(case, mesh=kind).report
-            yield doc["name"], size * f, f, kind, q
+            yield doc["name"], doc["size"] * f, f, kind, q
 
 
 def band(b) -> str:
@@ -66,14 +60,13 @@ def main() -> None:
     docs = [uniform_case(p) for p in paths]
     print("| case | d | mesh | elements | [0,1)·d | [1,3)·d | ≥3·d | ε_g | SJ min |")
     print("|---|---:|---|---:|---:|---:|---:|---:|---:|")
-    with tempfile.TemporaryDirectory() as workdir:
-        for name, d, f, kind, q in (r for doc in docs for r in rows(doc, factors, workdir)):
-            b = q["alignment_bands"]
-            print(
-                f"| {name} | {d:g} (×{f:g}) | {kind} | {q['quads'] + q['triangles']} | {band(b[0])} | "
-                f"{band(b[1])} | {band(b[2])} | {q['eps_g']:.3f} | {q['scaled_jacobian_min']:.2f} |",
-                flush=True,
-            )
+    for name, d, f, kind, q in (r for path, doc in zip(paths, docs) for r in rows(path, doc, factors)):
+        b = q["alignment_bands"]
+        print(
+            f"| {name} | {d:g} (×{f:g}) | {kind} | {q['quads'] + q['triangles']} | {band(b[0])} | "
+            f"{band(b[1])} | {band(b[2])} | {q['eps_g']:.3f} | {q['scaled_jacobian_min']:.2f} |",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":
